@@ -1,0 +1,62 @@
+//! The crate's error type.
+
+/// Everything that can go wrong in `smpc-formulations`.
+///
+/// How a solve *ended* (optimal, time-limited, fallback, ...) is not an error: it is a
+/// [`crate::report::SolveStatus`]. Errors are reserved for input that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A field of the input has a value that cannot be used.
+    #[error("invalid `{field}`: {problem}")]
+    InvalidField {
+        /// Dotted path of the offending field, e.g. `robots[2].x_m`.
+        field: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The solver could not be set up (not a failed solve: see `SolveStatus`).
+    #[error("solver set-up failed: {0}")]
+    Solver(String),
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidField`].
+    pub fn invalid(field: impl Into<String>, problem: impl Into<String>) -> Self {
+        Error::InvalidField {
+            field: field.into(),
+            problem: problem.into(),
+        }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that `value` is finite.
+pub fn check_finite(field: &str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, format!("must be a finite number, got {value}")))
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub fn check_positive(field: &str, value: f64) -> Result<()> {
+    check_finite(field, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, format!("must be > 0, got {value}")))
+    }
+}
+
+/// Checks that `value` is finite and not negative.
+pub fn check_non_negative(field: &str, value: f64) -> Result<()> {
+    check_finite(field, value)?;
+    if value >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, format!("must be >= 0, got {value}")))
+    }
+}

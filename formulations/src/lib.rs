@@ -1,0 +1,57 @@
+//! # smpc-formulations
+//!
+//! The embeddable core of smpc, a switching model predictive controller (SMPC) for
+//! collision-free path tracking by a team of differential-drive robots: the robot model and
+//! its motion modes, polygon geometry, reference tracking, the typed problem, the MILP
+//! formulation (and the paper's fixed-facet variant) solved by HiGHS, and the solve reports.
+//!
+//! No HTTP, no files, no plotting: those live in `smpc-api` and the `smpc` application.
+//!
+//! ```no_run
+//! use smpc_formulations::prelude::*;
+//! let robot = RobotParams::default();
+//! let scene = Scene {
+//!     robot,
+//!     modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+//!     sample_time_s: 0.033,
+//!     arena: Arena::default(),
+//!     obstacles: vec![Circle::new(0.0, 0.0, 0.1)],
+//! };
+//! let poses = [Pose::new(-0.5, 0.0, 0.0)];
+//! let refs = [Point::new(0.5, 0.0)];
+//! let mut mpc = MilpController::new(MilpSettings::default()).unwrap();
+//! let plan = mpc.plan(&Problem { scene: &scene, poses: &poses, references: &refs }).unwrap();
+//! println!("mode {} ({:?})", plan.mode(0), plan.report.status);
+//! ```
+#![deny(missing_docs)]
+
+pub mod controller;
+pub mod error;
+pub mod geometry;
+pub mod greedy;
+pub mod lp;
+pub mod milp;
+pub mod model;
+pub mod modes;
+pub mod mpc;
+pub mod problem;
+pub mod reference;
+pub mod report;
+pub mod solve;
+
+pub use error::{Error, Result};
+
+/// The names most users need.
+pub mod prelude {
+    pub use crate::controller::Controller;
+    pub use crate::error::{Error, Result};
+    pub use crate::geometry::{Arena, Circle};
+    pub use crate::greedy::{GreedyController, GreedySettings};
+    pub use crate::milp::{FacetStrategy, MilpSettings};
+    pub use crate::model::{Point, Pose, RobotParams, Unicycle, WheelSpeeds};
+    pub use crate::modes::{Mode, ModeLibrary, ModePreset};
+    pub use crate::mpc::MilpController;
+    pub use crate::problem::{Problem, Scene};
+    pub use crate::reference::{ReferencePath, ReferenceSettings, ReferenceTracker};
+    pub use crate::report::{Plan, SolveReport, SolveStatus};
+}

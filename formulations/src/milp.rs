@@ -1,0 +1,599 @@
+//! The switching-MPC MILP of `formulation.md`: one-hot mode binaries, heading exact,
+//! position linearised around the last trajectory, polygonal 2-norm cost epigraph, big-M
+//! facet binaries for proximal obstacles and robot pairs, arena bounds, reach-based pruning.
+//!
+//! [`build`] is a pure function from a [`Problem`] and the nominal (last) trajectory to a
+//! [`MilpModel`]; solving is [`crate::solve`], the closed loop is [`crate::mpc`].
+
+use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::geometry::facet_normals;
+use crate::lp::{LinearModel, RowKind};
+use crate::model::Point;
+use crate::problem::Problem;
+use serde::{Deserialize, Serialize};
+
+/// How the "outside at least one facet" condition is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FacetStrategy {
+    /// One binary per candidate facet, at least one set, big-M rows (the product's MILP).
+    #[default]
+    Disjunctive,
+    /// The paper's (13b)/(14b): the single facet with the largest rho at the last
+    /// trajectory, kept as a plain linear row. Only mode binaries remain.
+    Fixed,
+}
+
+/// Settings of the MILP controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MilpSettings {
+    /// Horizon N (samples).
+    pub horizon: usize,
+    /// Facets of the collision polygons, n_pol.
+    pub n_pol: usize,
+    /// Directions of the polygonal cost norm, n_cost.
+    pub n_cost: usize,
+    /// r_prx of (15): agents farther than this from a robot are not considered (m).
+    pub proximity_radius_m: f64,
+    /// Safety margin added to every collision radius (m); `None` means T v_max.
+    pub margin_m: Option<f64>,
+    /// Disjunctive facets (MILP) or the paper's fixed facet.
+    pub facets: FacetStrategy,
+    /// HiGHS threads.
+    pub threads: u32,
+    /// HiGHS time limit per solve (s).
+    pub time_limit_s: f64,
+    /// HiGHS relative MIP gap.
+    pub mip_rel_gap: f64,
+    /// Re-linearise and solve again at most this many times when the exact check fails.
+    pub relinearisations: u32,
+    /// Give HiGHS the last trajectory as a MIP start.
+    pub mip_start: bool,
+}
+
+impl Default for MilpSettings {
+    fn default() -> Self {
+        Self {
+            horizon: 5,
+            n_pol: 8,
+            n_cost: 16,
+            proximity_radius_m: 0.5,
+            margin_m: None,
+            facets: FacetStrategy::Disjunctive,
+            threads: 1,
+            time_limit_s: 0.01,
+            mip_rel_gap: 1e-4,
+            relinearisations: 3,
+            mip_start: true,
+        }
+    }
+}
+
+/// Largest horizon accepted.
+pub const MAX_HORIZON: usize = 50;
+
+impl MilpSettings {
+    /// Checks every field; names in errors are prefixed with `settings.`.
+    pub fn validate(&self) -> Result<()> {
+        if self.horizon == 0 || self.horizon > MAX_HORIZON {
+            return Err(Error::invalid(
+                "settings.horizon",
+                format!("must be in 1..={MAX_HORIZON}, got {}", self.horizon),
+            ));
+        }
+        if !(3..=64).contains(&self.n_pol) {
+            return Err(Error::invalid("settings.n_pol", format!("must be in 3..=64, got {}", self.n_pol)));
+        }
+        if !(3..=64).contains(&self.n_cost) {
+            return Err(Error::invalid("settings.n_cost", format!("must be in 3..=64, got {}", self.n_cost)));
+        }
+        check_positive("settings.proximity_radius_m", self.proximity_radius_m)?;
+        if let Some(m) = self.margin_m {
+            check_non_negative("settings.margin_m", m)?;
+        }
+        if !(1..=64).contains(&self.threads) {
+            return Err(Error::invalid("settings.threads", format!("must be in 1..=64, got {}", self.threads)));
+        }
+        check_positive("settings.time_limit_s", self.time_limit_s)?;
+        check_non_negative("settings.mip_rel_gap", self.mip_rel_gap)?;
+        if self.mip_rel_gap >= 1.0 {
+            return Err(Error::invalid("settings.mip_rel_gap", "must be below 1"));
+        }
+        if self.relinearisations > 10 {
+            return Err(Error::invalid("settings.relinearisations", "must be at most 10"));
+        }
+        Ok(())
+    }
+
+    /// The margin in force for a scene: `margin_m`, or T v_max.
+    pub fn margin_for(&self, sample_time_s: f64, v_max_mps: f64) -> f64 {
+        self.margin_m.unwrap_or(sample_time_s * v_max_mps)
+    }
+}
+
+/// The other party of a collision constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Agent {
+    /// Obstacle j.
+    Obstacle(usize),
+    /// Robot j.
+    Robot(usize),
+}
+
+/// A facet found satisfied by every reachable position: its (robot, agent, step) needs no row.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PrunedFacet {
+    /// Robot i.
+    pub robot: usize,
+    /// The obstacle or robot j.
+    pub agent: Agent,
+    /// Step t (1..=N).
+    pub step: usize,
+    /// Facet nu (0-based).
+    pub facet: usize,
+    /// The radius that facet is guaranteed to clear (m).
+    pub radius_m: f64,
+}
+
+/// A predicted coordinate: constant + sum coef * mode column, linear in the mode binaries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Affine {
+    /// Constant part.
+    pub constant: f64,
+    /// (column, coefficient) pairs.
+    pub terms: Vec<(usize, f64)>,
+}
+
+impl Affine {
+    /// Value at `x`.
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.constant + self.terms.iter().map(|&(c, a)| a * x[c]).sum::<f64>()
+    }
+}
+
+/// A built MILP with the maps needed to read a solution and to start the solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MilpModel {
+    /// The model.
+    pub lp: LinearModel,
+    /// Number of robots n.
+    pub robots: usize,
+    /// Horizon N.
+    pub horizon: usize,
+    /// Number of modes m.
+    pub modes: usize,
+    /// Linearised predicted positions `[x, y]` of robot i after step t + 1, `positions[i][t]`.
+    pub positions: Vec<Vec<[Affine; 2]>>,
+    /// Facets pruned as always satisfied.
+    pub pruned: Vec<PrunedFacet>,
+    /// A value for every column from the nominal trajectory (the MIP start).
+    pub start: Vec<f64>,
+    /// The margin in force (m).
+    pub margin_m: f64,
+}
+
+impl MilpModel {
+    /// Column of the binary delta_{i,t,sigma}.
+    pub fn mode_column(&self, robot: usize, step: usize, mode: usize) -> usize {
+        (robot * self.horizon + step) * self.modes + mode
+    }
+    /// Reads the mode sequences from a solution: the largest binary per robot and step.
+    pub fn sequences(&self, x: &[f64]) -> Vec<Vec<usize>> {
+        (0..self.robots)
+            .map(|i| {
+                (0..self.horizon)
+                    .map(|t| {
+                        (0..self.modes)
+                            .max_by(|&a, &b| {
+                                x[self.mode_column(i, t, a)].total_cmp(&x[self.mode_column(i, t, b)])
+                            })
+                            .unwrap_or(crate::modes::STOP)
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+    /// The column values of a mode assignment (binaries only; other columns 0).
+    pub fn assignment(&self, sequences: &[Vec<usize>]) -> Vec<f64> {
+        let mut x = vec![0.0; self.lp.columns.len()];
+        for (i, seq) in sequences.iter().enumerate() {
+            for (t, &s) in seq.iter().enumerate() {
+                x[self.mode_column(i, t, s)] = 1.0;
+            }
+        }
+        x
+    }
+}
+
+/// Linear prediction of one robot, dense over its own N*m mode columns.
+struct Prediction {
+    /// Per step t = 1..N: (constant, coefficients) of x and y.
+    x: Vec<(f64, Vec<f64>)>,
+    y: Vec<(f64, Vec<f64>)>,
+    /// Nominal (exact) positions after each step.
+    nominal: Vec<Point>,
+    /// Bound on |linearised - exact| for any mode choice, per step (m).
+    slack: Vec<f64>,
+    /// Bound on |p_t - p_k| in the linearised model, per step (m).
+    reach: Vec<f64>,
+}
+
+fn predict(problem: &Problem<'_>, i: usize, nominal: &[usize], horizon: usize) -> Prediction {
+    let scene = problem.scene;
+    let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
+    let m = speeds.len();
+    let dt = scene.sample_time_s;
+    let w_min = speeds.iter().map(|u| u.omega_radps).fold(f64::INFINITY, f64::min);
+    let w_max = speeds.iter().map(|u| u.omega_radps).fold(f64::NEG_INFINITY, f64::max);
+    let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
+    let pose = problem.poses[i];
+    let width = horizon * m;
+
+    let mut th_bar = pose.theta_rad;
+    // theta_t - theta_bar_t = dth_c + dth . delta
+    let mut dth_c = 0.0;
+    let mut dth = vec![0.0; width];
+    let (mut xc, mut yc) = (pose.x_m, pose.y_m);
+    let (mut xa, mut ya) = (vec![0.0; width], vec![0.0; width]);
+    let mut nominal_p = Point::new(pose.x_m, pose.y_m);
+    let mut out = Prediction {
+        x: Vec::with_capacity(horizon),
+        y: Vec::with_capacity(horizon),
+        nominal: Vec::with_capacity(horizon),
+        slack: Vec::with_capacity(horizon),
+        reach: Vec::with_capacity(horizon),
+    };
+    let mut slack = 0.0;
+    for t in 0..horizon {
+        let sb = nominal[t].min(m - 1);
+        let v_bar = speeds[sb].v_mps;
+        let (s, c) = th_bar.sin_cos();
+        // position update, using dth at step t (before this step's heading change)
+        for (k, u) in speeds.iter().enumerate() {
+            xa[t * m + k] += dt * u.v_mps * c;
+            ya[t * m + k] += dt * u.v_mps * s;
+        }
+        if v_bar != 0.0 {
+            xc += -dt * v_bar * s * dth_c;
+            yc += dt * v_bar * c * dth_c;
+            for k in 0..width {
+                if dth[k] != 0.0 {
+                    xa[k] += -dt * v_bar * s * dth[k];
+                    ya[k] += dt * v_bar * c * dth[k];
+                }
+            }
+        }
+        // |dth_t| <= t T (w_max - w_min)
+        slack += dt * v_bar.abs() * (t as f64) * dt * (w_max - w_min);
+        nominal_p = Point::new(nominal_p.x_m + dt * v_bar * c, nominal_p.y_m + dt * v_bar * s);
+        // heading update
+        for (k, u) in speeds.iter().enumerate() {
+            dth[t * m + k] += dt * u.omega_radps;
+        }
+        dth_c -= dt * speeds[sb].omega_radps;
+        th_bar += dt * speeds[sb].omega_radps;
+
+        out.x.push((xc, xa.clone()));
+        out.y.push((yc, ya.clone()));
+        out.nominal.push(nominal_p);
+        out.slack.push(slack);
+        out.reach.push((t + 1) as f64 * dt * v_max + slack);
+    }
+    out
+}
+
+struct Builder {
+    lp: LinearModel,
+    start: Vec<f64>,
+    pruned: Vec<PrunedFacet>,
+    normals: Vec<[f64; 2]>,
+    strategy: FacetStrategy,
+    width: usize,
+}
+
+/// One separation requirement h . d >= R for at least one facet, d = p_i,t - q.
+struct Separation {
+    robot: usize,
+    agent: Agent,
+    step: usize,
+    /// d's constant part and (column, coef) terms, per axis.
+    cx: f64,
+    cy: f64,
+    terms_x: Vec<(usize, f64)>,
+    terms_y: Vec<(usize, f64)>,
+    now: [f64; 2],
+    nominal: [f64; 2],
+    reach: f64,
+    slack: f64,
+    radius: f64,
+    kind: RowKind,
+}
+
+impl Builder {
+    fn global(&self, robot: usize, dense: &[f64], sign: f64, out: &mut Vec<(usize, f64)>) {
+        let base = robot * self.width;
+        out.extend(dense.iter().enumerate().filter(|(_, a)| **a != 0.0).map(|(k, a)| (base + k, sign * a)));
+    }
+
+    fn merged(x: &[(usize, f64)], y: &[(usize, f64)], hx: f64, hy: f64) -> Vec<(usize, f64)> {
+        // both lists hold the same columns in the same order (built from the same dense vectors)
+        let mut out: Vec<(usize, f64)> = Vec::with_capacity(x.len().max(y.len()));
+        let (mut a, mut b) = (0, 0);
+        while a < x.len() || b < y.len() {
+            match (x.get(a), y.get(b)) {
+                (Some(&(ca, va)), Some(&(cb, vb))) if ca == cb => {
+                    out.push((ca, hx * va + hy * vb));
+                    a += 1;
+                    b += 1;
+                }
+                (Some(&(ca, va)), Some(&(cb, _))) if ca < cb => {
+                    out.push((ca, hx * va));
+                    a += 1;
+                }
+                (Some(_), Some(&(cb, vb))) => {
+                    out.push((cb, hy * vb));
+                    b += 1;
+                }
+                (Some(&(ca, va)), None) => {
+                    out.push((ca, hx * va));
+                    a += 1;
+                }
+                (None, Some(&(cb, vb))) => {
+                    out.push((cb, hy * vb));
+                    b += 1;
+                }
+                (None, None) => break,
+            }
+        }
+        out
+    }
+
+    fn separation(&mut self, s: Separation) {
+        let dot = |h: &[f64; 2], d: &[f64; 2]| h[0] * d[0] + h[1] * d[1];
+        let best_now = self.normals.iter().map(|h| dot(h, &s.now)).fold(f64::NEG_INFINITY, f64::max);
+        // Floor the radius at what the all-stop plan is guaranteed to keep, so that stopping
+        // stays feasible (Remark 3.1) even for a robot already inside the margin.
+        let r_eff = s.radius.min(best_now - s.slack);
+        if let Some(facet) = self.normals.iter().position(|h| dot(h, &s.now) - s.reach >= r_eff) {
+            self.pruned.push(PrunedFacet {
+                robot: s.robot,
+                agent: s.agent,
+                step: s.step,
+                facet,
+                radius_m: r_eff,
+            });
+            return;
+        }
+        let candidates: Vec<usize> = (0..self.normals.len())
+            .filter(|&k| dot(&self.normals[k], &s.now) + s.reach >= r_eff)
+            .collect();
+        let by_nominal = candidates
+            .iter()
+            .copied()
+            .max_by(|&a, &b| dot(&self.normals[a], &s.nominal).total_cmp(&dot(&self.normals[b], &s.nominal)));
+        let Some(chosen) = by_nominal else {
+            return; // unreachable: the best facet at `now` is always a candidate
+        };
+        let single = self.strategy == FacetStrategy::Fixed || candidates.len() == 1;
+        let facets = if single { vec![chosen] } else { candidates };
+        let mut binaries = Vec::new();
+        for &k in &facets {
+            let h = self.normals[k];
+            let terms = Self::merged(&s.terms_x, &s.terms_y, h[0], h[1]);
+            let constant = h[0] * s.cx + h[1] * s.cy;
+            if single {
+                self.lp.add_row(s.kind, terms, r_eff - constant, f64::INFINITY);
+            } else {
+                let big_m = r_eff - (dot(&h, &s.now) - s.reach);
+                let z = self.lp.add_binary();
+                self.start.push(if k == chosen { 1.0 } else { 0.0 });
+                binaries.push((z, 1.0));
+                let mut terms = terms;
+                terms.push((z, -big_m));
+                self.lp.add_row(s.kind, terms, r_eff - big_m - constant, f64::INFINITY);
+            }
+        }
+        if !single {
+            self.lp.add_row(RowKind::Disjunction, binaries, 1.0, f64::INFINITY);
+        }
+    }
+}
+
+/// Builds the MILP for one sample. `nominal[i]` is robot i's last trajectory (N modes): the
+/// linearisation point and the MIP start.
+pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSettings) -> Result<MilpModel> {
+    settings.validate()?;
+    problem.validate()?;
+    let scene = problem.scene;
+    let n = problem.robots();
+    let horizon = settings.horizon;
+    let m = scene.modes.len();
+    if nominal.len() != n || nominal.iter().any(|s| s.len() != horizon || s.iter().any(|&k| k >= m)) {
+        return Err(Error::invalid(
+            "last_trajectory",
+            format!("needs {n} sequences of {horizon} mode indices below {m}"),
+        ));
+    }
+    let r = scene.robot.radius_m;
+    let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
+    let margin = settings.margin_for(scene.sample_time_s, v_max);
+    let dt = scene.sample_time_s;
+    // r_prx must cover every agent a robot can reach within the horizon.
+    let reach_max = 2.0 * (horizon as f64 * dt * v_max) * 1.5;
+    let widest = scene.obstacles.iter().map(|o| o.radius_m).fold(r, f64::max);
+    let needed = (r + widest + margin) / (std::f64::consts::PI / settings.n_pol as f64).cos() + reach_max;
+    if settings.proximity_radius_m < needed {
+        return Err(Error::invalid(
+            "settings.proximity_radius_m",
+            format!("{} m is too small for this scene: agents within reach could be missed; use at least {needed:.3} m", settings.proximity_radius_m),
+        ));
+    }
+
+    let preds: Vec<Prediction> = (0..n).map(|i| predict(problem, i, &nominal[i], horizon)).collect();
+    let width = horizon * m;
+    let mut b = Builder {
+        lp: LinearModel::default(),
+        start: Vec::new(),
+        pruned: Vec::new(),
+        normals: facet_normals(settings.n_pol),
+        strategy: settings.facets,
+        width,
+    };
+    // mode binaries, laid out robot-major then step then mode
+    for i in 0..n {
+        for t in 0..horizon {
+            for s in 0..m {
+                b.lp.add_binary();
+                b.start.push(if nominal[i][t] == s { 1.0 } else { 0.0 });
+            }
+        }
+    }
+    for i in 0..n {
+        for t in 0..horizon {
+            let terms = (0..m).map(|s| ((i * horizon + t) * m + s, 1.0)).collect();
+            b.lp.add_row(RowKind::ModeChoice, terms, 1.0, 1.0);
+        }
+    }
+    // cost epigraph
+    let cost_dirs = facet_normals(settings.n_cost);
+    for i in 0..n {
+        let rf = problem.references[i];
+        for t in 0..horizon {
+            let e = b.lp.add_column(0.0, f64::INFINITY, false, 1.0);
+            let p = &preds[i].nominal[t];
+            let start_e = cost_dirs
+                .iter()
+                .map(|h| h[0] * (p.x_m - rf.x_m) + h[1] * (p.y_m - rf.y_m))
+                .fold(0.0, f64::max);
+            b.start.push(start_e);
+            let (xc, xa) = &preds[i].x[t];
+            let (yc, ya) = &preds[i].y[t];
+            for h in &cost_dirs {
+                // e - h . a >= h . (c - ref)
+                let mut terms = vec![(e, 1.0)];
+                for k in 0..width {
+                    let a = h[0] * xa[k] + h[1] * ya[k];
+                    if a != 0.0 {
+                        terms.push((i * width + k, -a));
+                    }
+                }
+                b.lp.add_row(RowKind::CostEpigraph, terms, h[0] * (xc - rf.x_m) + h[1] * (yc - rf.y_m), f64::INFINITY);
+            }
+        }
+    }
+    // arena walls, shrunk by the radius
+    let arena = scene.arena;
+    for i in 0..n {
+        let pose = problem.poses[i];
+        for t in 0..horizon {
+            let reach = preds[i].reach[t];
+            let slack = preds[i].slack[t];
+            for (axis, now, lo, hi) in [
+                (0, pose.x_m, arena.x_min_m + r, arena.x_max_m - r),
+                (1, pose.y_m, arena.y_min_m + r, arena.y_max_m - r),
+            ] {
+                let (c, a) = if axis == 0 { &preds[i].x[t] } else { &preds[i].y[t] };
+                let mut terms = Vec::new();
+                b.global(i, a, 1.0, &mut terms);
+                let need_lo = now - reach < lo;
+                let need_hi = now + reach > hi;
+                if need_lo || need_hi {
+                    let lower = if need_lo { lo.min(now - slack) - c } else { f64::NEG_INFINITY };
+                    let upper = if need_hi { hi.max(now + slack) - c } else { f64::INFINITY };
+                    b.lp.add_row(RowKind::Arena, terms, lower, upper);
+                }
+            }
+        }
+    }
+    // obstacles (15) and robot pairs
+    for i in 0..n {
+        let pi = problem.poses[i].point();
+        for (j, o) in scene.obstacles.iter().enumerate() {
+            if pi.distance(&o.centre()) >= settings.proximity_radius_m {
+                continue;
+            }
+            for t in 0..horizon {
+                let mut tx = Vec::new();
+                let mut ty = Vec::new();
+                b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
+                b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
+                let nom = preds[i].nominal[t];
+                b.separation(Separation {
+                    robot: i,
+                    agent: Agent::Obstacle(j),
+                    step: t + 1,
+                    cx: preds[i].x[t].0 - o.x_m,
+                    cy: preds[i].y[t].0 - o.y_m,
+                    terms_x: tx,
+                    terms_y: ty,
+                    now: [pi.x_m - o.x_m, pi.y_m - o.y_m],
+                    nominal: [nom.x_m - o.x_m, nom.y_m - o.y_m],
+                    reach: preds[i].reach[t],
+                    slack: preds[i].slack[t],
+                    radius: r + o.radius_m + margin,
+                    kind: RowKind::Obstacle,
+                });
+            }
+        }
+        for j in (i + 1)..n {
+            let pj = problem.poses[j].point();
+            if pi.distance(&pj) >= settings.proximity_radius_m {
+                continue;
+            }
+            for t in 0..horizon {
+                let mut tx = Vec::new();
+                let mut ty = Vec::new();
+                b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
+                b.global(j, &preds[j].x[t].1, -1.0, &mut tx);
+                b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
+                b.global(j, &preds[j].y[t].1, -1.0, &mut ty);
+                let (ni, nj) = (preds[i].nominal[t], preds[j].nominal[t]);
+                b.separation(Separation {
+                    robot: i,
+                    agent: Agent::Robot(j),
+                    step: t + 1,
+                    cx: preds[i].x[t].0 - preds[j].x[t].0,
+                    cy: preds[i].y[t].0 - preds[j].y[t].0,
+                    terms_x: tx,
+                    terms_y: ty,
+                    now: [pi.x_m - pj.x_m, pi.y_m - pj.y_m],
+                    nominal: [ni.x_m - nj.x_m, ni.y_m - nj.y_m],
+                    reach: preds[i].reach[t] + preds[j].reach[t],
+                    slack: preds[i].slack[t] + preds[j].slack[t],
+                    radius: 2.0 * r + margin,
+                    kind: RowKind::RobotPair,
+                });
+            }
+        }
+    }
+    let positions = preds
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            (0..horizon)
+                .map(|t| {
+                    let mut tx = Vec::new();
+                    let mut ty = Vec::new();
+                    b.global(i, &p.x[t].1, 1.0, &mut tx);
+                    b.global(i, &p.y[t].1, 1.0, &mut ty);
+                    [
+                        Affine { constant: p.x[t].0, terms: tx },
+                        Affine { constant: p.y[t].0, terms: ty },
+                    ]
+                })
+                .collect()
+        })
+        .collect();
+    Ok(MilpModel {
+        lp: b.lp,
+        robots: n,
+        horizon,
+        modes: m,
+        positions,
+        pruned: b.pruned,
+        start: b.start,
+        margin_m: margin,
+    })
+}

@@ -1,0 +1,272 @@
+//! The differential-drive robot, its speed conversions and the discrete model (7).
+
+use crate::error::{check_finite, check_positive, Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Physical parameters of one robot. Defaults are the Robotarium defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotParams {
+    /// Body radius (m). Robotarium default 0.055.
+    pub radius_m: f64,
+    /// Distance between the wheels, d_iw (m). Robotarium default 0.105.
+    pub inter_wheel_m: f64,
+    /// Largest rim speed of either wheel (m/s). Robotarium default 0.2.
+    pub wheel_speed_max_mps: f64,
+    /// Wheel radius (m), used for wheel angular speeds. Robotarium default 0.016.
+    pub wheel_radius_m: f64,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        Self {
+            radius_m: 0.055,
+            inter_wheel_m: 0.105,
+            wheel_speed_max_mps: 0.2,
+            wheel_radius_m: 0.016,
+        }
+    }
+}
+
+impl RobotParams {
+    /// Checks every field; `prefix` is prepended to field names in errors.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_positive(&format!("{prefix}radius_m"), self.radius_m)?;
+        check_positive(&format!("{prefix}inter_wheel_m"), self.inter_wheel_m)?;
+        check_positive(&format!("{prefix}wheel_speed_max_mps"), self.wheel_speed_max_mps)?;
+        check_positive(&format!("{prefix}wheel_radius_m"), self.wheel_radius_m)?;
+        Ok(())
+    }
+}
+
+/// A planar point (m).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Point {
+    /// x (m).
+    pub x_m: f64,
+    /// y (m).
+    pub y_m: f64,
+}
+
+impl Point {
+    /// A point from its coordinates.
+    pub const fn new(x_m: f64, y_m: f64) -> Self {
+        Self { x_m, y_m }
+    }
+    /// Euclidean distance to `other`.
+    pub fn distance(&self, other: &Point) -> f64 {
+        (self.x_m - other.x_m).hypot(self.y_m - other.y_m)
+    }
+    /// Checks both coordinates are finite.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_finite(&format!("{prefix}x_m"), self.x_m)?;
+        check_finite(&format!("{prefix}y_m"), self.y_m)
+    }
+}
+
+/// A robot pose: position and heading.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// x (m).
+    pub x_m: f64,
+    /// y (m).
+    pub y_m: f64,
+    /// Heading, counter-clockwise from the x axis (rad).
+    pub theta_rad: f64,
+}
+
+impl Pose {
+    /// A pose from its components.
+    pub const fn new(x_m: f64, y_m: f64, theta_rad: f64) -> Self {
+        Self { x_m, y_m, theta_rad }
+    }
+    /// The position part.
+    pub fn point(&self) -> Point {
+        Point::new(self.x_m, self.y_m)
+    }
+    /// Checks all components are finite.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_finite(&format!("{prefix}x_m"), self.x_m)?;
+        check_finite(&format!("{prefix}y_m"), self.y_m)?;
+        check_finite(&format!("{prefix}theta_rad"), self.theta_rad)
+    }
+}
+
+/// Wheel rim speeds (m/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelSpeeds {
+    /// Right wheel rim speed v_r (m/s).
+    pub right_mps: f64,
+    /// Left wheel rim speed v_l (m/s).
+    pub left_mps: f64,
+}
+
+/// Unicycle speeds, what Robotarium's `set_velocities` takes.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Unicycle {
+    /// Forward speed v (m/s).
+    pub v_mps: f64,
+    /// Turn rate omega, counter-clockwise positive (rad/s).
+    pub omega_radps: f64,
+}
+
+/// Wheel angular speeds (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelAngularSpeeds {
+    /// Right wheel (rad/s).
+    pub right_radps: f64,
+    /// Left wheel (rad/s).
+    pub left_radps: f64,
+}
+
+impl WheelSpeeds {
+    /// A pair of rim speeds.
+    pub const fn new(right_mps: f64, left_mps: f64) -> Self {
+        Self { right_mps, left_mps }
+    }
+    /// v = (v_r + v_l)/2, omega = (v_r - v_l)/d_iw, as in (1)-(2).
+    pub fn to_unicycle(&self, inter_wheel_m: f64) -> Unicycle {
+        Unicycle {
+            v_mps: 0.5 * (self.right_mps + self.left_mps),
+            omega_radps: (self.right_mps - self.left_mps) / inter_wheel_m,
+        }
+    }
+    /// Rim speed divided by wheel radius.
+    pub fn to_angular(&self, wheel_radius_m: f64) -> WheelAngularSpeeds {
+        WheelAngularSpeeds {
+            right_radps: self.right_mps / wheel_radius_m,
+            left_radps: self.left_mps / wheel_radius_m,
+        }
+    }
+    /// Each wheel clipped to +/- `max_mps` separately, as the Robotarium simulator does
+    /// (this can change the direction of the command).
+    pub fn saturated(&self, max_mps: f64) -> Self {
+        Self {
+            right_mps: self.right_mps.clamp(-max_mps, max_mps),
+            left_mps: self.left_mps.clamp(-max_mps, max_mps),
+        }
+    }
+    /// These rim speeds scaled by `factor`.
+    pub fn scaled(&self, factor: f64) -> Self {
+        Self::new(self.right_mps * factor, self.left_mps * factor)
+    }
+}
+
+impl Unicycle {
+    /// v_{r,l} = v +/- omega d_iw / 2.
+    pub fn to_wheels(&self, inter_wheel_m: f64) -> WheelSpeeds {
+        let half = 0.5 * self.omega_radps * inter_wheel_m;
+        WheelSpeeds::new(self.v_mps + half, self.v_mps - half)
+    }
+}
+
+impl WheelAngularSpeeds {
+    /// Angular speed times wheel radius.
+    pub fn to_rim(&self, wheel_radius_m: f64) -> WheelSpeeds {
+        WheelSpeeds::new(self.right_radps * wheel_radius_m, self.left_radps * wheel_radius_m)
+    }
+}
+
+/// One forward-Euler step of the discrete model (7):
+/// theta' = theta + T omega, p' = p + T v [cos theta, sin theta].
+pub fn euler_step(pose: &Pose, speeds: &Unicycle, sample_time_s: f64) -> Pose {
+    Pose {
+        x_m: pose.x_m + sample_time_s * speeds.v_mps * pose.theta_rad.cos(),
+        y_m: pose.y_m + sample_time_s * speeds.v_mps * pose.theta_rad.sin(),
+        theta_rad: pose.theta_rad + sample_time_s * speeds.omega_radps,
+    }
+}
+
+/// The model (7) applied to a whole fleet: one pose and one speed pair per robot.
+pub fn fleet_euler_step(poses: &[Pose], speeds: &[Unicycle], sample_time_s: f64) -> Result<Vec<Pose>> {
+    if poses.len() != speeds.len() {
+        return Err(Error::invalid(
+            "speeds",
+            format!("has {} entries for {} robots", speeds.len(), poses.len()),
+        ));
+    }
+    Ok(poses
+        .iter()
+        .zip(speeds)
+        .map(|(p, s)| euler_step(p, s, sample_time_s))
+        .collect())
+}
+
+/// The exact solution of the continuous kinematics (2)-(3) over `dt_s` with constant speeds:
+/// a circular arc (a straight segment when omega is 0).
+pub fn exact_step(pose: &Pose, speeds: &Unicycle, dt_s: f64) -> Pose {
+    let w = speeds.omega_radps;
+    let th = pose.theta_rad;
+    let th1 = th + w * dt_s;
+    let (dx, dy) = if (w * dt_s).abs() < 1e-9 {
+        let c = speeds.v_mps * dt_s;
+        (c * (th + 0.5 * w * dt_s).cos(), c * (th + 0.5 * w * dt_s).sin())
+    } else {
+        let r = speeds.v_mps / w;
+        (r * (th1.sin() - th.sin()), -r * (th1.cos() - th.cos()))
+    };
+    Pose::new(pose.x_m + dx, pose.y_m + dy, th1)
+}
+
+/// Wraps an angle into (-pi, pi].
+pub fn wrap_angle(theta_rad: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut a = theta_rad.rem_euclid(two_pi);
+    if a > std::f64::consts::PI {
+        a -= two_pi;
+    }
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conversions_round_trip() {
+        let d = 0.105;
+        let w = WheelSpeeds::new(0.2, -0.05);
+        let u = w.to_unicycle(d);
+        assert!((u.v_mps - 0.075).abs() < 1e-12);
+        assert!((u.omega_radps - 0.25 / d).abs() < 1e-12);
+        let back = u.to_wheels(d);
+        assert!((back.right_mps - w.right_mps).abs() < 1e-12);
+        assert!((back.left_mps - w.left_mps).abs() < 1e-12);
+        let ang = w.to_angular(0.016);
+        assert!((ang.right_radps - 12.5).abs() < 1e-9);
+        let rim = ang.to_rim(0.016);
+        assert!((rim.left_mps - w.left_mps).abs() < 1e-12);
+    }
+
+    #[test]
+    fn exact_step_matches_fine_euler() {
+        let p = Pose::new(0.1, -0.2, 0.7);
+        let u = Unicycle { v_mps: 0.19, omega_radps: -1.3 };
+        let exact = exact_step(&p, &u, 0.5);
+        let mut q = p;
+        for _ in 0..100_000 {
+            q = euler_step(&q, &u, 0.5 / 100_000.0);
+        }
+        assert!((exact.x_m - q.x_m).abs() < 1e-5 && (exact.y_m - q.y_m).abs() < 1e-5);
+        assert!((exact.theta_rad - q.theta_rad).abs() < 1e-9);
+    }
+
+    #[test]
+    fn saturation_clips_each_wheel() {
+        let w = WheelSpeeds::new(0.3, -0.25).saturated(0.2);
+        assert_eq!(w, WheelSpeeds::new(0.2, -0.2));
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        for k in -20..20 {
+            let a = wrap_angle(k as f64 * 0.9);
+            assert!(a > -std::f64::consts::PI - 1e-12 && a <= std::f64::consts::PI + 1e-12);
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! The MILP switching MPC in closed loop: solve, exact check, re-linearise, fall back.
+
+use crate::controller::Controller;
+use crate::error::Result;
+use crate::milp::{build, FacetStrategy, MilpSettings};
+use crate::model::{Point, Pose};
+use crate::modes::STOP;
+use crate::problem::{fleet_clearance, robot_clearance, rollout_clearance, Problem, Scene};
+use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
+use crate::solve::{solve_highs, LpStatus, SolverOptions};
+use std::time::Instant;
+
+/// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the
+/// last plan between calls: the linearisation point, the MIP start and the fallback.
+#[derive(Debug, Clone)]
+pub struct MilpController {
+    settings: MilpSettings,
+    last: Option<Vec<Vec<usize>>>,
+}
+
+/// Rolls every robot's sequence through the model (7).
+pub fn rollout_fleet(scene: &Scene, poses: &[Pose], sequences: &[Vec<usize>]) -> Vec<Vec<Pose>> {
+    poses
+        .iter()
+        .zip(sequences)
+        .map(|(p, s)| scene.modes.rollout(p, s, scene.robot.inter_wheel_m, scene.sample_time_s))
+        .collect()
+}
+
+/// Sum over robots and steps of the true 2-norm distance to the reference.
+pub fn predicted_cost(rollouts: &[Vec<Pose>], references: &[Point]) -> f64 {
+    rollouts
+        .iter()
+        .zip(references)
+        .map(|(r, p)| r.iter().map(|q| q.point().distance(p)).sum::<f64>())
+        .sum()
+}
+
+/// The previous plan shifted by one sample, its last step repeated.
+pub fn shift(sequences: &[Vec<usize>]) -> Vec<Vec<usize>> {
+    sequences
+        .iter()
+        .map(|s| {
+            let mut out: Vec<usize> = s.iter().skip(1).copied().collect();
+            out.push(s.last().copied().unwrap_or(STOP));
+            out
+        })
+        .collect()
+}
+
+/// Plan for a start in contact: each robot in contact takes the two-mode sequence
+/// (a, b, b, ...) whose rollout ends with the largest clearance, if that beats its present
+/// clearance, else stops; every other robot stops. Stopping the others keeps the escape
+/// from running into them; spinning first lets a robot turn away before it drives.
+pub fn escape_plan(problem: &Problem<'_>, horizon: usize) -> Vec<Vec<usize>> {
+    let scene = problem.scene;
+    let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+    let m = scene.modes.len();
+    (0..problem.robots())
+        .map(|i| {
+            let current = robot_clearance(scene, &now, i);
+            let stop = vec![STOP; horizon];
+            if current.is_safe() {
+                return stop;
+            }
+            let mut best = (current.smallest(), stop);
+            for a in 0..m {
+                for b in 0..m {
+                    let mut seq = vec![b; horizon];
+                    seq[0] = a;
+                    let end = scene.modes.rollout(&problem.poses[i], &seq, scene.robot.inter_wheel_m, scene.sample_time_s);
+                    let mut pts = now.clone();
+                    if let Some(last) = end.last() {
+                        pts[i] = last.point();
+                    }
+                    let c = robot_clearance(scene, &pts, i).smallest();
+                    if c > best.0 {
+                        best = (c, seq);
+                    }
+                }
+            }
+            best.1
+        })
+        .collect()
+}
+
+impl MilpController {
+    /// A controller with validated settings.
+    pub fn new(settings: MilpSettings) -> Result<Self> {
+        settings.validate()?;
+        Ok(Self { settings, last: None })
+    }
+
+    /// The settings in force.
+    pub fn settings(&self) -> &MilpSettings {
+        &self.settings
+    }
+
+    /// The last plan (the next call's linearisation point after shifting).
+    pub fn last_plan(&self) -> Option<&Vec<Vec<usize>>> {
+        self.last.as_ref()
+    }
+
+    /// Sets the last plan, e.g. one handed back by a stateless client.
+    pub fn set_last_plan(&mut self, plan: Option<Vec<Vec<usize>>>) {
+        self.last = plan;
+    }
+
+    fn finish(&mut self, problem: &Problem<'_>, sequences: Vec<Vec<usize>>, mut report: SolveReport, t0: Instant) -> Plan {
+        let predicted = rollout_fleet(problem.scene, problem.poses, &sequences);
+        report.predicted_cost = predicted_cost(&predicted, problem.references);
+        report.total_time_s = t0.elapsed().as_secs_f64();
+        self.last = Some(sequences.clone());
+        Plan {
+            sequences,
+            predicted,
+            report,
+        }
+    }
+}
+
+impl Controller for MilpController {
+    fn name(&self) -> &str {
+        match self.settings.facets {
+            FacetStrategy::Disjunctive => "milp",
+            FacetStrategy::Fixed => "fixed-facet",
+        }
+    }
+
+    fn reset(&mut self) {
+        self.last = None;
+    }
+
+    fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan> {
+        problem.validate()?;
+        let t0 = Instant::now();
+        let scene = problem.scene;
+        let n = problem.robots();
+        let horizon = self.settings.horizon;
+        let mut report = SolveReport {
+            status: SolveStatus::FallbackStop,
+            solver_status: None,
+            objective: None,
+            gap: None,
+            predicted_cost: 0.0,
+            build_time_s: 0.0,
+            solve_time_s: 0.0,
+            total_time_s: 0.0,
+            solves: 0,
+            size: ModelSize::default(),
+        };
+        let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+        if !fleet_clearance(scene, &now).is_safe() {
+            report.status = SolveStatus::InfeasibleStart;
+            let plan = escape_plan(problem, horizon);
+            return Ok(self.finish(problem, plan, report, t0));
+        }
+        let shifted = self
+            .last
+            .as_ref()
+            .filter(|l| l.len() == n && l.iter().all(|s| s.len() == horizon))
+            .map(|l| shift(l));
+        let mut nominal = shifted.clone().unwrap_or_else(|| vec![vec![STOP; horizon]; n]);
+        let options = SolverOptions {
+            threads: self.settings.threads,
+            time_limit_s: self.settings.time_limit_s,
+            mip_rel_gap: self.settings.mip_rel_gap,
+        };
+        for iteration in 0..=self.settings.relinearisations {
+            let tb = Instant::now();
+            let model = build(problem, &nominal, &self.settings)?;
+            report.size = ModelSize {
+                binaries: model.lp.integers(),
+                facet_binaries: model.lp.integers() - n * horizon * model.modes,
+                continuous: model.lp.columns.len() - model.lp.integers(),
+                rows: model.lp.rows.len(),
+            };
+            let start = self.settings.mip_start.then_some(model.start.as_slice());
+            let outcome = solve_highs(&model.lp, &options, start)?;
+            report.build_time_s += tb.elapsed().as_secs_f64() - outcome.solve_time_s;
+            report.solve_time_s += outcome.solve_time_s;
+            report.solves += 1;
+            report.solver_status = Some(outcome.status.as_str().to_string());
+            let Some(values) = outcome.values.as_ref() else {
+                break;
+            };
+            let sequences = model.sequences(values);
+            let rollouts = rollout_fleet(scene, problem.poses, &sequences);
+            if rollout_clearance(scene, problem.poses, &rollouts).is_safe() {
+                report.status = match (iteration, outcome.status) {
+                    (0, LpStatus::Optimal) => SolveStatus::Optimal,
+                    (0, _) => SolveStatus::TimeLimited,
+                    _ => SolveStatus::Relinearised,
+                };
+                report.objective = outcome.objective;
+                report.gap = outcome.gap;
+                return Ok(self.finish(problem, sequences, report, t0));
+            }
+            nominal = sequences;
+        }
+        if let Some(prev) = shifted {
+            let rollouts = rollout_fleet(scene, problem.poses, &prev);
+            if rollout_clearance(scene, problem.poses, &rollouts).is_safe() {
+                report.status = SolveStatus::FallbackPrevious;
+                return Ok(self.finish(problem, prev, report, t0));
+            }
+        }
+        report.status = SolveStatus::FallbackStop;
+        Ok(self.finish(problem, vec![vec![STOP; horizon]; n], report, t0))
+    }
+}

@@ -1,0 +1,170 @@
+//! The typed problem: the scene (robot, modes, arena, obstacles, sample time) and one
+//! sample's fleet state (measured poses and current references).
+
+use crate::error::{check_positive, Error, Result};
+use crate::geometry::{Arena, Circle};
+use crate::model::{Point, Pose, RobotParams};
+use crate::modes::ModeLibrary;
+use serde::{Deserialize, Serialize};
+
+/// What stays fixed over a run: the robots, their modes, the arena and the obstacles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Parameters shared by every robot of the fleet.
+    pub robot: RobotParams,
+    /// The motion modes.
+    pub modes: ModeLibrary,
+    /// Sample time T (s). Robotarium default 0.033.
+    pub sample_time_s: f64,
+    /// The arena.
+    pub arena: Arena,
+    /// Static circular obstacles.
+    pub obstacles: Vec<Circle>,
+}
+
+impl Scene {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        self.robot.validate("robot.")?;
+        self.modes.validate(&self.robot)?;
+        check_positive("sample_time_s", self.sample_time_s)?;
+        self.arena.validate("arena.")?;
+        for (j, o) in self.obstacles.iter().enumerate() {
+            o.validate(&format!("obstacles[{j}]."))?;
+        }
+        Ok(())
+    }
+}
+
+/// One sample's problem: the scene, every robot's measured pose and its current reference.
+#[derive(Debug, Clone, Copy)]
+pub struct Problem<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Measured poses x~_k, one per robot.
+    pub poses: &'a [Pose],
+    /// Current reference point p_ref_s of each robot.
+    pub references: &'a [Point],
+}
+
+impl Problem<'_> {
+    /// Number of robots n.
+    pub fn robots(&self) -> usize {
+        self.poses.len()
+    }
+
+    /// Checks counts and finiteness (the scene is validated once, by its owner).
+    pub fn validate(&self) -> Result<()> {
+        if self.poses.is_empty() {
+            return Err(Error::invalid("robots", "at least one robot is needed"));
+        }
+        if self.references.len() != self.poses.len() {
+            return Err(Error::invalid(
+                "references",
+                format!("has {} entries for {} robots", self.references.len(), self.poses.len()),
+            ));
+        }
+        for (i, p) in self.poses.iter().enumerate() {
+            p.validate(&format!("robots[{i}]."))?;
+        }
+        for (i, r) in self.references.iter().enumerate() {
+            r.validate(&format!("references[{i}]."))?;
+        }
+        Ok(())
+    }
+}
+
+/// Signed clearances of a fleet configuration on the true circles: negative means overlap.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Clearance {
+    /// Smallest robot-to-obstacle clearance (m), +inf without obstacles.
+    pub obstacle_m: f64,
+    /// Smallest robot-to-robot clearance (m), +inf with one robot.
+    pub robot_m: f64,
+    /// Smallest robot-to-wall clearance (m).
+    pub arena_m: f64,
+}
+
+impl Clearance {
+    /// Nothing in sight: every clearance +inf.
+    pub const UNBOUNDED: Clearance = Clearance {
+        obstacle_m: f64::INFINITY,
+        robot_m: f64::INFINITY,
+        arena_m: f64::INFINITY,
+    };
+    /// The component-wise minimum.
+    pub fn min(self, other: Clearance) -> Clearance {
+        Clearance {
+            obstacle_m: self.obstacle_m.min(other.obstacle_m),
+            robot_m: self.robot_m.min(other.robot_m),
+            arena_m: self.arena_m.min(other.arena_m),
+        }
+    }
+    /// The smallest of the three clearances.
+    pub fn smallest(&self) -> f64 {
+        self.obstacle_m.min(self.robot_m).min(self.arena_m)
+    }
+    /// True when nothing overlaps and every robot is inside the arena.
+    pub fn is_safe(&self) -> bool {
+        self.obstacle_m > 0.0 && self.robot_m > 0.0 && self.arena_m >= 0.0
+    }
+}
+
+/// Clearance of robot `i` alone (obstacles, other robots, walls), everyone standing still.
+pub fn robot_clearance(scene: &Scene, positions: &[Point], i: usize) -> Clearance {
+    swept_robot_clearance(scene, positions, positions, i)
+}
+
+/// Clearance of the whole fleet: the minimum over robots.
+pub fn fleet_clearance(scene: &Scene, positions: &[Point]) -> Clearance {
+    (0..positions.len())
+        .map(|i| robot_clearance(scene, positions, i))
+        .fold(Clearance::UNBOUNDED, Clearance::min)
+}
+
+/// Clearance of robot `i` along a motion: every robot moves linearly from `from[k]` to
+/// `to[k]` over the same interval; returns the smallest clearances robot `i` reaches during
+/// it (a crossing between the two end points is caught).
+pub fn swept_robot_clearance(scene: &Scene, from: &[Point], to: &[Point], i: usize) -> Clearance {
+    use crate::geometry::{moving_points_min_distance, segment_point_distance};
+    let r = scene.robot.radius_m;
+    let (a, b) = (&from[i], &to[i]);
+    let obstacle_m = scene
+        .obstacles
+        .iter()
+        .map(|o| segment_point_distance(a, b, &o.centre()) - r - o.radius_m)
+        .fold(f64::INFINITY, f64::min);
+    let robot_m = (0..from.len())
+        .filter(|&j| j != i)
+        .map(|j| moving_points_min_distance(a, b, &from[j], &to[j]) - 2.0 * r)
+        .fold(f64::INFINITY, f64::min);
+    // the box is convex: a segment's extreme is at an end point
+    let arena_m = scene.arena.clearance(a, r).min(scene.arena.clearance(b, r));
+    Clearance {
+        obstacle_m,
+        robot_m,
+        arena_m,
+    }
+}
+
+/// Clearance of the whole fleet along a motion: the minimum of [`swept_robot_clearance`].
+pub fn swept_clearance(scene: &Scene, from: &[Point], to: &[Point]) -> Clearance {
+    (0..from.len())
+        .map(|i| swept_robot_clearance(scene, from, to, i))
+        .fold(Clearance::UNBOUNDED, Clearance::min)
+}
+
+/// Smallest clearances along a fleet rollout: `start` then the poses after each step,
+/// `rollouts[i][t]`, checked on the segments between consecutive steps.
+pub fn rollout_clearance(scene: &Scene, start: &[Pose], rollouts: &[Vec<Pose>]) -> Clearance {
+    let steps = rollouts.iter().map(Vec::len).min().unwrap_or(0);
+    let mut prev: Vec<Point> = start.iter().map(Pose::point).collect();
+    let mut worst = fleet_clearance(scene, &prev);
+    for t in 0..steps {
+        let next: Vec<Point> = rollouts.iter().map(|r| r[t].point()).collect();
+        worst = worst.min(swept_clearance(scene, &prev, &next));
+        prev = next;
+    }
+    worst
+}

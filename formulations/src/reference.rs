@@ -1,0 +1,256 @@
+//! Reference tracking: preprocessing (8), initial index (9) and the state-dependent index
+//! update with epsilon, wrapping round a closed path.
+
+use crate::error::{check_positive, Error, Result};
+use crate::geometry::Circle;
+use crate::model::Point;
+use serde::{Deserialize, Serialize};
+
+/// Settings of the reference logic.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReferenceSettings {
+    /// epsilon: the index advances when the robot is closer than this to its reference (m).
+    pub epsilon_m: f64,
+    /// Extra inflation of the obstacles in preprocessing, on top of the robot radius (m).
+    /// 0 is the paper's (8); the controllers set it to their safety margin so that every kept
+    /// point is reachable by a robot that keeps the margin.
+    pub inflation_m: f64,
+    /// Deadlock rule: when the distance to the reference has not improved by
+    /// `stall_progress_m` for this many samples, the robot moves on to the next point
+    /// (0 turns the rule off). See the README's "Deadlock" section.
+    pub stall_samples: u32,
+    /// Improvement of the best distance that counts as progress (m).
+    pub stall_progress_m: f64,
+}
+
+impl Default for ReferenceSettings {
+    fn default() -> Self {
+        Self {
+            epsilon_m: 0.05,
+            inflation_m: 0.0,
+            stall_samples: 90,
+            stall_progress_m: 0.005,
+        }
+    }
+}
+
+impl ReferenceSettings {
+    /// Checks every field.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_positive(&format!("{prefix}epsilon_m"), self.epsilon_m)?;
+        crate::error::check_non_negative(&format!("{prefix}inflation_m"), self.inflation_m)?;
+        crate::error::check_non_negative(&format!("{prefix}stall_progress_m"), self.stall_progress_m)
+    }
+}
+
+/// The preprocessed path X_rch: the reference points that lie outside every obstacle
+/// inflated by the robot radius (8), in path order. The path is closed: after the last
+/// point comes the first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReferencePath {
+    /// The kept points, in path order.
+    pub points: Vec<Point>,
+    /// For each kept point, its index in the original path.
+    pub source_index: Vec<usize>,
+}
+
+impl ReferencePath {
+    /// (8): keeps the points p with ||p - c_j|| > r + r_obs_j + `inflation_m` for every j.
+    pub fn preprocess(
+        points: &[Point],
+        obstacles: &[Circle],
+        robot_radius_m: f64,
+        inflation_m: f64,
+    ) -> Result<Self> {
+        for (k, p) in points.iter().enumerate() {
+            p.validate(&format!("path[{k}]."))?;
+        }
+        let mut kept = Vec::new();
+        let mut source = Vec::new();
+        for (k, p) in points.iter().enumerate() {
+            let clear = obstacles
+                .iter()
+                .all(|o| p.distance(&o.centre()) > robot_radius_m + o.radius_m + inflation_m);
+            if clear {
+                kept.push(*p);
+                source.push(k);
+            }
+        }
+        if kept.is_empty() {
+            return Err(Error::invalid("path", "every reference point lies inside an obstacle"));
+        }
+        Ok(Self {
+            points: kept,
+            source_index: source,
+        })
+    }
+
+    /// Number of kept points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// True when no point is kept (never true after `preprocess`).
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// (9): the index of the kept point nearest to `p`.
+    pub fn nearest_index(&self, p: &Point) -> usize {
+        self.points
+            .iter()
+            .enumerate()
+            .fold((0, f64::INFINITY), |best, (k, q)| {
+                let d = q.distance(p);
+                if d < best.1 {
+                    (k, d)
+                } else {
+                    best
+                }
+            })
+            .0
+    }
+
+    /// The index after `index`, wrapping round the closed path.
+    pub fn next_index(&self, index: usize) -> usize {
+        (index + 1) % self.points.len()
+    }
+}
+
+/// How a tracker's index last moved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Advance {
+    /// The index did not move.
+    Held,
+    /// The robot came within epsilon of its reference.
+    Reached,
+    /// The stall rule moved the index on.
+    Skipped,
+}
+
+/// One robot's reference index s, owned by a simulation or a service session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceTracker {
+    /// Current index s into the preprocessed path.
+    pub index: usize,
+    /// Points reached within epsilon so far.
+    pub reached: u64,
+    /// Points passed over by the stall rule so far.
+    pub skipped: u64,
+    best_distance_m: f64,
+    samples_without_progress: u32,
+}
+
+impl ReferenceTracker {
+    /// Starts at the initial index (9) for a robot at `start`.
+    pub fn new(path: &ReferencePath, start: &Point) -> Self {
+        Self::at(path.nearest_index(start))
+    }
+
+    /// Starts at a given index (e.g. handed back by a stateless client).
+    pub fn at(index: usize) -> Self {
+        Self {
+            index,
+            reached: 0,
+            skipped: 0,
+            best_distance_m: f64::INFINITY,
+            samples_without_progress: 0,
+        }
+    }
+
+    /// The current reference point.
+    pub fn reference<'a>(&self, path: &'a ReferencePath) -> &'a Point {
+        &path.points[self.index % path.len()]
+    }
+
+    /// The state-dependent update at one sample: advance (wrapping) when
+    /// ||p - p_ref_s|| < epsilon, or when the stall rule fires.
+    pub fn update(&mut self, path: &ReferencePath, p: &Point, settings: &ReferenceSettings) -> Advance {
+        let d = p.distance(self.reference(path));
+        if d < settings.epsilon_m {
+            self.move_on(path);
+            self.reached += 1;
+            return Advance::Reached;
+        }
+        if d < self.best_distance_m - settings.stall_progress_m {
+            self.best_distance_m = d;
+            self.samples_without_progress = 0;
+        } else {
+            self.samples_without_progress += 1;
+        }
+        if settings.stall_samples > 0 && self.samples_without_progress >= settings.stall_samples {
+            self.move_on(path);
+            self.skipped += 1;
+            return Advance::Skipped;
+        }
+        Advance::Held
+    }
+
+    fn move_on(&mut self, path: &ReferencePath) {
+        self.index = path.next_index(self.index);
+        self.best_distance_m = f64::INFINITY;
+        self.samples_without_progress = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> Vec<Point> {
+        (0..8).map(|k| Point::new(k as f64 * 0.1, 0.0)).collect()
+    }
+
+    #[test]
+    fn preprocessing_removes_exactly_the_covered_points() {
+        // Obstacle at (0.35, 0) radius 0.1, robot radius 0.055: covers |x - 0.35| < 0.155,
+        // i.e. the points at 0.2, 0.3, 0.4, 0.5 (0.2 is 0.15 away: covered; 0.5 is 0.15: covered).
+        let obs = [Circle::new(0.35, 0.0, 0.1)];
+        let path = ReferencePath::preprocess(&square(), &obs, 0.055, 0.0).expect("path");
+        assert_eq!(path.source_index, vec![0, 1, 6, 7]);
+        // Boundary: a point exactly at r + r_obs is removed (8) needs strictly greater.
+        let pts = [Point::new(0.155, 0.0), Point::new(0.1551, 0.0)];
+        let path = ReferencePath::preprocess(&pts, &[Circle::new(0.0, 0.0, 0.1)], 0.055, 0.0).expect("path");
+        assert_eq!(path.source_index, vec![1]);
+    }
+
+    #[test]
+    fn everything_covered_is_an_error() {
+        let err = ReferencePath::preprocess(&square(), &[Circle::new(0.35, 0.0, 1.0)], 0.055, 0.0).unwrap_err();
+        assert!(err.to_string().contains("path"));
+    }
+
+    #[test]
+    fn initial_index_is_the_nearest_kept_point() {
+        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        assert_eq!(ReferenceTracker::new(&path, &Point::new(0.33, 0.2)).index, 3);
+    }
+
+    #[test]
+    fn update_advances_and_wraps() {
+        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let s = ReferenceSettings::default();
+        let mut t = ReferenceTracker::at(7);
+        assert_eq!(t.update(&path, &Point::new(0.0, 0.5), &s), Advance::Held);
+        assert_eq!(t.index, 7);
+        assert_eq!(t.update(&path, &Point::new(0.69, 0.01), &s), Advance::Reached);
+        assert_eq!(t.index, 0);
+        assert_eq!(t.reached, 1);
+    }
+
+    #[test]
+    fn stall_rule_moves_on_after_no_progress() {
+        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let s = ReferenceSettings {
+            stall_samples: 3,
+            ..Default::default()
+        };
+        let mut t = ReferenceTracker::at(2);
+        let p = Point::new(0.2, 0.5);
+        let got: Vec<Advance> = (0..4).map(|_| t.update(&path, &p, &s)).collect();
+        assert_eq!(got, vec![Advance::Held, Advance::Held, Advance::Held, Advance::Skipped]);
+        assert_eq!((t.index, t.skipped), (3, 1));
+    }
+}

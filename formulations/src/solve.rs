@@ -1,0 +1,157 @@
+//! Solving a [`LinearModel`] with HiGHS, through good_lp's model construction.
+
+use crate::error::{Error, Result};
+use crate::lp::LinearModel;
+use good_lp::{solvers::highs::highs, variable, Expression, ProblemVariables, SolverModel, Variable};
+use highs::{HighsModelStatus, HighsSolutionStatus};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+fn set_option<V: highs::HighsOptionValue>(model: &mut highs::Model, key: &str, value: V) -> Result<()> {
+    model
+        .try_set_option(key, value)
+        .map_err(|e| Error::Solver(format!("HiGHS option `{key}`: {e:?}")))
+}
+
+/// Solver options for one solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// HiGHS threads.
+    pub threads: u32,
+    /// Time limit (s).
+    pub time_limit_s: f64,
+    /// Relative MIP gap.
+    pub mip_rel_gap: f64,
+}
+
+/// How a solve ended, in the solver's terms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LpStatus {
+    /// Optimal within the gap.
+    Optimal,
+    /// Time limit reached with an incumbent.
+    TimeLimitWithIncumbent,
+    /// Time limit reached without any feasible point.
+    TimeLimitWithoutIncumbent,
+    /// Proven infeasible.
+    Infeasible,
+    /// Anything else HiGHS reported (unbounded, solve error, ...).
+    Failed,
+}
+
+impl LpStatus {
+    /// The snake_case name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LpStatus::Optimal => "optimal",
+            LpStatus::TimeLimitWithIncumbent => "time_limit_with_incumbent",
+            LpStatus::TimeLimitWithoutIncumbent => "time_limit_without_incumbent",
+            LpStatus::Infeasible => "infeasible",
+            LpStatus::Failed => "failed",
+        }
+    }
+}
+
+/// The outcome of one solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LpOutcome {
+    /// How it ended.
+    pub status: LpStatus,
+    /// Column values, when a feasible point exists.
+    pub values: Option<Vec<f64>>,
+    /// Objective, when a feasible point exists.
+    pub objective: Option<f64>,
+    /// Relative MIP gap, when reported.
+    pub gap: Option<f64>,
+    /// Time to hand the model to HiGHS (s).
+    pub load_time_s: f64,
+    /// Time inside HiGHS (s).
+    pub solve_time_s: f64,
+}
+
+/// Solves `lp` with HiGHS. `start` (every column's value) is passed as a MIP start.
+pub fn solve_highs(lp: &LinearModel, options: &SolverOptions, start: Option<&[f64]>) -> Result<LpOutcome> {
+    let t0 = Instant::now();
+    let mut vars = ProblemVariables::new();
+    let cols: Vec<Variable> = lp
+        .columns
+        .iter()
+        .map(|c| {
+            let def = variable().min(c.lower).max(c.upper);
+            vars.add(if c.integer { def.integer() } else { def })
+        })
+        .collect();
+    let objective: Expression = lp
+        .columns
+        .iter()
+        .zip(&cols)
+        .filter(|(c, _)| c.cost != 0.0)
+        .map(|(c, v)| c.cost * *v)
+        .sum();
+    let mut problem = vars.minimise(objective).using(highs);
+    for row in &lp.rows {
+        let mut e = Expression::with_capacity(row.terms.len());
+        for &(c, a) in &row.terms {
+            e.add_mul(a, cols[c]);
+        }
+        if row.lower == row.upper {
+            problem.add_constraint(e.eq(row.lower));
+        } else {
+            if row.lower.is_finite() {
+                problem.add_constraint(e.clone().geq(row.lower));
+            }
+            if row.upper.is_finite() {
+                problem.add_constraint(e.leq(row.upper));
+            }
+        }
+    }
+    let mut model = problem
+        .try_into_inner()
+        .map_err(|e| Error::Solver(format!("HiGHS rejected the model: {e}")))?;
+    set_option(&mut model, "output_flag", false)?;
+    set_option(&mut model, "threads", options.threads as i32)?;
+    set_option(&mut model, "time_limit", options.time_limit_s)?;
+    set_option(&mut model, "mip_rel_gap", options.mip_rel_gap)?;
+    if let Some(x) = start {
+        if x.len() == lp.columns.len() {
+            model
+                .try_set_solution(Some(x), None, None, None)
+                .map_err(|e| Error::Solver(format!("HiGHS MIP start: {e:?}")))?;
+        }
+    }
+    let load_time_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let solved = model
+        .try_solve()
+        .map_err(|e| Error::Solver(format!("HiGHS failed to run: {e:?}")))?;
+    let solve_time_s = t1.elapsed().as_secs_f64();
+    let feasible = solved.primal_solution_status() == HighsSolutionStatus::Feasible;
+    let status = match solved.status() {
+        HighsModelStatus::Optimal => LpStatus::Optimal,
+        HighsModelStatus::ReachedTimeLimit
+        | HighsModelStatus::ReachedIterationLimit
+        | HighsModelStatus::ReachedSolutionLimit
+        | HighsModelStatus::ReachedInterrupt => {
+            if feasible {
+                LpStatus::TimeLimitWithIncumbent
+            } else {
+                LpStatus::TimeLimitWithoutIncumbent
+            }
+        }
+        HighsModelStatus::Infeasible | HighsModelStatus::UnboundedOrInfeasible => LpStatus::Infeasible,
+        _ => LpStatus::Failed,
+    };
+    let has_point = feasible && matches!(status, LpStatus::Optimal | LpStatus::TimeLimitWithIncumbent);
+    let values = has_point.then(|| solved.get_solution().columns().to_vec());
+    let objective = has_point.then(|| solved.objective_value());
+    let gap = has_point.then(|| solved.mip_gap()).filter(|g| g.is_finite());
+    Ok(LpOutcome {
+        status,
+        values,
+        objective,
+        gap,
+        load_time_s,
+        solve_time_s,
+    })
+}
