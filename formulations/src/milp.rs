@@ -42,14 +42,20 @@ pub struct MilpSettings {
     pub facets: FacetStrategy,
     /// HiGHS threads.
     pub threads: u32,
-    /// HiGHS time limit per solve (s).
+    /// Time budget of one controller call, all solves together (s); each HiGHS solve gets
+    /// what is left of it.
     pub time_limit_s: f64,
+    /// Run HiGHS's presolve (off by default: on these small models it costs more than it saves).
+    pub presolve: bool,
     /// HiGHS relative MIP gap.
     pub mip_rel_gap: f64,
     /// Re-linearise and solve again at most this many times when the exact check fails.
     pub relinearisations: u32,
     /// Give HiGHS the last trajectory as a MIP start.
     pub mip_start: bool,
+    /// Weight of the terminal heading cost-to-go w * |theta_N - bearing to the reference|
+    /// (m/rad); 0 gives the paper's pure distance cost. See the README's "Deadlock" section.
+    pub terminal_heading_weight_m_per_rad: f64,
 }
 
 impl Default for MilpSettings {
@@ -63,9 +69,11 @@ impl Default for MilpSettings {
             facets: FacetStrategy::Disjunctive,
             threads: 1,
             time_limit_s: 0.01,
-            mip_rel_gap: 1e-4,
+            presolve: false,
+            mip_rel_gap: 1e-3,
             relinearisations: 3,
             mip_start: true,
+            terminal_heading_weight_m_per_rad: 0.1,
         }
     }
 }
@@ -100,6 +108,7 @@ impl MilpSettings {
         if self.mip_rel_gap >= 1.0 {
             return Err(Error::invalid("settings.mip_rel_gap", "must be below 1"));
         }
+        check_non_negative("settings.terminal_heading_weight_m_per_rad", self.terminal_heading_weight_m_per_rad)?;
         if self.relinearisations > 10 {
             return Err(Error::invalid("settings.relinearisations", "must be at most 10"));
         }
@@ -401,6 +410,27 @@ impl Builder {
     }
 }
 
+/// The cost directions that can be the active (largest) one for some reachable position.
+///
+/// The error p_t - p_ref lies within `reach` of p_k - p_ref, so its angle lies within
+/// asin(reach / |p_k - p_ref|) of that vector's angle; the largest h_q . e is reached at the
+/// direction nearest to e's angle, at most pi / n_cost away. Keeping the directions within
+/// the sum of the two angles keeps the epigraph exact.
+pub fn cone_directions<'d>(dirs: &'d [[f64; 2]], now: &Point, reference: &Point, reach: f64) -> impl Iterator<Item = &'d [f64; 2]> + 'd {
+    let (ex, ey) = (now.x_m - reference.x_m, now.y_m - reference.y_m);
+    let d = ex.hypot(ey);
+    let half = if d > reach {
+        (reach / d).asin() + std::f64::consts::PI / dirs.len() as f64 + 1e-9
+    } else {
+        std::f64::consts::PI + 1.0
+    };
+    let phi = ey.atan2(ex);
+    dirs.iter().filter(move |h| {
+        let a = h[1].atan2(h[0]);
+        crate::model::wrap_angle(a - phi).abs() <= half
+    })
+}
+
 /// Builds the MILP for one sample. `nominal[i]` is robot i's last trajectory (N modes): the
 /// linearisation point and the MIP start.
 pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSettings) -> Result<MilpModel> {
@@ -470,7 +500,7 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
             b.start.push(start_e);
             let (xc, xa) = &preds[i].x[t];
             let (yc, ya) = &preds[i].y[t];
-            for h in &cost_dirs {
+            for h in cone_directions(&cost_dirs, &problem.poses[i].point(), &rf, preds[i].reach[t]) {
                 // e - h . a >= h . (c - ref)
                 let mut terms = vec![(e, 1.0)];
                 for k in 0..width {
@@ -481,6 +511,36 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
                 }
                 b.lp.add_row(RowKind::CostEpigraph, terms, h[0] * (xc - rf.x_m) + h[1] * (yc - rf.y_m), f64::INFINITY);
             }
+        }
+    }
+    // terminal heading cost-to-go: h_i >= |theta_N - bearing|, bearing taken at the nominal
+    // end point and unwrapped next to the nominal heading (linear: heading is exact)
+    let w_heading = settings.terminal_heading_weight_m_per_rad;
+    if w_heading > 0.0 {
+        let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
+        for i in 0..n {
+            let rf = problem.references[i];
+            let end = preds[i].nominal[horizon - 1];
+            if end.distance(&rf) < 1e-3 {
+                continue;
+            }
+            let th0 = problem.poses[i].theta_rad;
+            let th_bar_end = th0 + nominal[i].iter().map(|&s| dt * speeds[s].omega_radps).sum::<f64>();
+            let raw = (rf.y_m - end.y_m).atan2(rf.x_m - end.x_m);
+            let bearing = th_bar_end + crate::model::wrap_angle(raw - th_bar_end);
+            let hcol = b.lp.add_column(0.0, f64::INFINITY, false, w_heading);
+            b.start.push((th_bar_end - bearing).abs());
+            let turn: Vec<(usize, f64)> = (0..horizon)
+                .flat_map(|t| (0..m).map(move |s| (t, s)))
+                .map(|(t, s)| ((i * horizon + t) * m + s, dt * speeds[s].omega_radps))
+                .collect();
+            // h - (th0 + turn - bearing) >= 0 and h + (th0 + turn - bearing) >= 0
+            let mut minus = vec![(hcol, 1.0)];
+            minus.extend(turn.iter().map(|&(c, a)| (c, -a)));
+            b.lp.add_row(RowKind::CostEpigraph, minus, th0 - bearing, f64::INFINITY);
+            let mut plus = vec![(hcol, 1.0)];
+            plus.extend(turn.iter().copied());
+            b.lp.add_row(RowKind::CostEpigraph, plus, bearing - th0, f64::INFINITY);
         }
     }
     // arena walls, shrunk by the radius

@@ -10,6 +10,9 @@ use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
 use crate::solve::{solve_highs, LpStatus, SolverOptions};
 use std::time::Instant;
 
+/// A solve is not started with less than this left of the call's budget (s).
+pub const MIN_SOLVE_S: f64 = 2e-4;
+
 /// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the
 /// last plan between calls: the linearisation point, the MIP start and the fallback.
 #[derive(Debug, Clone)]
@@ -48,14 +51,16 @@ pub fn shift(sequences: &[Vec<usize>]) -> Vec<Vec<usize>> {
         .collect()
 }
 
-/// Plan for a start in contact: each robot in contact takes the two-mode sequence
-/// (a, b, b, ...) whose rollout ends with the largest clearance, if that beats its present
-/// clearance, else stops; every other robot stops. Stopping the others keeps the escape
-/// from running into them; spinning first lets a robot turn away before it drives.
+/// Plan for a start in contact. Each robot in contact takes the two-mode sequence
+/// (a, b, b, ...) whose rollout ends with the largest clearance, when that beats its present
+/// clearance; when none does (e.g. it faces the obstacle and has no reverse mode) it spins on
+/// the spot towards the way out, which leaves its position, and so every clearance, as it
+/// is. Every other robot stops, so that the escape cannot run into it.
 pub fn escape_plan(problem: &Problem<'_>, horizon: usize) -> Vec<Vec<usize>> {
     let scene = problem.scene;
     let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
     let m = scene.modes.len();
+    let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
     (0..problem.robots())
         .map(|i| {
             let current = robot_clearance(scene, &now, i);
@@ -63,7 +68,7 @@ pub fn escape_plan(problem: &Problem<'_>, horizon: usize) -> Vec<Vec<usize>> {
             if current.is_safe() {
                 return stop;
             }
-            let mut best = (current.smallest(), stop);
+            let mut best: Option<(f64, Vec<usize>)> = None;
             for a in 0..m {
                 for b in 0..m {
                     let mut seq = vec![b; horizon];
@@ -74,14 +79,57 @@ pub fn escape_plan(problem: &Problem<'_>, horizon: usize) -> Vec<Vec<usize>> {
                         pts[i] = last.point();
                     }
                     let c = robot_clearance(scene, &pts, i).smallest();
-                    if c > best.0 {
-                        best = (c, seq);
+                    if c > current.smallest() && best.as_ref().is_none_or(|(bc, _)| c > *bc) {
+                        best = Some((c, seq));
                     }
                 }
             }
-            best.1
+            if let Some((_, seq)) = best {
+                return seq;
+            }
+            // spin towards the way out: away from whatever is closest
+            let out = way_out(scene, &now, i);
+            let err = crate::model::wrap_angle(out - problem.poses[i].theta_rad);
+            let spin = (0..m)
+                .filter(|&k| speeds[k].v_mps == 0.0 && speeds[k].omega_radps != 0.0)
+                .max_by(|&a, &b| (speeds[a].omega_radps * err).total_cmp(&(speeds[b].omega_radps * err)));
+            match spin {
+                Some(k) if err.abs() > 0.1 => vec![k; horizon],
+                _ => stop,
+            }
         })
         .collect()
+}
+
+/// The direction (rad) that leads robot `i` away from the nearest thing it touches.
+fn way_out(scene: &Scene, positions: &[Point], i: usize) -> f64 {
+    let p = positions[i];
+    let r = scene.robot.radius_m;
+    let mut best = (f64::INFINITY, 0.0);
+    for o in &scene.obstacles {
+        let c = p.distance(&o.centre()) - r - o.radius_m;
+        if c < best.0 {
+            best = (c, (p.y_m - o.y_m).atan2(p.x_m - o.x_m));
+        }
+    }
+    for (j, q) in positions.iter().enumerate() {
+        let c = p.distance(q) - 2.0 * r;
+        if j != i && c < best.0 {
+            best = (c, (p.y_m - q.y_m).atan2(p.x_m - q.x_m));
+        }
+    }
+    let a = scene.arena;
+    for (c, dir) in [
+        (p.x_m - a.x_min_m - r, 0.0),
+        (a.x_max_m - p.x_m - r, std::f64::consts::PI),
+        (p.y_m - a.y_min_m - r, std::f64::consts::FRAC_PI_2),
+        (a.y_max_m - p.y_m - r, -std::f64::consts::FRAC_PI_2),
+    ] {
+        if c < best.0 {
+            best = (c, dir);
+        }
+    }
+    best.1
 }
 
 impl MilpController {
@@ -165,8 +213,20 @@ impl Controller for MilpController {
             threads: self.settings.threads,
             time_limit_s: self.settings.time_limit_s,
             mip_rel_gap: self.settings.mip_rel_gap,
+            presolve: self.settings.presolve,
         };
+        // `time_limit_s` is the budget of the whole call: every solve gets what is left.
+        let budget_s = self.settings.time_limit_s;
         for iteration in 0..=self.settings.relinearisations {
+            let left_s = budget_s - t0.elapsed().as_secs_f64();
+            if left_s < MIN_SOLVE_S {
+                report.solver_status = Some("call_budget_spent".into());
+                break;
+            }
+            let options = SolverOptions {
+                time_limit_s: left_s,
+                ..options
+            };
             let tb = Instant::now();
             let model = build(problem, &nominal, &self.settings)?;
             report.size = ModelSize {

@@ -22,6 +22,8 @@ pub struct SolverOptions {
     pub time_limit_s: f64,
     /// Relative MIP gap.
     pub mip_rel_gap: f64,
+    /// Run HiGHS's presolve.
+    pub presolve: bool,
 }
 
 /// How a solve ended, in the solver's terms.
@@ -109,10 +111,26 @@ pub fn solve_highs(lp: &LinearModel, options: &SolverOptions, start: Option<&[f6
     let mut model = problem
         .try_into_inner()
         .map_err(|e| Error::Solver(format!("HiGHS rejected the model: {e}")))?;
-    set_option(&mut model, "output_flag", false)?;
+    // SMPC_HIGHS_LOG=1 shows HiGHS's own log, for diagnosing a slow or odd solve.
+    let log = std::env::var_os("SMPC_HIGHS_LOG").is_some();
+    set_option(&mut model, "output_flag", log)?;
+    set_option(&mut model, "log_to_console", log)?;
     set_option(&mut model, "threads", options.threads as i32)?;
     set_option(&mut model, "time_limit", options.time_limit_s)?;
     set_option(&mut model, "mip_rel_gap", options.mip_rel_gap)?;
+    set_option(&mut model, "presolve", if options.presolve { "choose" } else { "off" })?;
+    // feasibility jump costs milliseconds of set-up on every solve and the MIP start
+    // already gives an incumbent
+    set_option(&mut model, "mip_heuristic_run_feasibility_jump", false)?;
+    if let Ok(extra) = std::env::var("SMPC_HIGHS_OPTS") {
+        for kv in extra.split(',').filter(|s| !s.is_empty()) {
+            let (k, v) = kv.split_once('=').unwrap_or((kv, ""));
+            if let Ok(b) = v.parse::<bool>() { set_option(&mut model, k, b)?; }
+            else if let Ok(i) = v.parse::<i32>() { set_option(&mut model, k, i)?; }
+            else if let Ok(f) = v.parse::<f64>() { set_option(&mut model, k, f)?; }
+            else { set_option(&mut model, k, v)?; }
+        }
+    }
     if let Some(x) = start {
         if x.len() == lp.columns.len() {
             model

@@ -1,0 +1,213 @@
+//! The MILP formulation through the crate's public API.
+
+use proptest::prelude::*;
+use smpc_formulations::geometry::facet_normals;
+use smpc_formulations::milp::{build, Agent, FacetStrategy, MilpSettings};
+use smpc_formulations::mpc::{rollout_fleet, MilpController};
+use smpc_formulations::prelude::*;
+use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
+
+fn scene(obstacles: Vec<Circle>) -> Scene {
+    let robot = RobotParams::default();
+    Scene {
+        robot,
+        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+        sample_time_s: 0.033,
+        arena: Arena::default(),
+        obstacles,
+    }
+}
+
+#[test]
+fn linearised_prediction_equals_exact_at_the_nominal_modes() {
+    let sc = scene(vec![]);
+    let poses = [Pose::new(0.1, -0.2, 0.4), Pose::new(-0.6, 0.3, -2.0)];
+    let refs = [Point::new(0.8, 0.5), Point::new(-1.0, -0.5)];
+    let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+    let nominal = vec![vec![3, 4, 1, 5, 3], vec![2, 2, 3, 4, 0]];
+    let model = build(&problem, &nominal, &MilpSettings::default()).expect("model");
+    let x = model.assignment(&nominal);
+    let exact = rollout_fleet(&sc, &poses, &nominal);
+    for i in 0..2 {
+        for t in 0..5 {
+            let [px, py] = &model.positions[i][t];
+            assert!((px.eval(&x) - exact[i][t].x_m).abs() < 1e-12, "robot {i} step {t}");
+            assert!((py.eval(&x) - exact[i][t].y_m).abs() < 1e-12, "robot {i} step {t}");
+        }
+    }
+    // and close, but not equal, for other modes: first-order error only
+    let other = vec![vec![3, 3, 3, 3, 3], vec![1, 1, 1, 1, 1]];
+    let x = model.assignment(&other);
+    let exact = rollout_fleet(&sc, &poses, &other);
+    let err = (model.positions[0][4][0].eval(&x) - exact[0][4].x_m).abs();
+    assert!(err < 5e-3, "linearisation error {err}");
+}
+
+#[test]
+fn the_chosen_plan_satisfies_every_kept_row() {
+    let sc = scene(vec![Circle::new(0.0, 0.0, 0.15), Circle::new(0.5, 0.3, 0.1)]);
+    let poses = [Pose::new(-0.23, 0.0, 0.0), Pose::new(0.3, 0.1, 1.0), Pose::new(0.36, 0.15, 3.0)];
+    let refs = [Point::new(0.6, 0.0), Point::new(0.5, 0.6), Point::new(-0.5, 0.5)];
+    let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+    for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
+        let settings = MilpSettings { facets, time_limit_s: 1.0, ..Default::default() };
+        let model = build(&problem, &vec![vec![0; 5]; 3], &settings).expect("model");
+        assert!(model.lp.rows.iter().any(|r| r.kind == smpc_formulations::lp::RowKind::Obstacle));
+        let out = smpc_formulations::solve::solve_highs(
+            &model.lp,
+            &smpc_formulations::solve::SolverOptions { threads: 1, time_limit_s: 1.0, mip_rel_gap: 1e-6, presolve: false },
+            Some(&model.start),
+        )
+        .expect("solve");
+        let x = out.values.expect("a solution");
+        assert!(model.lp.max_violation(&x) < 1e-6, "{facets:?}: violation {}", model.lp.max_violation(&x));
+        if facets == FacetStrategy::Fixed {
+            assert_eq!(model.lp.integers(), 3 * 5 * 6, "fixed-facet has only mode binaries");
+        }
+    }
+}
+
+#[test]
+fn all_stop_start_is_feasible_for_the_model() {
+    // Remark 3.1: the all-stop plan satisfies every row (up to the cost epigraph's value).
+    let sc = scene(vec![Circle::new(0.0, 0.0, 0.15)]);
+    let poses = [Pose::new(-0.212, 0.0, 0.0), Pose::new(-0.212, 0.115, 0.0)];
+    let refs = [Point::new(0.6, 0.0), Point::new(0.6, 0.1)];
+    let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+    let model = build(&problem, &vec![vec![3; 5]; 2], &MilpSettings::default()).expect("model");
+    let mut x = model.start.clone();
+    let stop = model.assignment(&vec![vec![0; 5]; 2]);
+    let modes = 2 * 5 * model.modes;
+    x[..modes].copy_from_slice(&stop[..modes]);
+    for r in model.lp.rows.iter().filter(|r| {
+        !matches!(r.kind, smpc_formulations::lp::RowKind::CostEpigraph | smpc_formulations::lp::RowKind::Disjunction)
+            && !r.terms.iter().any(|&(c, _)| c >= modes)
+    }) {
+        assert!(r.violation(&x) < 1e-9, "{r:?}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn a_pruned_facet_holds_for_every_reachable_position(
+        x in -0.6f64..0.6, y in -0.5f64..0.5, th in -3.2f64..3.2,
+        nominal in proptest::collection::vec(0usize..6, 5),
+        seqs in proptest::collection::vec(proptest::collection::vec(0usize..6, 5), 8),
+    ) {
+        let obstacle = Circle::new(0.0, 0.0, 0.12);
+        prop_assume!(Point::new(x, y).distance(&obstacle.centre()) > 0.12 + 0.055);
+        let sc = scene(vec![obstacle]);
+        let poses = [Pose::new(x, y, th)];
+        let refs = [Point::new(0.9, 0.0)];
+        let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+        let model = build(&problem, &[nominal], &MilpSettings::default()).expect("model");
+        let normals = facet_normals(8);
+        for seq in &seqs {
+            let roll = sc.modes.rollout(&poses[0], seq, sc.robot.inter_wheel_m, sc.sample_time_s);
+            for f in &model.pruned {
+                prop_assert_eq!(f.agent, Agent::Obstacle(0));
+                let p = roll[f.step - 1];
+                let h = normals[f.facet];
+                let rho = h[0] * (p.x_m - obstacle.x_m) + h[1] * (p.y_m - obstacle.y_m);
+                prop_assert!(rho >= f.radius_m - 1e-12, "facet {} step {}: {} < {}", f.facet, f.step, rho, f.radius_m);
+            }
+        }
+    }
+}
+
+fn drive(sc: &Scene, poses: &mut [Pose], refs: &[Point], settings: MilpSettings, samples: usize) -> Vec<SolveStatus> {
+    let mut mpc = MilpController::new(settings).expect("controller");
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    let mut statuses = Vec::new();
+    for _ in 0..samples {
+        let plan = mpc.plan(&Problem { scene: sc, poses, references: refs }).expect("plan");
+        statuses.push(plan.report.status);
+        let next: Vec<Pose> = poses
+            .iter()
+            .enumerate()
+            .map(|(i, p)| smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s))
+            .collect();
+        let c = rollout_clearance(sc, poses, &next.iter().map(|p| vec![*p]).collect::<Vec<_>>());
+        assert!(c.is_safe(), "collision: {c:?}");
+        poses.copy_from_slice(&next);
+    }
+    statuses
+}
+
+#[test]
+fn two_robots_head_on_pass_or_wait_without_collision() {
+    let sc = scene(vec![]);
+    for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
+        let mut poses = [Pose::new(-0.4, 0.0, 0.0), Pose::new(0.4, 0.0, std::f64::consts::PI)];
+        let refs = [Point::new(0.6, 0.0), Point::new(-0.6, 0.0)];
+        let settings = MilpSettings { facets, time_limit_s: 0.05, ..Default::default() };
+        let statuses = drive(&sc, &mut poses, &refs, settings, 250);
+        assert!(statuses.iter().filter(|s| s.is_solved()).count() > 200, "{facets:?}: {statuses:?}");
+        // they made progress towards their goals
+        assert!(poses[0].x_m > -0.3 && poses[1].x_m < 0.3, "{facets:?}: {poses:?}");
+    }
+}
+
+#[test]
+fn a_start_in_collision_is_a_status_and_the_robot_backs_off() {
+    let sc = scene(vec![Circle::new(0.0, 0.0, 0.1)]);
+    // robot 0 overlaps the obstacle, facing it; robot 1 is fine
+    let mut poses = [Pose::new(0.14, 0.0, std::f64::consts::PI), Pose::new(-0.8, 0.5, 0.0)];
+    let refs = [Point::new(-0.5, 0.0), Point::new(-0.4, 0.5)];
+    let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    let start = fleet_clearance(&sc, &[poses[0].point()]).obstacle_m;
+    assert!(start < 0.0);
+    let mut escaped_after = None;
+    for k in 0..150 {
+        let plan = mpc.plan(&Problem { scene: &sc, poses: &poses, references: &refs }).expect("no error");
+        let before = fleet_clearance(&sc, &[poses[0].point()]).obstacle_m;
+        if before < 0.0 {
+            assert_eq!(plan.report.status, SolveStatus::InfeasibleStart);
+            assert_eq!(plan.sequences[1], vec![0; 5], "the robot not in contact stops");
+        }
+        for (p, i) in poses.iter_mut().zip(0..) {
+            *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
+        }
+        let after = fleet_clearance(&sc, &[poses[0].point()]).obstacle_m;
+        if before < 0.0 {
+            assert!(after >= before - 1e-12, "sample {k}: clearance fell {before} -> {after}");
+        } else if escaped_after.is_none() {
+            escaped_after = Some(k);
+        }
+    }
+    let k = escaped_after.expect("the robot got out of contact");
+    assert!(k < 100, "took {k} samples");
+}
+
+#[test]
+fn bad_settings_and_input_name_the_field() {
+    let sc = scene(vec![]);
+    let poses = [Pose::new(0.0, 0.0, 0.0)];
+    let refs = [Point::new(0.5, 0.0)];
+    let cases: Vec<(MilpSettings, &str)> = vec![
+        (MilpSettings { horizon: 0, ..Default::default() }, "settings.horizon"),
+        (MilpSettings { horizon: 1000, ..Default::default() }, "settings.horizon"),
+        (MilpSettings { n_pol: 2, ..Default::default() }, "settings.n_pol"),
+        (MilpSettings { time_limit_s: f64::NAN, ..Default::default() }, "settings.time_limit_s"),
+        (MilpSettings { proximity_radius_m: 0.1, ..Default::default() }, "settings.proximity_radius_m"),
+    ];
+    for (s, field) in cases {
+        let err = match MilpController::new(s.clone()) {
+            Err(e) => e,
+            Ok(mut c) => c.plan(&Problem { scene: &sc, poses: &poses, references: &refs }).expect_err(field),
+        };
+        assert!(matches!(&err, Error::InvalidField { field: f, .. } if f == field), "{field}: {err}");
+    }
+    let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
+    let nan = [Pose::new(f64::NAN, 0.0, 0.0)];
+    let err = mpc.plan(&Problem { scene: &sc, poses: &nan, references: &refs }).expect_err("nan");
+    assert!(err.to_string().contains("robots[0].x_m"), "{err}");
+    let mut bad = sc.clone();
+    bad.robot.radius_m = -0.1;
+    let err = bad.validate().expect_err("negative radius");
+    assert!(err.to_string().contains("robot.radius_m"), "{err}");
+    let err = mpc.plan(&Problem { scene: &sc, poses: &poses, references: &[] }).expect_err("count");
+    assert!(err.to_string().contains("references"), "{err}");
+}

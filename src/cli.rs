@@ -1,0 +1,192 @@
+//! The command line: `smpc simulate`, `smpc scenario`, `smpc bench`.
+
+use crate::controllers::{make_controller, ControllerKind};
+use crate::error::{Error, Result};
+use crate::output::write_run;
+use crate::paths::PathKind;
+use crate::plant::Profile;
+use crate::scenario::{GeneratorSettings, Scenario};
+use crate::sim::{simulate, SimOptions};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::modes::{ModeLibrary, ModePreset};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// smpc: switching MPC for collision-free path tracking of differential-drive robot teams.
+#[derive(Debug, Parser)]
+#[command(name = "smpc", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The sub-commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one controller in closed loop on one scenario and write metrics, trajectory and figures.
+    Simulate(SimulateArgs),
+    /// Print a generated scenario as JSON (load it again with --scenario).
+    Scenario(ScenarioArgs),
+    /// Benchmark the MILP's per-sample time in closed loop and its growth with N and robots.
+    Bench(crate::bench::BenchArgs),
+}
+
+/// Which scenario: generated from a path and seed, or loaded from a file.
+#[derive(Debug, Args, Clone)]
+pub struct ScenarioSource {
+    /// Reference path.
+    #[arg(long, value_enum, default_value = "ellipse")]
+    pub path: PathKind,
+    /// Scenario seed (obstacles and starts).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Load this scenario JSON instead of generating one (path and seed are then ignored).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Replace the scenario's mode library with a preset.
+    #[arg(long)]
+    pub modes: Option<ModePreset>,
+    /// Replace the scenario's reference epsilon (m).
+    #[arg(long)]
+    pub epsilon_m: Option<f64>,
+}
+
+impl ScenarioSource {
+    /// Generates or loads the scenario.
+    pub fn load(&self) -> Result<Scenario> {
+        let mut s = match &self.scenario {
+            Some(file) => Scenario::load(file)?,
+            None => Scenario::generate(self.path, self.seed, &GeneratorSettings::default())?,
+        };
+        if let Some(preset) = self.modes {
+            s.modes = ModeLibrary::preset(preset, &s.robot);
+        }
+        if let Some(eps) = self.epsilon_m {
+            s.reference.epsilon_m = eps;
+        }
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+/// Options shared by commands that run the MILP.
+#[derive(Debug, Args, Clone)]
+pub struct MilpArgs {
+    /// Horizon N (samples).
+    #[arg(long, default_value_t = 5)]
+    pub horizon: usize,
+    /// HiGHS time limit per solve (s).
+    #[arg(long)]
+    pub time_limit_s: Option<f64>,
+    /// Polygon facets n_pol.
+    #[arg(long)]
+    pub n_pol: Option<usize>,
+    /// Terminal heading cost weight (m/rad); 0 is the paper's pure distance cost.
+    #[arg(long)]
+    pub terminal_heading_weight: Option<f64>,
+}
+
+impl MilpArgs {
+    /// The MILP settings these options give.
+    pub fn settings(&self) -> Result<MilpSettings> {
+        let d = MilpSettings::default();
+        let s = MilpSettings {
+            horizon: self.horizon,
+            time_limit_s: self.time_limit_s.unwrap_or(d.time_limit_s),
+            n_pol: self.n_pol.unwrap_or(d.n_pol),
+            terminal_heading_weight_m_per_rad: self
+                .terminal_heading_weight
+                .unwrap_or(d.terminal_heading_weight_m_per_rad),
+            ..d
+        };
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+/// `smpc simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The scenario.
+    #[command(flatten)]
+    pub source: ScenarioSource,
+    /// Controller.
+    #[arg(long, value_enum, default_value = "milp")]
+    pub controller: ControllerKind,
+    /// Simulated time (s).
+    #[arg(long, default_value_t = 200.0)]
+    pub duration_s: f64,
+    /// Simulation (ideal plant) or experiment (Robotarium-like disturbances).
+    #[arg(long, value_enum, default_value = "simulation")]
+    pub profile: Profile,
+    /// Output folder.
+    #[arg(long, default_value = "out/simulate")]
+    pub out: PathBuf,
+    /// MILP options.
+    #[command(flatten)]
+    pub milp: MilpArgs,
+}
+
+/// `smpc scenario`.
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// The scenario.
+    #[command(flatten)]
+    pub source: ScenarioSource,
+}
+
+/// A progress bar on a terminal, hidden otherwise.
+pub fn progress_bar(label: &str) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if !std::io::stdout().is_terminal() || !std::io::stderr().is_terminal() {
+        pb.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    let style = ProgressStyle::with_template("{prefix:>22} [{bar:40}] {pos}/{len} samples ({eta})")
+        .map(|s| s.progress_chars("=> "))
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    pb.set_style(style);
+    pb.set_prefix(label.to_string());
+    pb
+}
+
+/// Checks a duration argument.
+pub fn check_duration(duration_s: f64) -> Result<()> {
+    if duration_s.is_finite() && duration_s > 0.0 && duration_s <= 3600.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid("duration_s", format!("must be in (0, 3600] s, got {duration_s}")))
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Simulate(a) => {
+            check_duration(a.duration_s)?;
+            let scenario = a.source.load()?;
+            let mut controller = make_controller(a.controller, &a.milp.settings()?)?;
+            let pb = progress_bar(&format!("{} {}", scenario.path, a.controller.as_str()));
+            let run = simulate(&scenario, controller.as_mut(), &SimOptions::new(a.profile, a.duration_s), Some(&pb))?;
+            pb.finish_and_clear();
+            write_run(&a.out, &run)?;
+            let m = &run.metrics;
+            println!(
+                "{} {} seed {}: {} samples, J~ = {:.3} m, call p50 {:.3} ms p99 {:.3} ms max {:.3} ms, collisions obstacle {} robot {}, boundary {}, min clearance obstacle {:.4} m robot {:.4} m, references reached {} {:?}",
+                m.path, m.controller, m.seed, m.samples, m.mean_cost, m.p50_solve_ms, m.p99_solve_ms, m.max_solve_ms,
+                m.collisions_obstacle, m.collisions_robot, m.boundary_violations, m.min_obstacle_clearance_m,
+                m.min_robot_clearance_m, m.references_reached, m.references_reached_per_robot
+            );
+            println!("statuses {:?}", m.status_counts);
+            println!("wrote {}", a.out.display());
+            Ok(())
+        }
+        Command::Scenario(a) => {
+            println!("{}", a.source.load()?.to_json()?);
+            Ok(())
+        }
+        Command::Bench(a) => crate::bench::run(&a),
+    }
+}

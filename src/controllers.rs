@@ -1,0 +1,61 @@
+//! The controllers the application can run, by name.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use smpc_formulations::controller::Controller;
+use smpc_formulations::greedy::{GreedyController, GreedySettings};
+use smpc_formulations::milp::{FacetStrategy, MilpSettings};
+use smpc_formulations::mpc::MilpController;
+
+/// A controller name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// One-step look-ahead baseline.
+    Greedy,
+    /// The MILP switching MPC with disjunctive facets.
+    Milp,
+    /// The paper's one-facet-per-pair variant of the MILP.
+    FixedFacet,
+}
+
+impl ControllerKind {
+    /// The name used on the command line and in files.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ControllerKind::Greedy => "greedy",
+            ControllerKind::Milp => "milp",
+            ControllerKind::FixedFacet => "fixed-facet",
+        }
+    }
+}
+
+impl std::str::FromStr for ControllerKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "greedy" => Ok(Self::Greedy),
+            "milp" => Ok(Self::Milp),
+            "fixed-facet" => Ok(Self::FixedFacet),
+            other => Err(Error::invalid(
+                "controller",
+                format!("unknown controller `{other}` (expected greedy, milp or fixed-facet)"),
+            )),
+        }
+    }
+}
+
+/// Builds a controller; `milp` settings apply to `milp` and `fixed-facet`.
+pub fn make_controller(kind: ControllerKind, milp: &MilpSettings) -> Result<Box<dyn Controller>> {
+    Ok(match kind {
+        ControllerKind::Greedy => Box::new(GreedyController::new(GreedySettings::default())?),
+        ControllerKind::Milp => Box::new(MilpController::new(MilpSettings {
+            facets: FacetStrategy::Disjunctive,
+            ..milp.clone()
+        })?),
+        ControllerKind::FixedFacet => Box::new(MilpController::new(MilpSettings {
+            facets: FacetStrategy::Fixed,
+            ..milp.clone()
+        })?),
+    })
+}

@@ -1,0 +1,20 @@
+//! # smpc
+//!
+//! The smpc application: the paper's scenarios and paths, the closed-loop simulator and
+//! plant, metrics, figures and the command line. The optimiser itself is the
+//! `smpc-formulations` crate.
+#![deny(missing_docs)]
+
+pub mod bench;
+pub mod cli;
+pub mod controllers;
+pub mod error;
+pub mod metrics;
+pub mod output;
+pub mod paths;
+pub mod plant;
+pub mod plot;
+pub mod scenario;
+pub mod sim;
+
+pub use error::{Error, Result};

@@ -1,0 +1,258 @@
+//! Run metrics: J_k and J-tilde as in `formulation.md`, controller time per call, and safety
+//! checked on the plant's true circles at every sub-step, along the motion between them.
+
+use serde::{Deserialize, Serialize};
+use smpc_formulations::geometry::{moving_points_min_distance, segment_point_distance, Arena, Circle};
+use smpc_formulations::model::Point;
+use smpc_formulations::report::SolveReport;
+use std::collections::BTreeMap;
+
+/// The metrics of one run (`metrics.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Path name.
+    pub path: String,
+    /// Controller name.
+    pub controller: String,
+    /// `simulation` or `experiment`.
+    pub profile: String,
+    /// Scenario seed.
+    pub seed: u64,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Number of samples (controller calls).
+    pub samples: usize,
+    /// J-tilde: mean over samples of J_k = sum_i ||p_k^i - p_ref_s^i|| (m).
+    pub mean_cost: f64,
+    /// Mean wall time of one controller call, build + solve (ms).
+    pub mean_solve_ms: f64,
+    /// Median call time (ms).
+    pub p50_solve_ms: f64,
+    /// 99th percentile call time (ms).
+    pub p99_solve_ms: f64,
+    /// Longest call (ms).
+    pub max_solve_ms: f64,
+    /// Mean model build time per call (ms), for model-based controllers.
+    pub mean_build_ms: f64,
+    /// Mean time inside the solver per call (ms).
+    pub mean_lp_solve_ms: f64,
+    /// Robot-obstacle contacts: times a robot's true circle starts to overlap an obstacle.
+    pub collisions_obstacle: u64,
+    /// Robot-robot contacts: times two robots' true circles start to overlap.
+    pub collisions_robot: u64,
+    /// Times a robot's circle starts to cross an arena wall.
+    pub boundary_violations: u64,
+    /// Smallest robot-obstacle clearance over the run (m), negative for overlap.
+    pub min_obstacle_clearance_m: f64,
+    /// Smallest robot-robot clearance over the run (m).
+    pub min_robot_clearance_m: f64,
+    /// Smallest robot-wall clearance over the run (m).
+    pub min_wall_clearance_m: f64,
+    /// Reference points reached within epsilon, total over robots.
+    pub references_reached: u64,
+    /// Reference points reached, per robot.
+    pub references_reached_per_robot: Vec<u64>,
+    /// Reference points passed over by the stall rule, per robot.
+    pub references_skipped_per_robot: Vec<u64>,
+    /// Longest time any robot went without reaching a point (s).
+    pub longest_wait_s: f64,
+    /// Controller call statuses and their counts.
+    pub status_counts: BTreeMap<String, u64>,
+    /// Share of calls with a fresh solution (optimal, time-limited or re-linearised).
+    pub solved_share: f64,
+    /// Share of calls solved to optimality at the first solve.
+    pub optimal_share: f64,
+}
+
+/// Percentile (nearest rank) of unsorted values; 0 for none.
+pub fn percentile(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let rank = ((q / 100.0) * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1]
+}
+
+/// Accumulates the metrics of a run.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    radius_m: f64,
+    obstacles: Vec<Circle>,
+    arena: Arena,
+    costs: Vec<f64>,
+    call_s: Vec<f64>,
+    build_s: f64,
+    lp_s: f64,
+    statuses: BTreeMap<String, u64>,
+    contact_obstacle: Vec<Vec<bool>>,
+    contact_robot: Vec<Vec<bool>>,
+    outside: Vec<bool>,
+    collisions_obstacle: u64,
+    collisions_robot: u64,
+    boundary: u64,
+    min_obs: f64,
+    min_rob: f64,
+    min_wall: f64,
+}
+
+impl Recorder {
+    /// A recorder for `robots` robots of true radius `radius_m`.
+    pub fn new(robots: usize, radius_m: f64, obstacles: &[Circle], arena: Arena) -> Self {
+        Self {
+            radius_m,
+            obstacles: obstacles.to_vec(),
+            arena,
+            costs: Vec::new(),
+            call_s: Vec::new(),
+            build_s: 0.0,
+            lp_s: 0.0,
+            statuses: BTreeMap::new(),
+            contact_obstacle: vec![vec![false; obstacles.len()]; robots],
+            contact_robot: vec![vec![false; robots]; robots],
+            outside: vec![false; robots],
+            collisions_obstacle: 0,
+            collisions_robot: 0,
+            boundary: 0,
+            min_obs: f64::INFINITY,
+            min_rob: f64::INFINITY,
+            min_wall: f64::INFINITY,
+        }
+    }
+
+    /// Records J_k at one sample.
+    pub fn cost(&mut self, positions: &[Point], references: &[Point]) -> f64 {
+        let j: f64 = positions.iter().zip(references).map(|(p, r)| p.distance(r)).sum();
+        self.costs.push(j);
+        j
+    }
+
+    /// Records one controller call.
+    pub fn call(&mut self, wall_s: f64, report: &SolveReport) {
+        self.call_s.push(wall_s);
+        self.build_s += report.build_time_s;
+        self.lp_s += report.solve_time_s;
+        *self.statuses.entry(report.status.as_str().to_string()).or_insert(0) += 1;
+    }
+
+    /// Checks the motion from `from` to `to` (one sub-step, each robot moving linearly):
+    /// counts contact onsets and tracks minimum clearances.
+    pub fn motion(&mut self, from: &[Point], to: &[Point]) {
+        let r = self.radius_m;
+        for i in 0..from.len() {
+            for (j, o) in self.obstacles.iter().enumerate() {
+                let c = segment_point_distance(&from[i], &to[i], &o.centre()) - r - o.radius_m;
+                self.min_obs = self.min_obs.min(c);
+                let now = c < 0.0;
+                if now && !self.contact_obstacle[i][j] {
+                    self.collisions_obstacle += 1;
+                }
+                self.contact_obstacle[i][j] = now;
+            }
+            for j in (i + 1)..from.len() {
+                let c = moving_points_min_distance(&from[i], &to[i], &from[j], &to[j]) - 2.0 * r;
+                self.min_rob = self.min_rob.min(c);
+                let now = c < 0.0;
+                if now && !self.contact_robot[i][j] {
+                    self.collisions_robot += 1;
+                }
+                self.contact_robot[i][j] = now;
+            }
+            let w = self.arena.clearance(&from[i], r).min(self.arena.clearance(&to[i], r));
+            self.min_wall = self.min_wall.min(w);
+            let now = w < 0.0;
+            if now && !self.outside[i] {
+                self.boundary += 1;
+            }
+            self.outside[i] = now;
+        }
+    }
+
+    /// The J_k series recorded so far.
+    pub fn costs(&self) -> &[f64] {
+        &self.costs
+    }
+
+    /// Final metrics.
+    #[allow(clippy::too_many_arguments)]
+    pub fn finish(
+        &self,
+        path: &str,
+        controller: &str,
+        profile: &str,
+        seed: u64,
+        duration_s: f64,
+        reached: Vec<u64>,
+        skipped: Vec<u64>,
+        longest_wait_s: f64,
+    ) -> Metrics {
+        let n = self.call_s.len().max(1) as f64;
+        let ms: Vec<f64> = self.call_s.iter().map(|s| s * 1e3).collect();
+        let count = |k: &str| self.statuses.get(k).copied().unwrap_or(0) as f64;
+        Metrics {
+            path: path.to_string(),
+            controller: controller.to_string(),
+            profile: profile.to_string(),
+            seed,
+            duration_s,
+            samples: self.call_s.len(),
+            mean_cost: self.costs.iter().sum::<f64>() / self.costs.len().max(1) as f64,
+            mean_solve_ms: ms.iter().sum::<f64>() / n,
+            p50_solve_ms: percentile(&ms, 50.0),
+            p99_solve_ms: percentile(&ms, 99.0),
+            max_solve_ms: ms.iter().copied().fold(0.0, f64::max),
+            mean_build_ms: self.build_s * 1e3 / n,
+            mean_lp_solve_ms: self.lp_s * 1e3 / n,
+            collisions_obstacle: self.collisions_obstacle,
+            collisions_robot: self.collisions_robot,
+            boundary_violations: self.boundary,
+            min_obstacle_clearance_m: self.min_obs,
+            min_robot_clearance_m: self.min_rob,
+            min_wall_clearance_m: self.min_wall,
+            references_reached: reached.iter().sum(),
+            references_reached_per_robot: reached,
+            references_skipped_per_robot: skipped,
+            longest_wait_s,
+            status_counts: self.statuses.clone(),
+            solved_share: (count("optimal") + count("time_limited") + count("relinearised")) / n,
+            optimal_share: count("optimal") / n,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_crossing_between_samples_is_caught() {
+        // A robot jumps across a thin obstacle: both end points are clear, the motion is not.
+        let obs = [Circle::new(0.0, 0.0, 0.02)];
+        let mut rec = Recorder::new(1, 0.055, &obs, Arena::default());
+        let from = [Point::new(-0.2, 0.0)];
+        let to = [Point::new(0.2, 0.0)];
+        let end_points_clear = [from[0], to[0]].iter().all(|p| p.distance(&obs[0].centre()) > 0.075);
+        assert!(end_points_clear);
+        rec.motion(&from, &to);
+        let m = rec.finish("x", "y", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
+        assert_eq!(m.collisions_obstacle, 1);
+        assert!(m.min_obstacle_clearance_m < 0.0);
+    }
+
+    #[test]
+    fn robots_swapping_places_collide() {
+        let mut rec = Recorder::new(2, 0.055, &[], Arena::default());
+        rec.motion(&[Point::new(-0.1, 0.0), Point::new(0.1, 0.0)], &[Point::new(0.1, 0.0), Point::new(-0.1, 0.0)]);
+        let m = rec.finish("x", "y", "simulation", 0, 0.0, vec![0, 0], vec![0, 0], 0.0);
+        assert_eq!(m.collisions_robot, 1);
+    }
+
+    #[test]
+    fn percentiles() {
+        let v: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(percentile(&v, 50.0), 50.0);
+        assert_eq!(percentile(&v, 99.0), 99.0);
+        assert_eq!(percentile(&[], 50.0), 0.0);
+    }
+}

@@ -1,0 +1,198 @@
+//! Figures like the paper's Fig. 4 (trajectories) and Fig. 5 (cost over time), as SVG and
+//! PNG, drawn with plotters.
+
+use crate::error::{Error, Result};
+use crate::sim::SimOutput;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// Where the PNG font is looked for (Debian's fonts-dejavu-core first).
+const FONT_PATHS: &[&str] = &[
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+];
+
+fn ensure_font() -> Result<()> {
+    static FONT: OnceLock<std::result::Result<(), String>> = OnceLock::new();
+    FONT.get_or_init(|| {
+        let bytes = FONT_PATHS
+            .iter()
+            .find_map(|p| std::fs::read(p).ok())
+            .ok_or_else(|| format!("no TrueType font found (looked in {FONT_PATHS:?}); install fonts-dejavu-core"))?;
+        let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        plotters::style::register_font("sans-serif", FontStyle::Normal, leaked)
+            .map_err(|_| "the font file could not be parsed".to_string())
+    })
+    .clone()
+    .map_err(|problem| Error::Plot {
+        figure: "fonts".into(),
+        problem,
+    })
+}
+
+fn plot_err<E: std::fmt::Debug>(figure: &Path) -> impl Fn(E) -> Error + '_ {
+    move |e| Error::Plot {
+        figure: figure.display().to_string(),
+        problem: format!("{e:?}"),
+    }
+}
+
+/// A robot's colour.
+pub fn robot_colour(i: usize) -> RGBColor {
+    const C: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    C[i % C.len()]
+}
+
+fn circle_points(x: f64, y: f64, r: f64) -> Vec<(f64, f64)> {
+    (0..=48)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 48.0;
+            (x + r * a.cos(), y + r * a.sin())
+        })
+        .collect()
+}
+
+fn star_points(x: f64, y: f64, r: f64) -> Vec<(f64, f64)> {
+    (0..10)
+        .map(|k| {
+            let rr = if k % 2 == 0 { r } else { 0.45 * r };
+            let a = std::f64::consts::FRAC_PI_2 + std::f64::consts::TAU * k as f64 / 10.0;
+            (x + rr * a.cos(), y + rr * a.sin())
+        })
+        .collect()
+}
+
+type DrawResult<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+fn draw_trajectories<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, run: &SimOutput, title: &str) -> DrawResult<DB> {
+    let s = &run.scenario;
+    let a = s.arena;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(a.x_min_m..a.x_max_m, a.y_min_m..a.y_max_m)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    // reference path: all points (dashed look via small dots), kept points joined
+    let kept = &run.path.points;
+    let mut ring: Vec<(f64, f64)> = kept.iter().map(|p| (p.x_m, p.y_m)).collect();
+    if let Some(&first) = ring.first() {
+        ring.push(first);
+    }
+    chart.draw_series(std::iter::once(PathElement::new(ring, RGBColor(160, 160, 160).stroke_width(1))))?;
+    chart.draw_series(s.path_points.iter().map(|p| Circle::new((p.x_m, p.y_m), 2, RGBColor(120, 120, 120).filled())))?;
+    for o in &s.obstacles {
+        chart.draw_series(std::iter::once(Polygon::new(circle_points(o.x_m, o.y_m, o.radius_m), RGBColor(230, 80, 80).mix(0.6).filled())))?;
+    }
+    let n = s.starts.len();
+    for i in 0..n {
+        let c = robot_colour(i);
+        let trace: Vec<(f64, f64)> = run.rows.iter().filter(|r| r.robot == i).map(|r| (r.pose.x_m, r.pose.y_m)).collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(trace.clone(), c.stroke_width(2))))?
+            .label(format!("robot {}", i + 1))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
+        if let (Some(&(x0, y0)), Some(&(x1, y1))) = (trace.first(), trace.last()) {
+            chart.draw_series(std::iter::once(Polygon::new(circle_points(x0, y0, s.robot.radius_m), c.mix(0.5).filled())))?;
+            chart.draw_series(std::iter::once(Polygon::new(star_points(x1, y1, 0.06), c.filled())))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}
+
+fn draw_costs<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, runs: &[&SimOutput], title: &str) -> DrawResult<DB> {
+    let dt = runs.first().map(|r| r.scenario.sample_time_s).unwrap_or(0.033);
+    let t_max = runs.iter().map(|r| r.costs.len()).max().unwrap_or(1).max(1) as f64 * dt;
+    let j_max = runs.iter().flat_map(|r| r.costs.iter().copied()).fold(0.1, f64::max) * 1.05;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..t_max, 0.0..j_max)?;
+    chart.configure_mesh().x_desc("t (s)").y_desc("J_k (m)").draw()?;
+    for (k, run) in runs.iter().enumerate() {
+        let c = robot_colour(k);
+        let mean = run.metrics.mean_cost;
+        chart
+            .draw_series(LineSeries::new(run.costs.iter().enumerate().map(|(i, j)| (i as f64 * dt, *j)), c.stroke_width(1)))?
+            .label(format!("{} (mean {mean:.3} m)", run.metrics.controller))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
+        chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, mean), (t_max, mean)], c.mix(0.6).stroke_width(1))))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+fn panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, runs: &[&SimOutput]) -> DrawResult<DB> {
+    for (area, run) in root.split_evenly((1, runs.len().max(1))).iter().zip(runs) {
+        let m = &run.metrics;
+        let title = format!("{} - {} (J~ = {:.3} m)", m.path, m.controller, m.mean_cost);
+        draw_trajectories(area, run, &title)?;
+    }
+    Ok(())
+}
+
+/// Draws into one file with a given backend; the draw function is instantiated per backend.
+macro_rules! render {
+    ($backend:ident, $path:expr, $size:expr, $draw:expr) => {{
+        let path = $path;
+        let root = $backend::new(&path, $size).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err(&path))?;
+        ($draw)(&root).map_err(plot_err(&path))?;
+        root.present().map_err(plot_err(&path))?;
+    }};
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` with one trajectory panel per run (Fig. 4).
+pub fn write_trajectories(dir: &Path, stem: &str, runs: &[&SimOutput]) -> Result<()> {
+    ensure_font()?;
+    let size = (900 * runs.len().max(1) as u32, 600);
+    render!(SVGBackend, dir.join(format!("{stem}.svg")), size, |r| panels(r, runs));
+    render!(BitMapBackend, dir.join(format!("{stem}.png")), size, |r| panels(r, runs));
+    Ok(())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` with J_k over time for each run (Fig. 5).
+pub fn write_costs(dir: &Path, stem: &str, runs: &[&SimOutput]) -> Result<()> {
+    ensure_font()?;
+    let size = (900, 450);
+    let title = match runs.first() {
+        Some(r) => format!("J_k - {}", r.metrics.path),
+        None => "J_k".to_string(),
+    };
+    render!(SVGBackend, dir.join(format!("{stem}.svg")), size, |r| draw_costs(r, runs, &title));
+    render!(BitMapBackend, dir.join(format!("{stem}.png")), size, |r| draw_costs(r, runs, &title));
+    Ok(())
+}

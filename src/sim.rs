@@ -1,0 +1,186 @@
+//! The closed-loop simulator: measure, update references, call the controller, apply the
+//! modes' wheel speeds to the plant, check safety along the motion, record.
+
+use crate::error::Result;
+use crate::metrics::{Metrics, Recorder};
+use crate::plant::{Plant, PlantSettings, Profile};
+use crate::scenario::Scenario;
+use indicatif::ProgressBar;
+use smpc_formulations::controller::Controller;
+use smpc_formulations::model::{Point, Pose, WheelSpeeds};
+use smpc_formulations::modes::ModeLibrary;
+use smpc_formulations::problem::{Problem, Scene};
+use smpc_formulations::reference::{ReferencePath, ReferenceTracker};
+use std::time::Instant;
+
+/// Options of one run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimOptions {
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Simulation or experiment profile.
+    pub profile: Profile,
+    /// The plant (derived from the profile unless set).
+    pub plant: PlantSettings,
+}
+
+impl SimOptions {
+    /// Options for a profile and duration.
+    pub fn new(profile: Profile, duration_s: f64) -> Self {
+        Self {
+            duration_s,
+            profile,
+            plant: PlantSettings::for_profile(profile),
+        }
+    }
+}
+
+/// One row of `trajectory.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryRow {
+    /// Time (s).
+    pub t_s: f64,
+    /// Robot index.
+    pub robot: usize,
+    /// True pose.
+    pub pose: Pose,
+    /// Mode applied from this sample on (its name).
+    pub mode: String,
+    /// Reference index into the preprocessed path.
+    pub ref_index: usize,
+    /// Reference point.
+    pub reference: Point,
+}
+
+/// Everything a run produced.
+#[derive(Debug, Clone)]
+pub struct SimOutput {
+    /// Metrics.
+    pub metrics: Metrics,
+    /// Trajectory rows, sample-major.
+    pub rows: Vec<TrajectoryRow>,
+    /// J_k per sample.
+    pub costs: Vec<f64>,
+    /// The preprocessed path used.
+    pub path: ReferencePath,
+    /// The scenario run.
+    pub scenario: Scenario,
+}
+
+/// The scene the controller sees under a profile: in `experiment`, the radius is the
+/// diameter and the wheel speeds are halved (Section IV-C).
+pub fn controller_scene(scenario: &Scenario, profile: Profile) -> Scene {
+    let mut scene = scenario.scene();
+    if profile == Profile::Experiment {
+        scene.robot.radius_m *= 2.0;
+        scene.robot.wheel_speed_max_mps *= 0.5;
+        scene.modes = ModeLibrary {
+            modes: scene
+                .modes
+                .modes
+                .iter()
+                .map(|m| smpc_formulations::modes::Mode {
+                    name: m.name.clone(),
+                    wheels: m.wheels.scaled(0.5),
+                })
+                .collect(),
+        };
+    }
+    scene
+}
+
+/// Runs `controller` on `scenario` in closed loop.
+pub fn simulate(
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    options: &SimOptions,
+    progress: Option<&ProgressBar>,
+) -> Result<SimOutput> {
+    scenario.validate()?;
+    let scene = controller_scene(scenario, options.profile);
+    scene.validate()?;
+    let path = scenario.reference_path(scene.robot.radius_m)?;
+    let n = scenario.starts.len();
+    let dt = scenario.sample_time_s;
+    let samples = (options.duration_s / dt).round().max(0.0) as usize;
+    let mut plant = Plant::new(&scenario.starts, scenario.robot, options.plant, scenario.seed);
+    let mut trackers: Vec<ReferenceTracker> = scenario
+        .starts
+        .iter()
+        .map(|p| ReferenceTracker::new(&path, &p.point()))
+        .collect();
+    let mut last_reach_sample = vec![0usize; n];
+    let mut longest_wait = 0usize;
+    let mut rec = Recorder::new(n, scenario.robot.radius_m, &scenario.obstacles, scenario.arena);
+    let mut rows = Vec::with_capacity(samples * n);
+    controller.reset();
+    if let Some(pb) = progress {
+        pb.set_length(samples as u64);
+        pb.set_position(0);
+    }
+    for k in 0..samples {
+        let measured = plant.measure();
+        if k > 0 {
+            for (i, tr) in trackers.iter_mut().enumerate() {
+                let before = tr.reached;
+                tr.update(&path, &measured[i].point(), &scenario.reference);
+                if tr.reached > before {
+                    last_reach_sample[i] = k;
+                }
+            }
+        }
+        for &s in &last_reach_sample {
+            longest_wait = longest_wait.max(k - s);
+        }
+        let references: Vec<Point> = trackers.iter().map(|t| *t.reference(&path)).collect();
+        let truth: Vec<Point> = plant.poses.iter().map(Pose::point).collect();
+        rec.cost(&truth, &references);
+        let problem = Problem {
+            scene: &scene,
+            poses: &measured,
+            references: &references,
+        };
+        let t0 = Instant::now();
+        let plan = controller.plan(&problem)?;
+        let wall = t0.elapsed().as_secs_f64();
+        rec.call(wall, &plan.report);
+        let commands: Vec<WheelSpeeds> = (0..n).map(|i| scene.modes.modes[plan.mode(i)].wheels).collect();
+        for i in 0..n {
+            rows.push(TrajectoryRow {
+                t_s: k as f64 * dt,
+                robot: i,
+                pose: plant.poses[i],
+                mode: scene.modes.modes[plan.mode(i)].name.clone(),
+                ref_index: trackers[i].index,
+                reference: references[i],
+            });
+        }
+        let mut prev = truth;
+        let (frames, _) = plant.advance(commands, dt);
+        for f in frames {
+            let pts: Vec<Point> = f.iter().map(Pose::point).collect();
+            rec.motion(&prev, &pts);
+            prev = pts;
+        }
+        if let Some(pb) = progress {
+            pb.inc(1);
+        }
+    }
+    let metrics = rec.finish(
+        scenario.path.as_str(),
+        controller.name(),
+        options.profile.as_str(),
+        scenario.seed,
+        samples as f64 * dt,
+        trackers.iter().map(|t| t.reached).collect(),
+        trackers.iter().map(|t| t.skipped).collect(),
+        longest_wait as f64 * dt,
+    );
+    Ok(SimOutput {
+        metrics,
+        costs: rec.costs().to_vec(),
+        rows,
+        path,
+        scenario: scenario.clone(),
+    })
+}

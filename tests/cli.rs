@@ -1,0 +1,95 @@
+//! The `smpc` command, end to end.
+
+use std::path::Path;
+use std::process::Command;
+
+fn smpc() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_smpc"))
+}
+
+const METRIC_KEYS: &[&str] = &[
+    "path",
+    "controller",
+    "seed",
+    "duration_s",
+    "samples",
+    "mean_cost",
+    "mean_solve_ms",
+    "p50_solve_ms",
+    "p99_solve_ms",
+    "max_solve_ms",
+    "collisions_obstacle",
+    "collisions_robot",
+    "boundary_violations",
+    "min_obstacle_clearance_m",
+    "min_robot_clearance_m",
+    "references_reached",
+];
+
+fn check_run_dir(dir: &Path, controller: &str, samples: u64) {
+    for f in ["metrics.json", "trajectory.csv", "scenario.json", "trajectories.svg", "trajectories.png", "cost.svg", "cost.png"] {
+        let meta = std::fs::metadata(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(meta.len() > 100, "{f} is nearly empty");
+    }
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).expect("metrics")).expect("json");
+    for k in METRIC_KEYS {
+        assert!(metrics.get(k).is_some(), "metrics.json lacks {k}");
+    }
+    assert_eq!(metrics["controller"], controller);
+    assert_eq!(metrics["samples"].as_u64(), Some(samples));
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).expect("csv");
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t_s,robot,x_m,y_m,theta_rad,mode,ref_index,ref_x_m,ref_y_m"));
+    assert_eq!(lines.count() as u64, samples * 5);
+    let png = std::fs::read(dir.join("trajectories.png")).expect("png");
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn simulate_writes_every_file_and_key() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    for controller in ["greedy", "milp", "fixed-facet"] {
+        let out = tmp.path().join(controller);
+        let status = smpc()
+            .args(["simulate", "--path", "ellipse", "--controller", controller, "--duration-s", "5", "--seed", "1", "--out"])
+            .arg(&out)
+            .status()
+            .expect("run smpc");
+        assert!(status.success());
+        check_run_dir(&out, controller, 152);
+    }
+}
+
+#[test]
+fn a_saved_scenario_runs_again() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let json = smpc().args(["scenario", "--path", "star", "--seed", "7"]).output().expect("scenario");
+    assert!(json.status.success());
+    let file = tmp.path().join("star.json");
+    std::fs::write(&file, &json.stdout).expect("write");
+    let out = tmp.path().join("run");
+    let status = smpc()
+        .args(["simulate", "--controller", "greedy", "--duration-s", "1", "--out"])
+        .arg(&out)
+        .arg("--scenario")
+        .arg(&file)
+        .status()
+        .expect("run");
+    assert!(status.success());
+    // scenario.json is exactly what was run
+    let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("scenario.json")).expect("read")).expect("json");
+    let given: serde_json::Value = serde_json::from_slice(&json.stdout).expect("json");
+    assert_eq!(written, given);
+}
+
+#[test]
+fn bad_arguments_are_reported_not_panicked() {
+    let out = smpc().args(["simulate", "--duration-s=-3", "--out", "/tmp/never"]).output().expect("run");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("duration_s"), "{err}");
+    let out = smpc().args(["simulate", "--horizon", "0", "--duration-s", "1", "--out", "/tmp/never"]).output().expect("run");
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("settings.horizon"));
+}

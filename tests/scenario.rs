@@ -1,0 +1,63 @@
+//! Scenario files: validation names the field.
+
+use smpc::paths::PathKind;
+use smpc::scenario::{GeneratorSettings, Scenario};
+
+fn base() -> serde_json::Value {
+    let s = Scenario::generate(PathKind::Drop, 2, &GeneratorSettings::default()).expect("scenario");
+    serde_json::from_str(&s.to_json().expect("json")).expect("value")
+}
+
+fn rejected(v: serde_json::Value) -> String {
+    Scenario::from_json(&v.to_string()).expect_err("must be rejected").to_string()
+}
+
+#[test]
+fn bad_scenario_json_names_the_field() {
+    let mut v = base();
+    v["robot"]["radius_m"] = serde_json::json!(-0.1);
+    assert!(rejected(v).contains("robot.radius_m"));
+
+    let mut v = base();
+    v["obstacles"][2]["radius_m"] = serde_json::json!(0.0);
+    assert!(rejected(v).contains("obstacles[2].radius_m"));
+
+    let mut v = base();
+    v["colour"] = serde_json::json!("red");
+    assert!(rejected(v).contains("colour"));
+
+    let mut v = base();
+    v["starts"][1] = v["starts"][0].clone();
+    assert!(rejected(v).contains("starts[1]"));
+
+    let mut v = base();
+    v["starts"][0]["x_m"] = serde_json::json!(5.0);
+    assert!(rejected(v).contains("starts[0]"));
+
+    let mut v = base();
+    v["sample_time_s"] = serde_json::json!(0.0);
+    assert!(rejected(v).contains("sample_time_s"));
+
+    let mut v = base();
+    v["modes"]["modes"][1]["wheels"]["right_mps"] = serde_json::json!(0.5);
+    assert!(rejected(v).contains("modes[1].wheels.right_mps"));
+
+    let mut v = base();
+    v["reference"]["epsilon_m"] = serde_json::json!(-1.0);
+    assert!(rejected(v).contains("reference.epsilon_m"));
+
+    let mut v = base();
+    v["path"] = serde_json::json!("hexagon");
+    assert!(rejected(v).contains("path"));
+}
+
+#[test]
+fn obstacles_remove_the_path_points_they_cover() {
+    let s = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
+    let path = s.reference_path(s.robot.radius_m).expect("path");
+    assert!(path.len() < s.path_points.len(), "some point is covered");
+    for (k, p) in s.path_points.iter().enumerate() {
+        let covered = s.obstacles.iter().any(|o| p.distance(&o.centre()) <= s.robot.radius_m + o.radius_m);
+        assert_eq!(covered, !path.source_index.contains(&k), "point {k}");
+    }
+}
