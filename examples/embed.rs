@@ -36,7 +36,11 @@ fn main() -> Result<()> {
                 plan.report.size
             );
         }
-        poses[0] = smpc_formulations::model::euler_step(&poses[0], &mode.wheels.to_unicycle(robot.inter_wheel_m), scene.sample_time_s);
+        poses[0] = smpc_formulations::model::euler_step(
+            &poses[0],
+            &mode.wheels.to_unicycle(robot.inter_wheel_m),
+            scene.sample_time_s,
+        );
     }
     Ok(())
 }

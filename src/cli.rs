@@ -84,9 +84,12 @@ pub struct MilpArgs {
     /// Polygon facets n_pol.
     #[arg(long)]
     pub n_pol: Option<usize>,
-    /// Terminal heading cost weight (m/rad); 0 is the paper's pure distance cost.
+    /// Scale of the distance part of the terminal cost-to-go (0 and 0: the paper's cost).
     #[arg(long)]
-    pub terminal_heading_weight: Option<f64>,
+    pub terminal_distance_scale: Option<f64>,
+    /// Scale of the heading part of the terminal cost-to-go.
+    #[arg(long)]
+    pub terminal_heading_scale: Option<f64>,
 }
 
 impl MilpArgs {
@@ -97,9 +100,12 @@ impl MilpArgs {
             horizon: self.horizon,
             time_limit_s: self.time_limit_s.unwrap_or(d.time_limit_s),
             n_pol: self.n_pol.unwrap_or(d.n_pol),
-            terminal_heading_weight_m_per_rad: self
-                .terminal_heading_weight
-                .unwrap_or(d.terminal_heading_weight_m_per_rad),
+            terminal_distance_scale: self
+                .terminal_distance_scale
+                .unwrap_or(d.terminal_distance_scale),
+            terminal_heading_scale: self
+                .terminal_heading_scale
+                .unwrap_or(d.terminal_heading_scale),
             ..d
         };
         s.validate()?;
@@ -152,12 +158,26 @@ pub fn progress_bar(label: &str) -> ProgressBar {
     pb
 }
 
+/// Prints a line on stdout; a closed pipe (`smpc ... | head`) ends the output quietly.
+pub fn say(line: &str) -> Result<()> {
+    use std::io::Write;
+    match writeln!(std::io::stdout().lock(), "{line}") {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Error::io("writing to stdout", e))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Checks a duration argument.
 pub fn check_duration(duration_s: f64) -> Result<()> {
     if duration_s.is_finite() && duration_s > 0.0 && duration_s <= 3600.0 {
         Ok(())
     } else {
-        Err(Error::invalid("duration_s", format!("must be in (0, 3600] s, got {duration_s}")))
+        Err(Error::invalid(
+            "duration_s",
+            format!("must be in (0, 3600] s, got {duration_s}"),
+        ))
     }
 }
 
@@ -169,24 +189,26 @@ pub fn run(cli: Cli) -> Result<()> {
             let scenario = a.source.load()?;
             let mut controller = make_controller(a.controller, &a.milp.settings()?)?;
             let pb = progress_bar(&format!("{} {}", scenario.path, a.controller.as_str()));
-            let run = simulate(&scenario, controller.as_mut(), &SimOptions::new(a.profile, a.duration_s), Some(&pb))?;
+            let run = simulate(
+                &scenario,
+                controller.as_mut(),
+                &SimOptions::new(a.profile, a.duration_s),
+                Some(&pb),
+            )?;
             pb.finish_and_clear();
             write_run(&a.out, &run)?;
             let m = &run.metrics;
-            println!(
+            say(&format!(
                 "{} {} seed {}: {} samples, J~ = {:.3} m, call p50 {:.3} ms p99 {:.3} ms max {:.3} ms, collisions obstacle {} robot {}, boundary {}, min clearance obstacle {:.4} m robot {:.4} m, references reached {} {:?}",
                 m.path, m.controller, m.seed, m.samples, m.mean_cost, m.p50_solve_ms, m.p99_solve_ms, m.max_solve_ms,
                 m.collisions_obstacle, m.collisions_robot, m.boundary_violations, m.min_obstacle_clearance_m,
                 m.min_robot_clearance_m, m.references_reached, m.references_reached_per_robot
-            );
-            println!("statuses {:?}", m.status_counts);
-            println!("wrote {}", a.out.display());
+            ))?;
+            say(&format!("statuses {:?}", m.status_counts))?;
+            say(&format!("wrote {}", a.out.display()))?;
             Ok(())
         }
-        Command::Scenario(a) => {
-            println!("{}", a.source.load()?.to_json()?);
-            Ok(())
-        }
+        Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
     }
 }

@@ -2,7 +2,9 @@
 //! checked on the plant's true circles at every sub-step, along the motion between them.
 
 use serde::{Deserialize, Serialize};
-use smpc_formulations::geometry::{moving_points_min_distance, segment_point_distance, Arena, Circle};
+use smpc_formulations::geometry::{
+    moving_points_min_distance, segment_point_distance, Arena, Circle,
+};
 use smpc_formulations::model::Point;
 use smpc_formulations::report::SolveReport;
 use std::collections::BTreeMap;
@@ -123,7 +125,11 @@ impl Recorder {
 
     /// Records J_k at one sample.
     pub fn cost(&mut self, positions: &[Point], references: &[Point]) -> f64 {
-        let j: f64 = positions.iter().zip(references).map(|(p, r)| p.distance(r)).sum();
+        let j: f64 = positions
+            .iter()
+            .zip(references)
+            .map(|(p, r)| p.distance(r))
+            .sum();
         self.costs.push(j);
         j
     }
@@ -133,7 +139,10 @@ impl Recorder {
         self.call_s.push(wall_s);
         self.build_s += report.build_time_s;
         self.lp_s += report.solve_time_s;
-        *self.statuses.entry(report.status.as_str().to_string()).or_insert(0) += 1;
+        *self
+            .statuses
+            .entry(report.status.as_str().to_string())
+            .or_insert(0) += 1;
     }
 
     /// Checks the motion from `from` to `to` (one sub-step, each robot moving linearly):
@@ -159,7 +168,10 @@ impl Recorder {
                 }
                 self.contact_robot[i][j] = now;
             }
-            let w = self.arena.clearance(&from[i], r).min(self.arena.clearance(&to[i], r));
+            let w = self
+                .arena
+                .clearance(&from[i], r)
+                .min(self.arena.clearance(&to[i], r));
             self.min_wall = self.min_wall.min(w);
             let now = w < 0.0;
             if now && !self.outside[i] {
@@ -232,7 +244,9 @@ mod tests {
         let mut rec = Recorder::new(1, 0.055, &obs, Arena::default());
         let from = [Point::new(-0.2, 0.0)];
         let to = [Point::new(0.2, 0.0)];
-        let end_points_clear = [from[0], to[0]].iter().all(|p| p.distance(&obs[0].centre()) > 0.075);
+        let end_points_clear = [from[0], to[0]]
+            .iter()
+            .all(|p| p.distance(&obs[0].centre()) > 0.075);
         assert!(end_points_clear);
         rec.motion(&from, &to);
         let m = rec.finish("x", "y", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
@@ -243,7 +257,10 @@ mod tests {
     #[test]
     fn robots_swapping_places_collide() {
         let mut rec = Recorder::new(2, 0.055, &[], Arena::default());
-        rec.motion(&[Point::new(-0.1, 0.0), Point::new(0.1, 0.0)], &[Point::new(0.1, 0.0), Point::new(-0.1, 0.0)]);
+        rec.motion(
+            &[Point::new(-0.1, 0.0), Point::new(0.1, 0.0)],
+            &[Point::new(0.1, 0.0), Point::new(-0.1, 0.0)],
+        );
         let m = rec.finish("x", "y", "simulation", 0, 0.0, vec![0, 0], vec![0, 0], 0.0);
         assert_eq!(m.collisions_robot, 1);
     }

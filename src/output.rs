@@ -24,11 +24,13 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
 
 /// Writes every file of one run into `dir` (created if missing).
 pub fn write_run(dir: &Path, run: &SimOutput) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(format!("creating {}", dir.display()), e))?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::io(format!("creating {}", dir.display()), e))?;
     write_json(&dir.join("metrics.json"), &run.metrics)?;
     write_file(&dir.join("scenario.json"), &run.scenario.to_json()?)?;
     let csv_path = dir.join("trajectory.csv");
-    let file = std::fs::File::create(&csv_path).map_err(|e| Error::io(format!("creating {}", csv_path.display()), e))?;
+    let file = std::fs::File::create(&csv_path)
+        .map_err(|e| Error::io(format!("creating {}", csv_path.display()), e))?;
     let mut w = std::io::BufWriter::new(file);
     let io = |e| Error::io(format!("writing {}", csv_path.display()), e);
     writeln!(w, "{TRAJECTORY_HEADER}").map_err(io)?;
@@ -36,7 +38,15 @@ pub fn write_run(dir: &Path, run: &SimOutput) -> Result<()> {
         writeln!(
             w,
             "{:.3},{},{:.6},{:.6},{:.6},{},{},{:.6},{:.6}",
-            r.t_s, r.robot, r.pose.x_m, r.pose.y_m, r.pose.theta_rad, r.mode, r.ref_index, r.reference.x_m, r.reference.y_m
+            r.t_s,
+            r.robot,
+            r.pose.x_m,
+            r.pose.y_m,
+            r.pose.theta_rad,
+            r.mode,
+            r.ref_index,
+            r.reference.x_m,
+            r.reference.y_m
         )
         .map_err(io)?;
     }

@@ -23,7 +23,12 @@ pub enum PathKind {
 
 impl PathKind {
     /// All four, in the paper's order.
-    pub const ALL: [PathKind; 4] = [PathKind::Ellipse, PathKind::Cardioid, PathKind::Drop, PathKind::Star];
+    pub const ALL: [PathKind; 4] = [
+        PathKind::Ellipse,
+        PathKind::Cardioid,
+        PathKind::Drop,
+        PathKind::Star,
+    ];
 
     /// The lower-case name.
     pub fn as_str(&self) -> &'static str {
@@ -70,18 +75,39 @@ impl std::fmt::Display for PathKind {
 
 /// Samples `kind` into points `spacing_m` apart along its arc length, scaled uniformly and
 /// centred to fit the arena less `margin_m` on every side.
-pub fn sample_path(kind: PathKind, arena: &Arena, margin_m: f64, spacing_m: f64) -> Result<Vec<Point>> {
+pub fn sample_path(
+    kind: PathKind,
+    arena: &Arena,
+    margin_m: f64,
+    spacing_m: f64,
+) -> Result<Vec<Point>> {
     if !(spacing_m.is_finite() && spacing_m > 0.0) {
-        return Err(Error::invalid("reference_spacing_m", format!("must be > 0, got {spacing_m}")));
+        return Err(Error::invalid(
+            "reference_spacing_m",
+            format!("must be > 0, got {spacing_m}"),
+        ));
     }
-    let (w, h) = (arena.width_m() - 2.0 * margin_m, arena.height_m() - 2.0 * margin_m);
+    let (w, h) = (
+        arena.width_m() - 2.0 * margin_m,
+        arena.height_m() - 2.0 * margin_m,
+    );
     if !(margin_m >= 0.0 && w > 0.0 && h > 0.0) {
-        return Err(Error::invalid("path_margin_m", format!("{margin_m} m leaves no room in the arena")));
+        return Err(Error::invalid(
+            "path_margin_m",
+            format!("{margin_m} m leaves no room in the arena"),
+        ));
     }
     // dense polyline of the unit curve
     const DENSE: usize = 4000;
-    let raw: Vec<(f64, f64)> = (0..DENSE).map(|k| kind.curve(TAU * k as f64 / DENSE as f64)).collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let raw: Vec<(f64, f64)> = (0..DENSE)
+        .map(|k| kind.curve(TAU * k as f64 / DENSE as f64))
+        .collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for &(x, y) in &raw {
         x0 = x0.min(x);
         x1 = x1.max(x);
@@ -91,7 +117,10 @@ pub fn sample_path(kind: PathKind, arena: &Arena, margin_m: f64, spacing_m: f64)
     let scale = (w / (x1 - x0)).min(h / (y1 - y0));
     let cx = 0.5 * (arena.x_min_m + arena.x_max_m) - scale * 0.5 * (x0 + x1);
     let cy = 0.5 * (arena.y_min_m + arena.y_max_m) - scale * 0.5 * (y0 + y1);
-    let pts: Vec<Point> = raw.iter().map(|&(x, y)| Point::new(cx + scale * x, cy + scale * y)).collect();
+    let pts: Vec<Point> = raw
+        .iter()
+        .map(|&(x, y)| Point::new(cx + scale * x, cy + scale * y))
+        .collect();
     // resample by arc length
     let mut out = vec![pts[0]];
     let mut since = 0.0;
@@ -101,7 +130,10 @@ pub fn sample_path(kind: PathKind, arena: &Arena, margin_m: f64, spacing_m: f64)
         let mut from = a;
         while since + seg >= spacing_m {
             let f = (spacing_m - since) / seg;
-            let p = Point::new(from.x_m + f * (b.x_m - from.x_m), from.y_m + f * (b.y_m - from.y_m));
+            let p = Point::new(
+                from.x_m + f * (b.x_m - from.x_m),
+                from.y_m + f * (b.y_m - from.y_m),
+            );
             out.push(p);
             seg -= spacing_m - since;
             from = p;
@@ -114,7 +146,10 @@ pub fn sample_path(kind: PathKind, arena: &Arena, margin_m: f64, spacing_m: f64)
         out.pop();
     }
     if out.len() < 3 {
-        return Err(Error::invalid("reference_spacing_m", format!("{spacing_m} m leaves fewer than 3 points")));
+        return Err(Error::invalid(
+            "reference_spacing_m",
+            format!("{spacing_m} m leaves fewer than 3 points"),
+        ));
     }
     Ok(out)
 }
@@ -130,7 +165,12 @@ mod tests {
             let pts = sample_path(kind, &arena, 0.2, 0.15).expect("path");
             assert!(pts.len() > 20, "{kind}: {}", pts.len());
             for p in &pts {
-                assert!(p.x_m >= -1.4 - 1e-9 && p.x_m <= 1.4 + 1e-9 && p.y_m >= -0.8 - 1e-9 && p.y_m <= 0.8 + 1e-9);
+                assert!(
+                    p.x_m >= -1.4 - 1e-9
+                        && p.x_m <= 1.4 + 1e-9
+                        && p.y_m >= -0.8 - 1e-9
+                        && p.y_m <= 0.8 + 1e-9
+                );
             }
             for w in pts.windows(2) {
                 let d = w[0].distance(&w[1]);

@@ -106,7 +106,10 @@ impl Plant {
 
     /// The measured poses: true poses plus noise.
     pub fn measure(&mut self) -> Vec<Pose> {
-        let (sp, sh) = (self.settings.position_noise_m, self.settings.heading_noise_rad);
+        let (sp, sh) = (
+            self.settings.position_noise_m,
+            self.settings.heading_noise_rad,
+        );
         if sp == 0.0 && sh == 0.0 {
             return self.poses.clone();
         }
@@ -122,7 +125,11 @@ impl Plant {
     /// Applies `commands` (after the configured delay) for one sample of `sample_time_s`;
     /// returns the poses at every sub-step (the last is the new state), and the wheel
     /// speeds that were applied.
-    pub fn advance(&mut self, commands: Vec<WheelSpeeds>, sample_time_s: f64) -> (Vec<Vec<Pose>>, Vec<WheelSpeeds>) {
+    pub fn advance(
+        &mut self,
+        commands: Vec<WheelSpeeds>,
+        sample_time_s: f64,
+    ) -> (Vec<Vec<Pose>>, Vec<WheelSpeeds>) {
         self.pending.push_back(commands);
         let stop = vec![WheelSpeeds::default(); self.poses.len()];
         let applied = if self.pending.len() > self.settings.command_delay_samples as usize {
@@ -134,7 +141,10 @@ impl Plant {
         let dt = sample_time_s / n_sub as f64;
         let speeds: Vec<_> = applied
             .iter()
-            .map(|w| w.saturated(self.robot.wheel_speed_max_mps).to_unicycle(self.robot.inter_wheel_m))
+            .map(|w| {
+                w.saturated(self.robot.wheel_speed_max_mps)
+                    .to_unicycle(self.robot.inter_wheel_m)
+            })
             .collect();
         let mut frames = Vec::with_capacity(n_sub as usize);
         for _ in 0..n_sub {

@@ -22,7 +22,11 @@ fn ensure_font() -> Result<()> {
         let bytes = FONT_PATHS
             .iter()
             .find_map(|p| std::fs::read(p).ok())
-            .ok_or_else(|| format!("no TrueType font found (looked in {FONT_PATHS:?}); install fonts-dejavu-core"))?;
+            .ok_or_else(|| {
+                format!(
+                    "no TrueType font found (looked in {FONT_PATHS:?}); install fonts-dejavu-core"
+                )
+            })?;
         let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
         plotters::style::register_font("sans-serif", FontStyle::Normal, leaked)
             .map_err(|_| "the font file could not be parsed".to_string())
@@ -77,9 +81,14 @@ fn star_points(x: f64, y: f64, r: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-type DrawResult<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+type DrawResult<DB> =
+    std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-fn draw_trajectories<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, run: &SimOutput, title: &str) -> DrawResult<DB> {
+fn draw_trajectories<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    run: &SimOutput,
+    title: &str,
+) -> DrawResult<DB> {
     let s = &run.scenario;
     let a = s.arena;
     let mut chart = ChartBuilder::on(area)
@@ -100,22 +109,46 @@ fn draw_trajectories<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, run: &Si
     if let Some(&first) = ring.first() {
         ring.push(first);
     }
-    chart.draw_series(std::iter::once(PathElement::new(ring, RGBColor(160, 160, 160).stroke_width(1))))?;
-    chart.draw_series(s.path_points.iter().map(|p| Circle::new((p.x_m, p.y_m), 2, RGBColor(120, 120, 120).filled())))?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        ring,
+        RGBColor(160, 160, 160).stroke_width(1),
+    )))?;
+    chart.draw_series(
+        s.path_points
+            .iter()
+            .map(|p| Circle::new((p.x_m, p.y_m), 2, RGBColor(120, 120, 120).filled())),
+    )?;
     for o in &s.obstacles {
-        chart.draw_series(std::iter::once(Polygon::new(circle_points(o.x_m, o.y_m, o.radius_m), RGBColor(230, 80, 80).mix(0.6).filled())))?;
+        chart.draw_series(std::iter::once(Polygon::new(
+            circle_points(o.x_m, o.y_m, o.radius_m),
+            RGBColor(230, 80, 80).mix(0.6).filled(),
+        )))?;
     }
     let n = s.starts.len();
     for i in 0..n {
         let c = robot_colour(i);
-        let trace: Vec<(f64, f64)> = run.rows.iter().filter(|r| r.robot == i).map(|r| (r.pose.x_m, r.pose.y_m)).collect();
+        let trace: Vec<(f64, f64)> = run
+            .rows
+            .iter()
+            .filter(|r| r.robot == i)
+            .map(|r| (r.pose.x_m, r.pose.y_m))
+            .collect();
         chart
-            .draw_series(std::iter::once(PathElement::new(trace.clone(), c.stroke_width(2))))?
+            .draw_series(std::iter::once(PathElement::new(
+                trace.clone(),
+                c.stroke_width(2),
+            )))?
             .label(format!("robot {}", i + 1))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
         if let (Some(&(x0, y0)), Some(&(x1, y1))) = (trace.first(), trace.last()) {
-            chart.draw_series(std::iter::once(Polygon::new(circle_points(x0, y0, s.robot.radius_m), c.mix(0.5).filled())))?;
-            chart.draw_series(std::iter::once(Polygon::new(star_points(x1, y1, 0.06), c.filled())))?;
+            chart.draw_series(std::iter::once(Polygon::new(
+                circle_points(x0, y0, s.robot.radius_m),
+                c.mix(0.5).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(Polygon::new(
+                star_points(x1, y1, 0.06),
+                c.filled(),
+            )))?;
         }
     }
     chart
@@ -127,25 +160,49 @@ fn draw_trajectories<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, run: &Si
     Ok(())
 }
 
-fn draw_costs<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, runs: &[&SimOutput], title: &str) -> DrawResult<DB> {
-    let dt = runs.first().map(|r| r.scenario.sample_time_s).unwrap_or(0.033);
+fn draw_costs<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    runs: &[&SimOutput],
+    title: &str,
+) -> DrawResult<DB> {
+    let dt = runs
+        .first()
+        .map(|r| r.scenario.sample_time_s)
+        .unwrap_or(0.033);
     let t_max = runs.iter().map(|r| r.costs.len()).max().unwrap_or(1).max(1) as f64 * dt;
-    let j_max = runs.iter().flat_map(|r| r.costs.iter().copied()).fold(0.1, f64::max) * 1.05;
+    let j_max = runs
+        .iter()
+        .flat_map(|r| r.costs.iter().copied())
+        .fold(0.1, f64::max)
+        * 1.05;
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 20))
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..t_max, 0.0..j_max)?;
-    chart.configure_mesh().x_desc("t (s)").y_desc("J_k (m)").draw()?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("J_k (m)")
+        .draw()?;
     for (k, run) in runs.iter().enumerate() {
         let c = robot_colour(k);
         let mean = run.metrics.mean_cost;
         chart
-            .draw_series(LineSeries::new(run.costs.iter().enumerate().map(|(i, j)| (i as f64 * dt, *j)), c.stroke_width(1)))?
+            .draw_series(LineSeries::new(
+                run.costs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, j)| (i as f64 * dt, *j)),
+                c.stroke_width(1),
+            ))?
             .label(format!("{} (mean {mean:.3} m)", run.metrics.controller))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
-        chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, mean), (t_max, mean)], c.mix(0.6).stroke_width(1))))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, mean), (t_max, mean)],
+            c.mix(0.6).stroke_width(1),
+        )))?;
     }
     chart
         .configure_series_labels()
@@ -155,7 +212,10 @@ fn draw_costs<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, runs: &[&SimOut
     Ok(())
 }
 
-fn panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, runs: &[&SimOutput]) -> DrawResult<DB> {
+fn panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    runs: &[&SimOutput],
+) -> DrawResult<DB> {
     for (area, run) in root.split_evenly((1, runs.len().max(1))).iter().zip(runs) {
         let m = &run.metrics;
         let title = format!("{} - {} (J~ = {:.3} m)", m.path, m.controller, m.mean_cost);
@@ -179,8 +239,12 @@ macro_rules! render {
 pub fn write_trajectories(dir: &Path, stem: &str, runs: &[&SimOutput]) -> Result<()> {
     ensure_font()?;
     let size = (900 * runs.len().max(1) as u32, 600);
-    render!(SVGBackend, dir.join(format!("{stem}.svg")), size, |r| panels(r, runs));
-    render!(BitMapBackend, dir.join(format!("{stem}.png")), size, |r| panels(r, runs));
+    render!(SVGBackend, dir.join(format!("{stem}.svg")), size, |r| {
+        panels(r, runs)
+    });
+    render!(BitMapBackend, dir.join(format!("{stem}.png")), size, |r| {
+        panels(r, runs)
+    });
     Ok(())
 }
 
@@ -192,7 +256,11 @@ pub fn write_costs(dir: &Path, stem: &str, runs: &[&SimOutput]) -> Result<()> {
         Some(r) => format!("J_k - {}", r.metrics.path),
         None => "J_k".to_string(),
     };
-    render!(SVGBackend, dir.join(format!("{stem}.svg")), size, |r| draw_costs(r, runs, &title));
-    render!(BitMapBackend, dir.join(format!("{stem}.png")), size, |r| draw_costs(r, runs, &title));
+    render!(SVGBackend, dir.join(format!("{stem}.svg")), size, |r| {
+        draw_costs(r, runs, &title)
+    });
+    render!(BitMapBackend, dir.join(format!("{stem}.png")), size, |r| {
+        draw_costs(r, runs, &title)
+    });
     Ok(())
 }

@@ -98,12 +98,25 @@ impl Scenario {
         robot: RobotParams,
         arena: Arena,
     ) -> Result<Self> {
-        let path_points = sample_path(path, &arena, settings.path_margin_m, settings.reference_spacing_m)?;
+        let path_points = sample_path(
+            path,
+            &arena,
+            settings.path_margin_m,
+            settings.reference_spacing_m,
+        )?;
         // one stream per path and seed, so paths with the same seed differ
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (0x9E37_79B9_7F4A_7C15u64.wrapping_mul(path as u64 + 1)));
-        let (r_lo, r_hi) = (settings.obstacle_radius_min_m, settings.obstacle_radius_max_m);
+        let mut rng = ChaCha8Rng::seed_from_u64(
+            seed ^ (0x9E37_79B9_7F4A_7C15u64.wrapping_mul(path as u64 + 1)),
+        );
+        let (r_lo, r_hi) = (
+            settings.obstacle_radius_min_m,
+            settings.obstacle_radius_max_m,
+        );
         if !(r_lo > 0.0 && r_hi >= r_lo) {
-            return Err(Error::invalid("obstacle_radius_min_m", "needs 0 < min <= max"));
+            return Err(Error::invalid(
+                "obstacle_radius_min_m",
+                "needs 0 < min <= max",
+            ));
         }
         let gap = settings.obstacle_gap_m;
         const TRIES: usize = 20_000;
@@ -112,7 +125,10 @@ impl Scenario {
         while obstacles.len() < settings.obstacles {
             tries += 1;
             if tries > TRIES {
-                return Err(Error::invalid("obstacles", format!("could not place {} obstacles", settings.obstacles)));
+                return Err(Error::invalid(
+                    "obstacles",
+                    format!("could not place {} obstacles", settings.obstacles),
+                ));
             }
             let rad = rng.gen_range(r_lo..=r_hi);
             let lo_x = arena.x_min_m + rad + gap;
@@ -120,7 +136,10 @@ impl Scenario {
             let lo_y = arena.y_min_m + rad + gap;
             let hi_y = arena.y_max_m - rad - gap;
             if lo_x >= hi_x || lo_y >= hi_y {
-                return Err(Error::invalid("obstacle_radius_max_m", "obstacles do not fit in the arena"));
+                return Err(Error::invalid(
+                    "obstacle_radius_max_m",
+                    "obstacles do not fit in the arena",
+                ));
             }
             let c = Circle::new(rng.gen_range(lo_x..hi_x), rng.gen_range(lo_y..hi_y), rad);
             let apart = obstacles
@@ -140,7 +159,10 @@ impl Scenario {
         while starts.len() < settings.robots {
             tries += 1;
             if tries > TRIES {
-                return Err(Error::invalid("robots", format!("could not place {} robots", settings.robots)));
+                return Err(Error::invalid(
+                    "robots",
+                    format!("could not place {} robots", settings.robots),
+                ));
             }
             let m = robot.radius_m + clear;
             let p = Pose::new(
@@ -187,7 +209,8 @@ impl Scenario {
 
     /// Reads a scenario file.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(format!("reading {}", path.display()), e))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(format!("reading {}", path.display()), e))?;
         Self::from_json(&text)
     }
 
@@ -229,32 +252,50 @@ impl Scenario {
             return Err(Error::invalid("starts", "at least one robot is needed"));
         }
         if self.starts.len() > MAX_ROBOTS {
-            return Err(Error::invalid("starts", format!("at most {MAX_ROBOTS} robots")));
+            return Err(Error::invalid(
+                "starts",
+                format!("at most {MAX_ROBOTS} robots"),
+            ));
         }
         let r = self.robot.radius_m;
         for (j, o) in self.obstacles.iter().enumerate() {
             if !self.arena.contains(&o.centre()) {
-                return Err(Error::invalid(format!("obstacles[{j}]"), "centre lies outside the arena"));
+                return Err(Error::invalid(
+                    format!("obstacles[{j}]"),
+                    "centre lies outside the arena",
+                ));
             }
         }
         for (i, p) in self.starts.iter().enumerate() {
             p.validate(&format!("starts[{i}]."))?;
             if self.arena.clearance(&p.point(), r) < 0.0 {
-                return Err(Error::invalid(format!("starts[{i}]"), "robot does not fit inside the arena"));
+                return Err(Error::invalid(
+                    format!("starts[{i}]"),
+                    "robot does not fit inside the arena",
+                ));
             }
             for (j, o) in self.obstacles.iter().enumerate() {
                 if p.point().distance(&o.centre()) <= r + o.radius_m {
-                    return Err(Error::invalid(format!("starts[{i}]"), format!("robot overlaps obstacles[{j}]")));
+                    return Err(Error::invalid(
+                        format!("starts[{i}]"),
+                        format!("robot overlaps obstacles[{j}]"),
+                    ));
                 }
             }
             for (k, q) in self.starts[..i].iter().enumerate() {
                 if p.point().distance(&q.point()) <= 2.0 * r {
-                    return Err(Error::invalid(format!("starts[{i}]"), format!("robot overlaps starts[{k}]")));
+                    return Err(Error::invalid(
+                        format!("starts[{i}]"),
+                        format!("robot overlaps starts[{k}]"),
+                    ));
                 }
             }
         }
         if self.path_points.len() < 2 {
-            return Err(Error::invalid("path_points", "at least 2 points are needed"));
+            return Err(Error::invalid(
+                "path_points",
+                "at least 2 points are needed",
+            ));
         }
         self.reference_path(r)?;
         Ok(())
@@ -283,16 +324,24 @@ mod tests {
     fn generator_output_is_pinned() {
         // The same seed must give the same scenario on every machine: ChaCha8 and rand's
         // uniform sampling are portable, and these numbers pin them.
-        let s = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
+        let s = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())
+            .expect("scenario");
         let o = s.obstacles[0];
-        assert_eq!(format!("{:.9} {:.9} {:.9}", o.x_m, o.y_m, o.radius_m), "0.340271391 -0.376334493 0.082825292");
+        assert_eq!(
+            format!("{:.9} {:.9} {:.9}", o.x_m, o.y_m, o.radius_m),
+            "0.340271391 -0.376334493 0.082825292"
+        );
         let p = s.starts[4];
-        assert_eq!(format!("{:.9} {:.9} {:.9}", p.x_m, p.y_m, p.theta_rad), "-0.077254048 -0.752719090 3.068082693");
+        assert_eq!(
+            format!("{:.9} {:.9} {:.9}", p.x_m, p.y_m, p.theta_rad),
+            "-0.077254048 -0.752719090 3.068082693"
+        );
     }
 
     #[test]
     fn json_round_trip() {
-        let s = Scenario::generate(PathKind::Star, 3, &GeneratorSettings::default()).expect("scenario");
+        let s =
+            Scenario::generate(PathKind::Star, 3, &GeneratorSettings::default()).expect("scenario");
         let back = Scenario::from_json(&s.to_json().expect("json")).expect("parse");
         assert_eq!(s, back);
     }

@@ -103,7 +103,12 @@ pub fn simulate(
     let n = scenario.starts.len();
     let dt = scenario.sample_time_s;
     let samples = (options.duration_s / dt).round().max(0.0) as usize;
-    let mut plant = Plant::new(&scenario.starts, scenario.robot, options.plant, scenario.seed);
+    let mut plant = Plant::new(
+        &scenario.starts,
+        scenario.robot,
+        options.plant,
+        scenario.seed,
+    );
     let mut trackers: Vec<ReferenceTracker> = scenario
         .starts
         .iter()
@@ -111,7 +116,12 @@ pub fn simulate(
         .collect();
     let mut last_reach_sample = vec![0usize; n];
     let mut longest_wait = 0usize;
-    let mut rec = Recorder::new(n, scenario.robot.radius_m, &scenario.obstacles, scenario.arena);
+    let mut rec = Recorder::new(
+        n,
+        scenario.robot.radius_m,
+        &scenario.obstacles,
+        scenario.arena,
+    );
     let mut rows = Vec::with_capacity(samples * n);
     controller.reset();
     if let Some(pb) = progress {
@@ -144,7 +154,9 @@ pub fn simulate(
         let plan = controller.plan(&problem)?;
         let wall = t0.elapsed().as_secs_f64();
         rec.call(wall, &plan.report);
-        let commands: Vec<WheelSpeeds> = (0..n).map(|i| scene.modes.modes[plan.mode(i)].wheels).collect();
+        let commands: Vec<WheelSpeeds> = (0..n)
+            .map(|i| scene.modes.modes[plan.mode(i)].wheels)
+            .collect();
         for i in 0..n {
             rows.push(TrajectoryRow {
                 t_s: k as f64 * dt,

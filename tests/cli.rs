@@ -27,12 +27,21 @@ const METRIC_KEYS: &[&str] = &[
 ];
 
 fn check_run_dir(dir: &Path, controller: &str, samples: u64) {
-    for f in ["metrics.json", "trajectory.csv", "scenario.json", "trajectories.svg", "trajectories.png", "cost.svg", "cost.png"] {
+    for f in [
+        "metrics.json",
+        "trajectory.csv",
+        "scenario.json",
+        "trajectories.svg",
+        "trajectories.png",
+        "cost.svg",
+        "cost.png",
+    ] {
         let meta = std::fs::metadata(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert!(meta.len() > 100, "{f} is nearly empty");
     }
     let metrics: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).expect("metrics")).expect("json");
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).expect("metrics"))
+            .expect("json");
     for k in METRIC_KEYS {
         assert!(metrics.get(k).is_some(), "metrics.json lacks {k}");
     }
@@ -40,7 +49,10 @@ fn check_run_dir(dir: &Path, controller: &str, samples: u64) {
     assert_eq!(metrics["samples"].as_u64(), Some(samples));
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).expect("csv");
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("t_s,robot,x_m,y_m,theta_rad,mode,ref_index,ref_x_m,ref_y_m"));
+    assert_eq!(
+        lines.next(),
+        Some("t_s,robot,x_m,y_m,theta_rad,mode,ref_index,ref_x_m,ref_y_m")
+    );
     assert_eq!(lines.count() as u64, samples * 5);
     let png = std::fs::read(dir.join("trajectories.png")).expect("png");
     assert_eq!(&png[1..4], b"PNG");
@@ -52,7 +64,18 @@ fn simulate_writes_every_file_and_key() {
     for controller in ["greedy", "milp", "fixed-facet"] {
         let out = tmp.path().join(controller);
         let status = smpc()
-            .args(["simulate", "--path", "ellipse", "--controller", controller, "--duration-s", "5", "--seed", "1", "--out"])
+            .args([
+                "simulate",
+                "--path",
+                "ellipse",
+                "--controller",
+                controller,
+                "--duration-s",
+                "5",
+                "--seed",
+                "1",
+                "--out",
+            ])
             .arg(&out)
             .status()
             .expect("run smpc");
@@ -64,13 +87,23 @@ fn simulate_writes_every_file_and_key() {
 #[test]
 fn a_saved_scenario_runs_again() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let json = smpc().args(["scenario", "--path", "star", "--seed", "7"]).output().expect("scenario");
+    let json = smpc()
+        .args(["scenario", "--path", "star", "--seed", "7"])
+        .output()
+        .expect("scenario");
     assert!(json.status.success());
     let file = tmp.path().join("star.json");
     std::fs::write(&file, &json.stdout).expect("write");
     let out = tmp.path().join("run");
     let status = smpc()
-        .args(["simulate", "--controller", "greedy", "--duration-s", "1", "--out"])
+        .args([
+            "simulate",
+            "--controller",
+            "greedy",
+            "--duration-s",
+            "1",
+            "--out",
+        ])
         .arg(&out)
         .arg("--scenario")
         .arg(&file)
@@ -78,18 +111,34 @@ fn a_saved_scenario_runs_again() {
         .expect("run");
     assert!(status.success());
     // scenario.json is exactly what was run
-    let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("scenario.json")).expect("read")).expect("json");
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("scenario.json")).expect("read"))
+            .expect("json");
     let given: serde_json::Value = serde_json::from_slice(&json.stdout).expect("json");
     assert_eq!(written, given);
 }
 
 #[test]
 fn bad_arguments_are_reported_not_panicked() {
-    let out = smpc().args(["simulate", "--duration-s=-3", "--out", "/tmp/never"]).output().expect("run");
+    let out = smpc()
+        .args(["simulate", "--duration-s=-3", "--out", "/tmp/never"])
+        .output()
+        .expect("run");
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("duration_s"), "{err}");
-    let out = smpc().args(["simulate", "--horizon", "0", "--duration-s", "1", "--out", "/tmp/never"]).output().expect("run");
+    let out = smpc()
+        .args([
+            "simulate",
+            "--horizon",
+            "0",
+            "--duration-s",
+            "1",
+            "--out",
+            "/tmp/never",
+        ])
+        .output()
+        .expect("run");
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("settings.horizon"));
 }

@@ -9,7 +9,9 @@ fn base() -> serde_json::Value {
 }
 
 fn rejected(v: serde_json::Value) -> String {
-    Scenario::from_json(&v.to_string()).expect_err("must be rejected").to_string()
+    Scenario::from_json(&v.to_string())
+        .expect_err("must be rejected")
+        .to_string()
 }
 
 #[test]
@@ -53,11 +55,15 @@ fn bad_scenario_json_names_the_field() {
 
 #[test]
 fn obstacles_remove_the_path_points_they_cover() {
-    let s = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
+    let s =
+        Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
     let path = s.reference_path(s.robot.radius_m).expect("path");
     assert!(path.len() < s.path_points.len(), "some point is covered");
     for (k, p) in s.path_points.iter().enumerate() {
-        let covered = s.obstacles.iter().any(|o| p.distance(&o.centre()) <= s.robot.radius_m + o.radius_m);
+        let covered = s
+            .obstacles
+            .iter()
+            .any(|o| p.distance(&o.centre()) <= s.robot.radius_m + o.radius_m);
         assert_eq!(covered, !path.source_index.contains(&k), "point {k}");
     }
 }

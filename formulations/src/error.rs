@@ -37,7 +37,10 @@ pub fn check_finite(field: &str, value: f64) -> Result<()> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(Error::invalid(field, format!("must be a finite number, got {value}")))
+        Err(Error::invalid(
+            field,
+            format!("must be a finite number, got {value}"),
+        ))
     }
 }
 

@@ -74,10 +74,16 @@ impl Arena {
         check_finite(&format!("{prefix}y_min_m"), self.y_min_m)?;
         check_finite(&format!("{prefix}y_max_m"), self.y_max_m)?;
         if self.x_max_m <= self.x_min_m {
-            return Err(Error::invalid(format!("{prefix}x_max_m"), "must be greater than x_min_m"));
+            return Err(Error::invalid(
+                format!("{prefix}x_max_m"),
+                "must be greater than x_min_m",
+            ));
         }
         if self.y_max_m <= self.y_min_m {
-            return Err(Error::invalid(format!("{prefix}y_max_m"), "must be greater than y_min_m"));
+            return Err(Error::invalid(
+                format!("{prefix}y_max_m"),
+                "must be greater than y_min_m",
+            ));
         }
         Ok(())
     }
@@ -90,7 +96,10 @@ impl Arena {
     }
     /// True when the point lies inside the box (edges included).
     pub fn contains(&self, p: &Point) -> bool {
-        p.x_m >= self.x_min_m && p.x_m <= self.x_max_m && p.y_m >= self.y_min_m && p.y_m <= self.y_max_m
+        p.x_m >= self.x_min_m
+            && p.x_m <= self.x_max_m
+            && p.y_m >= self.y_min_m
+            && p.y_m <= self.y_max_m
     }
 }
 
@@ -117,7 +126,13 @@ pub fn best_facet(normals: &[[f64; 2]], p: &Point, c: &Point, radius_m: f64) -> 
     facet_margins(normals, p, c, radius_m)
         .into_iter()
         .enumerate()
-        .fold((0, f64::NEG_INFINITY), |best, (k, r)| if r > best.1 { (k, r) } else { best })
+        .fold((0, f64::NEG_INFINITY), |best, (k, r)| {
+            if r > best.1 {
+                (k, r)
+            } else {
+                best
+            }
+        })
 }
 
 /// Smallest distance from `q` to the segment from `a` to `b`.

@@ -35,7 +35,10 @@ impl GreedySettings {
         if let Some(m) = self.margin_m {
             crate::error::check_non_negative("settings.margin_m", m)?;
         }
-        crate::error::check_non_negative("settings.heading_weight_m_per_rad", self.heading_weight_m_per_rad)
+        crate::error::check_non_negative(
+            "settings.heading_weight_m_per_rad",
+            self.heading_weight_m_per_rad,
+        )
     }
 }
 
@@ -91,11 +94,19 @@ impl Controller for GreedyController {
                 let mut to = next.clone();
                 to[i] = cand.point();
                 let c_min = swept_robot_clearance(scene, &now, &to, i).smallest();
-                let admissible = if current_min > margin { c_min > margin } else { c_min >= current_min };
+                let admissible = if current_min > margin {
+                    c_min > margin
+                } else {
+                    c_min >= current_min
+                };
                 if !admissible && s != STOP {
                     continue;
                 }
-                let sc = score(&cand, &problem.references[i], self.settings.heading_weight_m_per_rad);
+                let sc = score(
+                    &cand,
+                    &problem.references[i],
+                    self.settings.heading_weight_m_per_rad,
+                );
                 let sc = if admissible { sc } else { f64::INFINITY };
                 if best.as_ref().is_none_or(|b| sc < b.0) {
                     best = Some((sc, s, cand));
@@ -111,7 +122,11 @@ impl Controller for GreedyController {
             .zip(problem.references)
             .map(|(p, r)| p[0].point().distance(r))
             .sum();
-        let status = if in_contact { SolveStatus::InfeasibleStart } else { SolveStatus::Searched };
+        let status = if in_contact {
+            SolveStatus::InfeasibleStart
+        } else {
+            SolveStatus::Searched
+        };
         Ok(Plan {
             sequences,
             predicted,

@@ -53,9 +53,20 @@ pub struct MilpSettings {
     pub relinearisations: u32,
     /// Give HiGHS the last trajectory as a MIP start.
     pub mip_start: bool,
-    /// Weight of the terminal heading cost-to-go w * |theta_N - bearing to the reference|
-    /// (m/rad); 0 gives the paper's pure distance cost. See the README's "Deadlock" section.
-    pub terminal_heading_weight_m_per_rad: f64,
+    /// Scale of the distance part of the terminal cost-to-go (0 with `terminal_heading_scale`
+    /// 0 gives the paper's pure stage cost (16)). The cost-to-go estimates the sum of
+    /// distances still to come after the horizon: reaching a reference d away takes
+    /// d / v_max, turning by dtheta takes |dtheta| / omega_max, so it is
+    /// a (d_bar / (v_max T)) e_N + b (d_bar / (omega_max T)) |theta_N - bearing|, with d_bar
+    /// the nominal end point's distance, the bearing that of the way round the obstacles,
+    /// a this scale and b `terminal_heading_scale`. See the README's "Deadlock" section.
+    pub terminal_distance_scale: f64,
+    /// Scale of the heading part of the terminal cost-to-go (b above).
+    pub terminal_heading_scale: f64,
+    /// Move blocking, a motion policy of Remark 3.1: the horizon is cut into blocks of these
+    /// lengths and every robot keeps one mode through a block (fewer binaries). Empty: one
+    /// mode per step. The lengths must add up to the horizon.
+    pub move_blocks: Vec<usize>,
 }
 
 impl Default for MilpSettings {
@@ -70,10 +81,12 @@ impl Default for MilpSettings {
             threads: 1,
             time_limit_s: 0.01,
             presolve: false,
-            mip_rel_gap: 1e-3,
+            mip_rel_gap: 0.02,
             relinearisations: 3,
             mip_start: true,
-            terminal_heading_weight_m_per_rad: 0.1,
+            terminal_distance_scale: 0.0,
+            terminal_heading_scale: 1.0,
+            move_blocks: vec![1, 1, 3],
         }
     }
 }
@@ -91,26 +104,57 @@ impl MilpSettings {
             ));
         }
         if !(3..=64).contains(&self.n_pol) {
-            return Err(Error::invalid("settings.n_pol", format!("must be in 3..=64, got {}", self.n_pol)));
+            return Err(Error::invalid(
+                "settings.n_pol",
+                format!("must be in 3..=64, got {}", self.n_pol),
+            ));
         }
         if !(3..=64).contains(&self.n_cost) {
-            return Err(Error::invalid("settings.n_cost", format!("must be in 3..=64, got {}", self.n_cost)));
+            return Err(Error::invalid(
+                "settings.n_cost",
+                format!("must be in 3..=64, got {}", self.n_cost),
+            ));
         }
         check_positive("settings.proximity_radius_m", self.proximity_radius_m)?;
         if let Some(m) = self.margin_m {
             check_non_negative("settings.margin_m", m)?;
         }
         if !(1..=64).contains(&self.threads) {
-            return Err(Error::invalid("settings.threads", format!("must be in 1..=64, got {}", self.threads)));
+            return Err(Error::invalid(
+                "settings.threads",
+                format!("must be in 1..=64, got {}", self.threads),
+            ));
         }
         check_positive("settings.time_limit_s", self.time_limit_s)?;
         check_non_negative("settings.mip_rel_gap", self.mip_rel_gap)?;
         if self.mip_rel_gap >= 1.0 {
             return Err(Error::invalid("settings.mip_rel_gap", "must be below 1"));
         }
-        check_non_negative("settings.terminal_heading_weight_m_per_rad", self.terminal_heading_weight_m_per_rad)?;
+        check_non_negative(
+            "settings.terminal_distance_scale",
+            self.terminal_distance_scale,
+        )?;
+        check_non_negative(
+            "settings.terminal_heading_scale",
+            self.terminal_heading_scale,
+        )?;
+        if !self.move_blocks.is_empty()
+            && (self.move_blocks.contains(&0)
+                || self.move_blocks.iter().sum::<usize>() != self.horizon)
+        {
+            return Err(Error::invalid(
+                "settings.move_blocks",
+                format!(
+                    "block lengths must be >= 1 and add up to the horizon {}, got {:?}",
+                    self.horizon, self.move_blocks
+                ),
+            ));
+        }
         if self.relinearisations > 10 {
-            return Err(Error::invalid("settings.relinearisations", "must be at most 10"));
+            return Err(Error::invalid(
+                "settings.relinearisations",
+                "must be at most 10",
+            ));
         }
         Ok(())
     }
@@ -181,12 +225,36 @@ pub struct MilpModel {
     pub start: Vec<f64>,
     /// The margin in force (m).
     pub margin_m: f64,
+    /// The move block of every step.
+    pub block_of_step: Vec<usize>,
+}
+
+impl MilpSettings {
+    /// The move block of every step (each step its own block without blocking).
+    pub fn block_of_step(&self) -> Vec<usize> {
+        if self.move_blocks.is_empty() {
+            return (0..self.horizon).collect();
+        }
+        self.move_blocks
+            .iter()
+            .enumerate()
+            .flat_map(|(b, &len)| std::iter::repeat_n(b, len))
+            .collect()
+    }
 }
 
 impl MilpModel {
-    /// Column of the binary delta_{i,t,sigma}.
+    /// Number of move blocks per robot.
+    pub fn blocks(&self) -> usize {
+        self.block_of_step.last().map_or(0, |b| b + 1)
+    }
+    /// Number of mode binaries (robots x blocks x modes).
+    pub fn mode_binaries(&self) -> usize {
+        self.robots * self.blocks() * self.modes
+    }
+    /// Column of the binary delta_{i,t,sigma} (shared by the steps of a move block).
     pub fn mode_column(&self, robot: usize, step: usize, mode: usize) -> usize {
-        (robot * self.horizon + step) * self.modes + mode
+        (robot * self.blocks() + self.block_of_step[step]) * self.modes + mode
     }
     /// Reads the mode sequences from a solution: the largest binary per robot and step.
     pub fn sequences(&self, x: &[f64]) -> Vec<Vec<usize>> {
@@ -196,7 +264,8 @@ impl MilpModel {
                     .map(|t| {
                         (0..self.modes)
                             .max_by(|&a, &b| {
-                                x[self.mode_column(i, t, a)].total_cmp(&x[self.mode_column(i, t, b)])
+                                x[self.mode_column(i, t, a)]
+                                    .total_cmp(&x[self.mode_column(i, t, b)])
                             })
                             .unwrap_or(crate::modes::STOP)
                     })
@@ -234,8 +303,14 @@ fn predict(problem: &Problem<'_>, i: usize, nominal: &[usize], horizon: usize) -
     let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
     let m = speeds.len();
     let dt = scene.sample_time_s;
-    let w_min = speeds.iter().map(|u| u.omega_radps).fold(f64::INFINITY, f64::min);
-    let w_max = speeds.iter().map(|u| u.omega_radps).fold(f64::NEG_INFINITY, f64::max);
+    let w_min = speeds
+        .iter()
+        .map(|u| u.omega_radps)
+        .fold(f64::INFINITY, f64::min);
+    let w_max = speeds
+        .iter()
+        .map(|u| u.omega_radps)
+        .fold(f64::NEG_INFINITY, f64::max);
     let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
     let pose = problem.poses[i];
     let width = horizon * m;
@@ -276,7 +351,10 @@ fn predict(problem: &Problem<'_>, i: usize, nominal: &[usize], horizon: usize) -
         }
         // |dth_t| <= t T (w_max - w_min)
         slack += dt * v_bar.abs() * (t as f64) * dt * (w_max - w_min);
-        nominal_p = Point::new(nominal_p.x_m + dt * v_bar * c, nominal_p.y_m + dt * v_bar * s);
+        nominal_p = Point::new(
+            nominal_p.x_m + dt * v_bar * c,
+            nominal_p.y_m + dt * v_bar * s,
+        );
         // heading update
         for (k, u) in speeds.iter().enumerate() {
             dth[t * m + k] += dt * u.omega_radps;
@@ -299,7 +377,12 @@ struct Builder {
     pruned: Vec<PrunedFacet>,
     normals: Vec<[f64; 2]>,
     strategy: FacetStrategy,
-    width: usize,
+    /// Modes m.
+    modes: usize,
+    /// Move block of every step.
+    block_of_step: Vec<usize>,
+    /// Mode columns per robot (blocks x modes).
+    robot_columns: usize,
 }
 
 /// One separation requirement h . d >= R for at least one facet, d = p_i,t - q.
@@ -321,9 +404,22 @@ struct Separation {
 }
 
 impl Builder {
+    /// Maps a robot's dense step-by-mode coefficients onto its mode columns (summing the
+    /// steps of a move block), appending (column, sign * coef) in column order.
     fn global(&self, robot: usize, dense: &[f64], sign: f64, out: &mut Vec<(usize, f64)>) {
-        let base = robot * self.width;
-        out.extend(dense.iter().enumerate().filter(|(_, a)| **a != 0.0).map(|(k, a)| (base + k, sign * a)));
+        let base = robot * self.robot_columns;
+        let mut acc = vec![0.0; self.robot_columns];
+        for (k, a) in dense.iter().enumerate() {
+            if *a != 0.0 {
+                acc[self.block_of_step[k / self.modes] * self.modes + k % self.modes] += a;
+            }
+        }
+        out.extend(
+            acc.iter()
+                .enumerate()
+                .filter(|(_, a)| **a != 0.0)
+                .map(|(k, a)| (base + k, sign * a)),
+        );
     }
 
     fn merged(x: &[(usize, f64)], y: &[(usize, f64)], hx: f64, hy: f64) -> Vec<(usize, f64)> {
@@ -361,11 +457,19 @@ impl Builder {
 
     fn separation(&mut self, s: Separation) {
         let dot = |h: &[f64; 2], d: &[f64; 2]| h[0] * d[0] + h[1] * d[1];
-        let best_now = self.normals.iter().map(|h| dot(h, &s.now)).fold(f64::NEG_INFINITY, f64::max);
+        let best_now = self
+            .normals
+            .iter()
+            .map(|h| dot(h, &s.now))
+            .fold(f64::NEG_INFINITY, f64::max);
         // Floor the radius at what the all-stop plan is guaranteed to keep, so that stopping
         // stays feasible (Remark 3.1) even for a robot already inside the margin.
         let r_eff = s.radius.min(best_now - s.slack);
-        if let Some(facet) = self.normals.iter().position(|h| dot(h, &s.now) - s.reach >= r_eff) {
+        if let Some(facet) = self
+            .normals
+            .iter()
+            .position(|h| dot(h, &s.now) - s.reach >= r_eff)
+        {
             self.pruned.push(PrunedFacet {
                 robot: s.robot,
                 agent: s.agent,
@@ -378,10 +482,9 @@ impl Builder {
         let candidates: Vec<usize> = (0..self.normals.len())
             .filter(|&k| dot(&self.normals[k], &s.now) + s.reach >= r_eff)
             .collect();
-        let by_nominal = candidates
-            .iter()
-            .copied()
-            .max_by(|&a, &b| dot(&self.normals[a], &s.nominal).total_cmp(&dot(&self.normals[b], &s.nominal)));
+        let by_nominal = candidates.iter().copied().max_by(|&a, &b| {
+            dot(&self.normals[a], &s.nominal).total_cmp(&dot(&self.normals[b], &s.nominal))
+        });
         let Some(chosen) = by_nominal else {
             return; // unreachable: the best facet at `now` is always a candidate
         };
@@ -393,7 +496,8 @@ impl Builder {
             let terms = Self::merged(&s.terms_x, &s.terms_y, h[0], h[1]);
             let constant = h[0] * s.cx + h[1] * s.cy;
             if single {
-                self.lp.add_row(s.kind, terms, r_eff - constant, f64::INFINITY);
+                self.lp
+                    .add_row(s.kind, terms, r_eff - constant, f64::INFINITY);
             } else {
                 let big_m = r_eff - (dot(&h, &s.now) - s.reach);
                 let z = self.lp.add_binary();
@@ -401,12 +505,65 @@ impl Builder {
                 binaries.push((z, 1.0));
                 let mut terms = terms;
                 terms.push((z, -big_m));
-                self.lp.add_row(s.kind, terms, r_eff - big_m - constant, f64::INFINITY);
+                self.lp
+                    .add_row(s.kind, terms, r_eff - big_m - constant, f64::INFINITY);
             }
         }
         if !single {
-            self.lp.add_row(RowKind::Disjunction, binaries, 1.0, f64::INFINITY);
+            self.lp
+                .add_row(RowKind::Disjunction, binaries, 1.0, f64::INFINITY);
         }
+    }
+}
+
+/// The direction of the shortest way from `from` to `to` round the obstacles inflated by
+/// `inflate_m` and then circumscribed by their `n_pol`-gon (so that the way clears the
+/// polygon's corners, which the MILP's rows see): straight at `to` when the segment is free, else along the tangent to the
+/// first obstacle in the way, on the side that turns least (the first leg of the shortest
+/// path round a circle). This is the bearing of the terminal heading cost-to-go.
+pub fn bearing_around_obstacles(
+    from: &Point,
+    to: &Point,
+    obstacles: &[crate::geometry::Circle],
+    inflate_m: f64,
+    n_pol: usize,
+) -> f64 {
+    let corner = 1.0 / (std::f64::consts::PI / n_pol.max(3) as f64).cos();
+    let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
+    let len = from.distance(to);
+    let blocking = obstacles
+        .iter()
+        .filter_map(|o| {
+            let c = o.centre();
+            let radius = (o.radius_m + inflate_m) * corner;
+            // distance along the segment to the closest approach
+            let along = ((c.x_m - from.x_m) * direct.cos() + (c.y_m - from.y_m) * direct.sin())
+                .clamp(0.0, len);
+            let closest = Point::new(
+                from.x_m + along * direct.cos(),
+                from.y_m + along * direct.sin(),
+            );
+            let ahead = (c.x_m - from.x_m) * direct.cos() + (c.y_m - from.y_m) * direct.sin() > 0.0;
+            (ahead && closest.distance(&c) < radius && to.distance(&c) > radius)
+                .then_some((along, c, radius))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let Some((_, c, radius)) = blocking else {
+        return direct;
+    };
+    let dc = from.distance(&c);
+    let to_centre = (c.y_m - from.y_m).atan2(c.x_m - from.x_m);
+    let spread = if dc > radius {
+        (radius / dc).asin()
+    } else {
+        std::f64::consts::FRAC_PI_2
+    };
+    let (left, right) = (to_centre + spread, to_centre - spread);
+    let dev = |a: f64| crate::model::wrap_angle(a - direct).abs();
+    if dev(left) <= dev(right) {
+        left
+    } else {
+        right
     }
 }
 
@@ -416,7 +573,12 @@ impl Builder {
 /// asin(reach / |p_k - p_ref|) of that vector's angle; the largest h_q . e is reached at the
 /// direction nearest to e's angle, at most pi / n_cost away. Keeping the directions within
 /// the sum of the two angles keeps the epigraph exact.
-pub fn cone_directions<'d>(dirs: &'d [[f64; 2]], now: &Point, reference: &Point, reach: f64) -> impl Iterator<Item = &'d [f64; 2]> + 'd {
+pub fn cone_directions<'d>(
+    dirs: &'d [[f64; 2]],
+    now: &Point,
+    reference: &Point,
+    reach: f64,
+) -> impl Iterator<Item = &'d [f64; 2]> + 'd {
     let (ex, ey) = (now.x_m - reference.x_m, now.y_m - reference.y_m);
     let d = ex.hypot(ey);
     let half = if d > reach {
@@ -431,16 +593,25 @@ pub fn cone_directions<'d>(dirs: &'d [[f64; 2]], now: &Point, reference: &Point,
     })
 }
 
-/// Builds the MILP for one sample. `nominal[i]` is robot i's last trajectory (N modes): the
+/// Builds the MILP for one sample. Index loops mirror the paper's i, j, t, sigma. `nominal[i]` is robot i's last trajectory (N modes): the
 /// linearisation point and the MIP start.
-pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSettings) -> Result<MilpModel> {
+#[allow(clippy::needless_range_loop)]
+pub fn build(
+    problem: &Problem<'_>,
+    nominal: &[Vec<usize>],
+    settings: &MilpSettings,
+) -> Result<MilpModel> {
     settings.validate()?;
     problem.validate()?;
     let scene = problem.scene;
     let n = problem.robots();
     let horizon = settings.horizon;
     let m = scene.modes.len();
-    if nominal.len() != n || nominal.iter().any(|s| s.len() != horizon || s.iter().any(|&k| k >= m)) {
+    if nominal.len() != n
+        || nominal
+            .iter()
+            .any(|s| s.len() != horizon || s.iter().any(|&k| k >= m))
+    {
         return Err(Error::invalid(
             "last_trajectory",
             format!("needs {n} sequences of {horizon} mode indices below {m}"),
@@ -453,7 +624,8 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
     // r_prx must cover every agent a robot can reach within the horizon.
     let reach_max = 2.0 * (horizon as f64 * dt * v_max) * 1.5;
     let widest = scene.obstacles.iter().map(|o| o.radius_m).fold(r, f64::max);
-    let needed = (r + widest + margin) / (std::f64::consts::PI / settings.n_pol as f64).cos() + reach_max;
+    let needed =
+        (r + widest + margin) / (std::f64::consts::PI / settings.n_pol as f64).cos() + reach_max;
     if settings.proximity_radius_m < needed {
         return Err(Error::invalid(
             "settings.proximity_radius_m",
@@ -461,7 +633,24 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
         ));
     }
 
-    let preds: Vec<Prediction> = (0..n).map(|i| predict(problem, i, &nominal[i], horizon)).collect();
+    // with move blocking the nominal keeps the mode of each block's first step, so that the
+    // linearisation point is itself a sequence of the model
+    let block_of_step = settings.block_of_step();
+    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    let first_step: Vec<usize> = (0..blocks)
+        .map(|bl| block_of_step.iter().position(|&x| x == bl).unwrap_or(0))
+        .collect();
+    let nominal: Vec<Vec<usize>> = nominal
+        .iter()
+        .map(|seq| {
+            (0..horizon)
+                .map(|t| seq[first_step[block_of_step[t]]])
+                .collect()
+        })
+        .collect();
+    let preds: Vec<Prediction> = (0..n)
+        .map(|i| predict(problem, i, &nominal[i], horizon))
+        .collect();
     let width = horizon * m;
     let mut b = Builder {
         lp: LinearModel::default(),
@@ -469,11 +658,13 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
         pruned: Vec::new(),
         normals: facet_normals(settings.n_pol),
         strategy: settings.facets,
-        width,
+        modes: m,
+        block_of_step: block_of_step.clone(),
+        robot_columns: blocks * m,
     };
-    // mode binaries, laid out robot-major then step then mode
+    // mode binaries, laid out robot-major then block then mode
     for i in 0..n {
-        for t in 0..horizon {
+        for &t in &first_step {
             for s in 0..m {
                 b.lp.add_binary();
                 b.start.push(if nominal[i][t] == s { 1.0 } else { 0.0 });
@@ -481,17 +672,42 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
         }
     }
     for i in 0..n {
-        for t in 0..horizon {
-            let terms = (0..m).map(|s| ((i * horizon + t) * m + s, 1.0)).collect();
+        for bl in 0..blocks {
+            let terms = (0..m).map(|s| ((i * blocks + bl) * m + s, 1.0)).collect();
             b.lp.add_row(RowKind::ModeChoice, terms, 1.0, 1.0);
         }
     }
+    // terminal cost-to-go weights, from the nominal end point's distance to the reference
+    let w_abs_max = scene.modes.max_turn_radps(scene.robot.inter_wheel_m);
+    let scale = settings.terminal_distance_scale;
+    let end_distance: Vec<f64> = (0..n)
+        .map(|i| preds[i].nominal[horizon - 1].distance(&problem.references[i]))
+        .collect();
+    let terminal_distance_weight: Vec<f64> = end_distance
+        .iter()
+        .map(|d| {
+            if v_max > 0.0 {
+                scale * d / (v_max * dt)
+            } else {
+                0.0
+            }
+        })
+        .collect();
     // cost epigraph
     let cost_dirs = facet_normals(settings.n_cost);
     for i in 0..n {
         let rf = problem.references[i];
         for t in 0..horizon {
-            let e = b.lp.add_column(0.0, f64::INFINITY, false, 1.0);
+            // bounded above (by the farthest reachable distance, with slack) so that the LP
+            // relaxation's feasible set is bounded: HiGHS computes its analytic centre at
+            // the root without a time limit, and an unbounded set makes that run long
+            let e_max = problem.poses[i].point().distance(&rf) + preds[i].reach[t] + 0.01;
+            let weight = if t + 1 == horizon {
+                1.0 + terminal_distance_weight[i]
+            } else {
+                1.0
+            };
+            let e = b.lp.add_column(0.0, e_max, false, weight);
             let p = &preds[i].nominal[t];
             let start_e = cost_dirs
                 .iter()
@@ -500,40 +716,53 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
             b.start.push(start_e);
             let (xc, xa) = &preds[i].x[t];
             let (yc, ya) = &preds[i].y[t];
-            for h in cone_directions(&cost_dirs, &problem.poses[i].point(), &rf, preds[i].reach[t]) {
+            for h in cone_directions(
+                &cost_dirs,
+                &problem.poses[i].point(),
+                &rf,
+                preds[i].reach[t],
+            ) {
                 // e - h . a >= h . (c - ref)
                 let mut terms = vec![(e, 1.0)];
-                for k in 0..width {
-                    let a = h[0] * xa[k] + h[1] * ya[k];
-                    if a != 0.0 {
-                        terms.push((i * width + k, -a));
-                    }
-                }
-                b.lp.add_row(RowKind::CostEpigraph, terms, h[0] * (xc - rf.x_m) + h[1] * (yc - rf.y_m), f64::INFINITY);
+                let dense: Vec<f64> = (0..width).map(|k| h[0] * xa[k] + h[1] * ya[k]).collect();
+                b.global(i, &dense, -1.0, &mut terms);
+                b.lp.add_row(
+                    RowKind::CostEpigraph,
+                    terms,
+                    h[0] * (xc - rf.x_m) + h[1] * (yc - rf.y_m),
+                    f64::INFINITY,
+                );
             }
         }
     }
     // terminal heading cost-to-go: h_i >= |theta_N - bearing|, bearing taken at the nominal
     // end point and unwrapped next to the nominal heading (linear: heading is exact)
-    let w_heading = settings.terminal_heading_weight_m_per_rad;
-    if w_heading > 0.0 {
+    let heading_scale = settings.terminal_heading_scale;
+    if heading_scale > 0.0 && w_abs_max > 0.0 {
         let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
         for i in 0..n {
             let rf = problem.references[i];
             let end = preds[i].nominal[horizon - 1];
-            if end.distance(&rf) < 1e-3 {
+            let w_heading = heading_scale * end_distance[i] / (w_abs_max * dt);
+            if end_distance[i] < 1e-3 {
                 continue;
             }
             let th0 = problem.poses[i].theta_rad;
-            let th_bar_end = th0 + nominal[i].iter().map(|&s| dt * speeds[s].omega_radps).sum::<f64>();
-            let raw = (rf.y_m - end.y_m).atan2(rf.x_m - end.x_m);
+            let th_bar_end = th0
+                + nominal[i]
+                    .iter()
+                    .map(|&s| dt * speeds[s].omega_radps)
+                    .sum::<f64>();
+            let raw =
+                bearing_around_obstacles(&end, &rf, &scene.obstacles, r + margin, settings.n_pol);
             let bearing = th_bar_end + crate::model::wrap_angle(raw - th_bar_end);
-            let hcol = b.lp.add_column(0.0, f64::INFINITY, false, w_heading);
+            let turn_max = horizon as f64 * dt * w_abs_max;
+            let h_max = (th0 - bearing).abs() + turn_max + 0.1;
+            let hcol = b.lp.add_column(0.0, h_max, false, w_heading);
             b.start.push((th_bar_end - bearing).abs());
-            let turn: Vec<(usize, f64)> = (0..horizon)
-                .flat_map(|t| (0..m).map(move |s| (t, s)))
-                .map(|(t, s)| ((i * horizon + t) * m + s, dt * speeds[s].omega_radps))
-                .collect();
+            let dense: Vec<f64> = (0..width).map(|k| dt * speeds[k % m].omega_radps).collect();
+            let mut turn = Vec::new();
+            b.global(i, &dense, 1.0, &mut turn);
             // h - (th0 + turn - bearing) >= 0 and h + (th0 + turn - bearing) >= 0
             let mut minus = vec![(hcol, 1.0)];
             minus.extend(turn.iter().map(|&(c, a)| (c, -a)));
@@ -554,14 +783,26 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
                 (0, pose.x_m, arena.x_min_m + r, arena.x_max_m - r),
                 (1, pose.y_m, arena.y_min_m + r, arena.y_max_m - r),
             ] {
-                let (c, a) = if axis == 0 { &preds[i].x[t] } else { &preds[i].y[t] };
+                let (c, a) = if axis == 0 {
+                    &preds[i].x[t]
+                } else {
+                    &preds[i].y[t]
+                };
                 let mut terms = Vec::new();
                 b.global(i, a, 1.0, &mut terms);
                 let need_lo = now - reach < lo;
                 let need_hi = now + reach > hi;
                 if need_lo || need_hi {
-                    let lower = if need_lo { lo.min(now - slack) - c } else { f64::NEG_INFINITY };
-                    let upper = if need_hi { hi.max(now + slack) - c } else { f64::INFINITY };
+                    let lower = if need_lo {
+                        lo.min(now - slack) - c
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                    let upper = if need_hi {
+                        hi.max(now + slack) - c
+                    } else {
+                        f64::INFINITY
+                    };
                     b.lp.add_row(RowKind::Arena, terms, lower, upper);
                 }
             }
@@ -639,8 +880,14 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
                     b.global(i, &p.x[t].1, 1.0, &mut tx);
                     b.global(i, &p.y[t].1, 1.0, &mut ty);
                     [
-                        Affine { constant: p.x[t].0, terms: tx },
-                        Affine { constant: p.y[t].0, terms: ty },
+                        Affine {
+                            constant: p.x[t].0,
+                            terms: tx,
+                        },
+                        Affine {
+                            constant: p.y[t].0,
+                            terms: ty,
+                        },
                     ]
                 })
                 .collect()
@@ -655,5 +902,39 @@ pub fn build(problem: &Problem<'_>, nominal: &[Vec<usize>], settings: &MilpSetti
         pruned: b.pruned,
         start: b.start,
         margin_m: margin,
+        block_of_step,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Circle;
+
+    #[test]
+    fn bearing_goes_round_a_blocking_obstacle() {
+        let from = Point::new(-0.5, 0.0);
+        let to = Point::new(0.5, 0.01);
+        // free: straight at the target
+        assert!(
+            (bearing_around_obstacles(&from, &to, &[], 0.06, 8) - (0.01f64).atan2(1.0)).abs()
+                < 1e-12
+        );
+        // blocked by a circle of inflated radius 0.2 (0.2 / cos(pi/8) with its octagon's
+        // corners) centred on the segment, slightly below
+        let obs = [Circle::new(0.0, -0.02, 0.14)];
+        let b = bearing_around_obstacles(&from, &to, &obs, 0.06, 8);
+        let radius = 0.2 / (std::f64::consts::PI / 8.0).cos();
+        let tangent = (radius / 0.5f64.hypot(0.02)).asin() + (-0.02f64).atan2(0.5);
+        assert!(
+            (b - tangent).abs() < 1e-9,
+            "{b} vs {tangent}: passes above, the shorter side"
+        );
+        // an obstacle behind does not matter
+        let behind = [Circle::new(-0.8, 0.0, 0.1)];
+        assert!(
+            (bearing_around_obstacles(&from, &to, &behind, 0.06, 8) - (0.01f64).atan2(1.0)).abs()
+                < 1e-12
+        );
+    }
 }

@@ -33,7 +33,10 @@ impl RobotParams {
     pub fn validate(&self, prefix: &str) -> Result<()> {
         check_positive(&format!("{prefix}radius_m"), self.radius_m)?;
         check_positive(&format!("{prefix}inter_wheel_m"), self.inter_wheel_m)?;
-        check_positive(&format!("{prefix}wheel_speed_max_mps"), self.wheel_speed_max_mps)?;
+        check_positive(
+            &format!("{prefix}wheel_speed_max_mps"),
+            self.wheel_speed_max_mps,
+        )?;
         check_positive(&format!("{prefix}wheel_radius_m"), self.wheel_radius_m)?;
         Ok(())
     }
@@ -80,7 +83,11 @@ pub struct Pose {
 impl Pose {
     /// A pose from its components.
     pub const fn new(x_m: f64, y_m: f64, theta_rad: f64) -> Self {
-        Self { x_m, y_m, theta_rad }
+        Self {
+            x_m,
+            y_m,
+            theta_rad,
+        }
     }
     /// The position part.
     pub fn point(&self) -> Point {
@@ -127,7 +134,10 @@ pub struct WheelAngularSpeeds {
 impl WheelSpeeds {
     /// A pair of rim speeds.
     pub const fn new(right_mps: f64, left_mps: f64) -> Self {
-        Self { right_mps, left_mps }
+        Self {
+            right_mps,
+            left_mps,
+        }
     }
     /// v = (v_r + v_l)/2, omega = (v_r - v_l)/d_iw, as in (1)-(2).
     pub fn to_unicycle(&self, inter_wheel_m: f64) -> Unicycle {
@@ -168,7 +178,10 @@ impl Unicycle {
 impl WheelAngularSpeeds {
     /// Angular speed times wheel radius.
     pub fn to_rim(&self, wheel_radius_m: f64) -> WheelSpeeds {
-        WheelSpeeds::new(self.right_radps * wheel_radius_m, self.left_radps * wheel_radius_m)
+        WheelSpeeds::new(
+            self.right_radps * wheel_radius_m,
+            self.left_radps * wheel_radius_m,
+        )
     }
 }
 
@@ -183,7 +196,11 @@ pub fn euler_step(pose: &Pose, speeds: &Unicycle, sample_time_s: f64) -> Pose {
 }
 
 /// The model (7) applied to a whole fleet: one pose and one speed pair per robot.
-pub fn fleet_euler_step(poses: &[Pose], speeds: &[Unicycle], sample_time_s: f64) -> Result<Vec<Pose>> {
+pub fn fleet_euler_step(
+    poses: &[Pose],
+    speeds: &[Unicycle],
+    sample_time_s: f64,
+) -> Result<Vec<Pose>> {
     if poses.len() != speeds.len() {
         return Err(Error::invalid(
             "speeds",
@@ -205,7 +222,10 @@ pub fn exact_step(pose: &Pose, speeds: &Unicycle, dt_s: f64) -> Pose {
     let th1 = th + w * dt_s;
     let (dx, dy) = if (w * dt_s).abs() < 1e-9 {
         let c = speeds.v_mps * dt_s;
-        (c * (th + 0.5 * w * dt_s).cos(), c * (th + 0.5 * w * dt_s).sin())
+        (
+            c * (th + 0.5 * w * dt_s).cos(),
+            c * (th + 0.5 * w * dt_s).sin(),
+        )
     } else {
         let r = speeds.v_mps / w;
         (r * (th1.sin() - th.sin()), -r * (th1.cos() - th.cos()))
@@ -246,7 +266,10 @@ mod tests {
     #[test]
     fn exact_step_matches_fine_euler() {
         let p = Pose::new(0.1, -0.2, 0.7);
-        let u = Unicycle { v_mps: 0.19, omega_radps: -1.3 };
+        let u = Unicycle {
+            v_mps: 0.19,
+            omega_radps: -1.3,
+        };
         let exact = exact_step(&p, &u, 0.5);
         let mut q = p;
         for _ in 0..100_000 {

@@ -125,13 +125,22 @@ impl ModeLibrary {
             .first()
             .ok_or_else(|| Error::invalid("modes", "must hold at least the stop mode"))?;
         if first.wheels != WheelSpeeds::new(0.0, 0.0) {
-            return Err(Error::invalid("modes[0]", "must be stop, wheel speeds (0, 0)"));
+            return Err(Error::invalid(
+                "modes[0]",
+                "must be stop, wheel speeds (0, 0)",
+            ));
         }
         if self.modes.len() < 2 {
-            return Err(Error::invalid("modes", "needs at least one mode besides stop"));
+            return Err(Error::invalid(
+                "modes",
+                "needs at least one mode besides stop",
+            ));
         }
         for (k, m) in self.modes.iter().enumerate() {
-            for (side, s) in [("right_mps", m.wheels.right_mps), ("left_mps", m.wheels.left_mps)] {
+            for (side, s) in [
+                ("right_mps", m.wheels.right_mps),
+                ("left_mps", m.wheels.left_mps),
+            ] {
                 let field = format!("modes[{k}].wheels.{side}");
                 check_finite(&field, s)?;
                 if s.abs() > params.wheel_speed_max_mps + 1e-12 {
@@ -145,7 +154,10 @@ impl ModeLibrary {
                 }
             }
             if self.modes[..k].iter().any(|o| o.name == m.name) {
-                return Err(Error::invalid(format!("modes[{k}].name"), format!("`{}` is repeated", m.name)));
+                return Err(Error::invalid(
+                    format!("modes[{k}].name"),
+                    format!("`{}` is repeated", m.name),
+                ));
             }
         }
         Ok(())
@@ -165,7 +177,11 @@ impl ModeLibrary {
         sequence
             .iter()
             .map(|&s| {
-                pose = crate::model::euler_step(&pose, &speeds[s.min(speeds.len() - 1)], sample_time_s);
+                pose = crate::model::euler_step(
+                    &pose,
+                    &speeds[s.min(speeds.len() - 1)],
+                    sample_time_s,
+                );
                 pose
             })
             .collect()
@@ -198,7 +214,11 @@ mod tests {
             let (vr, vl) = (m.wheels.right_mps, m.wheels.left_mps);
             let v = (vr + vl) / 2.0;
             let w = (vr - vl) / 0.105;
-            let want = Pose::new(0.1 + t * v * 0.3f64.cos(), 0.2 + t * v * 0.3f64.sin(), 0.3 + t * w);
+            let want = Pose::new(
+                0.1 + t * v * 0.3f64.cos(),
+                0.2 + t * v * 0.3f64.sin(),
+                0.3 + t * w,
+            );
             let got = euler_step(&start, &m.wheels.to_unicycle(p.inter_wheel_m), t);
             assert!((got.x_m - want.x_m).abs() < 1e-15, "{}", m.name);
             assert!((got.y_m - want.y_m).abs() < 1e-15, "{}", m.name);
@@ -220,8 +240,15 @@ mod tests {
         let mut lib = ModeLibrary::preset(ModePreset::Paper, &p);
         lib.modes[2].wheels.left_mps = 0.5;
         let err = lib.validate(&p).unwrap_err();
-        assert!(err.to_string().contains("modes[2].wheels.left_mps"), "{err}");
+        assert!(
+            err.to_string().contains("modes[2].wheels.left_mps"),
+            "{err}"
+        );
         lib.modes.remove(0);
-        assert!(lib.validate(&p).unwrap_err().to_string().contains("modes[0]"));
+        assert!(lib
+            .validate(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("modes[0]"));
     }
 }

@@ -10,6 +10,55 @@ use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
 use crate::solve::{solve_highs, LpStatus, SolverOptions};
 use std::time::Instant;
 
+/// The heuristic sequence of `formulation.md` for a robot with no moving last trajectory:
+/// spin on the spot towards the bearing of the way to its reference (round the obstacles)
+/// for as many steps as that turn takes, then the most forward mode.
+pub fn turn_then_drive(
+    problem: &Problem<'_>,
+    i: usize,
+    horizon: usize,
+    margin_m: f64,
+    n_pol: usize,
+) -> Vec<usize> {
+    let scene = problem.scene;
+    let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
+    let pose = problem.poses[i];
+    let bearing = crate::milp::bearing_around_obstacles(
+        &pose.point(),
+        &problem.references[i],
+        &scene.obstacles,
+        scene.robot.radius_m + margin_m,
+        n_pol,
+    );
+    let err = crate::model::wrap_angle(bearing - pose.theta_rad);
+    let spin = (0..speeds.len())
+        .filter(|&k| speeds[k].v_mps == 0.0 && speeds[k].omega_radps * err > 0.0)
+        .max_by(|&a, &b| {
+            speeds[a]
+                .omega_radps
+                .abs()
+                .total_cmp(&speeds[b].omega_radps.abs())
+        });
+    let forward = (0..speeds.len())
+        .max_by(|&a, &b| {
+            let score = |k: usize| speeds[k].v_mps - 0.01 * speeds[k].omega_radps.abs();
+            score(a).total_cmp(&score(b))
+        })
+        .unwrap_or(STOP);
+    let spin_steps = match spin {
+        Some(k) => ((err.abs() / (speeds[k].omega_radps.abs() * scene.sample_time_s)).round()
+            as usize)
+            .min(horizon),
+        None => 0,
+    };
+    (0..horizon)
+        .map(|t| match spin {
+            Some(k) if t < spin_steps => k,
+            _ => forward,
+        })
+        .collect()
+}
+
 /// A solve is not started with less than this left of the call's budget (s).
 pub const MIN_SOLVE_S: f64 = 2e-4;
 
@@ -26,7 +75,11 @@ pub fn rollout_fleet(scene: &Scene, poses: &[Pose], sequences: &[Vec<usize>]) ->
     poses
         .iter()
         .zip(sequences)
-        .map(|(p, s)| scene.modes.rollout(p, s, scene.robot.inter_wheel_m, scene.sample_time_s))
+        .map(|(p, s)| {
+            scene
+                .modes
+                .rollout(p, s, scene.robot.inter_wheel_m, scene.sample_time_s)
+        })
         .collect()
 }
 
@@ -73,7 +126,12 @@ pub fn escape_plan(problem: &Problem<'_>, horizon: usize) -> Vec<Vec<usize>> {
                 for b in 0..m {
                     let mut seq = vec![b; horizon];
                     seq[0] = a;
-                    let end = scene.modes.rollout(&problem.poses[i], &seq, scene.robot.inter_wheel_m, scene.sample_time_s);
+                    let end = scene.modes.rollout(
+                        &problem.poses[i],
+                        &seq,
+                        scene.robot.inter_wheel_m,
+                        scene.sample_time_s,
+                    );
                     let mut pts = now.clone();
                     if let Some(last) = end.last() {
                         pts[i] = last.point();
@@ -92,7 +150,9 @@ pub fn escape_plan(problem: &Problem<'_>, horizon: usize) -> Vec<Vec<usize>> {
             let err = crate::model::wrap_angle(out - problem.poses[i].theta_rad);
             let spin = (0..m)
                 .filter(|&k| speeds[k].v_mps == 0.0 && speeds[k].omega_radps != 0.0)
-                .max_by(|&a, &b| (speeds[a].omega_radps * err).total_cmp(&(speeds[b].omega_radps * err)));
+                .max_by(|&a, &b| {
+                    (speeds[a].omega_radps * err).total_cmp(&(speeds[b].omega_radps * err))
+                });
             match spin {
                 Some(k) if err.abs() > 0.1 => vec![k; horizon],
                 _ => stop,
@@ -136,7 +196,10 @@ impl MilpController {
     /// A controller with validated settings.
     pub fn new(settings: MilpSettings) -> Result<Self> {
         settings.validate()?;
-        Ok(Self { settings, last: None })
+        Ok(Self {
+            settings,
+            last: None,
+        })
     }
 
     /// The settings in force.
@@ -154,7 +217,13 @@ impl MilpController {
         self.last = plan;
     }
 
-    fn finish(&mut self, problem: &Problem<'_>, sequences: Vec<Vec<usize>>, mut report: SolveReport, t0: Instant) -> Plan {
+    fn finish(
+        &mut self,
+        problem: &Problem<'_>,
+        sequences: Vec<Vec<usize>>,
+        mut report: SolveReport,
+        t0: Instant,
+    ) -> Plan {
         let predicted = rollout_fleet(problem.scene, problem.poses, &sequences);
         report.predicted_cost = predicted_cost(&predicted, problem.references);
         report.total_time_s = t0.elapsed().as_secs_f64();
@@ -185,6 +254,8 @@ impl Controller for MilpController {
         let scene = problem.scene;
         let n = problem.robots();
         let horizon = self.settings.horizon;
+        let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
+        let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
         let mut report = SolveReport {
             status: SolveStatus::FallbackStop,
             solver_status: None,
@@ -196,6 +267,7 @@ impl Controller for MilpController {
             total_time_s: 0.0,
             solves: 0,
             size: ModelSize::default(),
+            groups: 0,
         };
         let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
         if !fleet_clearance(scene, &now).is_safe() {
@@ -208,33 +280,118 @@ impl Controller for MilpController {
             .as_ref()
             .filter(|l| l.len() == n && l.iter().all(|s| s.len() == horizon))
             .map(|l| shift(l));
-        let mut nominal = shifted.clone().unwrap_or_else(|| vec![vec![STOP; horizon]; n]);
-        let options = SolverOptions {
-            threads: self.settings.threads,
-            time_limit_s: self.settings.time_limit_s,
-            mip_rel_gap: self.settings.mip_rel_gap,
-            presolve: self.settings.presolve,
-        };
-        // `time_limit_s` is the budget of the whole call: every solve gets what is left.
-        let budget_s = self.settings.time_limit_s;
+        let margin = self.settings.margin_for(scene.sample_time_s, v_max);
+        // Robots farther apart than r_prx share no row: the MILP is block-diagonal, and its
+        // blocks are solved one by one (the same optimum, far smaller branch-and-bound trees).
+        let groups = proximity_groups(&now, self.settings.proximity_radius_m);
+        let mut sequences = vec![vec![STOP; horizon]; n];
+        let deadline_s = self.settings.time_limit_s;
+        let mut objective = Some(0.0);
+        let mut status = SolveStatus::Optimal;
+        for (g, members) in groups.iter().enumerate() {
+            let poses: Vec<Pose> = members.iter().map(|&i| problem.poses[i]).collect();
+            let refs: Vec<Point> = members.iter().map(|&i| problem.references[i]).collect();
+            let sub = Problem {
+                scene,
+                poses: &poses,
+                references: &refs,
+            };
+            let prev: Option<Vec<Vec<usize>>> = shifted
+                .as_ref()
+                .map(|l| members.iter().map(|&i| l[i].clone()).collect());
+            // A robot whose last trajectory never moves gives a linearisation in which
+            // turning cannot change the direction of travel (the heading term is weighted by
+            // the nominal speed); linearise it about "turn towards the reference, then drive".
+            let nominal: Vec<Vec<usize>> = (0..members.len())
+                .map(|k| match prev.as_ref().map(|p| &p[k]) {
+                    Some(seq) if seq.iter().any(|&m| speeds[m].v_mps != 0.0) => seq.clone(),
+                    _ => turn_then_drive(&sub, k, horizon, margin, self.settings.n_pol),
+                })
+                .collect();
+            let left_s = deadline_s - t0.elapsed().as_secs_f64();
+            let share_end_s = t0.elapsed().as_secs_f64() + left_s / (groups.len() - g) as f64;
+            let (seqs, group_status, group_objective) =
+                self.solve_group(&sub, nominal, prev, t0, share_end_s, &mut report)?;
+            for (k, &i) in members.iter().enumerate() {
+                sequences[i] = seqs[k].clone();
+            }
+            status = status.max(group_status);
+            objective = objective.zip(group_objective).map(|(a, b)| a + b);
+        }
+        report.status = status;
+        report.objective = objective.filter(|_| status.is_solved());
+        report.groups = groups.len();
+        Ok(self.finish(problem, sequences, report, t0))
+    }
+}
+
+/// Groups of robots linked, directly or through others, by being closer than `radius_m`.
+pub fn proximity_groups(positions: &[Point], radius_m: f64) -> Vec<Vec<usize>> {
+    let n = positions.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for i in 0..n {
+        for j in (i + 1)..n {
+            if positions[i].distance(&positions[j]) < radius_m {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut index_of_root = vec![usize::MAX; n];
+    for i in 0..n {
+        let r = root(&mut parent, i);
+        if index_of_root[r] == usize::MAX {
+            index_of_root[r] = groups.len();
+            groups.push(Vec::new());
+        }
+        groups[index_of_root[r]].push(i);
+    }
+    groups
+}
+
+impl MilpController {
+    /// Solves one group of robots: solve, exact check, re-linearise while it fails and time
+    /// is left, then fall back to the previous plan or to all-stop. Returns the sequences,
+    /// the status and the objective of the accepted MILP solution.
+    fn solve_group(
+        &self,
+        problem: &Problem<'_>,
+        mut nominal: Vec<Vec<usize>>,
+        previous: Option<Vec<Vec<usize>>>,
+        t0: Instant,
+        share_end_s: f64,
+        report: &mut SolveReport,
+    ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
+        let scene = problem.scene;
+        let n = problem.robots();
+        let horizon = self.settings.horizon;
         for iteration in 0..=self.settings.relinearisations {
-            let left_s = budget_s - t0.elapsed().as_secs_f64();
+            let left_s = share_end_s - t0.elapsed().as_secs_f64();
             if left_s < MIN_SOLVE_S {
                 report.solver_status = Some("call_budget_spent".into());
                 break;
             }
             let options = SolverOptions {
+                threads: self.settings.threads,
                 time_limit_s: left_s,
-                ..options
+                mip_rel_gap: self.settings.mip_rel_gap,
+                presolve: self.settings.presolve,
             };
             let tb = Instant::now();
             let model = build(problem, &nominal, &self.settings)?;
-            report.size = ModelSize {
-                binaries: model.lp.integers(),
-                facet_binaries: model.lp.integers() - n * horizon * model.modes,
-                continuous: model.lp.columns.len() - model.lp.integers(),
-                rows: model.lp.rows.len(),
-            };
+            let binaries = model.lp.integers();
+            report.size.binaries += binaries;
+            report.size.facet_binaries += binaries - model.mode_binaries();
+            report.size.continuous += model.lp.columns.len() - binaries;
+            report.size.rows += model.lp.rows.len();
             let start = self.settings.mip_start.then_some(model.start.as_slice());
             let outcome = solve_highs(&model.lp, &options, start)?;
             report.build_time_s += tb.elapsed().as_secs_f64() - outcome.solve_time_s;
@@ -247,25 +404,29 @@ impl Controller for MilpController {
             let sequences = model.sequences(values);
             let rollouts = rollout_fleet(scene, problem.poses, &sequences);
             if rollout_clearance(scene, problem.poses, &rollouts).is_safe() {
-                report.status = match (iteration, outcome.status) {
+                let status = match (iteration, outcome.status) {
                     (0, LpStatus::Optimal) => SolveStatus::Optimal,
                     (0, _) => SolveStatus::TimeLimited,
                     _ => SolveStatus::Relinearised,
                 };
-                report.objective = outcome.objective;
-                report.gap = outcome.gap;
-                return Ok(self.finish(problem, sequences, report, t0));
+                report.gap = match (report.gap, outcome.gap) {
+                    (Some(a), Some(b)) => Some(a.max(b)),
+                    (a, b) => a.or(b),
+                };
+                return Ok((sequences, status, outcome.objective));
             }
             nominal = sequences;
         }
-        if let Some(prev) = shifted {
+        if let Some(prev) = previous {
             let rollouts = rollout_fleet(scene, problem.poses, &prev);
             if rollout_clearance(scene, problem.poses, &rollouts).is_safe() {
-                report.status = SolveStatus::FallbackPrevious;
-                return Ok(self.finish(problem, prev, report, t0));
+                return Ok((prev, SolveStatus::FallbackPrevious, None));
             }
         }
-        report.status = SolveStatus::FallbackStop;
-        Ok(self.finish(problem, vec![vec![STOP; horizon]; n], report, t0))
+        Ok((
+            vec![vec![STOP; horizon]; n],
+            SolveStatus::FallbackStop,
+            None,
+        ))
     }
 }

@@ -62,7 +62,11 @@ impl Problem<'_> {
         if self.references.len() != self.poses.len() {
             return Err(Error::invalid(
                 "references",
-                format!("has {} entries for {} robots", self.references.len(), self.poses.len()),
+                format!(
+                    "has {} entries for {} robots",
+                    self.references.len(),
+                    self.poses.len()
+                ),
             ));
         }
         for (i, p) in self.poses.iter().enumerate() {

@@ -40,7 +40,10 @@ impl ReferenceSettings {
     pub fn validate(&self, prefix: &str) -> Result<()> {
         check_positive(&format!("{prefix}epsilon_m"), self.epsilon_m)?;
         crate::error::check_non_negative(&format!("{prefix}inflation_m"), self.inflation_m)?;
-        crate::error::check_non_negative(&format!("{prefix}stall_progress_m"), self.stall_progress_m)
+        crate::error::check_non_negative(
+            &format!("{prefix}stall_progress_m"),
+            self.stall_progress_m,
+        )
     }
 }
 
@@ -78,7 +81,10 @@ impl ReferencePath {
             }
         }
         if kept.is_empty() {
-            return Err(Error::invalid("path", "every reference point lies inside an obstacle"));
+            return Err(Error::invalid(
+                "path",
+                "every reference point lies inside an obstacle",
+            ));
         }
         Ok(Self {
             points: kept,
@@ -167,7 +173,12 @@ impl ReferenceTracker {
 
     /// The state-dependent update at one sample: advance (wrapping) when
     /// ||p - p_ref_s|| < epsilon, or when the stall rule fires.
-    pub fn update(&mut self, path: &ReferencePath, p: &Point, settings: &ReferenceSettings) -> Advance {
+    pub fn update(
+        &mut self,
+        path: &ReferencePath,
+        p: &Point,
+        settings: &ReferenceSettings,
+    ) -> Advance {
         let d = p.distance(self.reference(path));
         if d < settings.epsilon_m {
             self.move_on(path);
@@ -212,20 +223,25 @@ mod tests {
         assert_eq!(path.source_index, vec![0, 1, 6, 7]);
         // Boundary: a point exactly at r + r_obs is removed (8) needs strictly greater.
         let pts = [Point::new(0.155, 0.0), Point::new(0.1551, 0.0)];
-        let path = ReferencePath::preprocess(&pts, &[Circle::new(0.0, 0.0, 0.1)], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&pts, &[Circle::new(0.0, 0.0, 0.1)], 0.055, 0.0)
+            .expect("path");
         assert_eq!(path.source_index, vec![1]);
     }
 
     #[test]
     fn everything_covered_is_an_error() {
-        let err = ReferencePath::preprocess(&square(), &[Circle::new(0.35, 0.0, 1.0)], 0.055, 0.0).unwrap_err();
+        let err = ReferencePath::preprocess(&square(), &[Circle::new(0.35, 0.0, 1.0)], 0.055, 0.0)
+            .unwrap_err();
         assert!(err.to_string().contains("path"));
     }
 
     #[test]
     fn initial_index_is_the_nearest_kept_point() {
         let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
-        assert_eq!(ReferenceTracker::new(&path, &Point::new(0.33, 0.2)).index, 3);
+        assert_eq!(
+            ReferenceTracker::new(&path, &Point::new(0.33, 0.2)).index,
+            3
+        );
     }
 
     #[test]
@@ -235,7 +251,10 @@ mod tests {
         let mut t = ReferenceTracker::at(7);
         assert_eq!(t.update(&path, &Point::new(0.0, 0.5), &s), Advance::Held);
         assert_eq!(t.index, 7);
-        assert_eq!(t.update(&path, &Point::new(0.69, 0.01), &s), Advance::Reached);
+        assert_eq!(
+            t.update(&path, &Point::new(0.69, 0.01), &s),
+            Advance::Reached
+        );
         assert_eq!(t.index, 0);
         assert_eq!(t.reached, 1);
     }
@@ -250,7 +269,15 @@ mod tests {
         let mut t = ReferenceTracker::at(2);
         let p = Point::new(0.2, 0.5);
         let got: Vec<Advance> = (0..4).map(|_| t.update(&path, &p, &s)).collect();
-        assert_eq!(got, vec![Advance::Held, Advance::Held, Advance::Held, Advance::Skipped]);
+        assert_eq!(
+            got,
+            vec![
+                Advance::Held,
+                Advance::Held,
+                Advance::Held,
+                Advance::Skipped
+            ]
+        );
         assert_eq!((t.index, t.skipped), (3, 1));
     }
 }

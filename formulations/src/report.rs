@@ -4,7 +4,10 @@ use crate::model::Pose;
 use serde::{Deserialize, Serialize};
 
 /// How one controller call ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+///
+/// The order is from best to worst: a call made of several independent solves reports the
+/// worst of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SolveStatus {
     /// Solved to optimality (within the relative gap) and the exact rollout is safe.
@@ -51,7 +54,10 @@ impl SolveStatus {
 
     /// True for the statuses where the plan is a fresh optimisation result.
     pub fn is_solved(&self) -> bool {
-        matches!(self, SolveStatus::Optimal | SolveStatus::TimeLimited | SolveStatus::Relinearised)
+        matches!(
+            self,
+            SolveStatus::Optimal | SolveStatus::TimeLimited | SolveStatus::Relinearised
+        )
     }
 }
 
@@ -90,8 +96,10 @@ pub struct SolveReport {
     pub total_time_s: f64,
     /// Number of solves (1 + re-linearisations).
     pub solves: u32,
-    /// Size of the last model built.
+    /// Sizes of the models built, summed over groups and re-linearisations.
     pub size: ModelSize,
+    /// Independent groups of robots solved separately (robots farther apart than r_prx).
+    pub groups: usize,
 }
 
 impl SolveReport {
@@ -108,6 +116,7 @@ impl SolveReport {
             total_time_s,
             solves: 0,
             size: ModelSize::default(),
+            groups: 0,
         }
     }
 }
@@ -126,6 +135,9 @@ pub struct Plan {
 impl Plan {
     /// The mode applied now by robot `i`.
     pub fn mode(&self, i: usize) -> usize {
-        self.sequences[i].first().copied().unwrap_or(crate::modes::STOP)
+        self.sequences[i]
+            .first()
+            .copied()
+            .unwrap_or(crate::modes::STOP)
     }
 }

@@ -2,12 +2,18 @@
 
 use crate::error::{Error, Result};
 use crate::lp::LinearModel;
-use good_lp::{solvers::highs::highs, variable, Expression, ProblemVariables, SolverModel, Variable};
+use good_lp::{
+    solvers::highs::highs, variable, Expression, ProblemVariables, SolverModel, Variable,
+};
 use highs::{HighsModelStatus, HighsSolutionStatus};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-fn set_option<V: highs::HighsOptionValue>(model: &mut highs::Model, key: &str, value: V) -> Result<()> {
+fn set_option<V: highs::HighsOptionValue>(
+    model: &mut highs::Model,
+    key: &str,
+    value: V,
+) -> Result<()> {
     model
         .try_set_option(key, value)
         .map_err(|e| Error::Solver(format!("HiGHS option `{key}`: {e:?}")))
@@ -73,7 +79,11 @@ pub struct LpOutcome {
 }
 
 /// Solves `lp` with HiGHS. `start` (every column's value) is passed as a MIP start.
-pub fn solve_highs(lp: &LinearModel, options: &SolverOptions, start: Option<&[f64]>) -> Result<LpOutcome> {
+pub fn solve_highs(
+    lp: &LinearModel,
+    options: &SolverOptions,
+    start: Option<&[f64]>,
+) -> Result<LpOutcome> {
     let t0 = Instant::now();
     let mut vars = ProblemVariables::new();
     let cols: Vec<Variable> = lp
@@ -118,17 +128,26 @@ pub fn solve_highs(lp: &LinearModel, options: &SolverOptions, start: Option<&[f6
     set_option(&mut model, "threads", options.threads as i32)?;
     set_option(&mut model, "time_limit", options.time_limit_s)?;
     set_option(&mut model, "mip_rel_gap", options.mip_rel_gap)?;
-    set_option(&mut model, "presolve", if options.presolve { "choose" } else { "off" })?;
+    set_option(
+        &mut model,
+        "presolve",
+        if options.presolve { "choose" } else { "off" },
+    )?;
     // feasibility jump costs milliseconds of set-up on every solve and the MIP start
     // already gives an incumbent
     set_option(&mut model, "mip_heuristic_run_feasibility_jump", false)?;
     if let Ok(extra) = std::env::var("SMPC_HIGHS_OPTS") {
         for kv in extra.split(',').filter(|s| !s.is_empty()) {
             let (k, v) = kv.split_once('=').unwrap_or((kv, ""));
-            if let Ok(b) = v.parse::<bool>() { set_option(&mut model, k, b)?; }
-            else if let Ok(i) = v.parse::<i32>() { set_option(&mut model, k, i)?; }
-            else if let Ok(f) = v.parse::<f64>() { set_option(&mut model, k, f)?; }
-            else { set_option(&mut model, k, v)?; }
+            if let Ok(b) = v.parse::<bool>() {
+                set_option(&mut model, k, b)?;
+            } else if let Ok(i) = v.parse::<i32>() {
+                set_option(&mut model, k, i)?;
+            } else if let Ok(f) = v.parse::<f64>() {
+                set_option(&mut model, k, f)?;
+            } else {
+                set_option(&mut model, k, v)?;
+            }
         }
     }
     if let Some(x) = start {
@@ -157,13 +176,18 @@ pub fn solve_highs(lp: &LinearModel, options: &SolverOptions, start: Option<&[f6
                 LpStatus::TimeLimitWithoutIncumbent
             }
         }
-        HighsModelStatus::Infeasible | HighsModelStatus::UnboundedOrInfeasible => LpStatus::Infeasible,
+        HighsModelStatus::Infeasible | HighsModelStatus::UnboundedOrInfeasible => {
+            LpStatus::Infeasible
+        }
         _ => LpStatus::Failed,
     };
-    let has_point = feasible && matches!(status, LpStatus::Optimal | LpStatus::TimeLimitWithIncumbent);
+    let has_point =
+        feasible && matches!(status, LpStatus::Optimal | LpStatus::TimeLimitWithIncumbent);
     let values = has_point.then(|| solved.get_solution().columns().to_vec());
     let objective = has_point.then(|| solved.objective_value());
-    let gap = has_point.then(|| solved.mip_gap()).filter(|g| g.is_finite());
+    let gap = has_point
+        .then(|| solved.mip_gap())
+        .filter(|g| g.is_finite());
     Ok(LpOutcome {
         status,
         values,

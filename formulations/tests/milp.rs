@@ -23,16 +23,24 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     let sc = scene(vec![]);
     let poses = [Pose::new(0.1, -0.2, 0.4), Pose::new(-0.6, 0.3, -2.0)];
     let refs = [Point::new(0.8, 0.5), Point::new(-1.0, -0.5)];
-    let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
     let nominal = vec![vec![3, 4, 1, 5, 3], vec![2, 2, 3, 4, 0]];
-    let model = build(&problem, &nominal, &MilpSettings::default()).expect("model");
+    let unblocked = MilpSettings {
+        move_blocks: vec![],
+        ..Default::default()
+    };
+    let model = build(&problem, &nominal, &unblocked).expect("model");
     let x = model.assignment(&nominal);
     let exact = rollout_fleet(&sc, &poses, &nominal);
-    for i in 0..2 {
-        for t in 0..5 {
+    for (i, robot) in exact.iter().enumerate() {
+        for (t, pose) in robot.iter().enumerate() {
             let [px, py] = &model.positions[i][t];
-            assert!((px.eval(&x) - exact[i][t].x_m).abs() < 1e-12, "robot {i} step {t}");
-            assert!((py.eval(&x) - exact[i][t].y_m).abs() < 1e-12, "robot {i} step {t}");
+            assert!((px.eval(&x) - pose.x_m).abs() < 1e-12, "robot {i} step {t}");
+            assert!((py.eval(&x) - pose.y_m).abs() < 1e-12, "robot {i} step {t}");
         }
     }
     // and close, but not equal, for other modes: first-order error only
@@ -41,28 +49,77 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     let exact = rollout_fleet(&sc, &poses, &other);
     let err = (model.positions[0][4][0].eval(&x) - exact[0][4].x_m).abs();
     assert!(err < 5e-3, "linearisation error {err}");
+    // with move blocking (the default [1, 1, 3]) the same holds for block-wise sequences
+    let blocked = vec![vec![3, 4, 1, 1, 1], vec![2, 0, 5, 5, 5]];
+    let model = build(&problem, &blocked, &MilpSettings::default()).expect("model");
+    assert_eq!(model.mode_binaries(), 2 * 3 * 6);
+    let x = model.assignment(&blocked);
+    assert_eq!(model.sequences(&x), blocked);
+    let exact = rollout_fleet(&sc, &poses, &blocked);
+    for (i, robot) in exact.iter().enumerate() {
+        for (t, pose) in robot.iter().enumerate() {
+            assert!((model.positions[i][t][0].eval(&x) - pose.x_m).abs() < 1e-12);
+            assert!((model.positions[i][t][1].eval(&x) - pose.y_m).abs() < 1e-12);
+        }
+    }
 }
 
 #[test]
 fn the_chosen_plan_satisfies_every_kept_row() {
-    let sc = scene(vec![Circle::new(0.0, 0.0, 0.15), Circle::new(0.5, 0.3, 0.1)]);
-    let poses = [Pose::new(-0.23, 0.0, 0.0), Pose::new(0.3, 0.1, 1.0), Pose::new(0.36, 0.15, 3.0)];
-    let refs = [Point::new(0.6, 0.0), Point::new(0.5, 0.6), Point::new(-0.5, 0.5)];
-    let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+    let sc = scene(vec![
+        Circle::new(0.0, 0.0, 0.15),
+        Circle::new(0.5, 0.3, 0.1),
+    ]);
+    let poses = [
+        Pose::new(-0.23, 0.0, 0.0),
+        Pose::new(0.3, 0.1, 1.0),
+        Pose::new(0.36, 0.15, 3.0),
+    ];
+    let refs = [
+        Point::new(0.6, 0.0),
+        Point::new(0.5, 0.6),
+        Point::new(-0.5, 0.5),
+    ];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
     for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
-        let settings = MilpSettings { facets, time_limit_s: 1.0, ..Default::default() };
+        let settings = MilpSettings {
+            facets,
+            time_limit_s: 1.0,
+            ..Default::default()
+        };
         let model = build(&problem, &vec![vec![0; 5]; 3], &settings).expect("model");
-        assert!(model.lp.rows.iter().any(|r| r.kind == smpc_formulations::lp::RowKind::Obstacle));
+        assert!(model
+            .lp
+            .rows
+            .iter()
+            .any(|r| r.kind == smpc_formulations::lp::RowKind::Obstacle));
         let out = smpc_formulations::solve::solve_highs(
             &model.lp,
-            &smpc_formulations::solve::SolverOptions { threads: 1, time_limit_s: 1.0, mip_rel_gap: 1e-6, presolve: false },
+            &smpc_formulations::solve::SolverOptions {
+                threads: 1,
+                time_limit_s: 1.0,
+                mip_rel_gap: 1e-6,
+                presolve: false,
+            },
             Some(&model.start),
         )
         .expect("solve");
         let x = out.values.expect("a solution");
-        assert!(model.lp.max_violation(&x) < 1e-6, "{facets:?}: violation {}", model.lp.max_violation(&x));
+        assert!(
+            model.lp.max_violation(&x) < 1e-6,
+            "{facets:?}: violation {}",
+            model.lp.max_violation(&x)
+        );
         if facets == FacetStrategy::Fixed {
-            assert_eq!(model.lp.integers(), 3 * 5 * 6, "fixed-facet has only mode binaries");
+            assert_eq!(
+                model.lp.integers(),
+                model.mode_binaries(),
+                "fixed-facet has only mode binaries"
+            );
         }
     }
 }
@@ -73,15 +130,22 @@ fn all_stop_start_is_feasible_for_the_model() {
     let sc = scene(vec![Circle::new(0.0, 0.0, 0.15)]);
     let poses = [Pose::new(-0.212, 0.0, 0.0), Pose::new(-0.212, 0.115, 0.0)];
     let refs = [Point::new(0.6, 0.0), Point::new(0.6, 0.1)];
-    let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
     let model = build(&problem, &vec![vec![3; 5]; 2], &MilpSettings::default()).expect("model");
     let mut x = model.start.clone();
     let stop = model.assignment(&vec![vec![0; 5]; 2]);
     let modes = 2 * 5 * model.modes;
     x[..modes].copy_from_slice(&stop[..modes]);
     for r in model.lp.rows.iter().filter(|r| {
-        !matches!(r.kind, smpc_formulations::lp::RowKind::CostEpigraph | smpc_formulations::lp::RowKind::Disjunction)
-            && !r.terms.iter().any(|&(c, _)| c >= modes)
+        !matches!(
+            r.kind,
+            smpc_formulations::lp::RowKind::CostEpigraph
+                | smpc_formulations::lp::RowKind::Disjunction
+        ) && !r.terms.iter().any(|&(c, _)| c >= modes)
     }) {
         assert!(r.violation(&x) < 1e-9, "{r:?}");
     }
@@ -116,19 +180,37 @@ proptest! {
     }
 }
 
-fn drive(sc: &Scene, poses: &mut [Pose], refs: &[Point], settings: MilpSettings, samples: usize) -> Vec<SolveStatus> {
+fn drive(
+    sc: &Scene,
+    poses: &mut [Pose],
+    refs: &[Point],
+    settings: MilpSettings,
+    samples: usize,
+) -> Vec<SolveStatus> {
     let mut mpc = MilpController::new(settings).expect("controller");
     let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
     let mut statuses = Vec::new();
     for _ in 0..samples {
-        let plan = mpc.plan(&Problem { scene: sc, poses, references: refs }).expect("plan");
+        let plan = mpc
+            .plan(&Problem {
+                scene: sc,
+                poses,
+                references: refs,
+            })
+            .expect("plan");
         statuses.push(plan.report.status);
         let next: Vec<Pose> = poses
             .iter()
             .enumerate()
-            .map(|(i, p)| smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s))
+            .map(|(i, p)| {
+                smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s)
+            })
             .collect();
-        let c = rollout_clearance(sc, poses, &next.iter().map(|p| vec![*p]).collect::<Vec<_>>());
+        let c = rollout_clearance(
+            sc,
+            poses,
+            &next.iter().map(|p| vec![*p]).collect::<Vec<_>>(),
+        );
         assert!(c.is_safe(), "collision: {c:?}");
         poses.copy_from_slice(&next);
     }
@@ -139,13 +221,26 @@ fn drive(sc: &Scene, poses: &mut [Pose], refs: &[Point], settings: MilpSettings,
 fn two_robots_head_on_pass_or_wait_without_collision() {
     let sc = scene(vec![]);
     for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
-        let mut poses = [Pose::new(-0.4, 0.0, 0.0), Pose::new(0.4, 0.0, std::f64::consts::PI)];
+        let mut poses = [
+            Pose::new(-0.4, 0.0, 0.0),
+            Pose::new(0.4, 0.0, std::f64::consts::PI),
+        ];
         let refs = [Point::new(0.6, 0.0), Point::new(-0.6, 0.0)];
-        let settings = MilpSettings { facets, time_limit_s: 0.05, ..Default::default() };
+        let settings = MilpSettings {
+            facets,
+            time_limit_s: 0.05,
+            ..Default::default()
+        };
         let statuses = drive(&sc, &mut poses, &refs, settings, 250);
-        assert!(statuses.iter().filter(|s| s.is_solved()).count() > 200, "{facets:?}: {statuses:?}");
+        assert!(
+            statuses.iter().filter(|s| s.is_solved()).count() > 200,
+            "{facets:?}: {statuses:?}"
+        );
         // they made progress towards their goals
-        assert!(poses[0].x_m > -0.3 && poses[1].x_m < 0.3, "{facets:?}: {poses:?}");
+        assert!(
+            poses[0].x_m > -0.3 && poses[1].x_m < 0.3,
+            "{facets:?}: {poses:?}"
+        );
     }
 }
 
@@ -153,7 +248,10 @@ fn two_robots_head_on_pass_or_wait_without_collision() {
 fn a_start_in_collision_is_a_status_and_the_robot_backs_off() {
     let sc = scene(vec![Circle::new(0.0, 0.0, 0.1)]);
     // robot 0 overlaps the obstacle, facing it; robot 1 is fine
-    let mut poses = [Pose::new(0.14, 0.0, std::f64::consts::PI), Pose::new(-0.8, 0.5, 0.0)];
+    let mut poses = [
+        Pose::new(0.14, 0.0, std::f64::consts::PI),
+        Pose::new(-0.8, 0.5, 0.0),
+    ];
     let refs = [Point::new(-0.5, 0.0), Point::new(-0.4, 0.5)];
     let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
     let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
@@ -161,18 +259,31 @@ fn a_start_in_collision_is_a_status_and_the_robot_backs_off() {
     assert!(start < 0.0);
     let mut escaped_after = None;
     for k in 0..150 {
-        let plan = mpc.plan(&Problem { scene: &sc, poses: &poses, references: &refs }).expect("no error");
+        let plan = mpc
+            .plan(&Problem {
+                scene: &sc,
+                poses: &poses,
+                references: &refs,
+            })
+            .expect("no error");
         let before = fleet_clearance(&sc, &[poses[0].point()]).obstacle_m;
         if before < 0.0 {
             assert_eq!(plan.report.status, SolveStatus::InfeasibleStart);
-            assert_eq!(plan.sequences[1], vec![0; 5], "the robot not in contact stops");
+            assert_eq!(
+                plan.sequences[1],
+                vec![0; 5],
+                "the robot not in contact stops"
+            );
         }
         for (p, i) in poses.iter_mut().zip(0..) {
             *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
         }
         let after = fleet_clearance(&sc, &[poses[0].point()]).obstacle_m;
         if before < 0.0 {
-            assert!(after >= before - 1e-12, "sample {k}: clearance fell {before} -> {after}");
+            assert!(
+                after >= before - 1e-12,
+                "sample {k}: clearance fell {before} -> {after}"
+            );
         } else if escaped_after.is_none() {
             escaped_after = Some(k);
         }
@@ -187,27 +298,78 @@ fn bad_settings_and_input_name_the_field() {
     let poses = [Pose::new(0.0, 0.0, 0.0)];
     let refs = [Point::new(0.5, 0.0)];
     let cases: Vec<(MilpSettings, &str)> = vec![
-        (MilpSettings { horizon: 0, ..Default::default() }, "settings.horizon"),
-        (MilpSettings { horizon: 1000, ..Default::default() }, "settings.horizon"),
-        (MilpSettings { n_pol: 2, ..Default::default() }, "settings.n_pol"),
-        (MilpSettings { time_limit_s: f64::NAN, ..Default::default() }, "settings.time_limit_s"),
-        (MilpSettings { proximity_radius_m: 0.1, ..Default::default() }, "settings.proximity_radius_m"),
+        (
+            MilpSettings {
+                horizon: 0,
+                ..Default::default()
+            },
+            "settings.horizon",
+        ),
+        (
+            MilpSettings {
+                horizon: 1000,
+                ..Default::default()
+            },
+            "settings.horizon",
+        ),
+        (
+            MilpSettings {
+                n_pol: 2,
+                ..Default::default()
+            },
+            "settings.n_pol",
+        ),
+        (
+            MilpSettings {
+                time_limit_s: f64::NAN,
+                ..Default::default()
+            },
+            "settings.time_limit_s",
+        ),
+        (
+            MilpSettings {
+                proximity_radius_m: 0.1,
+                ..Default::default()
+            },
+            "settings.proximity_radius_m",
+        ),
     ];
     for (s, field) in cases {
         let err = match MilpController::new(s.clone()) {
             Err(e) => e,
-            Ok(mut c) => c.plan(&Problem { scene: &sc, poses: &poses, references: &refs }).expect_err(field),
+            Ok(mut c) => c
+                .plan(&Problem {
+                    scene: &sc,
+                    poses: &poses,
+                    references: &refs,
+                })
+                .expect_err(field),
         };
-        assert!(matches!(&err, Error::InvalidField { field: f, .. } if f == field), "{field}: {err}");
+        assert!(
+            matches!(&err, Error::InvalidField { field: f, .. } if f == field),
+            "{field}: {err}"
+        );
     }
     let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
     let nan = [Pose::new(f64::NAN, 0.0, 0.0)];
-    let err = mpc.plan(&Problem { scene: &sc, poses: &nan, references: &refs }).expect_err("nan");
+    let err = mpc
+        .plan(&Problem {
+            scene: &sc,
+            poses: &nan,
+            references: &refs,
+        })
+        .expect_err("nan");
     assert!(err.to_string().contains("robots[0].x_m"), "{err}");
     let mut bad = sc.clone();
     bad.robot.radius_m = -0.1;
     let err = bad.validate().expect_err("negative radius");
     assert!(err.to_string().contains("robot.radius_m"), "{err}");
-    let err = mpc.plan(&Problem { scene: &sc, poses: &poses, references: &[] }).expect_err("count");
+    let err = mpc
+        .plan(&Problem {
+            scene: &sc,
+            poses: &poses,
+            references: &[],
+        })
+        .expect_err("count");
     assert!(err.to_string().contains("references"), "{err}");
 }
