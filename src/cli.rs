@@ -32,6 +32,8 @@ pub enum Command {
     Scenario(ScenarioArgs),
     /// Benchmark the MILP's per-sample time in closed loop and its growth with N and robots.
     Bench(crate::bench::BenchArgs),
+    /// Run every path with every controller (the paper's Table I / II, Fig. 4 and 5).
+    Compare(crate::compare::CompareArgs),
 }
 
 /// Which scenario: generated from a path and seed, or loaded from a file.
@@ -144,10 +146,15 @@ pub struct ScenarioArgs {
     pub source: ScenarioSource,
 }
 
+/// True when stdout and stderr are a terminal (progress bars show only then).
+pub fn is_interactive() -> bool {
+    std::io::stdout().is_terminal() && std::io::stderr().is_terminal()
+}
+
 /// A progress bar on a terminal, hidden otherwise.
 pub fn progress_bar(label: &str) -> ProgressBar {
     let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-    if !std::io::stdout().is_terminal() || !std::io::stderr().is_terminal() {
+    if !is_interactive() {
         pb.set_draw_target(ProgressDrawTarget::hidden());
     }
     let style = ProgressStyle::with_template("{prefix:>22} [{bar:40}] {pos}/{len} samples ({eta})")
@@ -210,5 +217,18 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
+        Command::Compare(a) => {
+            let md = crate::compare::run(&a)?;
+            say(&md)?;
+            for p in &a.paths {
+                let [t, c] = crate::compare::figures_of(&a.out, *p);
+                say(&format!("figures: {} {}", t.display(), c.display()))?;
+            }
+            say(&format!(
+                "tables: {} {}",
+                a.out.join("table.md").display(),
+                a.out.join("table.json").display()
+            ))
+        }
     }
 }

@@ -3,6 +3,7 @@
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use smpc_formulations::controller::Controller;
+use smpc_formulations::dvz::{DvzController, DvzSettings};
 use smpc_formulations::greedy::{GreedyController, GreedySettings};
 use smpc_formulations::milp::{FacetStrategy, MilpSettings};
 use smpc_formulations::mpc::MilpController;
@@ -11,6 +12,8 @@ use smpc_formulations::mpc::MilpController;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum ControllerKind {
+    /// The paper's deformable-virtual-zone baseline.
+    Dvz,
     /// One-step look-ahead baseline.
     Greedy,
     /// The MILP switching MPC with disjunctive facets.
@@ -23,6 +26,7 @@ impl ControllerKind {
     /// The name used on the command line and in files.
     pub fn as_str(&self) -> &'static str {
         match self {
+            ControllerKind::Dvz => "dvz",
             ControllerKind::Greedy => "greedy",
             ControllerKind::Milp => "milp",
             ControllerKind::FixedFacet => "fixed-facet",
@@ -34,20 +38,33 @@ impl std::str::FromStr for ControllerKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         match s {
+            "dvz" => Ok(Self::Dvz),
             "greedy" => Ok(Self::Greedy),
             "milp" => Ok(Self::Milp),
             "fixed-facet" => Ok(Self::FixedFacet),
             other => Err(Error::invalid(
                 "controller",
-                format!("unknown controller `{other}` (expected greedy, milp or fixed-facet)"),
+                format!("unknown controller `{other}` (expected dvz, greedy, milp or fixed-facet)"),
             )),
         }
     }
 }
 
-/// Builds a controller; `milp` settings apply to `milp` and `fixed-facet`.
+impl ControllerKind {
+    /// True for the controllers that solve a MILP (and so take a solver).
+    pub fn is_milp(&self) -> bool {
+        matches!(self, ControllerKind::Milp | ControllerKind::FixedFacet)
+    }
+}
+
+/// Builds a controller; `milp` settings apply to `milp` and `fixed-facet`, and their
+/// horizon to `dvz` too.
 pub fn make_controller(kind: ControllerKind, milp: &MilpSettings) -> Result<Box<dyn Controller>> {
     Ok(match kind {
+        ControllerKind::Dvz => Box::new(DvzController::new(DvzSettings {
+            horizon: milp.horizon,
+            ..DvzSettings::default()
+        })?),
         ControllerKind::Greedy => Box::new(GreedyController::new(GreedySettings::default())?),
         ControllerKind::Milp => Box::new(MilpController::new(MilpSettings {
             facets: FacetStrategy::Disjunctive,

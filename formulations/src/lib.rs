@@ -26,6 +26,7 @@
 #![deny(missing_docs)]
 
 pub mod controller;
+pub mod dvz;
 pub mod error;
 pub mod geometry;
 pub mod greedy;
@@ -44,6 +45,7 @@ pub use error::{Error, Result};
 /// The names most users need.
 pub mod prelude {
     pub use crate::controller::Controller;
+    pub use crate::dvz::{DvzController, DvzSettings};
     pub use crate::error::{Error, Result};
     pub use crate::geometry::{Arena, Circle};
     pub use crate::greedy::{GreedyController, GreedySettings};
@@ -54,4 +56,5 @@ pub mod prelude {
     pub use crate::problem::{Problem, Scene};
     pub use crate::reference::{ReferencePath, ReferenceSettings, ReferenceTracker};
     pub use crate::report::{Plan, SolveReport, SolveStatus};
+    pub use crate::solve::SolverKind;
 }

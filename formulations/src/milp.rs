@@ -40,6 +40,8 @@ pub struct MilpSettings {
     pub margin_m: Option<f64>,
     /// Disjunctive facets (MILP) or the paper's fixed facet.
     pub facets: FacetStrategy,
+    /// The MILP backend.
+    pub solver: crate::solve::SolverKind,
     /// HiGHS threads.
     pub threads: u32,
     /// Time budget of one controller call, all solves together (s); each HiGHS solve gets
@@ -78,6 +80,7 @@ impl Default for MilpSettings {
             proximity_radius_m: 0.5,
             margin_m: None,
             facets: FacetStrategy::Disjunctive,
+            solver: crate::solve::SolverKind::Highs,
             threads: 1,
             time_limit_s: 0.01,
             presolve: false,
@@ -118,6 +121,15 @@ impl MilpSettings {
         check_positive("settings.proximity_radius_m", self.proximity_radius_m)?;
         if let Some(m) = self.margin_m {
             check_non_negative("settings.margin_m", m)?;
+        }
+        if !self.solver.is_available() {
+            return Err(Error::invalid(
+                "settings.solver",
+                format!(
+                    "`{}` is not in this build (enable its cargo feature)",
+                    self.solver.as_str()
+                ),
+            ));
         }
         if !(1..=64).contains(&self.threads) {
             return Err(Error::invalid(

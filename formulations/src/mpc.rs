@@ -7,7 +7,7 @@ use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, robot_clearance, rollout_clearance, Problem, Scene};
 use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
-use crate::solve::{solve_highs, LpStatus, SolverOptions};
+use crate::solve::{solve, LpStatus, SolverOptions};
 use std::time::Instant;
 
 /// The heuristic sequence of `formulation.md` for a robot with no moving last trajectory:
@@ -58,6 +58,10 @@ pub fn turn_then_drive(
         })
         .collect()
 }
+
+/// The exact check of a plan keeps this much clearance on the true circles (m): it covers the
+/// difference between the straight segments checked and the plant's arcs.
+pub const CHECK_TOLERANCE_M: f64 = 1e-3;
 
 /// A solve is not started with less than this left of the call's budget (s).
 pub const MIN_SOLVE_S: f64 = 2e-4;
@@ -373,6 +377,8 @@ impl MilpController {
         let scene = problem.scene;
         let n = problem.robots();
         let horizon = self.settings.horizon;
+        let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+        let now = fleet_clearance(scene, &positions);
         for iteration in 0..=self.settings.relinearisations {
             let left_s = share_end_s - t0.elapsed().as_secs_f64();
             if left_s < MIN_SOLVE_S {
@@ -393,7 +399,7 @@ impl MilpController {
             report.size.continuous += model.lp.columns.len() - binaries;
             report.size.rows += model.lp.rows.len();
             let start = self.settings.mip_start.then_some(model.start.as_slice());
-            let outcome = solve_highs(&model.lp, &options, start)?;
+            let outcome = solve(self.settings.solver, &model.lp, &options, start)?;
             report.build_time_s += tb.elapsed().as_secs_f64() - outcome.solve_time_s;
             report.solve_time_s += outcome.solve_time_s;
             report.solves += 1;
@@ -403,7 +409,7 @@ impl MilpController {
             };
             let sequences = model.sequences(values);
             let rollouts = rollout_fleet(scene, problem.poses, &sequences);
-            if rollout_clearance(scene, problem.poses, &rollouts).is_safe() {
+            if rollout_clearance(scene, problem.poses, &rollouts).keeps(&now, CHECK_TOLERANCE_M) {
                 let status = match (iteration, outcome.status) {
                     (0, LpStatus::Optimal) => SolveStatus::Optimal,
                     (0, _) => SolveStatus::TimeLimited,
@@ -419,7 +425,7 @@ impl MilpController {
         }
         if let Some(prev) = previous {
             let rollouts = rollout_fleet(scene, problem.poses, &prev);
-            if rollout_clearance(scene, problem.poses, &rollouts).is_safe() {
+            if rollout_clearance(scene, problem.poses, &rollouts).keeps(&now, CHECK_TOLERANCE_M) {
                 return Ok((prev, SolveStatus::FallbackPrevious, None));
             }
         }

@@ -78,13 +78,69 @@ pub struct LpOutcome {
     pub solve_time_s: f64,
 }
 
-/// Solves `lp` with HiGHS. `start` (every column's value) is passed as a MIP start.
-pub fn solve_highs(
+/// Which MILP backend solves the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverKind {
+    /// HiGHS (always built).
+    #[default]
+    Highs,
+    /// microlp, pure Rust, through good_lp (cargo feature `microlp`).
+    Microlp,
+}
+
+impl SolverKind {
+    /// The lower-case name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SolverKind::Highs => "highs",
+            SolverKind::Microlp => "microlp",
+        }
+    }
+    /// True when this build can use it.
+    pub fn is_available(&self) -> bool {
+        match self {
+            SolverKind::Highs => true,
+            SolverKind::Microlp => cfg!(feature = "microlp"),
+        }
+    }
+}
+
+impl std::str::FromStr for SolverKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "highs" => Ok(Self::Highs),
+            "microlp" => Ok(Self::Microlp),
+            other => Err(Error::invalid(
+                "solver",
+                format!("unknown solver `{other}` (expected highs or microlp)"),
+            )),
+        }
+    }
+}
+
+/// Solves `lp` with `kind`.
+pub fn solve(
+    kind: SolverKind,
     lp: &LinearModel,
     options: &SolverOptions,
     start: Option<&[f64]>,
 ) -> Result<LpOutcome> {
-    let t0 = Instant::now();
+    match kind {
+        SolverKind::Highs => solve_highs(lp, options, start),
+        #[cfg(feature = "microlp")]
+        SolverKind::Microlp => solve_microlp(lp, options, start),
+        #[cfg(not(feature = "microlp"))]
+        SolverKind::Microlp => Err(Error::invalid(
+            "settings.solver",
+            "this build has no microlp (cargo feature `microlp`)",
+        )),
+    }
+}
+
+/// Hands `lp` to a good_lp solver: its columns as variables, its rows as constraints.
+fn load<S: good_lp::Solver>(lp: &LinearModel, solver: S) -> (S::Model, Vec<Variable>) {
     let mut vars = ProblemVariables::new();
     let cols: Vec<Variable> = lp
         .columns
@@ -101,7 +157,7 @@ pub fn solve_highs(
         .filter(|(c, _)| c.cost != 0.0)
         .map(|(c, v)| c.cost * *v)
         .sum();
-    let mut problem = vars.minimise(objective).using(highs);
+    let mut problem = vars.minimise(objective).using(solver);
     for row in &lp.rows {
         let mut e = Expression::with_capacity(row.terms.len());
         for &(c, a) in &row.terms {
@@ -118,6 +174,70 @@ pub fn solve_highs(
             }
         }
     }
+    (problem, cols)
+}
+
+/// Solves `lp` with microlp through good_lp; `start` is its warm start.
+#[cfg(feature = "microlp")]
+pub fn solve_microlp(
+    lp: &LinearModel,
+    options: &SolverOptions,
+    start: Option<&[f64]>,
+) -> Result<LpOutcome> {
+    use good_lp::solvers::{Solution, SolutionStatus, WithMipGap, WithTimeLimit};
+    use good_lp::WithInitialSolution;
+    let t0 = Instant::now();
+    let (problem, cols) = load(lp, good_lp::microlp);
+    let mut problem = problem
+        .with_time_limit(options.time_limit_s)
+        .with_mip_gap(options.mip_rel_gap as f32)
+        .map_err(|e| Error::Solver(format!("microlp gap: {e}")))?;
+    if let Some(x) = start.filter(|x| x.len() == cols.len()) {
+        problem = problem.with_initial_solution(cols.iter().copied().zip(x.iter().copied()));
+    }
+    let load_time_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let result = problem.solve();
+    let solve_time_s = t1.elapsed().as_secs_f64();
+    Ok(match result {
+        Ok(sol) => {
+            let values: Vec<f64> = cols.iter().map(|&v| sol.value(v)).collect();
+            let status = match sol.status() {
+                SolutionStatus::Optimal | SolutionStatus::GapLimit => LpStatus::Optimal,
+                SolutionStatus::TimeLimit => LpStatus::TimeLimitWithIncumbent,
+            };
+            LpOutcome {
+                status,
+                objective: Some(lp.objective(&values)),
+                values: Some(values),
+                gap: None,
+                load_time_s,
+                solve_time_s,
+            }
+        }
+        Err(e) => LpOutcome {
+            status: match e {
+                good_lp::ResolutionError::Infeasible => LpStatus::Infeasible,
+                good_lp::ResolutionError::Other(_) => LpStatus::TimeLimitWithoutIncumbent,
+                _ => LpStatus::Failed,
+            },
+            values: None,
+            objective: None,
+            gap: None,
+            load_time_s,
+            solve_time_s,
+        },
+    })
+}
+
+/// Solves `lp` with HiGHS. `start` (every column's value) is passed as a MIP start.
+pub fn solve_highs(
+    lp: &LinearModel,
+    options: &SolverOptions,
+    start: Option<&[f64]>,
+) -> Result<LpOutcome> {
+    let t0 = Instant::now();
+    let (problem, _) = load(lp, highs);
     let mut model = problem
         .try_into_inner()
         .map_err(|e| Error::Solver(format!("HiGHS rejected the model: {e}")))?;

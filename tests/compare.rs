@@ -1,0 +1,154 @@
+//! `smpc compare` and the paper's values.
+
+use smpc::compare::{eta_pct, paper_tables};
+use std::process::Command;
+
+#[test]
+fn the_papers_values_parse() {
+    let t = paper_tables().expect("data/paper_tables.json parses");
+    assert_eq!(t.table_1.rows.len(), 4);
+    assert_eq!(t.table_2.rows.len(), 4);
+    let ellipse = &t.table_1.rows[0];
+    assert_eq!(
+        (ellipse.path.as_str(), ellipse.j_dvz, ellipse.j_pol),
+        ("ellipse", 1.23, 0.86)
+    );
+    // the file's eta agrees with the paper's definition, up to the paper's rounding
+    for row in t.table_1.rows.iter().chain(&t.table_2.rows) {
+        assert!(
+            (eta_pct(row.j_dvz, row.j_pol) - row.eta_j_pct).abs() < 1.5,
+            "{row:?}"
+        );
+    }
+}
+
+#[test]
+fn eta_has_the_papers_sign() {
+    assert!(
+        eta_pct(1.23, 0.86) > 0.0,
+        "a lower polytope cost is positive"
+    );
+    assert!(eta_pct(0.86, 0.96) < 0.0);
+    assert!((eta_pct(0.0021, 0.00079) - 62.38).abs() < 0.1);
+}
+
+#[test]
+fn compare_writes_both_tables_with_every_column() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let out = Command::new(env!("CARGO_BIN_EXE_smpc"))
+        .args([
+            "compare",
+            "--duration-s",
+            "3",
+            "--paths",
+            "ellipse,star",
+            "--controllers",
+            "dvz,milp,fixed-facet",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(tmp.path().join("table.md")).expect("table.md");
+    for col in [
+        "| Path |",
+        "J~ dvz",
+        "J~ milp",
+        "J~ fixed-facet",
+        "eta_J milp (%)",
+        "eta_J fixed-facet (%)",
+        "t dvz (s)",
+        "t milp (s)",
+        "eta_t milp (%)",
+        "collisions obs/rob/wall milp",
+        "min clearance obs/rob (m) dvz",
+        "optimal milp",
+        "| ellipse |",
+        "| star |",
+        "not ours",
+    ] {
+        assert!(md.contains(col), "table.md lacks {col}:\n{md}");
+    }
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("table.json")).expect("json"),
+    )
+    .expect("parse");
+    let paths = json["paths"].as_array().expect("paths");
+    assert_eq!(paths.len(), 2);
+    for p in paths {
+        assert_eq!(p["controllers"].as_array().map(Vec::len), Some(3));
+        for k in ["mean_cost", "eta_j_pct", "mean_time_s", "eta_t_pct", "runs"] {
+            assert_eq!(p[k].as_array().map(Vec::len), Some(3), "{k}");
+        }
+        assert_eq!(p["eta_j_pct"][0], 0.0);
+        assert_eq!(p["runs"][1]["samples"], 91);
+    }
+    assert_eq!(json["paper"]["rows"].as_array().map(Vec::len), Some(4));
+    for path in ["ellipse", "star"] {
+        for f in [
+            "trajectories.png",
+            "trajectories.svg",
+            "cost.png",
+            "cost.svg",
+        ] {
+            assert!(tmp.path().join(path).join(f).exists(), "{path}/{f}");
+        }
+        assert!(tmp
+            .path()
+            .join(path)
+            .join("dvz")
+            .join("metrics.json")
+            .exists());
+    }
+}
+
+#[cfg(feature = "microlp")]
+#[test]
+fn the_same_formulation_runs_on_two_backends() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let out = Command::new(env!("CARGO_BIN_EXE_smpc"))
+        .args([
+            "compare",
+            "--duration-s",
+            "1",
+            "--paths",
+            "ellipse",
+            "--controllers",
+            "milp",
+            "--solvers",
+            "highs,microlp",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(tmp.path().join("table.md")).expect("table.md");
+    for col in [
+        "J~ milp (highs)",
+        "J~ milp (microlp)",
+        "eta_t milp (microlp) (%)",
+        "optimal milp (microlp)",
+    ] {
+        assert!(md.contains(col), "table.md lacks {col}:\n{md}");
+    }
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("table.json")).expect("json"),
+    )
+    .expect("parse");
+    let runs = json["paths"][0]["runs"].as_array().expect("runs");
+    assert_eq!(runs.len(), 2);
+    for r in runs {
+        assert_eq!(r["collisions_obstacle"], 0);
+        assert_eq!(r["collisions_robot"], 0);
+    }
+}
