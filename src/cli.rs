@@ -1,6 +1,6 @@
 //! The command line: `smpc simulate`, `smpc scenario`, `smpc bench`.
 
-use crate::controllers::{make_controller, ControllerKind};
+use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::output::write_run;
 use crate::paths::PathKind;
@@ -34,6 +34,8 @@ pub enum Command {
     Bench(crate::bench::BenchArgs),
     /// Run every path with every controller (the paper's Table I / II, Fig. 4 and 5).
     Compare(crate::compare::CompareArgs),
+    /// Serve the optimiser over HTTP (see api/openapi.yaml).
+    Serve(ServeArgs),
 }
 
 /// Which scenario: generated from a path and seed, or loaded from a file.
@@ -133,9 +135,58 @@ pub struct SimulateArgs {
     /// Output folder.
     #[arg(long, default_value = "out/simulate")]
     pub out: PathBuf,
+    /// Ask a running `smpc serve` (http://host:port) instead of solving in process.
+    #[arg(long)]
+    pub server: Option<String>,
     /// MILP options.
     #[command(flatten)]
     pub milp: MilpArgs,
+}
+
+/// `smpc serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// Address to listen on.
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub addr: String,
+    /// Solves at once (default: one per core).
+    #[arg(long)]
+    pub max_concurrent_solves: Option<usize>,
+    /// Per-request deadline (s).
+    #[arg(long)]
+    pub request_deadline_s: Option<f64>,
+    /// Idle time after which a session is dropped (s).
+    #[arg(long)]
+    pub session_idle_s: Option<f64>,
+}
+
+/// Runs the HTTP service until SIGINT or SIGTERM.
+pub fn serve(a: &ServeArgs) -> Result<()> {
+    let d = smpc_api::ServiceSettings::default();
+    let settings = smpc_api::ServiceSettings {
+        max_concurrent_solves: a.max_concurrent_solves.unwrap_or(d.max_concurrent_solves),
+        request_deadline_s: a.request_deadline_s.unwrap_or(d.request_deadline_s),
+        session_idle_s: a.session_idle_s.unwrap_or(d.session_idle_s),
+        ..d
+    };
+    let state =
+        smpc_api::AppState::new(settings).map_err(|e| Error::invalid("serve", e.to_string()))?;
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| Error::io("starting the runtime", e))?;
+    rt.block_on(async {
+        let listener = tokio::net::TcpListener::bind(&a.addr)
+            .await
+            .map_err(|e| Error::io(format!("binding {}", a.addr), e))?;
+        let local = listener
+            .local_addr()
+            .map_err(|e| Error::io("reading the address", e))?;
+        say(&format!("smpc serving on http://{local}"))?;
+        smpc_api::serve(listener, state)
+            .await
+            .map_err(|e| Error::io("serving", e))
+    })
 }
 
 /// `smpc scenario`.
@@ -194,7 +245,12 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => {
             check_duration(a.duration_s)?;
             let scenario = a.source.load()?;
-            let mut controller = make_controller(a.controller, &a.milp.settings()?)?;
+            let spec = crate::controllers::controller_spec(a.controller, &a.milp.settings()?);
+            let mut controller: Box<dyn smpc_formulations::controller::Controller> = match &a.server
+            {
+                Some(url) => Box::new(crate::client::RemoteController::new(url, &scenario, &spec)?),
+                None => spec.build()?,
+            };
             let pb = progress_bar(&format!("{} {}", scenario.path, a.controller.as_str()));
             let run = simulate(
                 &scenario,
@@ -217,6 +273,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
+        Command::Serve(a) => serve(&a),
         Command::Compare(a) => {
             let md = crate::compare::run(&a)?;
             say(&md)?;

@@ -2,11 +2,10 @@
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::controller::Controller;
-use smpc_formulations::dvz::{DvzController, DvzSettings};
-use smpc_formulations::greedy::{GreedyController, GreedySettings};
-use smpc_formulations::milp::{FacetStrategy, MilpSettings};
-use smpc_formulations::mpc::MilpController;
+use smpc_formulations::controller::{Controller, ControllerSpec};
+use smpc_formulations::dvz::DvzSettings;
+use smpc_formulations::greedy::GreedySettings;
+use smpc_formulations::milp::MilpSettings;
 
 /// A controller name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
@@ -57,22 +56,21 @@ impl ControllerKind {
     }
 }
 
-/// Builds a controller; `milp` settings apply to `milp` and `fixed-facet`, and their
-/// horizon to `dvz` too.
-pub fn make_controller(kind: ControllerKind, milp: &MilpSettings) -> Result<Box<dyn Controller>> {
-    Ok(match kind {
-        ControllerKind::Dvz => Box::new(DvzController::new(DvzSettings {
+/// The controller spec of a kind; `milp` settings apply to `milp` and `fixed-facet`, and
+/// their horizon to `dvz` too.
+pub fn controller_spec(kind: ControllerKind, milp: &MilpSettings) -> ControllerSpec {
+    match kind {
+        ControllerKind::Dvz => ControllerSpec::Dvz(DvzSettings {
             horizon: milp.horizon,
             ..DvzSettings::default()
-        })?),
-        ControllerKind::Greedy => Box::new(GreedyController::new(GreedySettings::default())?),
-        ControllerKind::Milp => Box::new(MilpController::new(MilpSettings {
-            facets: FacetStrategy::Disjunctive,
-            ..milp.clone()
-        })?),
-        ControllerKind::FixedFacet => Box::new(MilpController::new(MilpSettings {
-            facets: FacetStrategy::Fixed,
-            ..milp.clone()
-        })?),
-    })
+        }),
+        ControllerKind::Greedy => ControllerSpec::Greedy(GreedySettings::default()),
+        ControllerKind::Milp => ControllerSpec::Milp(milp.clone()),
+        ControllerKind::FixedFacet => ControllerSpec::FixedFacet(milp.clone()),
+    }
+}
+
+/// Builds a controller (see [`controller_spec`]).
+pub fn make_controller(kind: ControllerKind, milp: &MilpSettings) -> Result<Box<dyn Controller>> {
+    Ok(controller_spec(kind, milp).build()?)
 }

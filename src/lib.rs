@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod cli;
+pub mod client;
 pub mod compare;
 pub mod controllers;
 pub mod error;

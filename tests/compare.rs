@@ -3,6 +3,30 @@
 use smpc::compare::{eta_pct, paper_tables};
 use std::process::Command;
 
+/// Runs `smpc compare` with `args` into a fresh folder; returns table.md, table.json and the
+/// folder.
+fn compare(args: &[&str]) -> (String, serde_json::Value, tempfile::TempDir) {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let out = Command::new(env!("CARGO_BIN_EXE_smpc"))
+        .arg("compare")
+        .args(args)
+        .arg("--out")
+        .arg(tmp.path())
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(tmp.path().join("table.md")).expect("table.md");
+    let json = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("table.json")).expect("json"),
+    )
+    .expect("parse");
+    (md, json, tmp)
+}
+
 #[test]
 fn the_papers_values_parse() {
     let t = paper_tables().expect("data/paper_tables.json parses");
@@ -34,27 +58,14 @@ fn eta_has_the_papers_sign() {
 
 #[test]
 fn compare_writes_both_tables_with_every_column() {
-    let tmp = tempfile::tempdir().expect("tmp");
-    let out = Command::new(env!("CARGO_BIN_EXE_smpc"))
-        .args([
-            "compare",
-            "--duration-s",
-            "3",
-            "--paths",
-            "ellipse,star",
-            "--controllers",
-            "dvz,milp,fixed-facet",
-            "--out",
-        ])
-        .arg(tmp.path())
-        .output()
-        .expect("run");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let md = std::fs::read_to_string(tmp.path().join("table.md")).expect("table.md");
+    let (md, json, tmp) = compare(&[
+        "--duration-s",
+        "3",
+        "--paths",
+        "ellipse,star",
+        "--controllers",
+        "dvz,milp,fixed-facet",
+    ]);
     for col in [
         "| Path |",
         "J~ dvz",
@@ -74,10 +85,6 @@ fn compare_writes_both_tables_with_every_column() {
     ] {
         assert!(md.contains(col), "table.md lacks {col}:\n{md}");
     }
-    let json: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(tmp.path().join("table.json")).expect("json"),
-    )
-    .expect("parse");
     let paths = json["paths"].as_array().expect("paths");
     assert_eq!(paths.len(), 2);
     for p in paths {
@@ -107,32 +114,36 @@ fn compare_writes_both_tables_with_every_column() {
     }
 }
 
+#[test]
+fn the_experiment_profile_prints_table_ii() {
+    let (md, json, _tmp) = compare(&[
+        "--duration-s",
+        "1",
+        "--paths",
+        "drop",
+        "--profile",
+        "experiment",
+    ]);
+    assert!(
+        md.contains("experiment profile") && md.contains("Robotarium setup"),
+        "{md}"
+    );
+    assert_eq!(json["paper"]["rows"][2]["j_pol"], 1.12);
+}
+
 #[cfg(feature = "microlp")]
 #[test]
 fn the_same_formulation_runs_on_two_backends() {
-    let tmp = tempfile::tempdir().expect("tmp");
-    let out = Command::new(env!("CARGO_BIN_EXE_smpc"))
-        .args([
-            "compare",
-            "--duration-s",
-            "1",
-            "--paths",
-            "ellipse",
-            "--controllers",
-            "milp",
-            "--solvers",
-            "highs,microlp",
-            "--out",
-        ])
-        .arg(tmp.path())
-        .output()
-        .expect("run");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let md = std::fs::read_to_string(tmp.path().join("table.md")).expect("table.md");
+    let (md, json, _tmp) = compare(&[
+        "--duration-s",
+        "1",
+        "--paths",
+        "ellipse",
+        "--controllers",
+        "milp",
+        "--solvers",
+        "highs,microlp",
+    ]);
     for col in [
         "J~ milp (highs)",
         "J~ milp (microlp)",
@@ -141,10 +152,6 @@ fn the_same_formulation_runs_on_two_backends() {
     ] {
         assert!(md.contains(col), "table.md lacks {col}:\n{md}");
     }
-    let json: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(tmp.path().join("table.json")).expect("json"),
-    )
-    .expect("parse");
     let runs = json["paths"][0]["runs"].as_array().expect("runs");
     assert_eq!(runs.len(), 2);
     for r in runs {

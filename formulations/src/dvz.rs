@@ -12,8 +12,8 @@
 use crate::controller::Controller;
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::geometry::{Arena, Circle};
-use crate::milp::bearing_around_obstacles;
-use crate::model::{euler_step, wrap_angle, Point, Pose};
+use crate::milp::{bearing_around_obstacles, heading_cost_to_go_weight};
+use crate::model::{wrap_angle, Point, Pose};
 use crate::modes::STOP;
 use crate::problem::Problem;
 use crate::report::{Plan, SolveReport, SolveStatus};
@@ -204,6 +204,20 @@ impl Controller for DvzController {
         self.last_modes = None;
     }
 
+    fn warm_state(&self) -> Option<Vec<Vec<usize>>> {
+        self.last_modes
+            .as_ref()
+            .map(|m| m.iter().map(|&s| vec![s]).collect())
+    }
+
+    fn set_warm_state(&mut self, state: Option<Vec<Vec<usize>>>) {
+        self.last_modes = state.map(|s| {
+            s.iter()
+                .map(|seq| seq.first().copied().unwrap_or(STOP))
+                .collect()
+        });
+    }
+
     #[allow(clippy::needless_range_loop)] // t indexes every robot's rollout at once
     fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan> {
         problem.validate()?;
@@ -226,16 +240,11 @@ impl Controller for DvzController {
             .poses
             .iter()
             .map(|p0| {
-                speeds
-                    .iter()
-                    .map(|u| {
-                        let mut p = *p0;
-                        (0..horizon)
-                            .map(|_| {
-                                p = euler_step(&p, u, dt);
-                                p
-                            })
-                            .collect()
+                (0..m)
+                    .map(|s| {
+                        scene
+                            .modes
+                            .rollout(p0, &vec![s; horizon], scene.robot.inter_wheel_m, dt)
                     })
                     .collect()
             })
@@ -250,10 +259,13 @@ impl Controller for DvzController {
                         let distance: f64 = roll.iter().map(|q| q.point().distance(&rf)).sum();
                         let end = roll[horizon - 1];
                         let d_end = end.point().distance(&rf);
-                        let heading = if self.settings.terminal_heading_scale > 0.0
-                            && w_max > 0.0
-                            && d_end > 1e-3
-                        {
+                        let weight = heading_cost_to_go_weight(
+                            self.settings.terminal_heading_scale,
+                            d_end,
+                            w_max,
+                            dt,
+                        );
+                        let heading = if weight > 0.0 {
                             let bearing = bearing_around_obstacles(
                                 &end.point(),
                                 &rf,
@@ -261,8 +273,7 @@ impl Controller for DvzController {
                                 r + zone * 0.5,
                                 64,
                             );
-                            self.settings.terminal_heading_scale * d_end / (w_max * dt)
-                                * wrap_angle(bearing - end.theta_rad).abs()
+                            weight * wrap_angle(bearing - end.theta_rad).abs()
                         } else {
                             0.0
                         };

@@ -66,8 +66,9 @@ pub struct MilpSettings {
     /// Scale of the heading part of the terminal cost-to-go (b above).
     pub terminal_heading_scale: f64,
     /// Move blocking, a motion policy of Remark 3.1: the horizon is cut into blocks of these
-    /// lengths and every robot keeps one mode through a block (fewer binaries). Empty: one
-    /// mode per step. The lengths must add up to the horizon.
+    /// lengths and every robot keeps one mode through a block (fewer binaries). The lengths
+    /// must add up to the horizon; all ones is one mode per step. Empty (the default) means
+    /// `[1, 1, N - 2]` (one mode per step for N <= 3).
     pub move_blocks: Vec<usize>,
 }
 
@@ -89,7 +90,7 @@ impl Default for MilpSettings {
             mip_start: true,
             terminal_distance_scale: 0.0,
             terminal_heading_scale: 1.0,
-            move_blocks: vec![1, 1, 3],
+            move_blocks: Vec::new(),
         }
     }
 }
@@ -245,7 +246,7 @@ impl MilpSettings {
     /// The move block of every step (each step its own block without blocking).
     pub fn block_of_step(&self) -> Vec<usize> {
         if self.move_blocks.is_empty() {
-            return (0..self.horizon).collect();
+            return (0..self.horizon).map(|t| t.min(2)).collect();
         }
         self.move_blocks
             .iter()
@@ -528,6 +529,22 @@ impl Builder {
     }
 }
 
+/// Weight (per rad) of the terminal heading cost-to-go: the samples a turn of 1 rad takes
+/// (1 / (omega_max T)) times the distance that is not being closed meanwhile, scaled; 0 when
+/// the robot is at its reference or cannot turn.
+pub fn heading_cost_to_go_weight(
+    scale: f64,
+    distance_m: f64,
+    omega_max_radps: f64,
+    sample_time_s: f64,
+) -> f64 {
+    if scale <= 0.0 || omega_max_radps <= 0.0 || distance_m < 1e-3 {
+        0.0
+    } else {
+        scale * distance_m / (omega_max_radps * sample_time_s)
+    }
+}
+
 /// The direction of the shortest way from `from` to `to` round the obstacles inflated by
 /// `inflate_m` and then circumscribed by their `n_pol`-gon (so that the way clears the
 /// polygon's corners, which the MILP's rows see): straight at `to` when the segment is free, else along the tangent to the
@@ -755,8 +772,9 @@ pub fn build(
         for i in 0..n {
             let rf = problem.references[i];
             let end = preds[i].nominal[horizon - 1];
-            let w_heading = heading_scale * end_distance[i] / (w_abs_max * dt);
-            if end_distance[i] < 1e-3 {
+            let w_heading =
+                heading_cost_to_go_weight(heading_scale, end_distance[i], w_abs_max, dt);
+            if w_heading == 0.0 {
                 continue;
             }
             let th0 = problem.poses[i].theta_rad;

@@ -252,6 +252,14 @@ impl Controller for MilpController {
         self.last = None;
     }
 
+    fn warm_state(&self) -> Option<Vec<Vec<usize>>> {
+        self.last.clone()
+    }
+
+    fn set_warm_state(&mut self, state: Option<Vec<Vec<usize>>>) {
+        self.last = state;
+    }
+
     fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan> {
         problem.validate()?;
         let t0 = Instant::now();

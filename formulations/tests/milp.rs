@@ -30,7 +30,7 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     };
     let nominal = vec![vec![3, 4, 1, 5, 3], vec![2, 2, 3, 4, 0]];
     let unblocked = MilpSettings {
-        move_blocks: vec![],
+        move_blocks: vec![1; 5],
         ..Default::default()
     };
     let model = build(&problem, &nominal, &unblocked).expect("model");
@@ -49,7 +49,7 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     let exact = rollout_fleet(&sc, &poses, &other);
     let err = (model.positions[0][4][0].eval(&x) - exact[0][4].x_m).abs();
     assert!(err < 5e-3, "linearisation error {err}");
-    // with move blocking (the default [1, 1, 3]) the same holds for block-wise sequences
+    // with move blocking (the default [1, 1, N - 2]) the same holds for block-wise sequences
     let blocked = vec![vec![3, 4, 1, 1, 1], vec![2, 0, 5, 5, 5]];
     let model = build(&problem, &blocked, &MilpSettings::default()).expect("model");
     assert_eq!(model.mode_binaries(), 2 * 3 * 6);

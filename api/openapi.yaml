@@ -1,0 +1,323 @@
+openapi: 3.1.0
+info:
+  title: smpc optimiser service
+  version: 0.1.0
+  description: >
+    Switching MPC for a fleet of differential-drive robots. Create a fleet session, then at
+    every sample post the measured poses and apply the modes that come back; or solve
+    statelessly with everything in the body. Errors are JSON bodies naming the field.
+paths:
+  /healthz:
+    get:
+      summary: Liveness.
+      responses:
+        "200":
+          description: Up.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
+  /metrics:
+    get:
+      summary: Prometheus text metrics (requests by route and code, latency histogram, solve statuses, live sessions).
+      responses:
+        "200":
+          description: Metrics.
+          content:
+            text/plain: {schema: {type: string}}
+  /v1/fleets:
+    post:
+      summary: Create a fleet session.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/FleetSpec"}
+      responses:
+        "201":
+          description: Created; the id and the effective settings.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/FleetCreated"}
+        "400": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /v1/fleets/{id}:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+    get:
+      summary: A session's state.
+      responses:
+        "200":
+          description: The session.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/FleetStatus"}
+        "404": {$ref: "#/components/responses/Error"}
+    delete:
+      summary: End a session.
+      responses:
+        "204": {description: Deleted.}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/fleets/{id}/step:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+    post:
+      summary: One sample; measured poses in, one command per robot out.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/StepRequest"}
+      responses:
+        "200":
+          description: Commands and the solve report.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StepResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Saturated"}
+  /v1/solve:
+    post:
+      summary: Stateless solve; reference indices and the last trajectory are handed back for the next call.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/SolveRequest"}
+      responses:
+        "200":
+          description: Commands, report, state for the next call.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/SolveResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Saturated"}
+components:
+  responses:
+    Error:
+      description: The request cannot be used; the body names the field and the problem.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    Saturated:
+      description: Every solver slot is busy; retry after the Retry-After header's seconds.
+      headers:
+        Retry-After: {schema: {type: integer}}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, problem]
+          properties:
+            code: {type: string, enum: [malformed_json, invalid_field, body_too_large, not_found, saturated]}
+            field: {type: [string, "null"]}
+            problem: {type: string}
+    Health:
+      type: object
+      required: [status, sessions]
+      properties:
+        status: {type: string}
+        sessions: {type: integer}
+    Point:
+      type: object
+      required: [x_m, y_m]
+      properties:
+        x_m: {type: number}
+        y_m: {type: number}
+    Pose:
+      type: object
+      required: [x_m, y_m, theta_rad]
+      properties:
+        x_m: {type: number}
+        y_m: {type: number}
+        theta_rad: {type: number}
+    Circle:
+      type: object
+      required: [x_m, y_m, radius_m]
+      properties:
+        x_m: {type: number}
+        y_m: {type: number}
+        radius_m: {type: number, exclusiveMinimum: 0}
+    RobotPose:
+      type: object
+      required: [id, x_m, y_m, theta_rad]
+      properties:
+        id: {type: string, minLength: 1, maxLength: 64}
+        x_m: {type: number}
+        y_m: {type: number}
+        theta_rad: {type: number}
+    RobotParams:
+      type: object
+      properties:
+        radius_m: {type: number, default: 0.055}
+        inter_wheel_m: {type: number, default: 0.105}
+        wheel_speed_max_mps: {type: number, default: 0.2}
+        wheel_radius_m: {type: number, default: 0.016}
+    Arena:
+      type: object
+      required: [x_min_m, x_max_m, y_min_m, y_max_m]
+      properties:
+        x_min_m: {type: number}
+        x_max_m: {type: number}
+        y_min_m: {type: number}
+        y_max_m: {type: number}
+    ModeLibrary:
+      type: object
+      required: [modes]
+      properties:
+        modes:
+          type: array
+          items:
+            type: object
+            required: [name, wheels]
+            properties:
+              name: {type: string}
+              wheels:
+                type: object
+                required: [right_mps, left_mps]
+                properties:
+                  right_mps: {type: number}
+                  left_mps: {type: number}
+    ReferenceSettings:
+      type: object
+      properties:
+        epsilon_m: {type: number, default: 0.05}
+        inflation_m: {type: number, default: 0}
+        stall_samples: {type: integer, default: 90}
+        stall_progress_m: {type: number, default: 0.005}
+    ControllerSpec:
+      type: object
+      required: [kind]
+      description: The controller and any of its settings (the rest take their defaults).
+      properties:
+        kind: {type: string, enum: [milp, fixed-facet, dvz, greedy]}
+        horizon: {type: integer, minimum: 1, maximum: 30}
+        time_limit_s: {type: number}
+        n_pol: {type: integer, minimum: 3}
+      additionalProperties: true
+    FleetSpec:
+      type: object
+      required: [path, robots]
+      additionalProperties: false
+      properties:
+        robot: {$ref: "#/components/schemas/RobotParams"}
+        modes:
+          oneOf:
+            - {type: string, enum: [paper, extended]}
+            - {$ref: "#/components/schemas/ModeLibrary"}
+        sample_time_s: {type: number, default: 0.033}
+        arena: {$ref: "#/components/schemas/Arena"}
+        obstacles: {type: array, maxItems: 200, items: {$ref: "#/components/schemas/Circle"}}
+        path: {type: array, minItems: 2, maxItems: 10000, items: {$ref: "#/components/schemas/Point"}}
+        reference: {$ref: "#/components/schemas/ReferenceSettings"}
+        controller: {$ref: "#/components/schemas/ControllerSpec"}
+        robots: {type: array, minItems: 1, maxItems: 50, items: {$ref: "#/components/schemas/RobotPose"}}
+    Effective:
+      type: object
+      required: [robot, modes, sample_time_s, arena, reference, controller, path_points_kept, robots]
+      properties:
+        robot: {$ref: "#/components/schemas/RobotParams"}
+        modes: {$ref: "#/components/schemas/ModeLibrary"}
+        sample_time_s: {type: number}
+        arena: {$ref: "#/components/schemas/Arena"}
+        reference: {$ref: "#/components/schemas/ReferenceSettings"}
+        controller: {$ref: "#/components/schemas/ControllerSpec"}
+        path_points_kept: {type: integer}
+        robots: {type: array, items: {type: string}}
+    FleetCreated:
+      type: object
+      required: [id, effective]
+      properties:
+        id: {type: string}
+        effective: {$ref: "#/components/schemas/Effective"}
+    FleetStatus:
+      type: object
+      required: [id, effective, steps, ref_indices, references_reached, idle_s]
+      properties:
+        id: {type: string}
+        effective: {$ref: "#/components/schemas/Effective"}
+        steps: {type: integer}
+        ref_indices: {type: array, items: {type: integer}}
+        references_reached: {type: array, items: {type: integer}}
+        idle_s: {type: number}
+    StepRequest:
+      type: object
+      required: [sample, robots]
+      additionalProperties: false
+      properties:
+        sample: {type: integer, minimum: 0}
+        robots: {type: array, items: {$ref: "#/components/schemas/RobotPose"}}
+    RobotCommand:
+      type: object
+      required: [id, mode, mode_name, right_mps, left_mps, v_mps, omega_radps, right_radps, left_radps, ref_index, reference, predicted]
+      properties:
+        id: {type: string}
+        mode: {type: integer}
+        mode_name: {type: string}
+        right_mps: {type: number}
+        left_mps: {type: number}
+        v_mps: {type: number}
+        omega_radps: {type: number}
+        right_radps: {type: number}
+        left_radps: {type: number}
+        ref_index: {type: integer}
+        reference: {$ref: "#/components/schemas/Point"}
+        predicted: {type: array, items: {$ref: "#/components/schemas/Pose"}}
+    SolveReport:
+      type: object
+      required: [status, predicted_cost, build_time_s, solve_time_s, total_time_s, solves, size, groups]
+      properties:
+        status: {type: string, enum: [optimal, time_limited, relinearised, fallback_previous, fallback_stop, infeasible_start, searched]}
+        solver_status: {type: [string, "null"]}
+        objective: {type: [number, "null"]}
+        gap: {type: [number, "null"]}
+        predicted_cost: {type: number}
+        build_time_s: {type: number}
+        solve_time_s: {type: number}
+        total_time_s: {type: number}
+        solves: {type: integer}
+        size:
+          type: object
+          required: [binaries, facet_binaries, continuous, rows]
+          properties:
+            binaries: {type: integer}
+            facet_binaries: {type: integer}
+            continuous: {type: integer}
+            rows: {type: integer}
+        groups: {type: integer}
+    StepResponse:
+      type: object
+      required: [sample, robots, report, deadline_missed]
+      properties:
+        sample: {type: integer}
+        robots: {type: array, items: {$ref: "#/components/schemas/RobotCommand"}}
+        report: {$ref: "#/components/schemas/SolveReport"}
+        deadline_missed: {type: boolean}
+    SolveRequest:
+      type: object
+      required: [fleet]
+      additionalProperties: false
+      properties:
+        fleet: {$ref: "#/components/schemas/FleetSpec"}
+        sample: {type: integer, minimum: 0}
+        ref_indices: {type: [array, "null"], items: {type: integer}}
+        last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer}}}
+    SolveResponse:
+      type: object
+      required: [sample, robots, report, deadline_missed, ref_indices, last_trajectory]
+      properties:
+        sample: {type: integer}
+        robots: {type: array, items: {$ref: "#/components/schemas/RobotCommand"}}
+        report: {$ref: "#/components/schemas/SolveReport"}
+        deadline_missed: {type: boolean}
+        ref_indices: {type: array, items: {type: integer}}
+        last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer}}}

@@ -1,0 +1,370 @@
+//! Request and response bodies, and their validation into a fleet.
+
+use crate::error::{ApiError, Result};
+use serde::{Deserialize, Serialize};
+use smpc_formulations::controller::ControllerSpec;
+use smpc_formulations::geometry::{Arena, Circle};
+use smpc_formulations::model::{Point, Pose, RobotParams};
+use smpc_formulations::modes::{ModeLibrary, ModePreset};
+use smpc_formulations::problem::Scene;
+use smpc_formulations::reference::{ReferencePath, ReferenceSettings};
+use smpc_formulations::report::SolveReport;
+
+/// Most robots a fleet may hold (the Robotarium simulator's limit).
+pub const MAX_ROBOTS: usize = 50;
+/// Most obstacles.
+pub const MAX_OBSTACLES: usize = 200;
+/// Most reference points.
+pub const MAX_PATH_POINTS: usize = 10_000;
+/// Longest horizon the service accepts.
+pub const MAX_HORIZON: usize = 30;
+
+/// The mode library: a preset's name or an explicit library.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ModesSpec {
+    /// `"paper"` or `"extended"`.
+    Preset(ModePreset),
+    /// `{"modes": [{"name": ..., "wheels": {"right_mps": ..., "left_mps": ...}}, ...]}`.
+    Library(ModeLibrary),
+}
+
+impl Default for ModesSpec {
+    fn default() -> Self {
+        ModesSpec::Preset(ModePreset::Extended)
+    }
+}
+
+/// A robot's measured pose, by id.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotPose {
+    /// The client's id of the robot.
+    pub id: String,
+    /// x (m).
+    pub x_m: f64,
+    /// y (m).
+    pub y_m: f64,
+    /// Heading (rad).
+    pub theta_rad: f64,
+}
+
+/// `POST /v1/fleets`: everything a fleet session needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetSpec {
+    /// Robot parameters shared by the fleet (Robotarium defaults).
+    #[serde(default)]
+    pub robot: RobotParams,
+    /// Motion modes (default: the `extended` preset).
+    #[serde(default)]
+    pub modes: ModesSpec,
+    /// Sample time T (s), default 0.033.
+    #[serde(default = "default_sample_time")]
+    pub sample_time_s: f64,
+    /// Arena (default the Robotarium's).
+    #[serde(default)]
+    pub arena: Arena,
+    /// Circular obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<Circle>,
+    /// The closed reference path, in order.
+    pub path: Vec<Point>,
+    /// Reference logic (epsilon, stall rule).
+    #[serde(default)]
+    pub reference: ReferenceSettings,
+    /// Controller and its settings (default `{"kind": "milp"}`).
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// The robots, with their poses now (for the initial reference index (9)).
+    pub robots: Vec<RobotPose>,
+}
+
+fn default_sample_time() -> f64 {
+    0.033
+}
+
+/// A validated fleet: the scene, the preprocessed path, the robot ids, the controller spec.
+#[derive(Debug, Clone)]
+pub struct Fleet {
+    /// The scene.
+    pub scene: Scene,
+    /// The preprocessed path (8).
+    pub path: ReferencePath,
+    /// Reference settings.
+    pub reference: ReferenceSettings,
+    /// Robot ids in order.
+    pub ids: Vec<String>,
+    /// Controller spec, normalised.
+    pub controller: ControllerSpec,
+}
+
+fn invalid(field: impl Into<String>, problem: impl Into<String>) -> ApiError {
+    ApiError::Invalid {
+        field: field.into(),
+        problem: problem.into(),
+    }
+}
+
+fn horizon_of(spec: &ControllerSpec) -> Option<usize> {
+    match spec {
+        ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => Some(s.horizon),
+        ControllerSpec::Dvz(s) => Some(s.horizon),
+        ControllerSpec::Greedy(_) => None,
+    }
+}
+
+impl FleetSpec {
+    /// Validates everything and builds the fleet.
+    pub fn validate(&self) -> Result<Fleet> {
+        if self.robots.is_empty() {
+            return Err(invalid("robots", "at least one robot is needed"));
+        }
+        if self.robots.len() > MAX_ROBOTS {
+            return Err(invalid(
+                "robots",
+                format!("at most {MAX_ROBOTS} robots, got {}", self.robots.len()),
+            ));
+        }
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(invalid(
+                "obstacles",
+                format!("at most {MAX_OBSTACLES}, got {}", self.obstacles.len()),
+            ));
+        }
+        if self.path.len() < 2 || self.path.len() > MAX_PATH_POINTS {
+            return Err(invalid(
+                "path",
+                format!(
+                    "needs 2 to {MAX_PATH_POINTS} points, got {}",
+                    self.path.len()
+                ),
+            ));
+        }
+        self.robot.validate("robot.")?;
+        let modes = match &self.modes {
+            ModesSpec::Preset(p) => ModeLibrary::preset(*p, &self.robot),
+            ModesSpec::Library(l) => l.clone(),
+        };
+        let scene = Scene {
+            robot: self.robot,
+            modes,
+            sample_time_s: self.sample_time_s,
+            arena: self.arena,
+            obstacles: self.obstacles.clone(),
+        };
+        scene.validate()?;
+        self.reference.validate("reference.")?;
+        if let Some(h) = horizon_of(&self.controller) {
+            if h == 0 || h > MAX_HORIZON {
+                return Err(invalid(
+                    "controller.horizon",
+                    format!("must be in 1..={MAX_HORIZON}, got {h}"),
+                ));
+            }
+        }
+        self.controller.validate().map_err(|e| match e {
+            smpc_formulations::Error::InvalidField { field, problem } => {
+                invalid(field.replacen("settings.", "controller.", 1), problem)
+            }
+            other => other.into(),
+        })?;
+        let mut ids: Vec<String> = Vec::with_capacity(self.robots.len());
+        for (i, r) in self.robots.iter().enumerate() {
+            if r.id.is_empty() || r.id.len() > 64 {
+                return Err(invalid(
+                    format!("robots[{i}].id"),
+                    "must be 1 to 64 characters",
+                ));
+            }
+            if ids.contains(&r.id) {
+                return Err(invalid(
+                    format!("robots[{i}].id"),
+                    format!("`{}` is repeated", r.id),
+                ));
+            }
+            pose_of(r, &format!("robots[{i}]."))?;
+            ids.push(r.id.clone());
+        }
+        let path = ReferencePath::preprocess(
+            &self.path,
+            &self.obstacles,
+            self.robot.radius_m,
+            self.reference.inflation_m,
+        )?;
+        Ok(Fleet {
+            scene,
+            path,
+            reference: self.reference,
+            ids,
+            controller: self.controller.normalised(),
+        })
+    }
+}
+
+fn pose_of(r: &RobotPose, prefix: &str) -> Result<Pose> {
+    let p = Pose::new(r.x_m, r.y_m, r.theta_rad);
+    p.validate(prefix)?;
+    Ok(p)
+}
+
+impl Fleet {
+    /// Orders measured poses by the fleet's ids; every id exactly once.
+    pub fn poses(&self, robots: &[RobotPose]) -> Result<Vec<Pose>> {
+        if robots.len() != self.ids.len() {
+            return Err(invalid(
+                "robots",
+                format!(
+                    "has {} entries for a fleet of {} robots",
+                    robots.len(),
+                    self.ids.len()
+                ),
+            ));
+        }
+        let mut out = vec![None; self.ids.len()];
+        for (k, r) in robots.iter().enumerate() {
+            let i = self.ids.iter().position(|id| *id == r.id).ok_or_else(|| {
+                invalid(
+                    format!("robots[{k}].id"),
+                    format!("unknown robot `{}`", r.id),
+                )
+            })?;
+            if out[i].is_some() {
+                return Err(invalid(
+                    format!("robots[{k}].id"),
+                    format!("`{}` is repeated", r.id),
+                ));
+            }
+            out[i] = Some(pose_of(r, &format!("robots[{k}]."))?);
+        }
+        Ok(out.into_iter().flatten().collect())
+    }
+}
+
+/// `201` answer to `POST /v1/fleets`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FleetCreated {
+    /// The session id.
+    pub id: String,
+    /// The settings in force, defaults filled in.
+    pub effective: Effective,
+}
+
+/// The effective settings of a fleet.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Effective {
+    /// Robot parameters.
+    pub robot: RobotParams,
+    /// The mode library.
+    pub modes: ModeLibrary,
+    /// Sample time (s).
+    pub sample_time_s: f64,
+    /// Arena.
+    pub arena: Arena,
+    /// Reference settings.
+    pub reference: ReferenceSettings,
+    /// Controller and settings.
+    pub controller: ControllerSpec,
+    /// Reference points kept by preprocessing (8).
+    pub path_points_kept: usize,
+    /// Robot ids, in the order of every reply.
+    pub robots: Vec<String>,
+}
+
+/// `POST /v1/fleets/{id}/step`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepRequest {
+    /// The client's sample index k.
+    pub sample: u64,
+    /// Every robot's measured pose.
+    pub robots: Vec<RobotPose>,
+}
+
+/// One robot's command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotCommand {
+    /// The robot's id.
+    pub id: String,
+    /// Mode index in the library.
+    pub mode: usize,
+    /// Mode name.
+    pub mode_name: String,
+    /// Right wheel rim speed (m/s).
+    pub right_mps: f64,
+    /// Left wheel rim speed (m/s).
+    pub left_mps: f64,
+    /// Unicycle forward speed (m/s), for Robotarium's `set_velocities`.
+    pub v_mps: f64,
+    /// Unicycle turn rate (rad/s).
+    pub omega_radps: f64,
+    /// Right wheel angular speed (rad/s).
+    pub right_radps: f64,
+    /// Left wheel angular speed (rad/s).
+    pub left_radps: f64,
+    /// Current reference index (into the preprocessed path).
+    pub ref_index: usize,
+    /// Current reference point.
+    pub reference: Point,
+    /// Predicted poses over the horizon.
+    pub predicted: Vec<Pose>,
+}
+
+/// The answer to a step or a solve.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StepResponse {
+    /// The sample index echoed.
+    pub sample: u64,
+    /// One command per robot, in the fleet's order.
+    pub robots: Vec<RobotCommand>,
+    /// How the solve ended.
+    pub report: SolveReport,
+    /// The solve ran past the request deadline: every robot was told to stop.
+    pub deadline_missed: bool,
+}
+
+/// `POST /v1/solve`: a stateless solve, everything in the body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolveRequest {
+    /// The fleet, its `robots` being the measured poses now.
+    pub fleet: FleetSpec,
+    /// The sample index.
+    #[serde(default)]
+    pub sample: u64,
+    /// Every robot's current reference index, as handed back last time (default: (9)).
+    #[serde(default)]
+    pub ref_indices: Option<Vec<usize>>,
+    /// The last trajectory handed back last time (warm start).
+    #[serde(default)]
+    pub last_trajectory: Option<Vec<Vec<usize>>>,
+}
+
+/// The answer to `POST /v1/solve`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SolveResponse {
+    /// Commands and report.
+    #[serde(flatten)]
+    pub step: StepResponse,
+    /// Reference indices to send next time.
+    pub ref_indices: Vec<usize>,
+    /// Warm start to send next time.
+    pub last_trajectory: Option<Vec<Vec<usize>>>,
+}
+
+/// `GET /v1/fleets/{id}`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FleetStatus {
+    /// The session id.
+    pub id: String,
+    /// Settings in force.
+    pub effective: Effective,
+    /// Steps served.
+    pub steps: u64,
+    /// Reference indices now.
+    pub ref_indices: Vec<usize>,
+    /// Points reached per robot.
+    pub references_reached: Vec<u64>,
+    /// Seconds since the last request.
+    pub idle_s: f64,
+}

@@ -1,0 +1,420 @@
+//! The service through `app().oneshot(...)`, its bad-input table, limits, expiry, and the
+//! OpenAPI document kept true.
+
+use axum::body::Body;
+use axum::http::{Method, Request, StatusCode};
+use http_body_util::BodyExt;
+use serde_json::{json, Value};
+use smpc_api::{app, AppState, ServiceSettings};
+use tower::ServiceExt;
+
+fn fleet(robots: usize, controller: Value) -> Value {
+    let path: Vec<Value> = (0..40)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 40.0;
+            json!({"x_m": 1.2 * a.cos(), "y_m": 0.7 * a.sin()})
+        })
+        .collect();
+    let robots: Vec<Value> = (0..robots)
+        .map(|i| json!({"id": format!("r{i}"), "x_m": -1.2 + 0.3 * i as f64, "y_m": -0.85, "theta_rad": 0.0}))
+        .collect();
+    json!({
+        "obstacles": [{"x_m": 0.0, "y_m": 0.7, "radius_m": 0.1}],
+        "path": path,
+        "controller": controller,
+        "robots": robots,
+    })
+}
+
+fn poses(n: usize, dx: f64) -> Value {
+    let robots: Vec<Value> = (0..n)
+        .map(|i| json!({"id": format!("r{i}"), "x_m": -1.2 + 0.3 * i as f64 + dx, "y_m": -0.85, "theta_rad": 0.0}))
+        .collect();
+    json!(robots)
+}
+
+async fn call(
+    router: &axum::Router,
+    method: Method,
+    uri: &str,
+    body: Option<String>,
+) -> (StatusCode, Value, axum::http::HeaderMap) {
+    let req = Request::builder()
+        .method(method)
+        .uri(uri)
+        .header("content-type", "application/json")
+        .body(body.map(Body::from).unwrap_or_else(Body::empty))
+        .expect("request");
+    let resp = router.clone().oneshot(req).await.expect("response");
+    let status = resp.status();
+    let headers = resp.headers().clone();
+    let bytes = resp.into_body().collect().await.expect("body").to_bytes();
+    let value = serde_json::from_slice(&bytes)
+        .unwrap_or_else(|_| Value::String(String::from_utf8_lossy(&bytes).into()));
+    (status, value, headers)
+}
+
+fn router(settings: ServiceSettings) -> axum::Router {
+    app(AppState::new(settings).expect("state"))
+}
+
+#[tokio::test]
+async fn every_endpoint_works() {
+    let r = router(ServiceSettings::default());
+    let (s, v, _) = call(&r, Method::GET, "/healthz", None).await;
+    assert_eq!((s, v["status"].as_str()), (StatusCode::OK, Some("ok")));
+
+    let (s, created, _) = call(
+        &r,
+        Method::POST,
+        "/v1/fleets",
+        Some(fleet(3, json!({"kind": "milp"})).to_string()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::CREATED, "{created}");
+    let id = created["id"].as_str().expect("id").to_string();
+    assert_eq!(
+        created["effective"]["controller"]["horizon"], 5,
+        "defaults filled in"
+    );
+    assert_eq!(created["effective"]["robots"], json!(["r0", "r1", "r2"]));
+
+    for k in 0..3 {
+        let body = json!({"sample": k, "robots": poses(3, 0.005 * k as f64)}).to_string();
+        let (s, v, _) = call(
+            &r,
+            Method::POST,
+            &format!("/v1/fleets/{id}/step"),
+            Some(body),
+        )
+        .await;
+        assert_eq!(s, StatusCode::OK, "{v}");
+        assert_eq!(v["sample"], k);
+        let robots = v["robots"].as_array().expect("robots");
+        assert_eq!(robots.len(), 3);
+        for c in robots {
+            let u = c["v_mps"].as_f64().expect("v");
+            let (vr, vl) = (
+                c["right_mps"].as_f64().expect("r"),
+                c["left_mps"].as_f64().expect("l"),
+            );
+            assert!((u - 0.5 * (vr + vl)).abs() < 1e-12);
+            assert!((c["right_radps"].as_f64().expect("w") - vr / 0.016).abs() < 1e-9);
+            assert_eq!(c["predicted"].as_array().map(Vec::len), Some(5));
+        }
+        assert!(v["report"]["status"].is_string());
+        assert_eq!(v["deadline_missed"], false);
+    }
+    let (s, v, _) = call(&r, Method::GET, &format!("/v1/fleets/{id}"), None).await;
+    assert_eq!((s, v["steps"].as_u64()), (StatusCode::OK, Some(3)));
+
+    let (s, m, _) = call(&r, Method::GET, "/metrics", None).await;
+    let text = m.as_str().expect("text").to_string();
+    assert_eq!(s, StatusCode::OK);
+    for k in [
+        "smpc_http_requests_total{route=\"/v1/fleets/{id}/step\",code=\"200\"} 3",
+        "smpc_http_request_duration_seconds_bucket",
+        "smpc_solves_total{status=",
+        "smpc_sessions 1",
+    ] {
+        assert!(text.contains(k), "metrics lack {k}:\n{text}");
+    }
+
+    let (s, _, _) = call(&r, Method::DELETE, &format!("/v1/fleets/{id}"), None).await;
+    assert_eq!(s, StatusCode::NO_CONTENT);
+    let (s, v, _) = call(&r, Method::GET, &format!("/v1/fleets/{id}"), None).await;
+    assert_eq!(
+        (s, v["error"]["code"].as_str()),
+        (StatusCode::NOT_FOUND, Some("not_found"))
+    );
+
+    // stateless: hand back what the first call returns
+    let body = json!({"fleet": fleet(2, json!({"kind": "dvz"}))}).to_string();
+    let (s, v, _) = call(&r, Method::POST, "/v1/solve", Some(body)).await;
+    assert_eq!(s, StatusCode::OK, "{v}");
+    let body = json!({
+        "fleet": fleet(2, json!({"kind": "dvz"})),
+        "sample": 1,
+        "ref_indices": v["ref_indices"],
+        "last_trajectory": v["last_trajectory"],
+    })
+    .to_string();
+    let (s, v2, _) = call(&r, Method::POST, "/v1/solve", Some(body)).await;
+    assert_eq!(s, StatusCode::OK, "{v2}");
+    assert_eq!(v2["robots"].as_array().map(Vec::len), Some(2));
+}
+
+#[tokio::test]
+async fn bad_input_is_a_4xx_naming_the_field() {
+    let r = router(ServiceSettings {
+        body_limit_bytes: 64 * 1024,
+        ..Default::default()
+    });
+    let (_, created, _) = call(
+        &r,
+        Method::POST,
+        "/v1/fleets",
+        Some(fleet(2, json!({"kind": "greedy"})).to_string()),
+    )
+    .await;
+    let id = created["id"].as_str().expect("id").to_string();
+    let step = format!("/v1/fleets/{id}/step");
+    let with = |f: &dyn Fn(&mut Value)| {
+        let mut v = fleet(2, json!({"kind": "milp"}));
+        f(&mut v);
+        v.to_string()
+    };
+    let big_path: Vec<Value> = (0..5000)
+        .map(|k| json!({"x_m": k as f64 * 1e-4, "y_m": 0.5}))
+        .collect();
+    let cases: Vec<(&str, &str, String, StatusCode, Option<&str>)> = vec![
+        ("malformed JSON", "/v1/fleets", "{\"path\": [".into(), StatusCode::BAD_REQUEST, None),
+        ("NaN", "/v1/fleets", with(&|_| {}).replace("-0.85", "NaN"), StatusCode::BAD_REQUEST, None),
+        ("unknown field", "/v1/fleets", with(&|v| v["colour"] = json!("red")), StatusCode::UNPROCESSABLE_ENTITY, Some("colour")),
+        ("infinite number", "/v1/fleets", with(&|_| {}).replace("-0.85", "1e999"), StatusCode::BAD_REQUEST, Some("robots[0].y_m")),
+        ("negative radius", "/v1/fleets", with(&|v| v["robot"] = json!({"radius_m": -0.1})), StatusCode::UNPROCESSABLE_ENTITY, Some("robot.radius_m")),
+        ("negative obstacle", "/v1/fleets", with(&|v| v["obstacles"][0]["radius_m"] = json!(-1.0)), StatusCode::UNPROCESSABLE_ENTITY, Some("obstacles[0].radius_m")),
+        ("horizon 0", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "milp", "horizon": 0})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.horizon")),
+        ("absurd horizon", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "dvz", "horizon": 100000})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.horizon")),
+        ("unknown controller", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "pid"})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.kind")),
+        ("too many robots", "/v1/fleets", fleet(51, json!({"kind": "greedy"})).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("robots")),
+        ("repeated id", "/v1/fleets", with(&|v| v["robots"][1]["id"] = json!("r0")), StatusCode::UNPROCESSABLE_ENTITY, Some("robots[1].id")),
+        ("body too large", "/v1/fleets", with(&|v| v["path"] = json!(big_path)), StatusCode::PAYLOAD_TOO_LARGE, None),
+        ("wrong robot count", &step, json!({"sample": 1, "robots": poses(1, 0.0)}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("robots")),
+        ("unknown id", &step, json!({"sample": 1, "robots": [{"id": "zz", "x_m": 0.0, "y_m": 0.0, "theta_rad": 0.0}, {"id": "r1", "x_m": 0.3, "y_m": 0.0, "theta_rad": 0.0}]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("robots[0].id")),
+        ("missing field", &step, json!({"robots": poses(2, 0.0)}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("body")),
+        ("unknown session", "/v1/fleets/nope/step", json!({"sample": 1, "robots": poses(2, 0.0)}).to_string(), StatusCode::NOT_FOUND, None),
+        ("bad ref index", "/v1/solve", json!({"fleet": fleet(2, json!({"kind": "greedy"})), "ref_indices": [0, 999]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("ref_indices[1]")),
+    ];
+    for (name, uri, body, want, field) in cases {
+        let (s, v, _) = call(&r, Method::POST, uri, Some(body)).await;
+        assert_eq!(s, want, "{name}: {v}");
+        assert!(v["error"]["problem"].is_string(), "{name}: {v}");
+        if let Some(f) = field {
+            assert_eq!(v["error"]["field"].as_str(), Some(f), "{name}: {v}");
+        }
+    }
+}
+
+#[tokio::test]
+async fn a_saturated_service_answers_503_with_retry_after() {
+    let r = router(ServiceSettings {
+        max_concurrent_solves: 1,
+        request_deadline_s: 5.0,
+        ..Default::default()
+    });
+    let (_, created, _) = call(
+        &r,
+        Method::POST,
+        "/v1/fleets",
+        Some(fleet(5, json!({"kind": "milp", "horizon": 10})).to_string()),
+    )
+    .await;
+    let id = created["id"].as_str().expect("id").to_string();
+    let uri = format!("/v1/fleets/{id}/step");
+    let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
+    let (a, b, c) = tokio::join!(
+        call(&r, Method::POST, &uri, Some(body.clone())),
+        call(&r, Method::POST, &uri, Some(body.clone())),
+        call(&r, Method::POST, &uri, Some(body.clone())),
+    );
+    let statuses = [a.0, b.0, c.0];
+    assert!(statuses.contains(&StatusCode::OK), "{statuses:?}");
+    let busy: Vec<_> = [a, b, c]
+        .into_iter()
+        .filter(|x| x.0 == StatusCode::SERVICE_UNAVAILABLE)
+        .collect();
+    assert!(!busy.is_empty(), "{statuses:?}");
+    for (_, v, h) in busy {
+        assert_eq!(
+            h.get("retry-after").and_then(|v| v.to_str().ok()),
+            Some("1")
+        );
+        assert_eq!(v["error"]["code"], "saturated");
+    }
+}
+
+#[tokio::test]
+async fn idle_sessions_expire() {
+    let r = router(ServiceSettings {
+        session_idle_s: 0.05,
+        ..Default::default()
+    });
+    let (_, created, _) = call(
+        &r,
+        Method::POST,
+        "/v1/fleets",
+        Some(fleet(2, json!({"kind": "greedy"})).to_string()),
+    )
+    .await;
+    let id = created["id"].as_str().expect("id").to_string();
+    let (s, _, _) = call(&r, Method::GET, &format!("/v1/fleets/{id}"), None).await;
+    assert_eq!(s, StatusCode::OK);
+    tokio::time::sleep(std::time::Duration::from_millis(120)).await;
+    let (s, _, _) = call(&r, Method::GET, &format!("/v1/fleets/{id}"), None).await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
+    let (_, h, _) = call(&r, Method::GET, "/healthz", None).await;
+    assert_eq!(h["sessions"], 0);
+}
+
+#[tokio::test]
+async fn a_missed_deadline_answers_stop_and_says_so() {
+    let r = router(ServiceSettings {
+        request_deadline_s: 1e-6,
+        ..Default::default()
+    });
+    let (_, created, _) = call(
+        &r,
+        Method::POST,
+        "/v1/fleets",
+        Some(fleet(5, json!({"kind": "milp"})).to_string()),
+    )
+    .await;
+    let id = created["id"].as_str().expect("id").to_string();
+    let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
+    let (s, v, _) = call(
+        &r,
+        Method::POST,
+        &format!("/v1/fleets/{id}/step"),
+        Some(body),
+    )
+    .await;
+    assert_eq!(s, StatusCode::OK, "{v}");
+    assert_eq!(v["deadline_missed"], true);
+    assert_eq!(v["report"]["status"], "fallback_stop");
+    for c in v["robots"].as_array().expect("robots") {
+        assert_eq!(
+            (c["v_mps"].as_f64(), c["omega_radps"].as_f64()),
+            (Some(0.0), Some(0.0))
+        );
+    }
+}
+
+/// Checks `value` against an OpenAPI schema: types, required properties, refs, arrays.
+fn conforms(doc: &Value, schema: &Value, value: &Value, at: &str) -> Result<(), String> {
+    if let Some(r) = schema.get("$ref").and_then(Value::as_str) {
+        let name = r.trim_start_matches("#/components/schemas/");
+        return conforms(doc, &doc["components"]["schemas"][name], value, at);
+    }
+    if let Some(options) = schema.get("oneOf").and_then(Value::as_array) {
+        return if options.iter().any(|o| conforms(doc, o, value, at).is_ok()) {
+            Ok(())
+        } else {
+            Err(format!("{at}: matches no oneOf option"))
+        };
+    }
+    let types: Vec<&str> = match &schema["type"] {
+        Value::String(t) => vec![t.as_str()],
+        Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
+        _ => vec![],
+    };
+    if !types.is_empty() {
+        let ok = types.iter().any(|t| match *t {
+            "object" => value.is_object(),
+            "array" => value.is_array(),
+            "string" => value.is_string(),
+            "number" => value.is_number(),
+            "integer" => value.is_u64() || value.is_i64(),
+            "boolean" => value.is_boolean(),
+            "null" => value.is_null(),
+            _ => false,
+        });
+        if !ok {
+            return Err(format!("{at}: {value} is not {types:?}"));
+        }
+    }
+    if let (Some(req), Some(obj)) = (
+        schema.get("required").and_then(Value::as_array),
+        value.as_object(),
+    ) {
+        for k in req.iter().filter_map(Value::as_str) {
+            if !obj.contains_key(k) {
+                return Err(format!("{at}: lacks required `{k}`"));
+            }
+        }
+    }
+    if let (Some(props), Some(obj)) = (
+        schema.get("properties").and_then(Value::as_object),
+        value.as_object(),
+    ) {
+        for (k, v) in obj {
+            if let Some(s) = props.get(k) {
+                conforms(doc, s, v, &format!("{at}.{k}"))?;
+            } else if schema.get("additionalProperties") == Some(&Value::Bool(false)) {
+                return Err(format!("{at}: `{k}` is not in the schema"));
+            }
+        }
+    }
+    if let (Some(items), Some(arr)) = (schema.get("items"), value.as_array()) {
+        for (i, v) in arr.iter().enumerate() {
+            conforms(doc, items, v, &format!("{at}[{i}]"))?;
+        }
+    }
+    Ok(())
+}
+
+#[tokio::test]
+async fn the_openapi_document_is_true() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml"))
+        .expect("openapi.yaml");
+    let yaml: serde_yaml::Value = serde_yaml::from_str(&text).expect("yaml");
+    let doc: Value = serde_json::to_value(yaml).expect("as json");
+    assert_eq!(doc["openapi"], "3.1.0");
+    let r = router(ServiceSettings::default());
+    let schema = |name: &str| json!({"$ref": format!("#/components/schemas/{name}")});
+
+    // sample requests conform to the request schemas
+    let spec = fleet(2, json!({"kind": "milp"}));
+    conforms(&doc, &schema("FleetSpec"), &spec, "FleetSpec").expect("request");
+    let step_req = json!({"sample": 0, "robots": poses(2, 0.0)});
+    conforms(&doc, &schema("StepRequest"), &step_req, "StepRequest").expect("request");
+
+    // every documented route answers, and what it answers conforms
+    let (s, created, _) = call(&r, Method::POST, "/v1/fleets", Some(spec.to_string())).await;
+    assert_eq!(s, StatusCode::CREATED);
+    conforms(&doc, &schema("FleetCreated"), &created, "FleetCreated").expect("response");
+    let id = created["id"].as_str().expect("id").to_string();
+    let (s, v, _) = call(
+        &r,
+        Method::POST,
+        &format!("/v1/fleets/{id}/step"),
+        Some(step_req.to_string()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::OK);
+    conforms(&doc, &schema("StepResponse"), &v, "StepResponse").expect("response");
+    let (_, v, _) = call(&r, Method::GET, &format!("/v1/fleets/{id}"), None).await;
+    conforms(&doc, &schema("FleetStatus"), &v, "FleetStatus").expect("response");
+    let (_, v, _) = call(&r, Method::GET, "/healthz", None).await;
+    conforms(&doc, &schema("Health"), &v, "Health").expect("response");
+    let solve_req = json!({"fleet": spec});
+    conforms(&doc, &schema("SolveRequest"), &solve_req, "SolveRequest").expect("request");
+    let (_, v, _) = call(&r, Method::POST, "/v1/solve", Some(solve_req.to_string())).await;
+    conforms(&doc, &schema("SolveResponse"), &v, "SolveResponse").expect("response");
+    let (_, v, _) = call(
+        &r,
+        Method::POST,
+        "/v1/fleets/nope/step",
+        Some(step_req.to_string()),
+    )
+    .await;
+    conforms(&doc, &schema("Error"), &v, "Error").expect("response");
+
+    let paths = doc["paths"].as_object().expect("paths");
+    for (path, item) in paths {
+        for method in ["get", "post", "delete"] {
+            if item.get(method).is_none() {
+                continue;
+            }
+            let uri = path.replace("{id}", &id);
+            let m = Method::from_bytes(method.to_uppercase().as_bytes()).expect("method");
+            let body = (method == "post").then(|| "{}".to_string());
+            let (s, _, _) = call(&r, m, &uri, body).await;
+            assert!(
+                s != StatusCode::METHOD_NOT_ALLOWED
+                    && !(s == StatusCode::NOT_FOUND && !path.contains("{id}")),
+                "{method} {path}: {s}"
+            );
+        }
+    }
+}

@@ -1,0 +1,219 @@
+//! A fleet client of the HTTP service: a [`Controller`] whose plans come from
+//! `POST /v1/fleets/{id}/step`, so that the closed-loop simulator can drive a remote
+//! optimiser (`smpc simulate --server URL`, `examples/fleet_client.rs`). It speaks plain
+//! HTTP/1.1 with keep-alive over one TCP connection.
+
+use crate::error::{Error, Result};
+use crate::scenario::Scenario;
+use serde_json::{json, Value};
+use smpc_formulations::controller::{Controller, ControllerSpec};
+use smpc_formulations::model::Pose;
+use smpc_formulations::problem::Problem;
+use smpc_formulations::report::{Plan, SolveReport};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+
+/// One keep-alive HTTP/1.1 connection.
+#[derive(Debug)]
+pub struct Http {
+    host: String,
+    reader: BufReader<TcpStream>,
+    writer: TcpStream,
+}
+
+fn net(context: &str) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::io(context.to_string(), e)
+}
+
+impl Http {
+    /// Connects to `http://host:port` (no TLS).
+    pub fn connect(url: &str) -> Result<Self> {
+        let host = url
+            .strip_prefix("http://")
+            .ok_or_else(|| Error::invalid("server", format!("`{url}` must start with http://")))?
+            .trim_end_matches('/')
+            .to_string();
+        let stream = TcpStream::connect(&host).map_err(net("connecting to the server"))?;
+        stream
+            .set_nodelay(true)
+            .map_err(net("setting TCP_NODELAY"))?;
+        let writer = stream.try_clone().map_err(net("cloning the socket"))?;
+        Ok(Self {
+            host,
+            reader: BufReader::new(stream),
+            writer,
+        })
+    }
+
+    /// Sends a request and returns the status and the JSON body (`Null` when empty).
+    pub fn request(
+        &mut self,
+        method: &str,
+        path: &str,
+        body: Option<&Value>,
+    ) -> Result<(u16, Value)> {
+        let payload = body.map(|b| b.to_string()).unwrap_or_default();
+        let head = format!(
+            "{method} {path} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: keep-alive\r\n\r\n",
+            self.host,
+            payload.len()
+        );
+        self.writer
+            .write_all(head.as_bytes())
+            .map_err(net("sending"))?;
+        self.writer
+            .write_all(payload.as_bytes())
+            .map_err(net("sending"))?;
+        let mut line = String::new();
+        self.reader
+            .read_line(&mut line)
+            .map_err(net("reading the status"))?;
+        let status: u16 = line
+            .split_whitespace()
+            .nth(1)
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| {
+                Error::invalid("server", format!("bad status line `{}`", line.trim()))
+            })?;
+        let mut length = 0usize;
+        loop {
+            line.clear();
+            self.reader
+                .read_line(&mut line)
+                .map_err(net("reading headers"))?;
+            let h = line.trim_end();
+            if h.is_empty() {
+                break;
+            }
+            if let Some((k, v)) = h.split_once(':') {
+                if k.eq_ignore_ascii_case("content-length") {
+                    length = v.trim().parse().unwrap_or(0);
+                }
+            }
+        }
+        let mut buf = vec![0u8; length];
+        self.reader
+            .read_exact(&mut buf)
+            .map_err(net("reading the body"))?;
+        let value = if buf.is_empty() {
+            Value::Null
+        } else {
+            serde_json::from_slice(&buf)
+                .unwrap_or_else(|_| Value::String(String::from_utf8_lossy(&buf).into()))
+        };
+        Ok((status, value))
+    }
+}
+
+/// The fleet spec of a scenario, as `POST /v1/fleets` takes it.
+pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> Value {
+    let robots: Vec<Value> = scenario
+        .starts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| json!({"id": format!("r{i}"), "x_m": p.x_m, "y_m": p.y_m, "theta_rad": p.theta_rad}))
+        .collect();
+    json!({
+        "robot": scenario.robot,
+        "modes": scenario.modes,
+        "sample_time_s": scenario.sample_time_s,
+        "arena": scenario.arena,
+        "obstacles": scenario.obstacles,
+        "path": scenario.path_points,
+        "reference": scenario.reference,
+        "controller": controller,
+        "robots": robots,
+    })
+}
+
+/// A controller that asks the service.
+#[derive(Debug)]
+pub struct RemoteController {
+    http: Http,
+    id: String,
+    name: String,
+    sample: u64,
+}
+
+impl RemoteController {
+    /// Creates a session for `scenario` on the server at `url`.
+    pub fn new(url: &str, scenario: &Scenario, controller: &ControllerSpec) -> Result<Self> {
+        let mut http = Http::connect(url)?;
+        let (status, body) = http.request(
+            "POST",
+            "/v1/fleets",
+            Some(&fleet_spec(scenario, controller)),
+        )?;
+        if status != 201 {
+            return Err(Error::invalid(
+                "server",
+                format!("creating the fleet: {status} {body}"),
+            ));
+        }
+        let id = body["id"]
+            .as_str()
+            .ok_or_else(|| Error::invalid("server", "no id in the reply"))?
+            .to_string();
+        Ok(Self {
+            http,
+            id,
+            name: format!("{} (http)", controller.name()),
+            sample: 0,
+        })
+    }
+
+    /// Ends the session.
+    pub fn close(mut self) -> Result<()> {
+        let path = format!("/v1/fleets/{}", self.id);
+        self.http.request("DELETE", &path, None).map(|_| ())
+    }
+}
+
+impl Controller for RemoteController {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn plan(&mut self, problem: &Problem<'_>) -> smpc_formulations::Result<Plan> {
+        let robots: Vec<Value> = problem
+            .poses
+            .iter()
+            .enumerate()
+            .map(|(i, p)| json!({"id": format!("r{i}"), "x_m": p.x_m, "y_m": p.y_m, "theta_rad": p.theta_rad}))
+            .collect();
+        let path = format!("/v1/fleets/{}/step", self.id);
+        let body = json!({"sample": self.sample, "robots": robots});
+        self.sample += 1;
+        let remote =
+            |problem: String| smpc_formulations::Error::Solver(format!("server: {problem}"));
+        let (status, reply) = self
+            .http
+            .request("POST", &path, Some(&body))
+            .map_err(|e| remote(e.to_string()))?;
+        if status != 200 {
+            return Err(remote(format!("{status} {reply}")));
+        }
+        let commands = reply["robots"]
+            .as_array()
+            .ok_or_else(|| remote("no robots in the reply".into()))?;
+        let mut sequences = Vec::with_capacity(commands.len());
+        let mut predicted = Vec::with_capacity(commands.len());
+        for c in commands {
+            let mode = c["mode"]
+                .as_u64()
+                .ok_or_else(|| remote("a command lacks its mode".into()))?
+                as usize;
+            sequences.push(vec![mode]);
+            let poses: Vec<Pose> =
+                serde_json::from_value(c["predicted"].clone()).unwrap_or_default();
+            predicted.push(poses);
+        }
+        let report: SolveReport = serde_json::from_value(reply["report"].clone())
+            .map_err(|e| remote(format!("report: {e}")))?;
+        Ok(Plan {
+            sequences,
+            predicted,
+            report,
+        })
+    }
+}
