@@ -169,6 +169,14 @@ impl FleetSpec {
             }
             other => other.into(),
         })?;
+        if let ControllerSpec::Milp(m) | ControllerSpec::FixedFacet(m) = &self.controller {
+            m.validate_for(&scene).map_err(|e| match e {
+                smpc_formulations::Error::InvalidField { field, problem } => {
+                    invalid(field.replacen("settings.", "controller.", 1), problem)
+                }
+                other => other.into(),
+            })?;
+        }
         let mut ids: Vec<String> = Vec::with_capacity(self.robots.len());
         for (i, r) in self.robots.iter().enumerate() {
             if r.id.is_empty() || r.id.len() > 64 {

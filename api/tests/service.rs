@@ -176,6 +176,7 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         ("negative obstacle", "/v1/fleets", with(&|v| v["obstacles"][0]["radius_m"] = json!(-1.0)), StatusCode::UNPROCESSABLE_ENTITY, Some("obstacles[0].radius_m")),
         ("horizon 0", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "milp", "horizon": 0})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.horizon")),
         ("absurd horizon", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "dvz", "horizon": 100000})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.horizon")),
+        ("proximity too small", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "milp", "horizon": 20})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.proximity_radius_m")),
         ("unknown controller", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "pid"})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.kind")),
         ("too many robots", "/v1/fleets", fleet(51, json!({"kind": "greedy"})).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("robots")),
         ("repeated id", "/v1/fleets", with(&|v| v["robots"][1]["id"] = json!("r0")), StatusCode::UNPROCESSABLE_ENTITY, Some("robots[1].id")),
@@ -267,7 +268,7 @@ async fn a_missed_deadline_answers_stop_and_says_so() {
         &r,
         Method::POST,
         "/v1/fleets",
-        Some(fleet(5, json!({"kind": "milp"})).to_string()),
+        Some(fleet(5, json!({"kind": "milp", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0})).to_string()),
     )
     .await;
     let id = created["id"].as_str().expect("id").to_string();
@@ -412,7 +413,7 @@ async fn the_openapi_document_is_true() {
             let (s, _, _) = call(&r, m, &uri, body).await;
             assert!(
                 s != StatusCode::METHOD_NOT_ALLOWED
-                    && !(s == StatusCode::NOT_FOUND && !path.contains("{id}")),
+                    && (s != StatusCode::NOT_FOUND || path.contains("{id}")),
                 "{method} {path}: {s}"
             );
         }

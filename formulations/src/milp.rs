@@ -172,6 +172,30 @@ impl MilpSettings {
         Ok(())
     }
 
+    /// Checks the settings against a scene: r_prx must cover every agent a robot can reach
+    /// within the horizon (the polygon's corner radius plus twice the reach, with slack for
+    /// the linearisation).
+    pub fn validate_for(&self, scene: &crate::problem::Scene) -> Result<()> {
+        self.validate()?;
+        let r = scene.robot.radius_m;
+        let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
+        let margin = self.margin_for(scene.sample_time_s, v_max);
+        let reach_max = 2.0 * (self.horizon as f64 * scene.sample_time_s * v_max) * 1.5;
+        let widest = scene.obstacles.iter().map(|o| o.radius_m).fold(r, f64::max);
+        let needed =
+            (r + widest + margin) / (std::f64::consts::PI / self.n_pol as f64).cos() + reach_max;
+        if self.proximity_radius_m < needed {
+            return Err(Error::invalid(
+                "settings.proximity_radius_m",
+                format!(
+                    "{} m is too small for this scene and horizon: agents within reach could be missed; use at least {needed:.3} m",
+                    self.proximity_radius_m
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// The margin in force for a scene: `margin_m`, or T v_max.
     pub fn margin_for(&self, sample_time_s: f64, v_max_mps: f64) -> f64 {
         self.margin_m.unwrap_or(sample_time_s * v_max_mps)
@@ -650,17 +674,7 @@ pub fn build(
     let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
     let margin = settings.margin_for(scene.sample_time_s, v_max);
     let dt = scene.sample_time_s;
-    // r_prx must cover every agent a robot can reach within the horizon.
-    let reach_max = 2.0 * (horizon as f64 * dt * v_max) * 1.5;
-    let widest = scene.obstacles.iter().map(|o| o.radius_m).fold(r, f64::max);
-    let needed =
-        (r + widest + margin) / (std::f64::consts::PI / settings.n_pol as f64).cos() + reach_max;
-    if settings.proximity_radius_m < needed {
-        return Err(Error::invalid(
-            "settings.proximity_radius_m",
-            format!("{} m is too small for this scene: agents within reach could be missed; use at least {needed:.3} m", settings.proximity_radius_m),
-        ));
-    }
+    settings.validate_for(scene)?;
 
     // with move blocking the nominal keeps the mode of each block's first step, so that the
     // linearisation point is itself a sequence of the model

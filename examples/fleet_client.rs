@@ -1,0 +1,81 @@
+//! A fleet client of `smpc serve`: creates a session for a built-in scenario, then at every
+//! sample POSTs its plant's poses, applies the reply and steps the plant, with live progress;
+//! at the end prints the same metrics as `smpc simulate` and the HTTP round trip beside the
+//! server's own solve time.
+//!
+//! ```sh
+//! cargo run --release -- serve --addr 127.0.0.1:8080 &
+//! cargo run --release --example fleet_client -- --server http://127.0.0.1:8080 --path star --duration-s 30
+//! ```
+//! Without `--server` it starts a server in process on a free loopback port.
+
+use clap::ValueEnum;
+use smpc::client::RemoteController;
+use smpc::controllers::{controller_spec, ControllerKind};
+use smpc::paths::PathKind;
+use smpc::plant::Profile;
+use smpc::scenario::{GeneratorSettings, Scenario};
+use smpc::sim::{simulate, SimOptions};
+use smpc_formulations::milp::MilpSettings;
+
+fn arg(args: &[String], name: &str) -> Option<String> {
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|k| args.get(k + 1).cloned())
+}
+
+fn local_server() -> Result<String, Box<dyn std::error::Error>> {
+    let rt = tokio::runtime::Runtime::new()?;
+    let listener = rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))?;
+    let url = format!("http://{}", listener.local_addr()?);
+    let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default())?;
+    std::thread::spawn(move || rt.block_on(smpc_api::serve(listener, state)));
+    Ok(url)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let path = <PathKind as ValueEnum>::from_str(
+        &arg(&args, "--path").unwrap_or_else(|| "ellipse".into()),
+        true,
+    )?;
+    let seed: u64 = arg(&args, "--seed")
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(1);
+    let duration_s: f64 = arg(&args, "--duration-s")
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(30.0);
+    let kind = <ControllerKind as std::str::FromStr>::from_str(
+        &arg(&args, "--controller").unwrap_or_else(|| "milp".into()),
+    )?;
+    let url = match arg(&args, "--server") {
+        Some(u) => u,
+        None => local_server()?,
+    };
+    let scenario = Scenario::generate(path, seed, &GeneratorSettings::default())?;
+    let spec = controller_spec(kind, &MilpSettings::default());
+    let mut remote = RemoteController::new(&url, &scenario, &spec)?;
+    let pb = smpc::cli::progress_bar(&format!("{path} via {url}"));
+    let run = simulate(
+        &scenario,
+        &mut remote,
+        &SimOptions::new(Profile::Simulation, duration_s),
+        Some(&pb),
+    )?;
+    pb.finish_and_clear();
+    remote.close()?;
+    let m = &run.metrics;
+    println!("{}", serde_json::to_string_pretty(m)?);
+    let server_ms = m.mean_build_ms + m.mean_lp_solve_ms;
+    println!(
+        "HTTP round trip: p50 {:.3} ms, p99 {:.3} ms, mean {:.3} ms; server-side build + solve mean {:.3} ms; HTTP adds {:.3} ms on average",
+        m.p50_solve_ms,
+        m.p99_solve_ms,
+        m.mean_solve_ms,
+        server_ms,
+        m.mean_solve_ms - server_ms
+    );
+    Ok(())
+}
