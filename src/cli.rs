@@ -36,6 +36,8 @@ pub enum Command {
     Compare(crate::compare::CompareArgs),
     /// Serve the optimiser over HTTP (see api/openapi.yaml).
     Serve(ServeArgs),
+    /// Benchmark the HTTP service: round trip vs solve, and many fleets at 30 Hz.
+    BenchHttp(crate::bench_http::BenchHttpArgs),
 }
 
 /// Which scenario: generated from a path and seed, or loaded from a file.
@@ -274,6 +276,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
         Command::Serve(a) => serve(&a),
+        Command::BenchHttp(a) => crate::bench_http::run(&a),
         Command::Compare(a) => {
             let md = crate::compare::run(&a)?;
             say(&md)?;

@@ -6,6 +6,7 @@
 #![deny(missing_docs)]
 
 pub mod bench;
+pub mod bench_http;
 pub mod cli;
 pub mod client;
 pub mod compare;

@@ -337,6 +337,16 @@ async fn step_fleet(
     let h = state.0.sessions.get(&id)?;
     // validate the poses before taking a solver slot
     h.fleet.poses(&req.robots)?;
+    // the previous step of this fleet is still solving (it missed its deadline): answer stop
+    // at once rather than queue behind it
+    if matches!(
+        h.session.try_lock(),
+        Err(std::sync::TryLockError::WouldBlock)
+    ) {
+        let resp = stop_reply(&h, &req, 0.0);
+        state.0.metrics.solve(resp.report.status.as_str(), true);
+        return Ok(Json(resp));
+    }
     let work_h = h.clone();
     let work_req = req.clone();
     let (resp, missed) = solve_with_deadline(

@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""Drive the Robotarium Python simulator (robotarium-python-simulator) from `smpc serve`.
+
+Every sample: get_poses() -> POST /v1/fleets/{id}/step -> set_velocities(v, omega) -> step().
+At the end it prints the simulator's own violation counts (boundary, collision, actuator)
+and the obstacle clearances it measured, and exits 1 when the simulator counted a collision
+or a boundary violation. Headless: no figure, sim_in_real_time=False.
+
+    python3 examples/robotarium_client.py --server http://127.0.0.1:8080 \
+        --scenario ellipse.json --duration-s 200
+
+`scripts/robotarium.sh` sets up the venv, starts the server and runs this.
+"""
+
+import argparse
+import http.client
+import json
+import math
+import os
+import sys
+import time
+import urllib.parse
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import numpy as np  # noqa: E402
+import rps.robotarium as robotarium  # noqa: E402
+
+
+def request(conn, method, path, body=None):
+    payload = json.dumps(body) if body is not None else ""
+    conn.request(method, path, body=payload, headers={"Content-Type": "application/json"})
+    resp = conn.getresponse()
+    data = resp.read()
+    return resp.status, (json.loads(data) if data else None)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--server", default="http://127.0.0.1:8080")
+    ap.add_argument("--scenario", required=True, help="a scenario JSON from `smpc scenario`")
+    ap.add_argument("--duration-s", type=float, default=200.0)
+    ap.add_argument("--controller", default="milp")
+    args = ap.parse_args()
+
+    with open(args.scenario) as f:
+        sc = json.load(f)
+    n = len(sc["starts"])
+    url = urllib.parse.urlparse(args.server)
+    conn = http.client.HTTPConnection(url.hostname, url.port, timeout=10)
+
+    ids = [f"r{i}" for i in range(n)]
+    spec = {
+        "robot": sc["robot"],
+        "modes": sc["modes"],
+        "sample_time_s": sc["sample_time_s"],
+        "arena": sc["arena"],
+        "obstacles": sc["obstacles"],
+        "path": sc["path_points"],
+        "reference": sc["reference"],
+        "controller": {"kind": args.controller},
+        "robots": [
+            {"id": ids[i], "x_m": p["x_m"], "y_m": p["y_m"], "theta_rad": p["theta_rad"]}
+            for i, p in enumerate(sc["starts"])
+        ],
+    }
+    status, created = request(conn, "POST", "/v1/fleets", spec)
+    if status != 201:
+        print(f"creating the fleet failed: {status} {created}", file=sys.stderr)
+        return 2
+    fleet = created["id"]
+
+    initial = np.array([[p["x_m"] for p in sc["starts"]],
+                        [p["y_m"] for p in sc["starts"]],
+                        [p["theta_rad"] for p in sc["starts"]]])
+    r = robotarium.Robotarium(number_of_robots=n, show_figure=False,
+                              initial_conditions=initial, sim_in_real_time=False)
+    samples = int(round(args.duration_s / sc["sample_time_s"]))
+    radius = sc["robot"]["radius_m"]
+    min_obstacle = math.inf
+    obstacle_contacts = 0
+    round_trips = []
+    cost = 0.0
+    refused = missed = answered = 0
+    t_start = time.time()
+    for k in range(samples):
+        x = r.get_poses()
+        for i in range(n):
+            for o in sc["obstacles"]:
+                c = math.hypot(x[0, i] - o["x_m"], x[1, i] - o["y_m"]) - radius - o["radius_m"]
+                min_obstacle = min(min_obstacle, c)
+                obstacle_contacts += c < 0
+        body = {"sample": k, "robots": [
+            {"id": ids[i], "x_m": float(x[0, i]), "y_m": float(x[1, i]), "theta_rad": float(x[2, i])}
+            for i in range(n)]}
+        t0 = time.perf_counter()
+        status, reply = request(conn, "POST", f"/v1/fleets/{fleet}/step", body)
+        round_trips.append(time.perf_counter() - t0)
+        if status == 503:
+            # the service is busy: the safe command is stop
+            refused += 1
+            v = np.zeros((2, n))
+        elif status != 200:
+            print(f"sample {k}: {status} {reply}", file=sys.stderr)
+            return 2
+        else:
+            missed += bool(reply["deadline_missed"])
+            v = np.array([[c["v_mps"] for c in reply["robots"]], [c["omega_radps"] for c in reply["robots"]]])
+            cost += sum(math.hypot(x[0, i] - c["reference"]["x_m"], x[1, i] - c["reference"]["y_m"])
+                        for i, c in enumerate(reply["robots"]))
+            answered += 1
+        r.set_velocities(np.arange(n), v)
+        r.step()
+        if k % 600 == 0:
+            print(f"t = {k * sc['sample_time_s']:6.1f} s  J_k = {cost / max(answered, 1):.3f} (mean so far)", flush=True)
+    request(conn, "DELETE", f"/v1/fleets/{fleet}")
+    r.call_at_scripts_end()
+    errors = {k: v for k, v in r._errors.items() if not k.endswith("_string")}
+    rt = sorted(round_trips)
+    summary = {
+        "samples": samples,
+        "mean_cost": cost / max(answered, 1),
+        "refused_503": refused,
+        "deadline_missed": missed,
+        "simulator_errors": errors,
+        "obstacle_contact_samples": obstacle_contacts,
+        "min_obstacle_clearance_m": min_obstacle,
+        "round_trip_p50_ms": 1e3 * rt[len(rt) // 2] if rt else 0.0,
+        "round_trip_p99_ms": 1e3 * rt[min(len(rt) - 1, int(0.99 * len(rt)))] if rt else 0.0,
+        "wall_s": time.time() - t_start,
+    }
+    print(json.dumps(summary))
+    bad = errors.get("collision", 0) + errors.get("boundary", 0) + obstacle_contacts
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,199 @@
+//! `smpc bench-http`: the HTTP round trip of one fleet beside its bare solve time, then
+//! throughput, refusals and deadline misses with many fleets at 30 Hz each, on loopback.
+//! A command that prints figures, not a test.
+
+use crate::client::{fleet_spec, Http};
+use crate::controllers::{controller_spec, ControllerKind};
+use crate::error::{Error, Result};
+use crate::metrics::percentile;
+use crate::paths::PathKind;
+use crate::plant::{Plant, PlantSettings};
+use crate::scenario::{GeneratorSettings, Scenario};
+use clap::Args;
+use serde_json::{json, Value};
+use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::model::WheelSpeeds;
+use std::time::{Duration, Instant};
+
+/// `smpc bench-http` options.
+#[derive(Debug, Args)]
+pub struct BenchHttpArgs {
+    /// Numbers of concurrent fleets to try (each 5 robots, at 30 Hz).
+    #[arg(long, value_delimiter = ',', default_value = "1,10,50")]
+    pub fleets: Vec<usize>,
+    /// Seconds each load lasts.
+    #[arg(long, default_value_t = 10.0)]
+    pub duration_s: f64,
+    /// Controller the fleets ask for.
+    #[arg(long, value_enum, default_value = "milp")]
+    pub controller: ControllerKind,
+    /// Use this server instead of starting one in process.
+    #[arg(long)]
+    pub server: Option<String>,
+}
+
+#[derive(Debug, Default)]
+struct FleetStats {
+    round_trip_s: Vec<f64>,
+    server_s: Vec<f64>,
+    refused: u64,
+    deadline_missed: u64,
+    late: u64,
+}
+
+fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Result<FleetStats> {
+    let mut http = Http::connect(url)?;
+    let (status, created) = http.request("POST", "/v1/fleets", Some(spec))?;
+    if status != 201 {
+        return Err(Error::invalid(
+            "server",
+            format!("creating a fleet: {status} {created}"),
+        ));
+    }
+    let id = created["id"].as_str().unwrap_or_default().to_string();
+    let dt = scenario.sample_time_s;
+    let samples = (duration_s / dt) as usize;
+    let mut plant = Plant::new(
+        &scenario.starts,
+        scenario.robot,
+        PlantSettings::default(),
+        scenario.seed,
+    );
+    let mut stats = FleetStats::default();
+    let t0 = Instant::now();
+    for k in 0..samples {
+        let due = Duration::from_secs_f64(k as f64 * dt);
+        if let Some(wait) = due.checked_sub(t0.elapsed()) {
+            std::thread::sleep(wait);
+        }
+        let robots: Vec<Value> = plant
+            .measure()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| json!({"id": format!("r{i}"), "x_m": p.x_m, "y_m": p.y_m, "theta_rad": p.theta_rad}))
+            .collect();
+        let ts = Instant::now();
+        let (status, reply) = http.request(
+            "POST",
+            &format!("/v1/fleets/{id}/step"),
+            Some(&json!({"sample": k, "robots": robots})),
+        )?;
+        let rt = ts.elapsed().as_secs_f64();
+        let commands: Vec<WheelSpeeds> = if status == 200 {
+            stats.round_trip_s.push(rt);
+            stats
+                .server_s
+                .push(reply["report"]["total_time_s"].as_f64().unwrap_or(0.0));
+            if reply["deadline_missed"] == true {
+                stats.deadline_missed += 1;
+            }
+            if rt > dt {
+                stats.late += 1;
+            }
+            reply["robots"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .map(|c| {
+                            WheelSpeeds::new(
+                                c["right_mps"].as_f64().unwrap_or(0.0),
+                                c["left_mps"].as_f64().unwrap_or(0.0),
+                            )
+                        })
+                        .collect()
+                })
+                .unwrap_or_default()
+        } else {
+            stats.refused += 1;
+            vec![WheelSpeeds::default(); scenario.starts.len()]
+        };
+        plant.advance(commands, dt);
+    }
+    http.request("DELETE", &format!("/v1/fleets/{id}"), None)?;
+    Ok(stats)
+}
+
+fn local_server() -> Result<String> {
+    let rt = tokio::runtime::Runtime::new().map_err(|e| Error::io("starting the runtime", e))?;
+    let listener = rt
+        .block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))
+        .map_err(|e| Error::io("binding", e))?;
+    let url = format!(
+        "http://{}",
+        listener.local_addr().map_err(|e| Error::io("address", e))?
+    );
+    let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default())
+        .map_err(|e| Error::invalid("serve", e.to_string()))?;
+    std::thread::spawn(move || rt.block_on(smpc_api::serve(listener, state)));
+    Ok(url)
+}
+
+/// Runs the benchmark and prints its table.
+pub fn run(args: &BenchHttpArgs) -> Result<()> {
+    crate::cli::check_duration(args.duration_s)?;
+    let url = match &args.server {
+        Some(u) => u.clone(),
+        None => local_server()?,
+    };
+    let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;
+    let spec = fleet_spec(
+        &scenario,
+        &controller_spec(args.controller, &MilpSettings::default()),
+    );
+    crate::cli::say(&format!(
+        "{} fleets of 5 robots at 30 Hz on {url}, {} s each; server slots = cores ({})\n",
+        args.controller.as_str(),
+        args.duration_s,
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    ))?;
+    crate::cli::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
+    for &f in &args.fleets {
+        let t0 = Instant::now();
+        let results: Vec<Result<FleetStats>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..f)
+                .map(|_| s.spawn(|| drive(&url, &scenario, &spec, args.duration_s)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(Error::invalid("bench", "a client thread panicked"))
+                    })
+                })
+                .collect()
+        });
+        let wall = t0.elapsed().as_secs_f64();
+        let mut all = FleetStats::default();
+        for r in results {
+            let r = r?;
+            all.round_trip_s.extend(r.round_trip_s);
+            all.server_s.extend(r.server_s);
+            all.refused += r.refused;
+            all.deadline_missed += r.deadline_missed;
+            all.late += r.late;
+        }
+        let ms = |v: &[f64], q: f64| percentile(&v.iter().map(|x| x * 1e3).collect::<Vec<_>>(), q);
+        let overhead: Vec<f64> = all
+            .round_trip_s
+            .iter()
+            .zip(&all.server_s)
+            .map(|(a, b)| a - b)
+            .collect();
+        crate::cli::say(&format!(
+            "| {f} | {} | {:.0} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            all.round_trip_s.len(),
+            all.round_trip_s.len() as f64 / wall,
+            all.refused,
+            all.deadline_missed,
+            all.late,
+            ms(&all.round_trip_s, 50.0),
+            ms(&all.round_trip_s, 99.0),
+            ms(&all.server_s, 50.0),
+            ms(&all.server_s, 99.0),
+            ms(&overhead, 50.0),
+        ))?;
+    }
+    Ok(())
+}
