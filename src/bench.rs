@@ -80,9 +80,16 @@ fn run_one(
     horizon: usize,
     duration_s: f64,
 ) -> Result<BenchRow> {
-    let settings = MilpSettings {
+    // longer horizons reach farther: r_prx grows with them (said in the table's caption)
+    let base = MilpSettings {
         horizon,
         ..MilpSettings::default()
+    };
+    let settings = MilpSettings {
+        proximity_radius_m: base
+            .proximity_radius_m
+            .max(base.proximity_needed_m(&scenario.scene())),
+        ..base
     };
     let mut controller = make_controller(kind, &settings)?;
     let pb = crate::cli::progress_bar(&case);
@@ -123,7 +130,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         crate::cli::say(&row_line(&r))?;
         rows.push(r);
     }
-    crate::cli::say(&format!("\nGrowth with N (ellipse, 5 robots):\n{HEADER}"))?;
+    crate::cli::say(&format!(
+        "\nGrowth with N (ellipse, 5 robots; r_prx raised to cover the longer reach):\n{HEADER}"
+    ))?;
     let ellipse = Scenario::generate(PathKind::Ellipse, args.seed, &g)?;
     for &n in &args.horizons {
         let r = run_one(

@@ -90,6 +90,9 @@ pub struct MilpArgs {
     /// Polygon facets n_pol.
     #[arg(long)]
     pub n_pol: Option<usize>,
+    /// r_prx (m): agents farther away are not considered; must cover the horizon's reach.
+    #[arg(long)]
+    pub proximity_radius_m: Option<f64>,
     /// Scale of the distance part of the terminal cost-to-go (0 and 0: the paper's cost).
     #[arg(long)]
     pub terminal_distance_scale: Option<f64>,
@@ -106,6 +109,7 @@ impl MilpArgs {
             horizon: self.horizon,
             time_limit_s: self.time_limit_s.unwrap_or(d.time_limit_s),
             n_pol: self.n_pol.unwrap_or(d.n_pol),
+            proximity_radius_m: self.proximity_radius_m.unwrap_or(d.proximity_radius_m),
             terminal_distance_scale: self
                 .terminal_distance_scale
                 .unwrap_or(d.terminal_distance_scale),

@@ -106,6 +106,16 @@ fn invalid(field: impl Into<String>, problem: impl Into<String>) -> ApiError {
     }
 }
 
+/// A settings error, named as the request's `controller.` field.
+fn controller_field(e: smpc_formulations::Error) -> ApiError {
+    match e {
+        smpc_formulations::Error::InvalidField { field, problem } => {
+            invalid(field.replacen("settings.", "controller.", 1), problem)
+        }
+        other => other.into(),
+    }
+}
+
 fn horizon_of(spec: &ControllerSpec) -> Option<usize> {
     match spec {
         ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => Some(s.horizon),
@@ -163,19 +173,9 @@ impl FleetSpec {
                 ));
             }
         }
-        self.controller.validate().map_err(|e| match e {
-            smpc_formulations::Error::InvalidField { field, problem } => {
-                invalid(field.replacen("settings.", "controller.", 1), problem)
-            }
-            other => other.into(),
-        })?;
+        self.controller.validate().map_err(controller_field)?;
         if let ControllerSpec::Milp(m) | ControllerSpec::FixedFacet(m) = &self.controller {
-            m.validate_for(&scene).map_err(|e| match e {
-                smpc_formulations::Error::InvalidField { field, problem } => {
-                    invalid(field.replacen("settings.", "controller.", 1), problem)
-                }
-                other => other.into(),
-            })?;
+            m.validate_for(&scene).map_err(controller_field)?;
         }
         let mut ids: Vec<String> = Vec::with_capacity(self.robots.len());
         for (i, r) in self.robots.iter().enumerate() {

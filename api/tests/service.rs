@@ -54,6 +54,13 @@ async fn call(
     (status, value, headers)
 }
 
+/// Creates a fleet and returns its id.
+async fn create(r: &axum::Router, spec: Value) -> String {
+    let (s, created, _) = call(r, Method::POST, "/v1/fleets", Some(spec.to_string())).await;
+    assert_eq!(s, StatusCode::CREATED, "{created}");
+    created["id"].as_str().expect("id").to_string()
+}
+
 fn router(settings: ServiceSettings) -> axum::Router {
     app(AppState::new(settings).expect("state"))
 }
@@ -150,14 +157,7 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         body_limit_bytes: 64 * 1024,
         ..Default::default()
     });
-    let (_, created, _) = call(
-        &r,
-        Method::POST,
-        "/v1/fleets",
-        Some(fleet(2, json!({"kind": "greedy"})).to_string()),
-    )
-    .await;
-    let id = created["id"].as_str().expect("id").to_string();
+    let id = create(&r, fleet(2, json!({"kind": "greedy"}))).await;
     let step = format!("/v1/fleets/{id}/step");
     let with = |f: &dyn Fn(&mut Value)| {
         let mut v = fleet(2, json!({"kind": "milp"}));
@@ -204,14 +204,7 @@ async fn a_saturated_service_answers_503_with_retry_after() {
         request_deadline_s: 5.0,
         ..Default::default()
     });
-    let (_, created, _) = call(
-        &r,
-        Method::POST,
-        "/v1/fleets",
-        Some(fleet(5, json!({"kind": "milp", "horizon": 10})).to_string()),
-    )
-    .await;
-    let id = created["id"].as_str().expect("id").to_string();
+    let id = create(&r, fleet(5, json!({"kind": "milp", "horizon": 10}))).await;
     let uri = format!("/v1/fleets/{id}/step");
     let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
     let (a, b, c) = tokio::join!(
@@ -241,14 +234,7 @@ async fn idle_sessions_expire() {
         session_idle_s: 0.05,
         ..Default::default()
     });
-    let (_, created, _) = call(
-        &r,
-        Method::POST,
-        "/v1/fleets",
-        Some(fleet(2, json!({"kind": "greedy"})).to_string()),
-    )
-    .await;
-    let id = created["id"].as_str().expect("id").to_string();
+    let id = create(&r, fleet(2, json!({"kind": "greedy"}))).await;
     let (s, _, _) = call(&r, Method::GET, &format!("/v1/fleets/{id}"), None).await;
     assert_eq!(s, StatusCode::OK);
     tokio::time::sleep(std::time::Duration::from_millis(120)).await;
@@ -264,14 +250,14 @@ async fn a_missed_deadline_answers_stop_and_says_so() {
         request_deadline_s: 1e-6,
         ..Default::default()
     });
-    let (_, created, _) = call(
+    let id = create(
         &r,
-        Method::POST,
-        "/v1/fleets",
-        Some(fleet(5, json!({"kind": "milp", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0})).to_string()),
+        fleet(
+            5,
+            json!({"kind": "milp", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0}),
+        ),
     )
     .await;
-    let id = created["id"].as_str().expect("id").to_string();
     let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
     let (s, v, _) = call(
         &r,

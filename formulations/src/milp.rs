@@ -172,18 +172,23 @@ impl MilpSettings {
         Ok(())
     }
 
-    /// Checks the settings against a scene: r_prx must cover every agent a robot can reach
-    /// within the horizon (the polygon's corner radius plus twice the reach, with slack for
-    /// the linearisation).
-    pub fn validate_for(&self, scene: &crate::problem::Scene) -> Result<()> {
-        self.validate()?;
+    /// The smallest r_prx that covers every agent a robot can reach within the horizon in
+    /// `scene` (m).
+    pub fn proximity_needed_m(&self, scene: &crate::problem::Scene) -> f64 {
         let r = scene.robot.radius_m;
         let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
         let margin = self.margin_for(scene.sample_time_s, v_max);
         let reach_max = 2.0 * (self.horizon as f64 * scene.sample_time_s * v_max) * 1.5;
         let widest = scene.obstacles.iter().map(|o| o.radius_m).fold(r, f64::max);
-        let needed =
-            (r + widest + margin) / (std::f64::consts::PI / self.n_pol as f64).cos() + reach_max;
+        (r + widest + margin) / (std::f64::consts::PI / self.n_pol as f64).cos() + reach_max
+    }
+
+    /// Checks the settings against a scene: r_prx must cover every agent a robot can reach
+    /// within the horizon (the polygon's corner radius plus twice the reach, with slack for
+    /// the linearisation).
+    pub fn validate_for(&self, scene: &crate::problem::Scene) -> Result<()> {
+        self.validate()?;
+        let needed = self.proximity_needed_m(scene);
         if self.proximity_radius_m < needed {
             return Err(Error::invalid(
                 "settings.proximity_radius_m",
