@@ -10,7 +10,7 @@
 //! model (7) and scored; the best is applied.
 
 use crate::controller::Controller;
-use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::error::{check_non_negative, check_positive, check_range, Result};
 use crate::geometry::{Arena, Circle};
 use crate::milp::{bearing_around_obstacles, heading_cost_to_go_weight};
 use crate::model::{wrap_angle, Point, Pose};
@@ -52,22 +52,13 @@ impl Default for DvzSettings {
 impl DvzSettings {
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        if self.horizon == 0 || self.horizon > crate::milp::MAX_HORIZON {
-            return Err(Error::invalid(
-                "settings.horizon",
-                format!(
-                    "must be in 1..={}, got {}",
-                    crate::milp::MAX_HORIZON,
-                    self.horizon
-                ),
-            ));
-        }
-        if !(4..=360).contains(&self.n_beam) {
-            return Err(Error::invalid(
-                "settings.n_beam",
-                format!("must be in 4..=360, got {}", self.n_beam),
-            ));
-        }
+        check_range(
+            "settings.horizon",
+            self.horizon,
+            1,
+            crate::milp::MAX_HORIZON,
+        )?;
+        check_range("settings.n_beam", self.n_beam, 4, 360)?;
         check_positive("settings.zone_radius_m", self.zone_radius_m)?;
         check_non_negative("settings.intrusion_weight", self.intrusion_weight)?;
         check_non_negative(

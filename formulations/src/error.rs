@@ -54,6 +54,18 @@ pub fn check_positive(field: &str, value: f64) -> Result<()> {
     }
 }
 
+/// Checks that a count lies in `lo..=hi`.
+pub fn check_range(field: &str, value: usize, lo: usize, hi: usize) -> Result<()> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            field,
+            format!("must be in {lo}..={hi}, got {value}"),
+        ))
+    }
+}
+
 /// Checks that `value` is finite and not negative.
 pub fn check_non_negative(field: &str, value: f64) -> Result<()> {
     check_finite(field, value)?;

@@ -5,7 +5,7 @@
 //! [`build`] is a pure function from a [`Problem`] and the nominal (last) trajectory to a
 //! [`MilpModel`]; solving is [`crate::solve`], the closed loop is [`crate::mpc`].
 
-use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
 use crate::geometry::facet_normals;
 use crate::lp::{LinearModel, RowKind};
 use crate::model::Point;
@@ -101,24 +101,9 @@ pub const MAX_HORIZON: usize = 50;
 impl MilpSettings {
     /// Checks every field; names in errors are prefixed with `settings.`.
     pub fn validate(&self) -> Result<()> {
-        if self.horizon == 0 || self.horizon > MAX_HORIZON {
-            return Err(Error::invalid(
-                "settings.horizon",
-                format!("must be in 1..={MAX_HORIZON}, got {}", self.horizon),
-            ));
-        }
-        if !(3..=64).contains(&self.n_pol) {
-            return Err(Error::invalid(
-                "settings.n_pol",
-                format!("must be in 3..=64, got {}", self.n_pol),
-            ));
-        }
-        if !(3..=64).contains(&self.n_cost) {
-            return Err(Error::invalid(
-                "settings.n_cost",
-                format!("must be in 3..=64, got {}", self.n_cost),
-            ));
-        }
+        check_range("settings.horizon", self.horizon, 1, MAX_HORIZON)?;
+        check_range("settings.n_pol", self.n_pol, 3, 64)?;
+        check_range("settings.n_cost", self.n_cost, 3, 64)?;
         check_positive("settings.proximity_radius_m", self.proximity_radius_m)?;
         if let Some(m) = self.margin_m {
             check_non_negative("settings.margin_m", m)?;
@@ -132,12 +117,7 @@ impl MilpSettings {
                 ),
             ));
         }
-        if !(1..=64).contains(&self.threads) {
-            return Err(Error::invalid(
-                "settings.threads",
-                format!("must be in 1..=64, got {}", self.threads),
-            ));
-        }
+        check_range("settings.threads", self.threads as usize, 1, 64)?;
         check_positive("settings.time_limit_s", self.time_limit_s)?;
         check_non_negative("settings.mip_rel_gap", self.mip_rel_gap)?;
         if self.mip_rel_gap >= 1.0 {
