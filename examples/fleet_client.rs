@@ -10,7 +10,7 @@
 //! Without `--server` it starts a server in process on a free loopback port.
 
 use clap::ValueEnum;
-use smpc::client::RemoteController;
+use smpc::client::{spawn_local_server, RemoteController};
 use smpc::controllers::{controller_spec, ControllerKind};
 use smpc::paths::PathKind;
 use smpc::plant::Profile;
@@ -22,15 +22,6 @@ fn arg(args: &[String], name: &str) -> Option<String> {
     args.iter()
         .position(|a| a == name)
         .and_then(|k| args.get(k + 1).cloned())
-}
-
-fn local_server() -> Result<String, Box<dyn std::error::Error>> {
-    let rt = tokio::runtime::Runtime::new()?;
-    let listener = rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))?;
-    let url = format!("http://{}", listener.local_addr()?);
-    let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default())?;
-    std::thread::spawn(move || rt.block_on(smpc_api::serve(listener, state)));
-    Ok(url)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -52,7 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let url = match arg(&args, "--server") {
         Some(u) => u,
-        None => local_server()?,
+        None => spawn_local_server()?,
     };
     let scenario = Scenario::generate(path, seed, &GeneratorSettings::default())?;
     let spec = controller_spec(kind, &MilpSettings::default());

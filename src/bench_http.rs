@@ -2,7 +2,7 @@
 //! throughput, refusals and deadline misses with many fleets at 30 Hz each, on loopback.
 //! A command that prints figures, not a test.
 
-use crate::client::{fleet_spec, Http};
+use crate::client::{fleet_spec, robot_poses, spawn_local_server, Http};
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
 use crate::metrics::percentile;
@@ -66,12 +66,7 @@ fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Resul
         if let Some(wait) = due.checked_sub(t0.elapsed()) {
             std::thread::sleep(wait);
         }
-        let robots: Vec<Value> = plant
-            .measure()
-            .iter()
-            .enumerate()
-            .map(|(i, p)| json!({"id": format!("r{i}"), "x_m": p.x_m, "y_m": p.y_m, "theta_rad": p.theta_rad}))
-            .collect();
+        let robots = robot_poses(&plant.measure());
         let ts = Instant::now();
         let (status, reply) = http.request(
             "POST",
@@ -113,27 +108,12 @@ fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Resul
     Ok(stats)
 }
 
-fn local_server() -> Result<String> {
-    let rt = tokio::runtime::Runtime::new().map_err(|e| Error::io("starting the runtime", e))?;
-    let listener = rt
-        .block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))
-        .map_err(|e| Error::io("binding", e))?;
-    let url = format!(
-        "http://{}",
-        listener.local_addr().map_err(|e| Error::io("address", e))?
-    );
-    let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default())
-        .map_err(|e| Error::invalid("serve", e.to_string()))?;
-    std::thread::spawn(move || rt.block_on(smpc_api::serve(listener, state)));
-    Ok(url)
-}
-
 /// Runs the benchmark and prints its table.
 pub fn run(args: &BenchHttpArgs) -> Result<()> {
     crate::cli::check_duration(args.duration_s)?;
     let url = match &args.server {
         Some(u) => u.clone(),
-        None => local_server()?,
+        None => spawn_local_server()?,
     };
     let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;
     let spec = fleet_spec(

@@ -105,14 +105,35 @@ impl Http {
     }
 }
 
-/// The fleet spec of a scenario, as `POST /v1/fleets` takes it.
-pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> Value {
-    let robots: Vec<Value> = scenario
-        .starts
+/// Robot poses as the service takes them, robot `i` named `r{i}`.
+pub fn robot_poses(poses: &[Pose]) -> Vec<Value> {
+    poses
         .iter()
         .enumerate()
         .map(|(i, p)| json!({"id": format!("r{i}"), "x_m": p.x_m, "y_m": p.y_m, "theta_rad": p.theta_rad}))
-        .collect();
+        .collect()
+}
+
+/// Starts `smpc serve` with default settings in this process, on a free loopback port, on a
+/// thread of its own; returns its URL.
+pub fn spawn_local_server() -> Result<String> {
+    let rt = tokio::runtime::Runtime::new().map_err(|e| Error::io("starting the runtime", e))?;
+    let listener = rt
+        .block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))
+        .map_err(|e| Error::io("binding", e))?;
+    let url = format!(
+        "http://{}",
+        listener.local_addr().map_err(|e| Error::io("address", e))?
+    );
+    let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default())
+        .map_err(|e| Error::invalid("serve", e.to_string()))?;
+    std::thread::spawn(move || rt.block_on(smpc_api::serve(listener, state)));
+    Ok(url)
+}
+
+/// The fleet spec of a scenario, as `POST /v1/fleets` takes it.
+pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> Value {
+    let robots = robot_poses(&scenario.starts);
     json!({
         "robot": scenario.robot,
         "modes": scenario.modes,
@@ -175,21 +196,21 @@ impl Controller for RemoteController {
     }
 
     fn plan(&mut self, problem: &Problem<'_>) -> smpc_formulations::Result<Plan> {
-        let robots: Vec<Value> = problem
-            .poses
-            .iter()
-            .enumerate()
-            .map(|(i, p)| json!({"id": format!("r{i}"), "x_m": p.x_m, "y_m": p.y_m, "theta_rad": p.theta_rad}))
-            .collect();
+        let robots = robot_poses(problem.poses);
         let path = format!("/v1/fleets/{}/step", self.id);
         let body = json!({"sample": self.sample, "robots": robots});
         self.sample += 1;
         let remote =
             |problem: String| smpc_formulations::Error::Solver(format!("server: {problem}"));
+        let t0 = std::time::Instant::now();
         let (status, reply) = self
             .http
             .request("POST", &path, Some(&body))
             .map_err(|e| remote(e.to_string()))?;
+        if status == 503 {
+            // the service is busy: the safe command is stop, and the report says so
+            return Ok(Plan::all_stop(problem.poses, t0.elapsed().as_secs_f64()));
+        }
         if status != 200 {
             return Err(remote(format!("{status} {reply}")));
         }

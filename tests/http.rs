@@ -1,6 +1,6 @@
 //! A real server on a free loopback port, driven by the fleet client in closed loop.
 
-use smpc::client::{Http, RemoteController};
+use smpc::client::{spawn_local_server, Http, RemoteController};
 use smpc::controllers::{controller_spec, ControllerKind};
 use smpc::paths::PathKind;
 use smpc::plant::Profile;
@@ -9,14 +9,7 @@ use smpc::sim::{simulate, SimOptions};
 use smpc_formulations::milp::MilpSettings;
 
 fn server() -> String {
-    let rt = tokio::runtime::Runtime::new().expect("runtime");
-    let listener = rt
-        .block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))
-        .expect("bind");
-    let url = format!("http://{}", listener.local_addr().expect("addr"));
-    let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default()).expect("state");
-    std::thread::spawn(move || rt.block_on(smpc_api::serve(listener, state)));
-    url
+    spawn_local_server().expect("server")
 }
 
 #[test]
@@ -85,4 +78,74 @@ fn smpc_simulate_can_ask_a_server() {
     .expect("json");
     assert_eq!(m["controller"], "greedy (http)");
     assert_eq!(m["samples"], 61);
+}
+
+/// A stand-in server: `201` for the first request, then `503` for every step.
+fn busy_server() -> String {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+    let url = format!("http://{}", listener.local_addr().expect("addr"));
+    std::thread::spawn(move || {
+        let Ok((stream, _)) = listener.accept() else {
+            return;
+        };
+        let mut reader = BufReader::new(stream.try_clone().expect("clone"));
+        let mut writer = stream;
+        for k in 0.. {
+            let mut length = 0;
+            let mut line = String::new();
+            loop {
+                line.clear();
+                if reader.read_line(&mut line).unwrap_or(0) == 0 {
+                    return;
+                }
+                if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
+                    length = v.trim().parse().unwrap_or(0);
+                }
+                if line == "\r\n" {
+                    break;
+                }
+            }
+            let mut body = vec![0; length];
+            let _ = reader.read_exact(&mut body);
+            let (status, reply) = if k == 0 {
+                ("201 Created", r#"{"id":"busy"}"#)
+            } else {
+                (
+                    "503 Service Unavailable",
+                    r#"{"error":{"code":"saturated","field":null,"problem":"busy"}}"#,
+                )
+            };
+            let msg = format!("HTTP/1.1 {status}\r\nContent-Type: application/json\r\nRetry-After: 1\r\nContent-Length: {}\r\n\r\n{reply}", reply.len());
+            if writer.write_all(msg.as_bytes()).is_err() {
+                return;
+            }
+        }
+    });
+    url
+}
+
+#[test]
+fn a_busy_service_makes_the_client_stop() {
+    use smpc_formulations::controller::Controller;
+    use smpc_formulations::model::Point;
+    use smpc_formulations::problem::Problem;
+    let scenario =
+        Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let mut remote = RemoteController::new(&busy_server(), &scenario, &spec).expect("session");
+    let scene = scenario.scene();
+    let refs: Vec<Point> = scenario.starts.iter().map(|p| p.point()).collect();
+    let plan = remote
+        .plan(&Problem {
+            scene: &scene,
+            poses: &scenario.starts,
+            references: &refs,
+        })
+        .expect("a 503 is a stop, not an error");
+    assert_eq!(
+        plan.report.status,
+        smpc_formulations::report::SolveStatus::FallbackStop
+    );
+    assert!((0..5).all(|i| plan.mode(i) == smpc_formulations::modes::STOP));
 }

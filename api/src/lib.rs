@@ -25,8 +25,9 @@ use axum::{Json, Router};
 pub use error::{ApiError, Result};
 use metrics::ServiceMetrics;
 use serde::{Deserialize, Serialize};
-use session::{answer, stop_plan, Handle, Session, SessionStore};
+use session::{answer, Handle, Session, SessionStore};
 use smpc_formulations::model::Point;
+use smpc_formulations::report::Plan;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tokio::sync::Semaphore;
@@ -321,7 +322,7 @@ fn stop_reply(h: &Handle, req: &StepRequest, elapsed_s: f64) -> StepResponse {
     answer(
         &h.fleet,
         req.sample,
-        &stop_plan(&poses, elapsed_s),
+        &Plan::all_stop(&poses, elapsed_s),
         &indices,
         &refs,
         true,
@@ -436,7 +437,7 @@ async fn solve_stateless(
                 step: answer(
                     &fleet,
                     sample,
-                    &stop_plan(&poses, elapsed),
+                    &Plan::all_stop(&poses, elapsed),
                     &indices,
                     &refs,
                     true,

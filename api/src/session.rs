@@ -4,10 +4,10 @@
 use crate::error::{ApiError, Result};
 use crate::types::{Effective, Fleet, FleetSpec, RobotCommand, RobotPose, StepResponse};
 use smpc_formulations::controller::Controller;
-use smpc_formulations::model::{Point, Pose};
+use smpc_formulations::model::Point;
 use smpc_formulations::problem::Problem;
 use smpc_formulations::reference::ReferenceTracker;
-use smpc_formulations::report::{Plan, SolveReport, SolveStatus};
+use smpc_formulations::report::Plan;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -153,15 +153,6 @@ pub fn answer(
         robots,
         report: plan.report.clone(),
         deadline_missed,
-    }
-}
-
-/// The all-stop plan, for a missed deadline.
-pub fn stop_plan(poses: &[Pose], elapsed_s: f64) -> Plan {
-    Plan {
-        sequences: vec![vec![smpc_formulations::modes::STOP]; poses.len()],
-        predicted: poses.iter().map(|p| vec![*p]).collect(),
-        report: SolveReport::searched(SolveStatus::FallbackStop, elapsed_s, 0.0),
     }
 }
 

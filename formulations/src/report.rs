@@ -133,6 +133,16 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// Every robot stops, staying where it is: the safe answer when no plan could be had in
+    /// time (Remark 3.1); the report says `fallback_stop`.
+    pub fn all_stop(poses: &[Pose], elapsed_s: f64) -> Plan {
+        Plan {
+            sequences: vec![vec![crate::modes::STOP]; poses.len()],
+            predicted: poses.iter().map(|p| vec![*p]).collect(),
+            report: SolveReport::searched(SolveStatus::FallbackStop, elapsed_s, 0.0),
+        }
+    }
+
     /// The mode applied now by robot `i`.
     pub fn mode(&self, i: usize) -> usize {
         self.sequences[i]
