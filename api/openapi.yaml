@@ -203,6 +203,12 @@ components:
         horizon: {type: integer, minimum: 1, maximum: 30}
         time_limit_s: {type: number}
         n_pol: {type: integer, minimum: 3}
+        dynamics: {type: string, enum: [enumerated, linearised], default: enumerated}
+        candidates_per_robot: {type: integer, minimum: 1, default: 16}
+        pair_rows: {type: string, enum: [conflicts, facets], default: conflicts}
+        bound_shortcut: {type: boolean, default: true}
+        terminal_distance_scale: {type: number, minimum: 0, default: 0.5}
+        terminal_heading_scale: {type: number, minimum: 0, default: 1}
       additionalProperties: true
     FleetSpec:
       type: object

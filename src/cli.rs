@@ -99,6 +99,13 @@ pub struct MilpArgs {
     /// Scale of the heading part of the terminal cost-to-go.
     #[arg(long)]
     pub terminal_heading_scale: Option<f64>,
+    /// How the MILP predicts positions: `enumerated` (exact rollouts of the blocked mode
+    /// sequences, the default) or `linearised` (around the last trajectory).
+    #[arg(long)]
+    pub dynamics: Option<smpc_formulations::milp::Dynamics>,
+    /// Enumerated dynamics: sequences kept per robot in a proximal pair.
+    #[arg(long)]
+    pub candidates_per_robot: Option<usize>,
 }
 
 impl MilpArgs {
@@ -116,6 +123,8 @@ impl MilpArgs {
             terminal_heading_scale: self
                 .terminal_heading_scale
                 .unwrap_or(d.terminal_heading_scale),
+            dynamics: self.dynamics.unwrap_or(d.dynamics),
+            candidates_per_robot: self.candidates_per_robot.unwrap_or(d.candidates_per_robot),
             ..d
         };
         s.validate()?;

@@ -246,6 +246,8 @@ async fn idle_sessions_expire() {
 
 #[tokio::test]
 async fn a_missed_deadline_answers_stop_and_says_so() {
+    // tokio's timer rounds the deadline up to a millisecond: the linearised MILP with a long
+    // horizon takes far longer than that
     let r = router(ServiceSettings {
         request_deadline_s: 1e-6,
         ..Default::default()
@@ -254,7 +256,7 @@ async fn a_missed_deadline_answers_stop_and_says_so() {
         &r,
         fleet(
             5,
-            json!({"kind": "milp", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0}),
+            json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0}),
         ),
     )
     .await;

@@ -27,6 +27,7 @@
 
 pub mod controller;
 pub mod dvz;
+pub mod enumerated;
 pub mod error;
 pub mod geometry;
 pub mod greedy;

@@ -24,6 +24,51 @@ pub enum FacetStrategy {
     Fixed,
 }
 
+/// How the MILP predicts the robots' positions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Dynamics {
+    /// One binary per robot and blocked mode sequence (m^blocks of them, see
+    /// [`crate::enumerated`]): every candidate's rollout of (7) is exact, so positions, the
+    /// true 2-norm cost and the cost-to-go are constants of the model. Needs move blocking
+    /// with few blocks.
+    #[default]
+    Enumerated,
+    /// One-hot mode binaries per robot and block, position linearised around the last
+    /// trajectory, first order in mode and heading (`formulation.md`): any horizon and
+    /// blocking, approximate positions, polygonal cost.
+    Linearised,
+}
+
+impl std::str::FromStr for Dynamics {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "enumerated" => Ok(Self::Enumerated),
+            "linearised" => Ok(Self::Linearised),
+            other => Err(Error::invalid(
+                "dynamics",
+                format!("unknown dynamics `{other}` (expected enumerated or linearised)"),
+            )),
+        }
+    }
+}
+
+/// How the enumerated model keeps robot pairs apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PairRows {
+    /// For every candidate a of robot i, lambda_{i,a} + sum of lambda_{j,b} over the
+    /// candidates b of robot j whose positions break the pair's polygon (no facet cleared at
+    /// some step) <= 1. The same feasible set as the facet binaries, decided per candidate
+    /// pair when the model is built; a set-packing model with no facet binaries.
+    #[default]
+    Conflicts,
+    /// Position columns tied to the lambdas and one big-M binary per facet and step, as in
+    /// `formulation.md`.
+    Facets,
+}
+
 /// Settings of the MILP controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -40,6 +85,18 @@ pub struct MilpSettings {
     pub margin_m: Option<f64>,
     /// Disjunctive facets (MILP) or the paper's fixed facet.
     pub facets: FacetStrategy,
+    /// How positions are predicted: enumerated exact sequences or the linearisation.
+    pub dynamics: Dynamics,
+    /// With enumerated dynamics, the cheapest sequences kept for a robot in a proximal pair
+    /// (besides the cheapest of each first mode, all-stop and the previous plan); a robot in
+    /// no pair keeps its cheapest alone, which is exact.
+    pub candidates_per_robot: usize,
+    /// With enumerated dynamics, skip the solver when every robot's cheapest sequence is
+    /// jointly feasible: that point attains a lower bound (the model without its pair rows),
+    /// so it is the optimum (status `optimal`, solver status `bound_attained`).
+    pub bound_shortcut: bool,
+    /// With enumerated dynamics, how robot pairs are written: conflict rows or facet binaries.
+    pub pair_rows: PairRows,
     /// The MILP backend.
     pub solver: crate::solve::SolverKind,
     /// HiGHS threads.
@@ -81,6 +138,10 @@ impl Default for MilpSettings {
             proximity_radius_m: 0.5,
             margin_m: None,
             facets: FacetStrategy::Disjunctive,
+            dynamics: Dynamics::Enumerated,
+            candidates_per_robot: 16,
+            bound_shortcut: true,
+            pair_rows: PairRows::Conflicts,
             solver: crate::solve::SolverKind::Highs,
             threads: 1,
             time_limit_s: 0.01,
@@ -88,7 +149,7 @@ impl Default for MilpSettings {
             mip_rel_gap: 0.02,
             relinearisations: 3,
             mip_start: true,
-            terminal_distance_scale: 0.0,
+            terminal_distance_scale: 0.5,
             terminal_heading_scale: 1.0,
             move_blocks: Vec::new(),
         }
@@ -104,6 +165,12 @@ impl MilpSettings {
         check_range("settings.horizon", self.horizon, 1, MAX_HORIZON)?;
         check_range("settings.n_pol", self.n_pol, 3, 64)?;
         check_range("settings.n_cost", self.n_cost, 3, 64)?;
+        check_range(
+            "settings.candidates_per_robot",
+            self.candidates_per_robot,
+            1,
+            crate::enumerated::MAX_SEQUENCES,
+        )?;
         check_positive("settings.proximity_radius_m", self.proximity_radius_m)?;
         if let Some(m) = self.margin_m {
             check_non_negative("settings.margin_m", m)?;
@@ -168,6 +235,19 @@ impl MilpSettings {
     /// the linearisation).
     pub fn validate_for(&self, scene: &crate::problem::Scene) -> Result<()> {
         self.validate()?;
+        if self.dynamics == Dynamics::Enumerated {
+            let blocks = self.block_of_step().last().map_or(0, |b| b + 1);
+            let m = scene.modes.len();
+            if crate::enumerated::sequence_count(m, blocks).is_none() {
+                return Err(Error::invalid(
+                    "settings.move_blocks",
+                    format!(
+                        "{m} modes over {blocks} blocks give more than {} sequences per robot; use fewer blocks or `dynamics: linearised`",
+                        crate::enumerated::MAX_SEQUENCES
+                    ),
+                ));
+            }
+        }
         let needed = self.proximity_needed_m(scene);
         if self.proximity_radius_m < needed {
             return Err(Error::invalid(
@@ -554,11 +634,112 @@ pub fn heading_cost_to_go_weight(
     }
 }
 
-/// The direction of the shortest way from `from` to `to` round the obstacles inflated by
-/// `inflate_m` and then circumscribed by their `n_pol`-gon (so that the way clears the
-/// polygon's corners, which the MILP's rows see): straight at `to` when the segment is free, else along the tangent to the
-/// first obstacle in the way, on the side that turns least (the first leg of the shortest
-/// path round a circle). This is the bearing of the terminal heading cost-to-go.
+/// The shortest way from `from` to `to` round the first obstacle in the way, each obstacle
+/// inflated by `inflate_m` and then circumscribed by its `n_pol`-gon (so that the way clears
+/// the polygon's corners, which the MILP's rows see): its length (m) and the bearing of its
+/// first leg (rad). Straight at `to` when the segment is free; else tangent to the circle,
+/// round it and tangent again, on the shorter side. An obstacle that covers `to` is ignored
+/// (the reference logic never leaves a reference inside one).
+pub fn way_around_obstacles(
+    from: &Point,
+    to: &Point,
+    obstacles: &[crate::geometry::Circle],
+    inflate_m: f64,
+    n_pol: usize,
+) -> (f64, f64) {
+    way_around(from, to, obstacles, &[], inflate_m, n_pol)
+}
+
+/// [`way_around_obstacles`] with two kinds of circles: `obstacles`, passed on the shorter
+/// side, and `keep_right` ones (other robots), always passed on the right (the circle on the
+/// left of the way), so that two robots meeting head-on both swerve the same way.
+pub fn way_around(
+    from: &Point,
+    to: &Point,
+    obstacles: &[crate::geometry::Circle],
+    keep_right: &[crate::geometry::Circle],
+    inflate_m: f64,
+    n_pol: usize,
+) -> (f64, f64) {
+    let corner = 1.0 / (std::f64::consts::PI / n_pol.max(3) as f64).cos();
+    let len = from.distance(to);
+    let (cos_d, sin_d) = if len > 0.0 {
+        ((to.x_m - from.x_m) / len, (to.y_m - from.y_m) / len)
+    } else {
+        (1.0, 0.0)
+    };
+    let blocking = obstacles
+        .iter()
+        .map(|o| (o, false))
+        .chain(keep_right.iter().map(|o| (o, true)))
+        .filter_map(|(o, right)| {
+            let c = o.centre();
+            let radius = (o.radius_m + inflate_m) * corner;
+            let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
+            if ahead <= 0.0 || ahead - radius > len {
+                return None;
+            }
+            // distance along the segment to the closest approach
+            let along = ahead.clamp(0.0, len);
+            let closest = Point::new(from.x_m + along * cos_d, from.y_m + along * sin_d);
+            (ahead > 0.0 && closest.distance(&c) < radius && to.distance(&c) > radius)
+                .then_some((along, c, radius, right))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
+    let Some((_, c, rho, right)) = blocking else {
+        return (len, direct);
+    };
+    round_circle(from, to, &c, rho, right, direct)
+}
+
+/// The shortest way round the circle of radius `rho` about `c` (tangent, arc, tangent), on
+/// the shorter side or, with `left`, with the circle on the left: (length, bearing of the
+/// first leg). From inside the circle the first leg runs along it.
+fn round_circle(
+    from: &Point,
+    to: &Point,
+    c: &Point,
+    rho: f64,
+    left: bool,
+    direct: f64,
+) -> (f64, f64) {
+    let (df, dt) = (from.distance(c), to.distance(c));
+    let alpha_f = (from.y_m - c.y_m).atan2(from.x_m - c.x_m);
+    let alpha_t = (to.y_m - c.y_m).atan2(to.x_m - c.x_m);
+    // half-angle at the centre between a point and its tangent point
+    let (open_f, leg_f) = if df > rho {
+        ((rho / df).acos(), (df * df - rho * rho).sqrt())
+    } else {
+        (0.0, 0.0)
+    };
+    let open_t = (rho / dt).acos();
+    let leg_t = (dt * dt - rho * rho).sqrt();
+    let mut best = (from.distance(to), direct);
+    let mut found = false;
+    // side +1 goes round counter-clockwise about the centre: the circle on the left
+    let sides: &[f64] = if left { &[1.0] } else { &[1.0, -1.0] };
+    for &side in sides {
+        let beta_f = alpha_f + side * open_f;
+        let beta_t = alpha_t - side * open_t;
+        let arc = (side * (beta_t - beta_f)).rem_euclid(std::f64::consts::TAU);
+        let length = leg_f + rho * arc + leg_t;
+        let bearing = if df > rho {
+            let tx = c.x_m + rho * beta_f.cos();
+            let ty = c.y_m + rho * beta_f.sin();
+            (ty - from.y_m).atan2(tx - from.x_m)
+        } else {
+            alpha_f + side * std::f64::consts::FRAC_PI_2
+        };
+        if length.is_finite() && (!found || length < best.0) {
+            best = (length, bearing);
+            found = true;
+        }
+    }
+    best
+}
+
+/// The bearing of [`way_around_obstacles`]: the heading of the terminal heading cost-to-go.
 pub fn bearing_around_obstacles(
     from: &Point,
     to: &Point,
@@ -566,43 +747,7 @@ pub fn bearing_around_obstacles(
     inflate_m: f64,
     n_pol: usize,
 ) -> f64 {
-    let corner = 1.0 / (std::f64::consts::PI / n_pol.max(3) as f64).cos();
-    let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
-    let len = from.distance(to);
-    let blocking = obstacles
-        .iter()
-        .filter_map(|o| {
-            let c = o.centre();
-            let radius = (o.radius_m + inflate_m) * corner;
-            // distance along the segment to the closest approach
-            let along = ((c.x_m - from.x_m) * direct.cos() + (c.y_m - from.y_m) * direct.sin())
-                .clamp(0.0, len);
-            let closest = Point::new(
-                from.x_m + along * direct.cos(),
-                from.y_m + along * direct.sin(),
-            );
-            let ahead = (c.x_m - from.x_m) * direct.cos() + (c.y_m - from.y_m) * direct.sin() > 0.0;
-            (ahead && closest.distance(&c) < radius && to.distance(&c) > radius)
-                .then_some((along, c, radius))
-        })
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    let Some((_, c, radius)) = blocking else {
-        return direct;
-    };
-    let dc = from.distance(&c);
-    let to_centre = (c.y_m - from.y_m).atan2(c.x_m - from.x_m);
-    let spread = if dc > radius {
-        (radius / dc).asin()
-    } else {
-        std::f64::consts::FRAC_PI_2
-    };
-    let (left, right) = (to_centre + spread, to_centre - spread);
-    let dev = |a: f64| crate::model::wrap_angle(a - direct).abs();
-    if dev(left) <= dev(right) {
-        left
-    } else {
-        right
-    }
+    way_around_obstacles(from, to, obstacles, inflate_m, n_pol).1
 }
 
 /// The cost directions that can be the active (largest) one for some reachable position.

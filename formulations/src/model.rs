@@ -59,7 +59,8 @@ impl Point {
     }
     /// Euclidean distance to `other`.
     pub fn distance(&self, other: &Point) -> f64 {
-        (self.x_m - other.x_m).hypot(self.y_m - other.y_m)
+        let (dx, dy) = (self.x_m - other.x_m, self.y_m - other.y_m);
+        (dx * dx + dy * dy).sqrt()
     }
     /// Checks both coordinates are finite.
     pub fn validate(&self, prefix: &str) -> Result<()> {

@@ -1,8 +1,9 @@
 //! The MILP switching MPC in closed loop: solve, exact check, re-linearise, fall back.
 
 use crate::controller::Controller;
+use crate::enumerated::build_enumerated;
 use crate::error::Result;
-use crate::milp::{build, FacetStrategy, MilpSettings};
+use crate::milp::{build, Dynamics, FacetStrategy, MilpSettings};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, robot_clearance, rollout_clearance, Problem, Scene};
@@ -292,6 +293,14 @@ impl Controller for MilpController {
             .as_ref()
             .filter(|l| l.len() == n && l.iter().all(|s| s.len() == horizon))
             .map(|l| shift(l));
+        if self.settings.dynamics == Dynamics::Enumerated {
+            let (sequences, status, objective) =
+                self.solve_enumerated(problem, shifted, t0, &mut report)?;
+            report.status = status;
+            report.objective = objective;
+            report.groups = 1;
+            return Ok(self.finish(problem, sequences, report, t0));
+        }
         let margin = self.settings.margin_for(scene.sample_time_s, v_max);
         // Robots farther apart than r_prx share no row: the MILP is block-diagonal, and its
         // blocks are solved one by one (the same optimum, far smaller branch-and-bound trees).
@@ -383,7 +392,6 @@ impl MilpController {
         report: &mut SolveReport,
     ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
         let scene = problem.scene;
-        let n = problem.robots();
         let horizon = self.settings.horizon;
         let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
         let now = fleet_clearance(scene, &positions);
@@ -431,16 +439,96 @@ impl MilpController {
             }
             nominal = sequences;
         }
-        if let Some(prev) = previous {
-            let rollouts = rollout_fleet(scene, problem.poses, &prev);
+        Ok(fallback(problem, previous, &now, horizon))
+    }
+
+    /// Solves the enumerated model ([`Dynamics::Enumerated`]) once: its positions are
+    /// exact, so there is nothing to re-linearise; a plan that fails the exact check (only
+    /// robot pairs can, between samples) falls back.
+    fn solve_enumerated(
+        &self,
+        problem: &Problem<'_>,
+        previous: Option<Vec<Vec<usize>>>,
+        t0: Instant,
+        report: &mut SolveReport,
+    ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
+        let scene = problem.scene;
+        let horizon = self.settings.horizon;
+        let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+        let now = fleet_clearance(scene, &positions);
+        let tb = Instant::now();
+        let model = build_enumerated(problem, previous.as_deref(), &self.settings)?;
+        let binaries = model.lp.integers();
+        report.size.binaries += binaries;
+        report.size.facet_binaries += binaries - model.sequence_binaries();
+        report.size.continuous += model.lp.columns.len() - binaries;
+        report.size.rows += model.lp.rows.len();
+        if self.settings.bound_shortcut && model.bound_attained {
+            report.build_time_s += tb.elapsed().as_secs_f64();
+            report.solver_status = Some("bound_attained".into());
+            report.gap = Some(0.0);
+            let sequences = model.sequences(&model.start);
+            let rollouts = rollout_fleet(scene, problem.poses, &sequences);
             if rollout_clearance(scene, problem.poses, &rollouts).keeps(&now, CHECK_TOLERANCE_M) {
-                return Ok((prev, SolveStatus::FallbackPrevious, None));
+                return Ok((
+                    sequences,
+                    SolveStatus::Optimal,
+                    Some(model.lp.objective(&model.start)),
+                ));
+            }
+            return Ok(fallback(problem, previous, &now, horizon));
+        }
+        let left_s = self.settings.time_limit_s - t0.elapsed().as_secs_f64();
+        if left_s < MIN_SOLVE_S {
+            report.build_time_s += tb.elapsed().as_secs_f64();
+            report.solver_status = Some("call_budget_spent".into());
+            return Ok(fallback(problem, previous, &now, horizon));
+        }
+        let options = SolverOptions {
+            threads: self.settings.threads,
+            time_limit_s: left_s,
+            mip_rel_gap: self.settings.mip_rel_gap,
+            presolve: self.settings.presolve,
+        };
+        let start = self.settings.mip_start.then_some(model.start.as_slice());
+        let outcome = solve(self.settings.solver, &model.lp, &options, start)?;
+        report.build_time_s += tb.elapsed().as_secs_f64() - outcome.solve_time_s;
+        report.solve_time_s += outcome.solve_time_s;
+        report.solves += 1;
+        report.solver_status = Some(outcome.status.as_str().to_string());
+        report.gap = outcome.gap;
+        if let Some(values) = outcome.values.as_ref() {
+            let sequences = model.sequences(values);
+            let rollouts = rollout_fleet(scene, problem.poses, &sequences);
+            if rollout_clearance(scene, problem.poses, &rollouts).keeps(&now, CHECK_TOLERANCE_M) {
+                let status = match outcome.status {
+                    LpStatus::Optimal => SolveStatus::Optimal,
+                    _ => SolveStatus::TimeLimited,
+                };
+                return Ok((sequences, status, outcome.objective));
             }
         }
-        Ok((
-            vec![vec![STOP; horizon]; n],
-            SolveStatus::FallbackStop,
-            None,
-        ))
+        Ok(fallback(problem, previous, &now, horizon))
     }
+}
+
+/// The previous plan shifted, when its exact rollout is still safe, else all-stop.
+fn fallback(
+    problem: &Problem<'_>,
+    previous: Option<Vec<Vec<usize>>>,
+    now: &crate::problem::Clearance,
+    horizon: usize,
+) -> (Vec<Vec<usize>>, SolveStatus, Option<f64>) {
+    if let Some(prev) = previous {
+        let rollouts = rollout_fleet(problem.scene, problem.poses, &prev);
+        if rollout_clearance(problem.scene, problem.poses, &rollouts).keeps(now, CHECK_TOLERANCE_M)
+        {
+            return (prev, SolveStatus::FallbackPrevious, None);
+        }
+    }
+    (
+        vec![vec![STOP; horizon]; problem.robots()],
+        SolveStatus::FallbackStop,
+        None,
+    )
 }

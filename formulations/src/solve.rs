@@ -256,6 +256,12 @@ pub fn solve_highs(
     // feasibility jump costs milliseconds of set-up on every solve and the MIP start
     // already gives an incumbent
     set_option(&mut model, "mip_heuristic_run_feasibility_jump", false)?;
+    // without it every rounding heuristic with continuous columns presolves a fresh LP
+    set_option(&mut model, "mip_root_presolve_only", true)?;
+    // on these small models symmetry detection and the primal heuristics cost more than
+    // they find: every model comes with a feasible MIP start
+    set_option(&mut model, "mip_detect_symmetry", false)?;
+    set_option(&mut model, "mip_heuristic_effort", 0.0)?;
     if let Ok(extra) = std::env::var("SMPC_HIGHS_OPTS") {
         for kv in extra.split(',').filter(|s| !s.is_empty()) {
             let (k, v) = kv.split_once('=').unwrap_or((kv, ""));

@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 use smpc_formulations::geometry::facet_normals;
-use smpc_formulations::milp::{build, Agent, FacetStrategy, MilpSettings};
+use smpc_formulations::milp::{build, Agent, Dynamics, FacetStrategy, MilpSettings};
 use smpc_formulations::mpc::{rollout_fleet, MilpController};
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
@@ -31,6 +31,7 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     let nominal = vec![vec![3, 4, 1, 5, 3], vec![2, 2, 3, 4, 0]];
     let unblocked = MilpSettings {
         move_blocks: vec![1; 5],
+        dynamics: Dynamics::Linearised,
         ..Default::default()
     };
     let model = build(&problem, &nominal, &unblocked).expect("model");

@@ -1,0 +1,825 @@
+//! The MILP over enumerated mode sequences ([`Dynamics::Enumerated`]).
+//!
+//! Under move blocking (Remark 3.1's motion policy) a robot has m^blocks mode sequences over
+//! the horizon (216 for the `extended` library and the default `[1, 1, N - 2]` blocks). The
+//! model has one binary lambda_{i,s} per robot i and sequence s, with sum_s lambda_{i,s} = 1;
+//! the per-step mode binaries of `formulation.md` are the sums delta_{i,t,sigma} =
+//! sum_{s : s_t = sigma} lambda_{i,s}. Because every sequence's rollout of (7) is computed
+//! exactly, the predicted position is the linear expression p_{i,t} = sum_s lambda_{i,s}
+//! p_{i,s,t}, exact for a binary lambda: no linearisation, and the cost of a sequence (the
+//! true 2-norm of (10) summed over the horizon, plus the terminal cost-to-go) is a constant
+//! objective coefficient.
+//!
+//! - Obstacles and walls: a sequence's positions are constants, so the disjunction "outside
+//!   at least one facet of the obstacle's polygon" (12)-(13) is decided for every sequence
+//!   when the model is built, and a sequence that breaks it (or the arena box, or the true
+//!   circles along the segments between samples) gets no column. That is the feasible set of
+//!   the big-M rows, without their binaries. With [`FacetStrategy::Fixed`] only the facet
+//!   chosen by (13b) at the last trajectory counts, as in the paper.
+//! - Robot pairs closer than r_prx (15): the positions p_{i,t} are continuous columns tied to
+//!   the lambdas, and the pair's polygon (14) is written with one big-M facet binary per
+//!   facet and step, each with its own tight M from the candidates' extreme positions (or the
+//!   single facet of (14b) with [`FacetStrategy::Fixed`]).
+//! - A robot in no proximal pair keeps only its cheapest feasible sequence: its lambdas
+//!   appear in its own choice row and the objective alone, so every other one is dominated.
+//! - The radius of every polygon is floored at what standing still keeps, so that the
+//!   all-stop sequence always has a column and the model is always feasible (Remark 3.1).
+
+use crate::error::{Error, Result};
+use crate::geometry::facet_normals;
+use crate::geometry::segment_point_distance;
+use crate::lp::{LinearModel, RowKind};
+use crate::milp::{heading_cost_to_go_weight, way_around, FacetStrategy, MilpSettings, PairRows};
+use crate::model::{wrap_angle, Point, Pose};
+use crate::modes::STOP;
+use crate::mpc::CHECK_TOLERANCE_M;
+use crate::problem::{robot_clearance, Clearance, Problem};
+use serde::{Deserialize, Serialize};
+
+/// Per step t, the facets that count and the radius they must clear.
+type StepRules = Vec<(Vec<usize>, f64)>;
+
+/// Most sequences per robot the enumerated model accepts (m^blocks).
+pub const MAX_SEQUENCES: usize = 4096;
+
+/// Every sequence of `modes` modes over the steps of `block_of_step` that keeps one mode per
+/// block, in lexicographic order of the blocks' modes (the all-stop sequence first).
+pub fn blocked_sequences(modes: usize, block_of_step: &[usize]) -> Vec<Vec<usize>> {
+    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    let count = modes.pow(blocks as u32);
+    (0..count)
+        .map(|mut code| {
+            let mut per_block = vec![0; blocks];
+            for b in (0..blocks).rev() {
+                per_block[b] = code % modes;
+                code /= modes;
+            }
+            block_of_step.iter().map(|&b| per_block[b]).collect()
+        })
+        .collect()
+}
+
+/// Number of blocked sequences, or `None` when it passes [`MAX_SEQUENCES`].
+pub fn sequence_count(modes: usize, blocks: usize) -> Option<usize> {
+    let count = (modes as u128).checked_pow(blocks as u32)?;
+    (count <= MAX_SEQUENCES as u128).then_some(count as usize)
+}
+
+/// One robot's candidate: a sequence, its exact rollout and its cost.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// Mode per step.
+    pub sequence: Vec<usize>,
+    /// Poses after each step, model (7).
+    pub poses: Vec<Pose>,
+    /// Stage cost: sum over steps of the true distance to the reference (m).
+    pub stage_cost: f64,
+    /// Terminal cost-to-go (m).
+    pub cost_to_go: f64,
+}
+
+impl Candidate {
+    /// The objective coefficient.
+    pub fn cost(&self) -> f64 {
+        self.stage_cost + self.cost_to_go
+    }
+}
+
+/// A (robot pair, step) whose polygon rows are in the model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairStep {
+    /// Robots i < j.
+    pub robots: (usize, usize),
+    /// Step t (1..=N).
+    pub step: usize,
+    /// Facets kept: (facet index, its binary column, or `None` for a plain row).
+    pub facets: Vec<(usize, Option<usize>)>,
+    /// The radius the facets must clear (m).
+    pub radius_m: f64,
+}
+
+/// The clashing candidates of one proximal robot pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairClashes {
+    /// Robots i < j.
+    pub robots: (usize, usize),
+    /// Per candidate a of robot i, the candidates b of robot j whose positions break the
+    /// pair's polygon at some step.
+    pub of_first: Vec<Vec<usize>>,
+}
+
+/// The enumerated model of one sample, with the maps to read a solution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SequenceModel {
+    /// The model.
+    pub lp: LinearModel,
+    /// Number of robots n.
+    pub robots: usize,
+    /// Horizon N.
+    pub horizon: usize,
+    /// Per robot, the candidates that have a column.
+    pub candidates: Vec<Vec<Candidate>>,
+    /// Per robot, the column of each kept candidate.
+    pub columns: Vec<Vec<usize>>,
+    /// Per robot and step, the (x, y) columns of its position, for robots in a proximal pair.
+    pub position_columns: Vec<Option<Vec<[usize; 2]>>>,
+    /// The pair polygons in the model.
+    pub pair_steps: Vec<PairStep>,
+    /// Sequences enumerated per robot.
+    pub enumerated: usize,
+    /// Sequences removed by obstacles, walls or the fixed facets (summed over robots).
+    pub removed: usize,
+    /// Sequences dropped as dominated (robots in no proximal pair) or off the shortlist.
+    pub dominated: usize,
+    /// Clashing candidate pairs (written as conflict rows with [`PairRows::Conflicts`]).
+    pub conflicts: usize,
+    /// Which candidates of each proximal pair clash.
+    pub clashes: Vec<PairClashes>,
+    /// A feasible value for every column: the MIP start.
+    pub start: Vec<f64>,
+    /// True when the start is every robot's cheapest candidate: it attains the bound of the
+    /// relaxation without the pair rows, so it is optimal and no solver is needed.
+    pub bound_attained: bool,
+    /// The margin in force (m).
+    pub margin_m: f64,
+    /// Facets of the polygons, n_pol.
+    pub n_pol: usize,
+}
+
+impl SequenceModel {
+    /// Number of sequence binaries.
+    pub fn sequence_binaries(&self) -> usize {
+        self.columns.iter().map(Vec::len).sum()
+    }
+
+    /// The chosen candidate of each robot: its largest lambda.
+    pub fn chosen(&self, x: &[f64]) -> Vec<usize> {
+        self.columns
+            .iter()
+            .map(|cols| {
+                (0..cols.len())
+                    .max_by(|&a, &b| x[cols[a]].total_cmp(&x[cols[b]]))
+                    .unwrap_or(0)
+            })
+            .collect()
+    }
+
+    /// The mode sequences of a solution.
+    pub fn sequences(&self, x: &[f64]) -> Vec<Vec<usize>> {
+        self.chosen(x)
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| self.candidates[i][c].sequence.clone())
+            .collect()
+    }
+
+    /// Column values for one candidate per robot: lambdas, positions and, per pair step,
+    /// the binary of the facet with the largest clearance.
+    pub fn assignment(&self, chosen: &[usize]) -> Vec<f64> {
+        let mut x = vec![0.0; self.lp.columns.len()];
+        for (i, &c) in chosen.iter().enumerate() {
+            x[self.columns[i][c]] = 1.0;
+            if let Some(cols) = &self.position_columns[i] {
+                for (t, xy) in cols.iter().enumerate() {
+                    let p = self.candidates[i][c].poses[t];
+                    x[xy[0]] = p.x_m;
+                    x[xy[1]] = p.y_m;
+                }
+            }
+        }
+        let normals = facet_normals(self.n_pol);
+        for ps in &self.pair_steps {
+            let (i, j) = ps.robots;
+            let pi = self.candidates[i][chosen[i]].poses[ps.step - 1];
+            let pj = self.candidates[j][chosen[j]].poses[ps.step - 1];
+            let d = [pi.x_m - pj.x_m, pi.y_m - pj.y_m];
+            let best = ps
+                .facets
+                .iter()
+                .filter_map(|&(k, z)| z.map(|z| (z, normals[k][0] * d[0] + normals[k][1] * d[1])))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((z, _)) = best {
+                x[z] = 1.0;
+            }
+        }
+        x
+    }
+}
+
+/// Builds the enumerated MILP for one sample. `previous` is the last plan shifted by one
+/// sample (the fixed facets are chosen on its rollout, and it is the first MIP start tried).
+pub fn build_enumerated(
+    problem: &Problem<'_>,
+    previous: Option<&[Vec<usize>]>,
+    settings: &MilpSettings,
+) -> Result<SequenceModel> {
+    settings.validate_for(problem.scene)?;
+    problem.validate()?;
+    let scene = problem.scene;
+    let n = problem.robots();
+    let horizon = settings.horizon;
+    let m = scene.modes.len();
+    let block_of_step = settings.block_of_step();
+    if let Some(prev) = previous {
+        if prev.len() != n
+            || prev
+                .iter()
+                .any(|s| s.len() != horizon || s.iter().any(|&k| k >= m))
+        {
+            return Err(Error::invalid(
+                "last_trajectory",
+                format!("needs {n} sequences of {horizon} mode indices below {m}"),
+            ));
+        }
+    }
+    let sequences = blocked_sequences(m, &block_of_step);
+    let r = scene.robot.radius_m;
+    let dt = scene.sample_time_s;
+    let iw = scene.robot.inter_wheel_m;
+    let v_max = scene.modes.max_speed_mps(iw);
+    let w_max = scene.modes.max_turn_radps(iw);
+    let margin = settings.margin_for(dt, v_max);
+    let normals = facet_normals(settings.n_pol);
+    let dot = |h: &[f64; 2], a: &Point, b: &Point| h[0] * (a.x_m - b.x_m) + h[1] * (a.y_m - b.y_m);
+    let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+    let previous_rollouts: Option<Vec<Vec<Pose>>> = previous.map(|prev| {
+        prev.iter()
+            .zip(problem.poses)
+            .map(|(s, p)| scene.modes.rollout(p, s, iw, dt))
+            .collect()
+    });
+    // where the fixed facets are chosen: the last trajectory, else standing still
+    let nominal = |i: usize, t: usize| -> Point {
+        previous_rollouts
+            .as_ref()
+            .map_or(now[i], |r| r[i][t].point())
+    };
+    let inflate = r + margin;
+
+    // per mode: (T v, T omega, cos T omega, sin T omega), so that rollouts need no trigonometry
+    let steps: Vec<[f64; 4]> = scene
+        .modes
+        .unicycles(iw)
+        .iter()
+        .map(|u| {
+            let turn = dt * u.omega_radps;
+            [dt * u.v_mps, turn, turn.cos(), turn.sin()]
+        })
+        .collect();
+    let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(n);
+    let mut removed = 0;
+    for i in 0..n {
+        let pose = problem.poses[i];
+        let rf = problem.references[i];
+        let standing = robot_clearance(scene, &now, i);
+        let proximal: Vec<usize> = (0..scene.obstacles.len())
+            .filter(|&j| {
+                now[i].distance(&scene.obstacles[j].centre()) < settings.proximity_radius_m
+            })
+            .collect();
+        // per proximal obstacle and step: the facets that count and the floored radius
+        let obstacle_rules: Vec<(usize, StepRules)> = proximal
+            .iter()
+            .map(|&j| {
+                let o = &scene.obstacles[j];
+                let c = o.centre();
+                let radius = r + o.radius_m + margin;
+                let rules = (0..horizon)
+                    .map(|t| match settings.facets {
+                        FacetStrategy::Disjunctive => {
+                            let best_now = normals
+                                .iter()
+                                .map(|h| dot(h, &now[i], &c))
+                                .fold(f64::NEG_INFINITY, f64::max);
+                            ((0..normals.len()).collect(), radius.min(best_now))
+                        }
+                        FacetStrategy::Fixed => {
+                            let p = nominal(i, t);
+                            let k = (0..normals.len())
+                                .max_by(|&a, &b| {
+                                    dot(&normals[a], &p, &c).total_cmp(&dot(&normals[b], &p, &c))
+                                })
+                                .unwrap_or(0);
+                            (vec![k], radius.min(dot(&normals[k], &now[i], &c)))
+                        }
+                    })
+                    .collect();
+                (j, rules)
+            })
+            .collect();
+        // the way to the reference goes round the obstacles and the other robots as they
+        // stand (a robot is a circle of radius r: inflated by r + margin it keeps 2 r + margin)
+        let around: Vec<crate::geometry::Circle> = (0..n)
+            .filter(|&j| j != i)
+            .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, r))
+            .collect();
+        let mut kept = Vec::new();
+        for seq in &sequences {
+            let poses = fast_rollout(&pose, seq, &steps, dt);
+            let polygon_ok = obstacle_rules.iter().all(|(j, rules)| {
+                let c = scene.obstacles[*j].centre();
+                poses.iter().zip(rules).all(|(p, (facets, radius))| {
+                    let q = p.point();
+                    facets.iter().any(|&k| dot(&normals[k], &q, &c) >= *radius)
+                })
+            });
+            if !polygon_ok || !keeps_obstacles_and_walls(problem, i, &poses, &standing) {
+                removed += 1;
+                continue;
+            }
+            let stage_cost: f64 = poses.iter().map(|p| p.point().distance(&rf)).sum();
+            let end = poses.last().copied().unwrap_or(pose);
+            let cost_to_go =
+                cost_to_go(problem, settings, &end, &rf, &around, inflate, v_max, w_max);
+            kept.push(Candidate {
+                sequence: seq.clone(),
+                poses,
+                stage_cost,
+                cost_to_go,
+            });
+        }
+        candidates.push(kept);
+    }
+
+    // proximal robot pairs
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .flat_map(|i| ((i + 1)..n).map(move |j| (i, j)))
+        .filter(|&(i, j)| now[i].distance(&now[j]) < settings.proximity_radius_m)
+        .collect();
+    let mut paired = vec![false; n];
+    for &(i, j) in &pairs {
+        paired[i] = true;
+        paired[j] = true;
+    }
+    let mut dominated = 0;
+    let stop = vec![STOP; horizon];
+    for i in 0..n {
+        let before = candidates[i].len();
+        let limit = if paired[i] {
+            settings.candidates_per_robot
+        } else {
+            1
+        };
+        if before > limit {
+            let previous_seq = previous.map(|p| p[i].as_slice());
+            candidates[i] = shortlist(
+                std::mem::take(&mut candidates[i]),
+                limit,
+                &stop,
+                previous_seq,
+            );
+            dominated += before - candidates[i].len();
+        }
+    }
+
+    let mut lp = LinearModel::default();
+    let columns: Vec<Vec<usize>> = candidates
+        .iter()
+        .map(|cands| {
+            cands
+                .iter()
+                .map(|c| lp.add_column(0.0, 1.0, true, c.cost()))
+                .collect()
+        })
+        .collect();
+    for cols in &columns {
+        lp.add_row(
+            RowKind::ModeChoice,
+            cols.iter().map(|&c| (c, 1.0)).collect(),
+            1.0,
+            1.0,
+        );
+    }
+    let mut position_columns: Vec<Option<Vec<[usize; 2]>>> = vec![None; n];
+    let mut pair_steps = Vec::new();
+    let mut conflicts = 0;
+    let pair_radius = 2.0 * r + margin;
+    // per pair, per candidate a of robot i, the candidates b of robot j it clashes with
+    let mut clashes: Vec<PairClashes> = Vec::with_capacity(pairs.len());
+    for &(i, j) in &pairs {
+        // per step, the facets that count and the floored radius
+        let rules: StepRules = (0..horizon)
+            .map(|t| match settings.facets {
+                FacetStrategy::Disjunctive => {
+                    let best_now = normals
+                        .iter()
+                        .map(|h| dot(h, &now[i], &now[j]))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    ((0..normals.len()).collect(), pair_radius.min(best_now))
+                }
+                FacetStrategy::Fixed => {
+                    let (pi, pj) = (nominal(i, t), nominal(j, t));
+                    let k = (0..normals.len())
+                        .max_by(|&a, &b| {
+                            dot(&normals[a], &pi, &pj).total_cmp(&dot(&normals[b], &pi, &pj))
+                        })
+                        .unwrap_or(0);
+                    (vec![k], pair_radius.min(dot(&normals[k], &now[i], &now[j])))
+                }
+            })
+            .collect();
+        let of_first: Vec<Vec<usize>> = candidates[i]
+            .iter()
+            .map(|ca| {
+                (0..candidates[j].len())
+                    .filter(|&b| {
+                        let cb = &candidates[j][b];
+                        ca.poses.iter().zip(&cb.poses).zip(&rules).any(
+                            |((pa, pb), (facets, radius))| {
+                                let (qa, qb) = (pa.point(), pb.point());
+                                !facets
+                                    .iter()
+                                    .any(|&k| dot(&normals[k], &qa, &qb) >= *radius)
+                            },
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        conflicts += of_first.iter().map(Vec::len).sum::<usize>();
+        clashes.push(PairClashes {
+            robots: (i, j),
+            of_first,
+        });
+    }
+    match settings.pair_rows {
+        PairRows::Conflicts => {
+            for pc in &clashes {
+                let (i, j) = pc.robots;
+                for (a, bs) in pc.of_first.iter().enumerate() {
+                    if !bs.is_empty() {
+                        let mut terms = vec![(columns[i][a], 1.0)];
+                        terms.extend(bs.iter().map(|&b| (columns[j][b], 1.0)));
+                        lp.add_row(RowKind::RobotPair, terms, f64::NEG_INFINITY, 1.0);
+                    }
+                }
+            }
+        }
+        PairRows::Facets => {
+            // positions of paired robots: p_{i,t} - sum_s lambda_{i,s} p_{i,s,t} = 0
+            for i in (0..n).filter(|&i| paired[i]) {
+                let mut cols = Vec::with_capacity(horizon);
+                for t in 0..horizon {
+                    let mut xy = [0; 2];
+                    for (axis, slot) in xy.iter_mut().enumerate() {
+                        let coord = |c: &Candidate| {
+                            if axis == 0 {
+                                c.poses[t].x_m
+                            } else {
+                                c.poses[t].y_m
+                            }
+                        };
+                        let lo = candidates[i]
+                            .iter()
+                            .map(coord)
+                            .fold(f64::INFINITY, f64::min);
+                        let hi = candidates[i]
+                            .iter()
+                            .map(coord)
+                            .fold(f64::NEG_INFINITY, f64::max);
+                        let col = lp.add_column(lo, hi, false, 0.0);
+                        let mut terms = vec![(col, 1.0)];
+                        terms.extend(
+                            candidates[i]
+                                .iter()
+                                .zip(&columns[i])
+                                .map(|(c, &l)| (l, -coord(c))),
+                        );
+                        lp.add_row(RowKind::RobotPair, terms, 0.0, 0.0);
+                        *slot = col;
+                    }
+                    cols.push(xy);
+                }
+                position_columns[i] = Some(cols);
+            }
+            for &(i, j) in &pairs {
+                let (Some(ci), Some(cj)) = (&position_columns[i], &position_columns[j]) else {
+                    continue;
+                };
+                let radius = pair_radius;
+                for t in 0..horizon {
+                    // extreme values of h . (p_i - p_j) over the candidates
+                    let range = |h: &[f64; 2]| {
+                        let proj = |c: &Candidate| h[0] * c.poses[t].x_m + h[1] * c.poses[t].y_m;
+                        let (ilo, ihi) = extremes(candidates[i].iter().map(proj));
+                        let (jlo, jhi) = extremes(candidates[j].iter().map(proj));
+                        (ilo - jhi, ihi - jlo)
+                    };
+                    let best_now = normals
+                        .iter()
+                        .map(|h| dot(h, &now[i], &now[j]))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    let (facets, r_eff) = match settings.facets {
+                        FacetStrategy::Disjunctive => {
+                            let r_eff = radius.min(best_now);
+                            if normals.iter().any(|h| range(h).0 >= r_eff) {
+                                continue; // one facet holds for every pair of candidates
+                            }
+                            let f: Vec<usize> = (0..normals.len())
+                                .filter(|&k| range(&normals[k]).1 >= r_eff)
+                                .collect();
+                            (f, r_eff)
+                        }
+                        FacetStrategy::Fixed => {
+                            let (pi, pj) = (nominal(i, t), nominal(j, t));
+                            let k = (0..normals.len())
+                                .max_by(|&a, &b| {
+                                    dot(&normals[a], &pi, &pj).total_cmp(&dot(
+                                        &normals[b],
+                                        &pi,
+                                        &pj,
+                                    ))
+                                })
+                                .unwrap_or(0);
+                            let r_eff = radius.min(dot(&normals[k], &now[i], &now[j]));
+                            if range(&normals[k]).0 >= r_eff {
+                                continue;
+                            }
+                            (vec![k], r_eff)
+                        }
+                    };
+                    let single = facets.len() == 1;
+                    let mut kept = Vec::new();
+                    let mut binaries = Vec::new();
+                    for &k in &facets {
+                        let h = normals[k];
+                        let terms = vec![
+                            (ci[t][0], h[0]),
+                            (ci[t][1], h[1]),
+                            (cj[t][0], -h[0]),
+                            (cj[t][1], -h[1]),
+                        ];
+                        if single {
+                            lp.add_row(RowKind::RobotPair, terms, r_eff, f64::INFINITY);
+                            kept.push((k, None));
+                        } else {
+                            // h . d >= r_eff - M (1 - z), M = r_eff - (smallest h . d)
+                            let big_m = r_eff - range(&h).0;
+                            let z = lp.add_binary();
+                            binaries.push((z, 1.0));
+                            let mut terms = terms;
+                            terms.push((z, -big_m));
+                            lp.add_row(RowKind::RobotPair, terms, r_eff - big_m, f64::INFINITY);
+                            kept.push((k, Some(z)));
+                        }
+                    }
+                    if !single {
+                        lp.add_row(RowKind::Disjunction, binaries, 1.0, f64::INFINITY);
+                    }
+                    pair_steps.push(PairStep {
+                        robots: (i, j),
+                        step: t + 1,
+                        facets: kept,
+                        radius_m: r_eff,
+                    });
+                }
+            }
+        }
+    }
+    let mut model = SequenceModel {
+        lp,
+        robots: n,
+        horizon,
+        candidates,
+        columns,
+        position_columns,
+        pair_steps,
+        enumerated: sequences.len(),
+        conflicts,
+        clashes,
+        removed,
+        dominated,
+        start: Vec::new(),
+        bound_attained: false,
+        margin_m: margin,
+        n_pol: settings.n_pol,
+    };
+    (model.start, model.bound_attained) = start_values(&model, previous);
+    Ok(model)
+}
+
+/// The MIP start: the cheapest candidate of every robot when that is feasible (then it is the
+/// optimum), else the shifted previous plan, else all-stop (always feasible).
+fn start_values(model: &SequenceModel, previous: Option<&[Vec<usize>]>) -> (Vec<f64>, bool) {
+    let cheapest: Vec<usize> = model
+        .candidates
+        .iter()
+        .map(|c| {
+            (0..c.len())
+                .min_by(|&a, &b| c[a].cost().total_cmp(&c[b].cost()))
+                .unwrap_or(0)
+        })
+        .collect();
+    let find = |i: usize, seq: &[usize]| model.candidates[i].iter().position(|c| c.sequence == seq);
+    let previous_choice: Option<Vec<usize>> =
+        previous.and_then(|p| p.iter().enumerate().map(|(i, s)| find(i, s)).collect());
+    let stop: Option<Vec<usize>> = (0..model.robots)
+        .map(|i| {
+            if model.candidates[i].len() == 1 {
+                Some(0)
+            } else {
+                find(i, &vec![STOP; model.horizon])
+            }
+        })
+        .collect();
+    let repaired = prioritised(model, &cheapest);
+    for (k, choice) in [Some(cheapest), repaired, previous_choice, stop]
+        .into_iter()
+        .enumerate()
+    {
+        let Some(choice) = choice else { continue };
+        let x = model.assignment(&choice);
+        if model.lp.max_violation(&x) <= 1e-9 {
+            return (x, k == 0);
+        }
+    }
+    (model.assignment(&vec![0; model.robots]), false)
+}
+
+/// The rollout of (7), the heading's cosine and sine carried by rotation.
+fn fast_rollout(start: &Pose, sequence: &[usize], steps: &[[f64; 4]], _dt: f64) -> Vec<Pose> {
+    let (mut x, mut y, mut th) = (start.x_m, start.y_m, start.theta_rad);
+    let (mut s, mut c) = th.sin_cos();
+    sequence
+        .iter()
+        .map(|&k| {
+            let [dv, dth, cw, sw] = steps[k];
+            x += dv * c;
+            y += dv * s;
+            th += dth;
+            (c, s) = (c * cw - s * sw, s * cw + c * sw);
+            Pose::new(x, y, th)
+        })
+        .collect()
+}
+
+/// The `limit` cheapest candidates, and for a robot in a pair (`limit` > 1) also the cheapest
+/// of every first mode (so that every way of starting stays open), all-stop and the shifted
+/// previous plan. In cost order.
+fn shortlist(
+    mut candidates: Vec<Candidate>,
+    limit: usize,
+    stop: &[usize],
+    previous: Option<&[usize]>,
+) -> Vec<Candidate> {
+    if limit <= 1 {
+        let best = (0..candidates.len())
+            .min_by(|&a, &b| candidates[a].cost().total_cmp(&candidates[b].cost()))
+            .unwrap_or(0);
+        candidates.swap(0, best);
+        candidates.truncate(1);
+        return candidates;
+    }
+    candidates.sort_unstable_by(|a, b| a.cost().total_cmp(&b.cost()));
+    let mut first_modes_seen = std::collections::HashSet::new();
+    let mut keep = Vec::with_capacity(limit + 8);
+    for (k, c) in candidates.into_iter().enumerate() {
+        let first = c.sequence.first().copied();
+        let new_first_mode = first_modes_seen.insert(first);
+        let wanted = k < limit
+            || new_first_mode
+            || c.sequence == stop
+            || previous == Some(c.sequence.as_slice());
+        if wanted {
+            keep.push(c);
+        }
+    }
+    keep
+}
+
+/// True when candidate `a` of robot `i` clashes with no robot's choice in `choice`
+/// (robots marked `None` are not placed yet).
+fn compatible(model: &SequenceModel, choice: &[Option<usize>], i: usize, a: usize) -> bool {
+    model.clashes.iter().all(|pc| {
+        let (p, q) = pc.robots;
+        if p == i {
+            choice[q].is_none_or(|b| !pc.of_first[a].contains(&b))
+        } else if q == i {
+            choice[p].is_none_or(|b| !pc.of_first[b].contains(&a))
+        } else {
+            true
+        }
+    })
+}
+
+/// Prioritised planning: robots in order of how much they lose by giving way (the gap
+/// between their two cheapest candidates, largest first) each take their cheapest candidate
+/// compatible with those placed before. A feasible MIP start, usually within a few percent
+/// of the optimum; `None` when some robot finds nothing compatible.
+fn prioritised(model: &SequenceModel, cheapest: &[usize]) -> Option<Vec<usize>> {
+    let n = model.robots;
+    let by_cost: Vec<Vec<usize>> = model
+        .candidates
+        .iter()
+        .map(|c| {
+            let mut idx: Vec<usize> = (0..c.len()).collect();
+            idx.sort_unstable_by(|&a, &b| c[a].cost().total_cmp(&c[b].cost()));
+            idx
+        })
+        .collect();
+    let regret = |i: usize| -> f64 {
+        let c = &model.candidates[i];
+        match by_cost[i].as_slice() {
+            [a, b, ..] => c[*b].cost() - c[*a].cost(),
+            _ => f64::INFINITY,
+        }
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| regret(b).total_cmp(&regret(a)));
+    let mut choice: Vec<Option<usize>> = vec![None; n];
+    for &i in &order {
+        let first_fit = by_cost[i]
+            .iter()
+            .copied()
+            .find(|&a| compatible(model, &choice, i, a))?;
+        choice[i] = Some(first_fit);
+    }
+    let choice: Vec<usize> = choice.into_iter().map(|c| c.unwrap_or(0)).collect();
+    (choice != cheapest).then_some(choice)
+}
+
+fn extremes(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    })
+}
+
+/// True when robot `i` moving along `poses` keeps the exact check's clearances from the
+/// obstacles' true circles (on the segments between samples) and the walls.
+fn keeps_obstacles_and_walls(
+    problem: &Problem<'_>,
+    i: usize,
+    poses: &[Pose],
+    standing: &Clearance,
+) -> bool {
+    let scene = problem.scene;
+    let r = scene.robot.radius_m;
+    let need_obstacle = CHECK_TOLERANCE_M.min(standing.obstacle_m);
+    let need_wall = 0.0f64.min(standing.arena_m);
+    let start = problem.poses[i].point();
+    let reach = poses
+        .iter()
+        .map(|p| p.point().distance(&start))
+        .fold(0.0, f64::max);
+    let near: Vec<&crate::geometry::Circle> = scene
+        .obstacles
+        .iter()
+        .filter(|o| start.distance(&o.centre()) - r - o.radius_m - reach < need_obstacle)
+        .collect();
+    let mut prev = start;
+    for p in poses {
+        let q = p.point();
+        if scene.arena.clearance(&q, r) < need_wall {
+            return false;
+        }
+        if near.iter().any(|o| {
+            segment_point_distance(&prev, &q, &o.centre()) - r - o.radius_m < need_obstacle
+        }) {
+            return false;
+        }
+        prev = q;
+    }
+    true
+}
+
+/// The cost-to-go of a candidate ending at `end`: the sum of the distances still to come if
+/// the robot turned on the spot to the bearing of the way round the obstacles and then drove
+/// it at full speed, L |dtheta| / (omega_max T) + L^2 / (2 v_max T), scaled by
+/// `terminal_heading_scale` and `terminal_distance_scale` (0 and 0: the paper's cost (10)).
+#[allow(clippy::too_many_arguments)]
+fn cost_to_go(
+    problem: &Problem<'_>,
+    settings: &MilpSettings,
+    end: &Pose,
+    reference: &Point,
+    around: &[crate::geometry::Circle],
+    inflate_m: f64,
+    v_max: f64,
+    w_max: f64,
+) -> f64 {
+    let (a, b) = (
+        settings.terminal_distance_scale,
+        settings.terminal_heading_scale,
+    );
+    if a <= 0.0 && b <= 0.0 {
+        return 0.0;
+    }
+    let dt = problem.scene.sample_time_s;
+    let p = end.point();
+    let (length, bearing) = way_around(
+        &p,
+        reference,
+        &problem.scene.obstacles,
+        around,
+        inflate_m,
+        settings.n_pol,
+    );
+    let turn = wrap_angle(bearing - end.theta_rad).abs();
+    let heading = heading_cost_to_go_weight(b, length, w_max, dt) * turn;
+    let distance = if v_max > 0.0 {
+        a * length * length / (2.0 * v_max * dt)
+    } else {
+        0.0
+    };
+    heading + distance
+}

@@ -1,0 +1,250 @@
+//! The enumerated-sequence MILP (the default dynamics) through the crate's public API.
+
+use smpc_formulations::enumerated::{blocked_sequences, build_enumerated, SequenceModel};
+use smpc_formulations::geometry::facet_normals;
+use smpc_formulations::milp::{FacetStrategy, MilpSettings, PairRows};
+use smpc_formulations::mpc::MilpController;
+use smpc_formulations::prelude::*;
+use smpc_formulations::problem::robot_clearance;
+use smpc_formulations::solve::{solve_highs, SolverOptions};
+
+fn scene(obstacles: Vec<Circle>) -> Scene {
+    let robot = RobotParams::default();
+    Scene {
+        robot,
+        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+        sample_time_s: 0.033,
+        arena: Arena::default(),
+        obstacles,
+    }
+}
+
+fn solve_exactly(model: &SequenceModel) -> (Vec<f64>, f64) {
+    let out = solve_highs(
+        &model.lp,
+        &SolverOptions {
+            threads: 1,
+            time_limit_s: 10.0,
+            mip_rel_gap: 1e-9,
+            presolve: false,
+        },
+        Some(&model.start),
+    )
+    .expect("solve");
+    let x = out.values.expect("a solution");
+    let objective = out.objective.expect("an objective");
+    (x, objective)
+}
+
+#[test]
+fn sequences_keep_one_mode_per_block_and_start_with_all_stop() {
+    let blocks = [0, 1, 2, 2, 2];
+    let seqs = blocked_sequences(6, &blocks);
+    assert_eq!(seqs.len(), 216);
+    assert_eq!(seqs[0], vec![0; 5]);
+    let unique: std::collections::HashSet<_> = seqs.iter().collect();
+    assert_eq!(unique.len(), 216);
+    assert!(seqs.iter().all(|s| s[2] == s[3] && s[3] == s[4]));
+}
+
+#[test]
+fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
+    let sc = scene(vec![Circle::new(0.0, 0.0, 0.12)]);
+    // close to the obstacle, facing it: some sequences must go
+    let poses = [Pose::new(-0.19, 0.0, 0.0)];
+    let refs = [Point::new(0.6, 0.1)];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let settings = MilpSettings {
+        candidates_per_robot: 4096,
+        ..Default::default()
+    };
+    let model = build_enumerated(&problem, None, &settings).expect("model");
+    assert!(model.removed > 0, "driving straight on hits the obstacle");
+    // a lone robot keeps its cheapest candidate only: every other one is dominated
+    assert_eq!(model.candidates[0].len(), 1);
+    assert_eq!(model.dominated + model.removed + 1, 216);
+    // with a second robot close by, both keep their whole (feasible) lists
+    let poses = [Pose::new(-0.19, 0.0, 0.0), Pose::new(-0.19, 0.2, 0.0)];
+    let refs = [Point::new(0.6, 0.1), Point::new(0.6, 0.3)];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let model = build_enumerated(&problem, None, &settings).expect("model");
+    let normals = facet_normals(settings.n_pol);
+    let r = sc.robot.radius_m;
+    let margin = model.margin_m;
+    for (i, cands) in model.candidates.iter().enumerate() {
+        assert!(
+            cands.iter().any(|c| c.sequence == vec![0; 5]),
+            "all-stop kept"
+        );
+        for c in cands {
+            let exact = sc.modes.rollout(
+                &poses[i],
+                &c.sequence,
+                sc.robot.inter_wheel_m,
+                sc.sample_time_s,
+            );
+            let mut stage = 0.0;
+            for (p, q) in c.poses.iter().zip(&exact) {
+                assert!((p.x_m - q.x_m).abs() < 1e-12 && (p.y_m - q.y_m).abs() < 1e-12);
+                assert!((p.theta_rad - q.theta_rad).abs() < 1e-12);
+                stage += q.point().distance(&refs[i]);
+                // outside at least one facet of the obstacle's polygon (floored at now)
+                let o = sc.obstacles[0];
+                let now_best = normals
+                    .iter()
+                    .map(|h| h[0] * (poses[i].x_m - o.x_m) + h[1] * (poses[i].y_m - o.y_m))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let radius = (r + o.radius_m + margin).min(now_best);
+                assert!(normals
+                    .iter()
+                    .any(|h| h[0] * (q.x_m - o.x_m) + h[1] * (q.y_m - o.y_m) >= radius - 1e-12));
+                let mut at = vec![poses[0].point(), poses[1].point()];
+                at[i] = q.point();
+                assert!(robot_clearance(&sc, &at, i).obstacle_m > 0.0);
+            }
+            assert!((stage - c.stage_cost).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn conflict_rows_and_facet_binaries_give_the_same_safe_optimum() {
+    let sc = scene(vec![Circle::new(0.3, 0.25, 0.08)]);
+    // three robots converging on each other, each heading for where another stands
+    let poses = [
+        Pose::new(-0.07, 0.0, 0.0),
+        Pose::new(0.07, 0.0, std::f64::consts::PI),
+        Pose::new(0.0, 0.14, -std::f64::consts::FRAC_PI_2),
+    ];
+    let refs = [
+        Point::new(0.07, 0.0),
+        Point::new(-0.07, 0.0),
+        Point::new(0.0, -0.1),
+    ];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
+        let mut objectives = Vec::new();
+        for pair_rows in [PairRows::Conflicts, PairRows::Facets] {
+            let settings = MilpSettings {
+                facets,
+                pair_rows,
+                ..Default::default()
+            };
+            let model = build_enumerated(&problem, None, &settings).expect("model");
+            assert!(!model.bound_attained, "the cheapest plans collide");
+            assert!(
+                model.lp.max_violation(&model.start) < 1e-9,
+                "the start is feasible"
+            );
+            let (x, objective) = solve_exactly(&model);
+            assert!(model.lp.max_violation(&x) < 1e-6);
+            // the chosen candidates keep every pair outside its polygon at every step
+            let chosen = model.chosen(&x);
+            for pc in &model.clashes {
+                let (i, j) = pc.robots;
+                assert!(
+                    !pc.of_first[chosen[i]].contains(&chosen[j]),
+                    "{facets:?} {pair_rows:?}: robots {i} and {j} clash"
+                );
+            }
+            objectives.push(objective);
+        }
+        assert!(
+            (objectives[0] - objectives[1]).abs() <= 1e-6 * objectives[0].abs().max(1.0),
+            "{facets:?}: {objectives:?}"
+        );
+    }
+}
+
+#[test]
+fn the_bound_shortcut_returns_the_solvers_optimum() {
+    let sc = scene(vec![Circle::new(0.0, 0.0, 0.1)]);
+    let poses = [Pose::new(-0.6, 0.0, 0.3), Pose::new(0.7, 0.4, 2.0)];
+    let refs = [Point::new(-0.2, 0.4), Point::new(0.2, 0.6)];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let model = build_enumerated(&problem, None, &MilpSettings::default()).expect("model");
+    assert!(model.bound_attained);
+    let (_, objective) = solve_exactly(&model);
+    let shortcut = model.lp.objective(&model.start);
+    assert!(
+        (objective - shortcut).abs() < 1e-9,
+        "{objective} vs {shortcut}"
+    );
+    // and the controller reports it as optimal without running the solver
+    let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
+    let plan = mpc.plan(&problem).expect("plan");
+    assert_eq!(plan.report.status, SolveStatus::Optimal);
+    assert_eq!(plan.report.solver_status.as_deref(), Some("bound_attained"));
+    assert_eq!(plan.report.solves, 0);
+}
+
+#[test]
+fn a_robot_facing_away_turns_and_reaches_its_reference() {
+    // the cost-to-go keeps a robot from waiting: it turns round and drives in
+    let sc = scene(vec![]);
+    let mut pose = Pose::new(0.0, 0.0, std::f64::consts::PI);
+    let reference = [Point::new(0.3, 0.1)];
+    let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    let mut reached = None;
+    for k in 0..200 {
+        let plan = mpc
+            .plan(&Problem {
+                scene: &sc,
+                poses: &[pose],
+                references: &reference,
+            })
+            .expect("plan");
+        pose = smpc_formulations::model::euler_step(&pose, &speeds[plan.mode(0)], sc.sample_time_s);
+        if pose.point().distance(&reference[0]) < 0.05 {
+            reached = Some(k);
+            break;
+        }
+    }
+    let k = reached.expect("reached within 200 samples");
+    // 1.65 s of turning and 1.3 s of driving at most: about 90 samples
+    assert!(k < 120, "took {k} samples");
+}
+
+#[test]
+fn too_many_sequences_or_no_candidates_name_the_field() {
+    let sc = scene(vec![]);
+    let poses = [Pose::new(0.0, 0.0, 0.0)];
+    let refs = [Point::new(0.5, 0.0)];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let unblocked = MilpSettings {
+        move_blocks: vec![1; 5],
+        ..Default::default()
+    };
+    let err = build_enumerated(&problem, None, &unblocked).unwrap_err();
+    assert!(err.to_string().contains("settings.move_blocks"), "{err}");
+    let none = MilpSettings {
+        candidates_per_robot: 0,
+        ..Default::default()
+    };
+    let err = MilpController::new(none).unwrap_err();
+    assert!(
+        err.to_string().contains("settings.candidates_per_robot"),
+        "{err}"
+    );
+}
