@@ -240,6 +240,8 @@ pub fn build_enumerated(
     let w_max = scene.modes.max_turn_radps(iw);
     let margin = settings.margin_for(dt, v_max);
     let normals = facet_normals(settings.n_pol);
+    // the true circles stand in for the disjunction over their polygons (see `exact_circles`)
+    let circles = settings.exact_circles && settings.facets == FacetStrategy::Disjunctive;
     let dot = |h: &[f64; 2], a: &Point, b: &Point| h[0] * (a.x_m - b.x_m) + h[1] * (a.y_m - b.y_m);
     let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
     let previous_rollouts: Option<Vec<Vec<Pose>>> = previous.map(|prev| {
@@ -316,13 +318,22 @@ pub fn build_enumerated(
         let mut kept = Vec::new();
         for seq in &sequences {
             let poses = fast_rollout(&pose, seq, &steps, dt);
-            let polygon_ok = obstacle_rules.iter().all(|(j, rules)| {
-                let c = scene.obstacles[*j].centre();
-                poses.iter().zip(rules).all(|(p, (facets, radius))| {
-                    let q = p.point();
-                    facets.iter().any(|&k| dot(&normals[k], &q, &c) >= *radius)
+            let polygon_ok = if circles {
+                proximal.iter().all(|&j| {
+                    let o = &scene.obstacles[j];
+                    let c = o.centre();
+                    let radius = (r + o.radius_m + margin).min(now[i].distance(&c));
+                    poses.iter().all(|p| p.point().distance(&c) >= radius)
                 })
-            });
+            } else {
+                obstacle_rules.iter().all(|(j, rules)| {
+                    let c = scene.obstacles[*j].centre();
+                    poses.iter().zip(rules).all(|(p, (facets, radius))| {
+                        let q = p.point();
+                        facets.iter().any(|&k| dot(&normals[k], &q, &c) >= *radius)
+                    })
+                })
+            };
             if !polygon_ok || !keeps_obstacles_and_walls(problem, i, &poses, &standing) {
                 removed += 1;
                 continue;
@@ -424,6 +435,14 @@ pub fn build_enumerated(
                 (0..candidates[j].len())
                     .filter(|&b| {
                         let cb = &candidates[j][b];
+                        if circles {
+                            let radius = pair_radius.min(now[i].distance(&now[j]));
+                            return ca
+                                .poses
+                                .iter()
+                                .zip(&cb.poses)
+                                .any(|(pa, pb)| pa.point().distance(&pb.point()) < radius);
+                        }
                         ca.poses.iter().zip(&cb.poses).zip(&rules).any(
                             |((pa, pb), (facets, radius))| {
                                 let (qa, qb) = (pa.point(), pb.point());

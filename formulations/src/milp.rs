@@ -97,6 +97,12 @@ pub struct MilpSettings {
     pub bound_shortcut: bool,
     /// With enumerated dynamics, how robot pairs are written: conflict rows or facet binaries.
     pub pair_rows: PairRows,
+    /// With enumerated dynamics and disjunctive facets, test every candidate against the true
+    /// circles (radius + margin, floored at the present distance) instead of their
+    /// n_pol-gons: a candidate's positions are constants, so the disjunction needs no linear
+    /// rows and its polygon would only keep the robots off the circle's corners. The facet
+    /// binaries of `pair_rows: facets` and the fixed facets always use the polygons.
+    pub exact_circles: bool,
     /// The MILP backend.
     pub solver: crate::solve::SolverKind,
     /// HiGHS threads.
@@ -142,6 +148,7 @@ impl Default for MilpSettings {
             candidates_per_robot: 16,
             bound_shortcut: true,
             pair_rows: PairRows::Conflicts,
+            exact_circles: true,
             solver: crate::solve::SolverKind::Highs,
             threads: 1,
             time_limit_s: 0.01,

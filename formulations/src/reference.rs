@@ -56,6 +56,10 @@ pub struct ReferencePath {
     pub points: Vec<Point>,
     /// For each kept point, its index in the original path.
     pub source_index: Vec<usize>,
+    /// The obstacles grown by the robot radius and the inflation: a straight line from a
+    /// robot to a point is free when it stays outside all of them (the stall rule).
+    #[serde(default)]
+    pub grown_obstacles: Vec<Circle>,
 }
 
 impl ReferencePath {
@@ -86,9 +90,14 @@ impl ReferencePath {
                 "every reference point lies inside an obstacle",
             ));
         }
+        let grown_obstacles = obstacles
+            .iter()
+            .map(|o| Circle::new(o.x_m, o.y_m, o.radius_m + robot_radius_m + inflation_m))
+            .collect();
         Ok(Self {
             points: kept,
             source_index: source,
+            grown_obstacles,
         })
     }
 
@@ -118,11 +127,22 @@ impl ReferencePath {
             .0
     }
 
+    /// True when the straight line from `p` to point `index` clears every grown obstacle.
+    pub fn visible(&self, p: &Point, index: usize) -> bool {
+        let q = &self.points[index % self.points.len()];
+        self.grown_obstacles
+            .iter()
+            .all(|o| crate::geometry::segment_point_distance(p, q, &o.centre()) > o.radius_m)
+    }
+
     /// The index after `index`, wrapping round the closed path.
     pub fn next_index(&self, index: usize) -> usize {
         (index + 1) % self.points.len()
     }
 }
+
+/// The stall rule looks this many points ahead for one in plain sight.
+pub const STALL_LOOKAHEAD: usize = 5;
 
 /// How a tracker's index last moved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -192,8 +212,16 @@ impl ReferenceTracker {
             self.samples_without_progress += 1;
         }
         if settings.stall_samples > 0 && self.samples_without_progress >= settings.stall_samples {
-            self.move_on(path);
-            self.skipped += 1;
+            // on to the first of the next points the robot sees in a straight line (a
+            // reference behind an obstacle is what stalls a short-horizon tracker), else
+            // simply the next one
+            let ahead = (1..=STALL_LOOKAHEAD.min(path.len().saturating_sub(1)))
+                .find(|&k| path.visible(p, self.index + k))
+                .unwrap_or(1);
+            for _ in 0..ahead {
+                self.move_on(path);
+                self.skipped += 1;
+            }
             return Advance::Skipped;
         }
         Advance::Held

@@ -60,6 +60,7 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
     };
     let settings = MilpSettings {
         candidates_per_robot: 4096,
+        exact_circles: false,
         ..Default::default()
     };
     let model = build_enumerated(&problem, None, &settings).expect("model");
@@ -113,6 +114,29 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
             assert!((stage - c.stage_cost).abs() < 1e-9);
         }
     }
+    // with the true circles (the default) every kept candidate clears the circle grown by
+    // the margin, and no fewer candidates are kept than with the polygons round them
+    let circles = MilpSettings {
+        exact_circles: true,
+        ..settings.clone()
+    };
+    let round = build_enumerated(&problem, None, &circles).expect("model");
+    assert!(
+        round.removed <= model.removed,
+        "{} vs {}",
+        round.removed,
+        model.removed
+    );
+    let o = sc.obstacles[0];
+    for (i, cands) in round.candidates.iter().enumerate() {
+        let floor = (r + o.radius_m + margin).min(poses[i].point().distance(&o.centre()));
+        for c in cands {
+            assert!(c
+                .poses
+                .iter()
+                .all(|q| q.point().distance(&o.centre()) >= floor - 1e-12));
+        }
+    }
 }
 
 #[test]
@@ -137,9 +161,11 @@ fn conflict_rows_and_facet_binaries_give_the_same_safe_optimum() {
     for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
         let mut objectives = Vec::new();
         for pair_rows in [PairRows::Conflicts, PairRows::Facets] {
+            // facet binaries always use the polygons: compare like with like
             let settings = MilpSettings {
                 facets,
                 pair_rows,
+                exact_circles: false,
                 ..Default::default()
             };
             let model = build_enumerated(&problem, None, &settings).expect("model");
