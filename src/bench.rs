@@ -37,6 +37,70 @@ pub struct BenchArgs {
     /// Also write the figures as JSON here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Seconds of the platform jitter probe run after the tables (0: none).
+    #[arg(long, default_value_t = 10.0)]
+    pub jitter_s: f64,
+}
+
+/// How long the same fixed piece of arithmetic takes, chunk after chunk, on this machine:
+/// what the platform itself adds to any call's time (pre-emption, steal time, page faults).
+#[derive(Debug, Clone, Serialize)]
+pub struct Jitter {
+    /// Chunks run.
+    pub chunks: usize,
+    /// Median chunk time (ms).
+    pub p50_ms: f64,
+    /// 99th percentile (ms).
+    pub p99_ms: f64,
+    /// 99.9th percentile (ms).
+    pub p999_ms: f64,
+    /// Longest chunk (ms).
+    pub max_ms: f64,
+    /// Chunks that took more than the median + 2 ms.
+    pub over_2ms: usize,
+}
+
+/// Runs chunks of about 0.3 ms of arithmetic for `seconds` and times each one.
+pub fn platform_jitter(seconds: f64) -> Jitter {
+    use std::hint::black_box;
+    use std::time::Instant;
+    let work = |n: u64| {
+        let mut x = 1.0f64;
+        for k in 0..n {
+            x = black_box(x * 1.000_000_1 + (k as f64) * 1e-12);
+        }
+        x
+    };
+    // calibrate to ~0.3 ms a chunk
+    let mut n = 10_000u64;
+    loop {
+        let t = Instant::now();
+        black_box(work(n));
+        let dt = t.elapsed().as_secs_f64();
+        if dt > 2e-4 || n > 1 << 30 {
+            n = ((n as f64) * 3e-4 / dt.max(1e-9)) as u64;
+            break;
+        }
+        n *= 4;
+    }
+    let start = Instant::now();
+    let mut times = Vec::new();
+    while start.elapsed().as_secs_f64() < seconds {
+        let t = Instant::now();
+        black_box(work(n));
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(f64::total_cmp);
+    let at = |q: f64| times[((times.len() - 1) as f64 * q).round() as usize];
+    let p50 = at(0.5);
+    Jitter {
+        chunks: times.len(),
+        p50_ms: p50,
+        p99_ms: at(0.99),
+        p999_ms: at(0.999),
+        max_ms: at(1.0),
+        over_2ms: times.iter().filter(|&&t| t > p50 + 2.0).count(),
+    }
 }
 
 /// One line of a bench table.
@@ -55,7 +119,7 @@ pub struct BenchRow {
 fn row_line(r: &BenchRow) -> String {
     let m = &r.metrics;
     format!(
-        "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1}% | {:.1}% | {} |",
+        "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1}% | {:.1}% | {} |",
         r.case,
         r.robots,
         r.horizon,
@@ -64,6 +128,7 @@ fn row_line(r: &BenchRow) -> String {
         m.mean_lp_solve_ms,
         m.p50_solve_ms,
         m.p99_solve_ms,
+        m.p999_solve_ms,
         m.max_solve_ms,
         100.0 * m.optimal_share,
         100.0 * m.solved_share,
@@ -71,7 +136,7 @@ fn row_line(r: &BenchRow) -> String {
     )
 }
 
-const HEADER: &str = "| case | robots | N | samples | build ms (mean) | solve ms (mean) | call p50 ms | call p99 ms | call max ms | optimal | solved | violations |\n|---|---|---|---|---|---|---|---|---|---|---|---|";
+const HEADER: &str = "| case | robots | N | samples | build ms (mean) | solve ms (mean) | call p50 ms | call p99 ms | call p99.9 ms | call max ms | optimal | solved | violations |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|";
 
 fn run_one(
     case: String,
@@ -177,11 +242,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         crate::cli::say(&row_line(&r))?;
         rows.push(r);
     }
+    let jitter = (args.jitter_s > 0.0).then(|| platform_jitter(args.jitter_s));
+    if let Some(j) = &jitter {
+        crate::cli::say(&format!(
+            "\nPlatform jitter (the same ~{:.2} ms of arithmetic, {} times over {} s, no solver): p50 {:.3} ms, p99 {:.3} ms, p99.9 {:.3} ms, max {:.3} ms; {} chunks took over 2 ms longer than the median. A call's max cannot be kept below the machine's own stalls.",
+            j.p50_ms, j.chunks, args.jitter_s, j.p50_ms, j.p99_ms, j.p999_ms, j.max_ms, j.over_2ms
+        ))?;
+    }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
             .map_err(|e| crate::error::Error::io(format!("creating {}", dir.display()), e))?;
         write_json(&dir.join("bench.json"), &rows)?;
         crate::cli::say(&format!("\nwrote {}", dir.join("bench.json").display()))?;
+        if let Some(j) = &jitter {
+            write_json(&dir.join("jitter.json"), j)?;
+        }
     }
     Ok(())
 }

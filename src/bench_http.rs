@@ -128,6 +128,19 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
             .map(|n| n.get())
             .unwrap_or(1)
     ))?;
+    // the floor: the same keep-alive connection asking the cheapest route
+    let mut http = Http::connect(&url)?;
+    let mut floor = Vec::with_capacity(300);
+    for _ in 0..300 {
+        let t = Instant::now();
+        http.request("GET", "/healthz", None)?;
+        floor.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    crate::cli::say(&format!(
+        "Transport floor, GET /healthz on one keep-alive connection (no solve): p50 {:.3} ms, p99 {:.3} ms\n",
+        percentile(&floor, 50.0),
+        percentile(&floor, 99.0)
+    ))?;
     crate::cli::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
     for &f in &args.fleets {
         let t0 = Instant::now();

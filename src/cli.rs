@@ -170,6 +170,9 @@ pub struct ServeArgs {
     /// Per-request deadline (s).
     #[arg(long)]
     pub request_deadline_s: Option<f64>,
+    /// How long a request may wait for a free solver slot before a 503 (s).
+    #[arg(long)]
+    pub queue_wait_s: Option<f64>,
     /// Idle time after which a session is dropped (s).
     #[arg(long)]
     pub session_idle_s: Option<f64>,
@@ -181,6 +184,7 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
     let settings = smpc_api::ServiceSettings {
         max_concurrent_solves: a.max_concurrent_solves.unwrap_or(d.max_concurrent_solves),
         request_deadline_s: a.request_deadline_s.unwrap_or(d.request_deadline_s),
+        queue_wait_s: a.queue_wait_s.unwrap_or(d.queue_wait_s),
         session_idle_s: a.session_idle_s.unwrap_or(d.session_idle_s),
         ..d
     };

@@ -32,6 +32,8 @@ pub struct Metrics {
     pub p50_solve_ms: f64,
     /// 99th percentile call time (ms).
     pub p99_solve_ms: f64,
+    /// 99.9th percentile of the controller call time (ms).
+    pub p999_solve_ms: f64,
     /// Longest call (ms).
     pub max_solve_ms: f64,
     /// Mean model build time per call (ms), for model-based controllers.
@@ -213,6 +215,7 @@ impl Recorder {
             mean_solve_ms: ms.iter().sum::<f64>() / n,
             p50_solve_ms: percentile(&ms, 50.0),
             p99_solve_ms: percentile(&ms, 99.0),
+            p999_solve_ms: percentile(&ms, 99.9),
             max_solve_ms: ms.iter().copied().fold(0.0, f64::max),
             mean_build_ms: self.build_s * 1e3 / n,
             mean_lp_solve_ms: self.lp_s * 1e3 / n,

@@ -39,8 +39,11 @@ use types::{
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ServiceSettings {
-    /// Solves allowed at once; more answer `503`.
+    /// Solves allowed at once; a request that finds no free slot within `queue_wait_s`
+    /// answers `503`.
     pub max_concurrent_solves: usize,
+    /// How long a request may wait for a solver slot (s); at most the deadline.
+    pub queue_wait_s: f64,
     /// A solve not done after this long answers all-stop (s); below the 0.033 s sample.
     pub request_deadline_s: f64,
     /// Sessions idle for longer are dropped (s).
@@ -55,6 +58,7 @@ impl Default for ServiceSettings {
             max_concurrent_solves: std::thread::available_parallelism()
                 .map(|n| n.get())
                 .unwrap_or(2),
+            queue_wait_s: 0.01,
             request_deadline_s: 0.03,
             session_idle_s: 300.0,
             body_limit_bytes: 1 << 20,
@@ -71,6 +75,9 @@ impl ServiceSettings {
         };
         if self.max_concurrent_solves == 0 || self.max_concurrent_solves > 1024 {
             return Err(bad("max_concurrent_solves", "must be in 1..=1024"));
+        }
+        if !(self.queue_wait_s.is_finite() && self.queue_wait_s >= 0.0) {
+            return Err(bad("queue_wait_s", "must be >= 0"));
         }
         if !(self.request_deadline_s.is_finite() && self.request_deadline_s > 0.0) {
             return Err(bad("request_deadline_s", "must be > 0"));
@@ -289,19 +296,33 @@ async fn solve_with_deadline<T: Send + 'static>(
     work: impl FnOnce() -> Result<T> + Send + 'static,
     on_timeout: impl FnOnce(f64) -> T,
 ) -> Result<(T, bool)> {
-    let permit = state
-        .0
-        .solves
-        .clone()
-        .try_acquire_owned()
-        .map_err(|_| ApiError::Saturated(state.0.settings.max_concurrent_solves))?;
     let t0 = Instant::now();
+    // wait a little for a slot (fleets polling on the same clock arrive together), then
+    // refuse: a solve that starts later than this would miss the sample anyway
+    let wait = Duration::from_secs_f64(
+        state
+            .0
+            .settings
+            .queue_wait_s
+            .min(state.0.settings.request_deadline_s),
+    );
+    let saturated = || ApiError::Saturated(state.0.settings.max_concurrent_solves);
+    let permit = match state.0.solves.clone().try_acquire_owned() {
+        Ok(permit) => permit,
+        Err(_) if wait.is_zero() => return Err(saturated()),
+        Err(_) => match tokio::time::timeout(wait, state.0.solves.clone().acquire_owned()).await {
+            Ok(Ok(permit)) => permit,
+            _ => return Err(saturated()),
+        },
+    };
     let task = tokio::task::spawn_blocking(move || {
         let out = work();
         drop(permit);
         out
     });
-    let deadline = Duration::from_secs_f64(state.0.settings.request_deadline_s);
+    // the deadline counts from the request's arrival, the wait for a slot included
+    let deadline =
+        Duration::from_secs_f64(state.0.settings.request_deadline_s).saturating_sub(t0.elapsed());
     match tokio::time::timeout(deadline, task).await {
         Ok(Ok(out)) => out.map(|v| (v, false)),
         Ok(Err(join)) => Err(ApiError::Invalid {

@@ -201,6 +201,7 @@ async fn bad_input_is_a_4xx_naming_the_field() {
 async fn a_saturated_service_answers_503_with_retry_after() {
     let r = router(ServiceSettings {
         max_concurrent_solves: 1,
+        queue_wait_s: 0.0,
         request_deadline_s: 5.0,
         ..Default::default()
     });
@@ -226,6 +227,37 @@ async fn a_saturated_service_answers_503_with_retry_after() {
         );
         assert_eq!(v["error"]["code"], "saturated");
     }
+}
+
+#[tokio::test]
+async fn a_request_waits_a_little_for_a_slot() {
+    // two fleets, one slot: the second waits for the first instead of being refused
+    let r = router(ServiceSettings {
+        max_concurrent_solves: 1,
+        queue_wait_s: 0.5,
+        request_deadline_s: 5.0,
+        ..Default::default()
+    });
+    let a = create(&r, fleet(5, json!({"kind": "milp"}))).await;
+    let b = create(&r, fleet(5, json!({"kind": "milp"}))).await;
+    let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
+    let (ua, ub) = (
+        format!("/v1/fleets/{a}/step"),
+        format!("/v1/fleets/{b}/step"),
+    );
+    let (x, y) = tokio::join!(
+        call(&r, Method::POST, &ua, Some(body.clone())),
+        call(&r, Method::POST, &ub, Some(body.clone())),
+    );
+    assert_eq!(
+        (x.0, y.0),
+        (StatusCode::OK, StatusCode::OK),
+        "{} {}",
+        x.1,
+        y.1
+    );
+    assert_eq!(x.1["deadline_missed"], false);
+    assert_eq!(y.1["deadline_missed"], false);
 }
 
 #[tokio::test]

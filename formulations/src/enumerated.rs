@@ -268,8 +268,20 @@ pub fn build_enumerated(
             [dt * u.v_mps, turn, turn.cos(), turn.sin()]
         })
         .collect();
+    // proximal robot pairs
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .flat_map(|i| ((i + 1)..n).map(move |j| (i, j)))
+        .filter(|&(i, j)| now[i].distance(&now[j]) < settings.proximity_radius_m)
+        .collect();
+    let mut paired = vec![false; n];
+    for &(i, j) in &pairs {
+        paired[i] = true;
+        paired[j] = true;
+    }
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(n);
     let mut removed = 0;
+    let mut unpaired_dominated = 0;
+    let mut poses: Vec<Pose> = Vec::with_capacity(horizon);
     for i in 0..n {
         let pose = problem.poses[i];
         let rf = problem.references[i];
@@ -315,9 +327,10 @@ pub fn build_enumerated(
             .filter(|&j| j != i)
             .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, r))
             .collect();
-        let mut kept = Vec::new();
+        let mut kept: Vec<Candidate> = Vec::new();
+        let mut feasible = 0usize;
         for seq in &sequences {
-            let poses = fast_rollout(&pose, seq, &steps, dt);
+            fast_rollout(&pose, seq, &steps, &mut poses);
             let polygon_ok = if circles {
                 proximal.iter().all(|&j| {
                     let o = &scene.obstacles[j];
@@ -342,27 +355,35 @@ pub fn build_enumerated(
             let end = poses.last().copied().unwrap_or(pose);
             let cost_to_go =
                 cost_to_go(problem, settings, &end, &rf, &around, inflate, v_max, w_max);
-            kept.push(Candidate {
+            feasible += 1;
+            // a robot in no pair keeps its cheapest candidate alone (the others are dominated):
+            // only an improvement is copied
+            if !paired[i]
+                && kept
+                    .first()
+                    .is_some_and(|b| b.cost() <= stage_cost + cost_to_go)
+            {
+                continue;
+            }
+            let candidate = Candidate {
                 sequence: seq.clone(),
-                poses,
+                poses: poses.clone(),
                 stage_cost,
                 cost_to_go,
-            });
+            };
+            if paired[i] {
+                kept.push(candidate);
+            } else {
+                kept = vec![candidate];
+            }
+        }
+        if !paired[i] {
+            unpaired_dominated += feasible.saturating_sub(1);
         }
         candidates.push(kept);
     }
 
-    // proximal robot pairs
-    let pairs: Vec<(usize, usize)> = (0..n)
-        .flat_map(|i| ((i + 1)..n).map(move |j| (i, j)))
-        .filter(|&(i, j)| now[i].distance(&now[j]) < settings.proximity_radius_m)
-        .collect();
-    let mut paired = vec![false; n];
-    for &(i, j) in &pairs {
-        paired[i] = true;
-        paired[j] = true;
-    }
-    let mut dominated = 0;
+    let mut dominated = unpaired_dominated;
     let stop = vec![STOP; horizon];
     for i in 0..n {
         let before = candidates[i].len();
@@ -656,20 +677,18 @@ fn start_values(model: &SequenceModel, previous: Option<&[Vec<usize>]>) -> (Vec<
 }
 
 /// The rollout of (7), the heading's cosine and sine carried by rotation.
-fn fast_rollout(start: &Pose, sequence: &[usize], steps: &[[f64; 4]], _dt: f64) -> Vec<Pose> {
+fn fast_rollout(start: &Pose, sequence: &[usize], steps: &[[f64; 4]], out: &mut Vec<Pose>) {
     let (mut x, mut y, mut th) = (start.x_m, start.y_m, start.theta_rad);
     let (mut s, mut c) = th.sin_cos();
-    sequence
-        .iter()
-        .map(|&k| {
-            let [dv, dth, cw, sw] = steps[k];
-            x += dv * c;
-            y += dv * s;
-            th += dth;
-            (c, s) = (c * cw - s * sw, s * cw + c * sw);
-            Pose::new(x, y, th)
-        })
-        .collect()
+    out.clear();
+    out.extend(sequence.iter().map(|&k| {
+        let [dv, dth, cw, sw] = steps[k];
+        x += dv * c;
+        y += dv * s;
+        th += dth;
+        (c, s) = (c * cw - s * sw, s * cw + c * sw);
+        Pose::new(x, y, th)
+    }));
 }
 
 /// The `limit` cheapest candidates, and for a robot in a pair (`limit` > 1) also the cheapest
