@@ -130,16 +130,22 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
     ))?;
     // the floor: the same keep-alive connection asking the cheapest route
     let mut http = Http::connect(&url)?;
-    let mut floor = Vec::with_capacity(300);
-    for _ in 0..300 {
-        let t = Instant::now();
-        http.request("GET", "/healthz", None)?;
-        floor.push(t.elapsed().as_secs_f64() * 1e3);
-    }
+    let mut floor = |count: usize, pause: Option<Duration>| -> Result<(f64, f64)> {
+        let mut times = Vec::with_capacity(count);
+        for _ in 0..count {
+            if let Some(p) = pause {
+                std::thread::sleep(p);
+            }
+            let t = Instant::now();
+            http.request("GET", "/healthz", None)?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        Ok((percentile(&times, 50.0), percentile(&times, 99.0)))
+    };
+    let (hot50, hot99) = floor(300, None)?;
+    let (paced50, paced99) = floor(90, Some(Duration::from_secs_f64(1.0 / 30.0)))?;
     crate::cli::say(&format!(
-        "Transport floor, GET /healthz on one keep-alive connection (no solve): p50 {:.3} ms, p99 {:.3} ms\n",
-        percentile(&floor, 50.0),
-        percentile(&floor, 99.0)
+        "Transport floor, GET /healthz on one keep-alive connection (no solve): back to back p50 {hot50:.3} ms, p99 {hot99:.3} ms; one every 33 ms (threads idle in between) p50 {paced50:.3} ms, p99 {paced99:.3} ms\n"
     ))?;
     crate::cli::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
     for &f in &args.fleets {

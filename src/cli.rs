@@ -117,9 +117,7 @@ impl MilpArgs {
             time_limit_s: self.time_limit_s.unwrap_or(d.time_limit_s),
             n_pol: self.n_pol.unwrap_or(d.n_pol),
             proximity_radius_m: self.proximity_radius_m.unwrap_or(d.proximity_radius_m),
-            terminal_distance_scale: self
-                .terminal_distance_scale
-                .unwrap_or(d.terminal_distance_scale),
+            terminal_distance_scale: self.terminal_distance_scale.or(d.terminal_distance_scale),
             terminal_heading_scale: self
                 .terminal_heading_scale
                 .unwrap_or(d.terminal_heading_scale),

@@ -1,29 +1,30 @@
-//! The MILP over enumerated mode sequences ([`Dynamics::Enumerated`]).
+//! The MILP over enumerated mode sequences ([`crate::milp::Dynamics::Enumerated`]).
 //!
 //! Under move blocking (Remark 3.1's motion policy) a robot has m^blocks mode sequences over
 //! the horizon (216 for the `extended` library and the default `[1, 1, N - 2]` blocks). The
 //! model has one binary lambda_{i,s} per robot i and sequence s, with sum_s lambda_{i,s} = 1;
 //! the per-step mode binaries of `formulation.md` are the sums delta_{i,t,sigma} =
 //! sum_{s : s_t = sigma} lambda_{i,s}. Because every sequence's rollout of (7) is computed
-//! exactly, the predicted position is the linear expression p_{i,t} = sum_s lambda_{i,s}
-//! p_{i,s,t}, exact for a binary lambda: no linearisation, and the cost of a sequence (the
-//! true 2-norm of (10) summed over the horizon, plus the terminal cost-to-go) is a constant
-//! objective coefficient.
+//! exactly, the predicted position p_{i,t} = sum_s lambda_{i,s} p_{i,s,t} is exact for a
+//! binary lambda (no linearisation), and the cost of a sequence (the true 2-norm of (10)
+//! summed over the horizon, plus the terminal cost-to-go) is a constant objective coefficient.
 //!
-//! - Obstacles and walls: a sequence's positions are constants, so the disjunction "outside
-//!   at least one facet of the obstacle's polygon" (12)-(13) is decided for every sequence
-//!   when the model is built, and a sequence that breaks it (or the arena box, or the true
-//!   circles along the segments between samples) gets no column. That is the feasible set of
-//!   the big-M rows, without their binaries. With [`FacetStrategy::Fixed`] only the facet
-//!   chosen by (13b) at the last trajectory counts, as in the paper.
-//! - Robot pairs closer than r_prx (15): the positions p_{i,t} are continuous columns tied to
-//!   the lambdas, and the pair's polygon (14) is written with one big-M facet binary per
-//!   facet and step, each with its own tight M from the candidates' extreme positions (or the
-//!   single facet of (14b) with [`FacetStrategy::Fixed`]).
+//! - Obstacles and walls: a sequence's positions are constants, so "outside the obstacle" is
+//!   decided for every sequence when the model is built, and a sequence that breaks it (or the
+//!   arena box, or the true circles along the segments between samples) gets no column: the
+//!   feasible set of the big-M rows, without their binaries. With `exact_circles` (default)
+//!   the test is the circle of radius r + r_obs + margin itself; without, the paper's
+//!   n_pol-gon (12)-(13); with [`FacetStrategy::Fixed`] the one facet (13b) chosen at the last
+//!   trajectory.
+//! - Robot pairs closer than r_prx (15): [`PairRows::Conflicts`] (default) writes one
+//!   set-packing row per sequence of robot i over the sequences of robot j it clashes with;
+//!   [`PairRows::Facets`] ties position columns to the lambdas and writes the pair polygon (14)
+//!   with one big-M facet binary per facet and step, each with its own tight M.
 //! - A robot in no proximal pair keeps only its cheapest feasible sequence: its lambdas
 //!   appear in its own choice row and the objective alone, so every other one is dominated.
-//! - The radius of every polygon is floored at what standing still keeps, so that the
-//!   all-stop sequence always has a column and the model is always feasible (Remark 3.1).
+//!   A robot in a pair keeps a shortlist (`candidates_per_robot`).
+//! - Every radius is floored at what standing still keeps, so that the all-stop sequence
+//!   always has a column and the model is always feasible (Remark 3.1).
 
 use crate::error::{Error, Result};
 use crate::geometry::facet_normals;
@@ -822,7 +823,7 @@ fn keeps_obstacles_and_walls(
 
 /// The cost-to-go of a candidate ending at `end`: the sum of the distances still to come if
 /// the robot turned on the spot to the bearing of the way round the obstacles and then drove
-/// it at full speed, L |dtheta| / (omega_max T) + L^2 / (2 v_max T), scaled by
+/// it at full speed, L |dtheta| / (omega_max T) + L^2 / (2 v_max T), the terms scaled by
 /// `terminal_heading_scale` and `terminal_distance_scale` (0 and 0: the paper's cost (10)).
 #[allow(clippy::too_many_arguments)]
 fn cost_to_go(
@@ -835,10 +836,7 @@ fn cost_to_go(
     v_max: f64,
     w_max: f64,
 ) -> f64 {
-    let (a, b) = (
-        settings.terminal_distance_scale,
-        settings.terminal_heading_scale,
-    );
+    let (a, b) = (settings.distance_scale(), settings.terminal_heading_scale);
     if a <= 0.0 && b <= 0.0 {
         return 0.0;
     }

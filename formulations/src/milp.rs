@@ -119,13 +119,15 @@ pub struct MilpSettings {
     /// Give HiGHS the last trajectory as a MIP start.
     pub mip_start: bool,
     /// Scale of the distance part of the terminal cost-to-go (0 with `terminal_heading_scale`
-    /// 0 gives the paper's pure stage cost (16)). The cost-to-go estimates the sum of
-    /// distances still to come after the horizon: reaching a reference d away takes
-    /// d / v_max, turning by dtheta takes |dtheta| / omega_max, so it is
-    /// a (d_bar / (v_max T)) e_N + b (d_bar / (omega_max T)) |theta_N - bearing|, with d_bar
-    /// the nominal end point's distance, the bearing that of the way round the obstacles,
-    /// a this scale and b `terminal_heading_scale`. See the README's "Deadlock" section.
-    pub terminal_distance_scale: f64,
+    /// 0 gives the paper's pure stage cost (10)); `None` takes the dynamics' own: 0.5 with
+    /// enumerated dynamics, 0 with the linearised ones (where more made the MILP slower and
+    /// track worse). The cost-to-go estimates the sum of the distances still to come if the
+    /// robot turned on the spot to the bearing of the way to its reference and drove it at
+    /// full speed: b L |theta_N - bearing| / (omega_max T) + a L^2 / (2 v_max T), b
+    /// `terminal_heading_scale`, a this scale (1 is that estimate's value), L the length of
+    /// the way round the obstacles (linearised: first order about the last trajectory's end).
+    /// See the README's "Deadlock".
+    pub terminal_distance_scale: Option<f64>,
     /// Scale of the heading part of the terminal cost-to-go (b above).
     pub terminal_heading_scale: f64,
     /// Move blocking, a motion policy of Remark 3.1: the horizon is cut into blocks of these
@@ -156,7 +158,7 @@ impl Default for MilpSettings {
             mip_rel_gap: 0.02,
             relinearisations: 3,
             mip_start: true,
-            terminal_distance_scale: 0.5,
+            terminal_distance_scale: None,
             terminal_heading_scale: 1.0,
             move_blocks: Vec::new(),
         }
@@ -197,10 +199,9 @@ impl MilpSettings {
         if self.mip_rel_gap >= 1.0 {
             return Err(Error::invalid("settings.mip_rel_gap", "must be below 1"));
         }
-        check_non_negative(
-            "settings.terminal_distance_scale",
-            self.terminal_distance_scale,
-        )?;
+        if let Some(scale) = self.terminal_distance_scale {
+            check_non_negative("settings.terminal_distance_scale", scale)?;
+        }
         check_non_negative(
             "settings.terminal_heading_scale",
             self.terminal_heading_scale,
@@ -266,6 +267,14 @@ impl MilpSettings {
             ));
         }
         Ok(())
+    }
+
+    /// The distance scale of the cost-to-go in force (see `terminal_distance_scale`).
+    pub fn distance_scale(&self) -> f64 {
+        self.terminal_distance_scale.unwrap_or(match self.dynamics {
+            Dynamics::Enumerated => 0.5,
+            Dynamics::Linearised => 0.0,
+        })
     }
 
     /// The margin in force for a scene: `margin_m`, or T v_max.
@@ -859,7 +868,7 @@ pub fn build(
     }
     // terminal cost-to-go weights, from the nominal end point's distance to the reference
     let w_abs_max = scene.modes.max_turn_radps(scene.robot.inter_wheel_m);
-    let scale = settings.terminal_distance_scale;
+    let scale = settings.distance_scale();
     let end_distance: Vec<f64> = (0..n)
         .map(|i| preds[i].nominal[horizon - 1].distance(&problem.references[i]))
         .collect();

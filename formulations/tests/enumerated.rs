@@ -1,5 +1,8 @@
 //! The enumerated-sequence MILP (the default dynamics) through the crate's public API.
 
+mod common;
+use common::scene;
+
 use smpc_formulations::enumerated::{blocked_sequences, build_enumerated, SequenceModel};
 use smpc_formulations::geometry::facet_normals;
 use smpc_formulations::milp::{FacetStrategy, MilpSettings, PairRows};
@@ -7,17 +10,6 @@ use smpc_formulations::mpc::MilpController;
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::robot_clearance;
 use smpc_formulations::solve::{solve_highs, SolverOptions};
-
-fn scene(obstacles: Vec<Circle>) -> Scene {
-    let robot = RobotParams::default();
-    Scene {
-        robot,
-        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-        sample_time_s: 0.033,
-        arena: Arena::default(),
-        obstacles,
-    }
-}
 
 fn solve_exactly(model: &SequenceModel) -> (Vec<f64>, f64) {
     let out = solve_highs(

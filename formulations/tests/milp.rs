@@ -1,22 +1,14 @@
 //! The MILP formulation through the crate's public API.
 
+mod common;
+use common::scene;
+
 use proptest::prelude::*;
 use smpc_formulations::geometry::facet_normals;
 use smpc_formulations::milp::{build, Agent, Dynamics, FacetStrategy, MilpSettings};
 use smpc_formulations::mpc::{rollout_fleet, MilpController};
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
-
-fn scene(obstacles: Vec<Circle>) -> Scene {
-    let robot = RobotParams::default();
-    Scene {
-        robot,
-        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-        sample_time_s: 0.033,
-        arena: Arena::default(),
-        obstacles,
-    }
-}
 
 #[test]
 fn linearised_prediction_equals_exact_at_the_nominal_modes() {
