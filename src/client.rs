@@ -53,16 +53,15 @@ impl Http {
         body: Option<&Value>,
     ) -> Result<(u16, Value)> {
         let payload = body.map(|b| b.to_string()).unwrap_or_default();
-        let head = format!(
+        // one write: head and body in one segment, so that the server wakes once
+        let mut message = format!(
             "{method} {path} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: keep-alive\r\n\r\n",
             self.host,
             payload.len()
         );
+        message.push_str(&payload);
         self.writer
-            .write_all(head.as_bytes())
-            .map_err(net("sending"))?;
-        self.writer
-            .write_all(payload.as_bytes())
+            .write_all(message.as_bytes())
             .map_err(net("sending"))?;
         let mut line = String::new();
         self.reader
