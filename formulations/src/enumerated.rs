@@ -60,6 +60,24 @@ pub fn blocked_sequences(modes: usize, block_of_step: &[usize]) -> Vec<Vec<usize
         .collect()
 }
 
+/// Adds every sequence that holds one mode for k steps and another for the rest
+/// (k = 1..N-1) and is not there yet: "act now, then stop" for any k, which `[1, 1, N - 2]`
+/// blocking cannot say for k > 2 (it has "wait, then act" instead, and a receding horizon
+/// that picks that at every sample never acts).
+pub fn add_one_switch_sequences(sequences: &mut Vec<Vec<usize>>, modes: usize, horizon: usize) {
+    let mut seen: std::collections::HashSet<Vec<usize>> = sequences.iter().cloned().collect();
+    for a in 0..modes {
+        for b in 0..modes {
+            for k in 1..horizon {
+                let seq: Vec<usize> = (0..horizon).map(|t| if t < k { a } else { b }).collect();
+                if seen.insert(seq.clone()) {
+                    sequences.push(seq);
+                }
+            }
+        }
+    }
+}
+
 /// Number of blocked sequences, or `None` when it passes [`MAX_SEQUENCES`].
 pub fn sequence_count(modes: usize, blocks: usize) -> Option<usize> {
     let count = (modes as u128).checked_pow(blocks as u32)?;
@@ -77,13 +95,33 @@ pub struct Candidate {
     pub stage_cost: f64,
     /// Terminal cost-to-go (m).
     pub cost_to_go: f64,
+    /// [`idle_cost`]: breaks ties in favour of acting now (m).
+    pub tie_break: f64,
 }
 
 impl Candidate {
     /// The objective coefficient.
     pub fn cost(&self) -> f64 {
-        self.stage_cost + self.cost_to_go
+        self.stage_cost + self.cost_to_go + self.tie_break
     }
+}
+
+/// Cost of one stop step at step t, times N - t (m): far below any distance the modes make
+/// in a sample (6.6 mm), it only breaks ties.
+pub const IDLE_COST_M: f64 = 1e-4;
+
+/// A tie-break against waiting: [`IDLE_COST_M`] (N - t) for every stop at step t. Sequences
+/// with the same end can differ only in when the robot stands still (stop then spin, spin
+/// then stop); without it the receding horizon can choose "stop first" at every sample and
+/// the robot never moves.
+pub fn idle_cost(sequence: &[usize]) -> f64 {
+    let n = sequence.len();
+    sequence
+        .iter()
+        .enumerate()
+        .filter(|(_, &m)| m == STOP)
+        .map(|(t, _)| IDLE_COST_M * (n - t) as f64)
+        .sum()
 }
 
 /// A (robot pair, step) whose polygon rows are in the model.
@@ -233,7 +271,10 @@ pub fn build_enumerated(
             ));
         }
     }
-    let sequences = blocked_sequences(m, &block_of_step);
+    let mut sequences = blocked_sequences(m, &block_of_step);
+    if settings.one_switch_sequences {
+        add_one_switch_sequences(&mut sequences, m, horizon);
+    }
     let r = scene.robot.radius_m;
     let dt = scene.sample_time_s;
     let iw = scene.robot.inter_wheel_m;
@@ -356,13 +397,14 @@ pub fn build_enumerated(
             let end = poses.last().copied().unwrap_or(pose);
             let cost_to_go =
                 cost_to_go(problem, settings, &end, &rf, &around, inflate, v_max, w_max);
+            let tie_break = idle_cost(seq);
             feasible += 1;
             // a robot in no pair keeps its cheapest candidate alone (the others are dominated):
             // only an improvement is copied
             if !paired[i]
                 && kept
                     .first()
-                    .is_some_and(|b| b.cost() <= stage_cost + cost_to_go)
+                    .is_some_and(|b| b.cost() <= stage_cost + cost_to_go + tie_break)
             {
                 continue;
             }
@@ -371,6 +413,7 @@ pub fn build_enumerated(
                 poses: poses.clone(),
                 stage_cost,
                 cost_to_go,
+                tie_break,
             };
             if paired[i] {
                 kept.push(candidate);
@@ -794,7 +837,7 @@ fn keeps_obstacles_and_walls(
     let scene = problem.scene;
     let r = scene.robot.radius_m;
     let need_obstacle = CHECK_TOLERANCE_M.min(standing.obstacle_m);
-    let need_wall = 0.0f64.min(standing.arena_m);
+    let need_wall = CHECK_TOLERANCE_M.min(standing.arena_m);
     let start = problem.poses[i].point();
     let reach = poses
         .iter()

@@ -97,6 +97,9 @@ pub struct MilpSettings {
     pub bound_shortcut: bool,
     /// With enumerated dynamics, how robot pairs are written: conflict rows or facet binaries.
     pub pair_rows: PairRows,
+    /// With enumerated dynamics, add to the blocked sequences every sequence that switches
+    /// mode once (k steps of one mode, then another): "act now, then stop" for every k.
+    pub one_switch_sequences: bool,
     /// With enumerated dynamics and disjunctive facets, test every candidate against the true
     /// circles (radius + margin, floored at the present distance) instead of their
     /// n_pol-gons: a candidate's positions are constants, so the disjunction needs no linear
@@ -150,6 +153,7 @@ impl Default for MilpSettings {
             candidates_per_robot: 16,
             bound_shortcut: true,
             pair_rows: PairRows::Conflicts,
+            one_switch_sequences: true,
             exact_circles: true,
             solver: crate::solve::SolverKind::Highs,
             threads: 1,
@@ -964,14 +968,26 @@ pub fn build(
     }
     // arena walls, shrunk by the radius
     let arena = scene.arena;
+    let tol = crate::mpc::CHECK_TOLERANCE_M;
     for i in 0..n {
         let pose = problem.poses[i];
         for t in 0..horizon {
             let reach = preds[i].reach[t];
             let slack = preds[i].slack[t];
             for (axis, now, lo, hi) in [
-                (0, pose.x_m, arena.x_min_m + r, arena.x_max_m - r),
-                (1, pose.y_m, arena.y_min_m + r, arena.y_max_m - r),
+                // the exact check keeps CHECK_TOLERANCE_M from the walls
+                (
+                    0,
+                    pose.x_m,
+                    arena.x_min_m + r + tol,
+                    arena.x_max_m - r - tol,
+                ),
+                (
+                    1,
+                    pose.y_m,
+                    arena.y_min_m + r + tol,
+                    arena.y_max_m - r - tol,
+                ),
             ] {
                 let (c, a) = if axis == 0 {
                     &preds[i].x[t]

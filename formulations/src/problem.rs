@@ -109,12 +109,12 @@ impl Clearance {
     pub fn smallest(&self) -> f64 {
         self.obstacle_m.min(self.robot_m).min(self.arena_m)
     }
-    /// True when a motion that reaches these clearances keeps `tolerance_m` from obstacles
-    /// and robots (or, where `now` is already closer, gets no closer) and stays in the arena.
+    /// True when a motion that reaches these clearances keeps `tolerance_m` from obstacles,
+    /// robots and walls (or, where `now` is already closer, gets no closer).
     pub fn keeps(&self, now: &Clearance, tolerance_m: f64) -> bool {
         self.obstacle_m >= tolerance_m.min(now.obstacle_m)
             && self.robot_m >= tolerance_m.min(now.robot_m)
-            && self.arena_m >= 0.0f64.min(now.arena_m)
+            && self.arena_m >= tolerance_m.min(now.arena_m)
     }
     /// True when nothing overlaps and every robot is inside the arena.
     pub fn is_safe(&self) -> bool {

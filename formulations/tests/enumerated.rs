@@ -3,7 +3,9 @@
 mod common;
 use common::scene;
 
-use smpc_formulations::enumerated::{blocked_sequences, build_enumerated, SequenceModel};
+use smpc_formulations::enumerated::{
+    add_one_switch_sequences, blocked_sequences, build_enumerated, idle_cost, SequenceModel,
+};
 use smpc_formulations::geometry::facet_normals;
 use smpc_formulations::milp::{FacetStrategy, MilpSettings, PairRows};
 use smpc_formulations::mpc::MilpController;
@@ -37,6 +39,16 @@ fn sequences_keep_one_mode_per_block_and_start_with_all_stop() {
     let unique: std::collections::HashSet<_> = seqs.iter().collect();
     assert_eq!(unique.len(), 216);
     assert!(seqs.iter().all(|s| s[2] == s[3] && s[3] == s[4]));
+    // "act now, then stop" for every k: 30 + 30 sequences the blocks cannot say
+    let mut all = seqs.clone();
+    add_one_switch_sequences(&mut all, 6, 5);
+    assert_eq!(all.len(), 276);
+    assert!(all.contains(&vec![3, 3, 3, 0, 0]) && all.contains(&vec![3, 3, 3, 3, 0]));
+    let unique: std::collections::HashSet<_> = all.iter().collect();
+    assert_eq!(unique.len(), all.len());
+    // and between two sequences with the same end, acting first is cheaper
+    assert!(idle_cost(&[2, 0, 3, 3, 3]) < idle_cost(&[0, 2, 3, 3, 3]));
+    assert_eq!(idle_cost(&[3; 5]), 0.0);
 }
 
 #[test]
@@ -59,7 +71,8 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
     assert!(model.removed > 0, "driving straight on hits the obstacle");
     // a lone robot keeps its cheapest candidate only: every other one is dominated
     assert_eq!(model.candidates[0].len(), 1);
-    assert_eq!(model.dominated + model.removed + 1, 216);
+    assert_eq!(model.dominated + model.removed + 1, model.enumerated);
+    assert!(model.enumerated > 216, "blocked and one-switch sequences");
     // with a second robot close by, both keep their whole (feasible) lists
     let poses = [Pose::new(-0.19, 0.0, 0.0), Pose::new(-0.19, 0.2, 0.0)];
     let refs = [Point::new(0.6, 0.1), Point::new(0.6, 0.3)];
