@@ -207,6 +207,8 @@ components:
         candidates_per_robot: {type: integer, minimum: 1, default: 16}
         pair_rows: {type: string, enum: [conflicts, facets], default: conflicts}
         bound_shortcut: {type: boolean, default: true}
+        exact_circles: {type: boolean, default: true}
+        one_switch_sequences: {type: boolean, default: true}
         terminal_distance_scale: {type: [number, "null"], minimum: 0, description: "null: 0.5 with enumerated dynamics, 0 with linearised"}
         terminal_heading_scale: {type: number, minimum: 0, default: 1}
       additionalProperties: true

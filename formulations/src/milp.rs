@@ -157,7 +157,7 @@ impl Default for MilpSettings {
             exact_circles: true,
             solver: crate::solve::SolverKind::Highs,
             threads: 1,
-            time_limit_s: 0.01,
+            time_limit_s: 0.008,
             presolve: false,
             mip_rel_gap: 0.02,
             relinearisations: 3,
