@@ -58,7 +58,7 @@ impl Default for ServiceSettings {
             max_concurrent_solves: std::thread::available_parallelism()
                 .map(|n| n.get())
                 .unwrap_or(2),
-            queue_wait_s: 0.01,
+            queue_wait_s: 0.02,
             request_deadline_s: 0.03,
             session_idle_s: 300.0,
             body_limit_bytes: 1 << 20,
