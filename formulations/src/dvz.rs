@@ -12,8 +12,8 @@
 use crate::controller::Controller;
 use crate::error::{check_non_negative, check_positive, check_range, Result};
 use crate::geometry::{Arena, Circle};
-use crate::milp::{bearing_around_obstacles, heading_cost_to_go_weight};
-use crate::model::{wrap_angle, Point, Pose};
+use crate::milp::CostToGo;
+use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::Problem;
 use crate::report::{Plan, SolveReport, SolveStatus};
@@ -35,6 +35,8 @@ pub struct DvzSettings {
     /// Scale of the terminal heading cost-to-go, the same term as the MILP's, so that the
     /// two controllers differ only in how they avoid collisions.
     pub terminal_heading_scale: f64,
+    /// Scale of the distance part of the same cost-to-go (the MILP's enumerated default).
+    pub terminal_distance_scale: f64,
 }
 
 impl Default for DvzSettings {
@@ -45,6 +47,7 @@ impl Default for DvzSettings {
             zone_radius_m: 0.15,
             intrusion_weight: 1.0,
             terminal_heading_scale: 1.0,
+            terminal_distance_scale: 0.5,
         }
     }
 }
@@ -64,6 +67,10 @@ impl DvzSettings {
         check_non_negative(
             "settings.terminal_heading_scale",
             self.terminal_heading_scale,
+        )?;
+        check_non_negative(
+            "settings.terminal_distance_scale",
+            self.terminal_distance_scale,
         )
     }
 }
@@ -240,6 +247,26 @@ impl Controller for DvzController {
                     .collect()
             })
             .collect();
+        // the same cost-to-go as the MILP's, so that the two differ only in collision handling
+        let ctg = CostToGo {
+            distance_scale: self.settings.terminal_distance_scale,
+            heading_scale: self.settings.terminal_heading_scale,
+            inflate_m: r + zone * 0.5,
+            n_pol: 64,
+            v_max_mps: scene.modes.max_speed_mps(scene.robot.inter_wheel_m),
+            w_max_radps: w_max,
+            sample_time_s: dt,
+        };
+        let others_now: Vec<Vec<crate::geometry::Circle>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&j| j != i)
+                    .map(|j| {
+                        crate::geometry::Circle::new(problem.poses[j].x_m, problem.poses[j].y_m, r)
+                    })
+                    .collect()
+            })
+            .collect();
         // the parts of the score that depend on one robot's mode alone
         let own: Vec<Vec<f64>> = (0..n)
             .map(|i| {
@@ -249,26 +276,7 @@ impl Controller for DvzController {
                         let roll = &rollouts[i][s];
                         let distance: f64 = roll.iter().map(|q| q.point().distance(&rf)).sum();
                         let end = roll[horizon - 1];
-                        let d_end = end.point().distance(&rf);
-                        let weight = heading_cost_to_go_weight(
-                            self.settings.terminal_heading_scale,
-                            d_end,
-                            w_max,
-                            dt,
-                        );
-                        let heading = if weight > 0.0 {
-                            let bearing = bearing_around_obstacles(
-                                &end.point(),
-                                &rf,
-                                &scene.obstacles,
-                                r + zone * 0.5,
-                                64,
-                            );
-                            weight * wrap_angle(bearing - end.theta_rad).abs()
-                        } else {
-                            0.0
-                        };
-                        distance + heading
+                        distance + ctg.eval(&scene.obstacles, &others_now[i], &end, &rf)
                     })
                     .collect()
             })

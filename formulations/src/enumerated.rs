@@ -30,8 +30,8 @@ use crate::error::{Error, Result};
 use crate::geometry::facet_normals;
 use crate::geometry::segment_point_distance;
 use crate::lp::{LinearModel, RowKind};
-use crate::milp::{heading_cost_to_go_weight, way_around, FacetStrategy, MilpSettings, PairRows};
-use crate::model::{wrap_angle, Point, Pose};
+use crate::milp::{CostToGo, FacetStrategy, MilpSettings, PairRows};
+use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::mpc::CHECK_TOLERANCE_M;
 use crate::problem::{robot_clearance, Clearance, Problem};
@@ -320,6 +320,15 @@ pub fn build_enumerated(
         paired[i] = true;
         paired[j] = true;
     }
+    let ctg = CostToGo {
+        distance_scale: settings.distance_scale(),
+        heading_scale: settings.terminal_heading_scale,
+        inflate_m: inflate,
+        n_pol: settings.n_pol,
+        v_max_mps: v_max,
+        w_max_radps: w_max,
+        sample_time_s: dt,
+    };
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(n);
     let mut removed = 0;
     let mut unpaired_dominated = 0;
@@ -395,8 +404,7 @@ pub fn build_enumerated(
             }
             let stage_cost: f64 = poses.iter().map(|p| p.point().distance(&rf)).sum();
             let end = poses.last().copied().unwrap_or(pose);
-            let cost_to_go =
-                cost_to_go(problem, settings, &end, &rf, &around, inflate, v_max, w_max);
+            let cost_to_go = ctg.eval(&scene.obstacles, &around, &end, &rf);
             let tie_break = idle_cost(seq);
             feasible += 1;
             // a robot in no pair keeps its cheapest candidate alone (the others are dominated):
@@ -862,43 +870,4 @@ fn keeps_obstacles_and_walls(
         prev = q;
     }
     true
-}
-
-/// The cost-to-go of a candidate ending at `end`: the sum of the distances still to come if
-/// the robot turned on the spot to the bearing of the way round the obstacles and then drove
-/// it at full speed, L |dtheta| / (omega_max T) + L^2 / (2 v_max T), the terms scaled by
-/// `terminal_heading_scale` and `terminal_distance_scale` (0 and 0: the paper's cost (10)).
-#[allow(clippy::too_many_arguments)]
-fn cost_to_go(
-    problem: &Problem<'_>,
-    settings: &MilpSettings,
-    end: &Pose,
-    reference: &Point,
-    around: &[crate::geometry::Circle],
-    inflate_m: f64,
-    v_max: f64,
-    w_max: f64,
-) -> f64 {
-    let (a, b) = (settings.distance_scale(), settings.terminal_heading_scale);
-    if a <= 0.0 && b <= 0.0 {
-        return 0.0;
-    }
-    let dt = problem.scene.sample_time_s;
-    let p = end.point();
-    let (length, bearing) = way_around(
-        &p,
-        reference,
-        &problem.scene.obstacles,
-        around,
-        inflate_m,
-        settings.n_pol,
-    );
-    let turn = wrap_angle(bearing - end.theta_rad).abs();
-    let heading = heading_cost_to_go_weight(b, length, w_max, dt) * turn;
-    let distance = if v_max > 0.0 {
-        a * length * length / (2.0 * v_max * dt)
-    } else {
-        0.0
-    };
-    heading + distance
 }

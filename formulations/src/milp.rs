@@ -759,6 +759,64 @@ fn round_circle(
     best
 }
 
+/// The terminal cost-to-go of the enumerated MILP and the DVZ search: the sum of the
+/// distances still to come if the robot turned on the spot to the bearing of the way to its
+/// reference ([`way_around`]) and drove it at full speed,
+/// b L |theta_N - bearing| / (omega_max T) + a L^2 / (2 v_max T) (0 and 0: the paper's
+/// cost (10)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostToGo {
+    /// a, the scale of the distance part.
+    pub distance_scale: f64,
+    /// b, the scale of the heading part.
+    pub heading_scale: f64,
+    /// How much the obstacles are grown for the way round (m): the robot radius and a margin.
+    pub inflate_m: f64,
+    /// Facets of the polygons whose corners the way round clears.
+    pub n_pol: usize,
+    /// v_max (m/s).
+    pub v_max_mps: f64,
+    /// omega_max (rad/s).
+    pub w_max_radps: f64,
+    /// T (s).
+    pub sample_time_s: f64,
+}
+
+impl CostToGo {
+    /// The cost-to-go of a robot ending at `end`, heading for `reference`, round `obstacles`
+    /// (shorter side) and `keep_right` (other robots, passed on the right).
+    pub fn eval(
+        &self,
+        obstacles: &[crate::geometry::Circle],
+        keep_right: &[crate::geometry::Circle],
+        end: &crate::model::Pose,
+        reference: &Point,
+    ) -> f64 {
+        let (a, b) = (self.distance_scale, self.heading_scale);
+        if a <= 0.0 && b <= 0.0 {
+            return 0.0;
+        }
+        let p = end.point();
+        let (length, bearing) = way_around(
+            &p,
+            reference,
+            obstacles,
+            keep_right,
+            self.inflate_m,
+            self.n_pol,
+        );
+        let turn = crate::model::wrap_angle(bearing - end.theta_rad).abs();
+        let heading =
+            heading_cost_to_go_weight(b, length, self.w_max_radps, self.sample_time_s) * turn;
+        let distance = if self.v_max_mps > 0.0 {
+            a * length * length / (2.0 * self.v_max_mps * self.sample_time_s)
+        } else {
+            0.0
+        };
+        heading + distance
+    }
+}
+
 /// The bearing of [`way_around_obstacles`]: the heading of the terminal heading cost-to-go.
 pub fn bearing_around_obstacles(
     from: &Point,
