@@ -406,6 +406,7 @@ impl MilpController {
                 time_limit_s: left_s,
                 mip_rel_gap: self.settings.mip_rel_gap,
                 presolve: self.settings.presolve,
+                lean: false,
             };
             let tb = Instant::now();
             let model = build(problem, &nominal, &self.settings)?;
@@ -489,6 +490,7 @@ impl MilpController {
             time_limit_s: left_s,
             mip_rel_gap: self.settings.mip_rel_gap,
             presolve: self.settings.presolve,
+            lean: true,
         };
         let start = self.settings.mip_start.then_some(model.start.as_slice());
         let outcome = solve(self.settings.solver, &model.lp, &options, start)?;

@@ -30,6 +30,9 @@ pub struct SolverOptions {
     pub mip_rel_gap: f64,
     /// Run HiGHS's presolve.
     pub presolve: bool,
+    /// Symmetry detection and primal heuristics off: for models whose MIP start is already
+    /// good (the enumerated MILP).
+    pub lean: bool,
 }
 
 /// How a solve ended, in the solver's terms.
@@ -258,10 +261,13 @@ pub fn solve_highs(
     set_option(&mut model, "mip_heuristic_run_feasibility_jump", false)?;
     // without it every rounding heuristic with continuous columns presolves a fresh LP
     set_option(&mut model, "mip_root_presolve_only", true)?;
-    // on these small models symmetry detection and the primal heuristics cost more than
-    // they find: every model comes with a feasible MIP start
-    set_option(&mut model, "mip_detect_symmetry", false)?;
-    set_option(&mut model, "mip_heuristic_effort", 0.0)?;
+    // on the enumerated models symmetry detection and the primal heuristics cost more than
+    // they find (every model comes with a good feasible MIP start); the linearised ones need
+    // the heuristics (measured: 10x more fallbacks without them)
+    if options.lean {
+        set_option(&mut model, "mip_detect_symmetry", false)?;
+        set_option(&mut model, "mip_heuristic_effort", 0.0)?;
+    }
     if let Ok(extra) = std::env::var("SMPC_HIGHS_OPTS") {
         for kv in extra.split(',').filter(|s| !s.is_empty()) {
             let (k, v) = kv.split_once('=').unwrap_or((kv, ""));

@@ -21,6 +21,7 @@ fn solve_exactly(model: &SequenceModel) -> (Vec<f64>, f64) {
             time_limit_s: 10.0,
             mip_rel_gap: 1e-9,
             presolve: false,
+            lean: false,
         },
         Some(&model.start),
     )

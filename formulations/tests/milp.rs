@@ -97,6 +97,7 @@ fn the_chosen_plan_satisfies_every_kept_row() {
                 time_limit_s: 1.0,
                 mip_rel_gap: 1e-6,
                 presolve: false,
+                lean: false,
             },
             Some(&model.start),
         )
