@@ -1201,4 +1201,22 @@ mod tests {
                 < 1e-12
         );
     }
+
+    #[test]
+    fn other_robots_are_passed_on_the_right() {
+        let (from, to) = (Point::new(-1.0, 0.0), Point::new(1.0, 0.0));
+        for y in [0.01, -0.01] {
+            let robot = [Circle::new(0.0, y, 0.2)];
+            // an obstacle goes round the shorter side, away from its centre
+            let (_, b) = way_around(&from, &to, &robot, &[], 0.0, 64);
+            assert!(b * y < 0.0, "obstacle at y = {y}: bearing {b}");
+            // a robot always on the right: heading east, that is below
+            let (_, b) = way_around(&from, &to, &[], &robot, 0.0, 64);
+            assert!(b < 0.0, "robot at y = {y}: bearing {b}");
+        }
+        // the length of the way round is the tangents plus the arc
+        let (l, _) = way_around(&from, &to, &[Circle::new(0.0, 0.0, 0.5)], &[], 0.0, 1 << 20);
+        let expected = 2.0 * (1.0f64 - 0.25).sqrt() + 0.5 * std::f64::consts::FRAC_PI_3;
+        assert!((l - expected).abs() < 1e-6, "{l} vs {expected}");
+    }
 }

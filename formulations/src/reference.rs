@@ -308,4 +308,30 @@ mod tests {
         );
         assert_eq!((t.index, t.skipped), (3, 1));
     }
+
+    #[test]
+    fn the_stall_rule_moves_on_to_a_point_in_plain_sight() {
+        // points along y = 0 from x = 0 to 0.7; an obstacle at (0.35, 0.15) hides the points
+        // at 0.3 to 0.7 from a robot at (0.1, 0.3), not the first ones
+        let obs = [Circle::new(0.35, 0.15, 0.08)];
+        let path = ReferencePath::preprocess(&square(), &obs, 0.055, 0.0).expect("path");
+        assert_eq!(path.len(), 8, "no point is covered");
+        let robot = Point::new(0.1, 0.3);
+        assert!(path.visible(&robot, 1) && !path.visible(&robot, 3) && !path.visible(&robot, 4));
+        let s = ReferenceSettings {
+            stall_samples: 2,
+            ..Default::default()
+        };
+        let mut t = ReferenceTracker::at(3);
+        // the first update sets the best distance, two more without progress fire the rule
+        for _ in 0..3 {
+            t.update(&path, &robot, &s);
+        }
+        let ahead = (1..=STALL_LOOKAHEAD)
+            .find(|&k| path.visible(&robot, 3 + k))
+            .expect("one of the next points is in sight");
+        assert!(ahead > 1, "the next point is hidden");
+        assert_eq!(t.index, (3 + ahead) % path.len());
+        assert_eq!(t.skipped as usize, ahead);
+    }
 }
