@@ -391,10 +391,8 @@ impl MilpController {
         share_end_s: f64,
         report: &mut SolveReport,
     ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
-        let scene = problem.scene;
         let horizon = self.settings.horizon;
-        let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
-        let now = fleet_clearance(scene, &positions);
+        let now = standing_clearance(problem);
         for iteration in 0..=self.settings.relinearisations {
             let left_s = share_end_s - t0.elapsed().as_secs_f64();
             if left_s < MIN_SOLVE_S {
@@ -410,11 +408,7 @@ impl MilpController {
             };
             let tb = Instant::now();
             let model = build(problem, &nominal, &self.settings)?;
-            let binaries = model.lp.integers();
-            report.size.binaries += binaries;
-            report.size.facet_binaries += binaries - model.mode_binaries();
-            report.size.continuous += model.lp.columns.len() - binaries;
-            report.size.rows += model.lp.rows.len();
+            add_size(report, &model.lp, model.mode_binaries());
             let start = self.settings.mip_start.then_some(model.start.as_slice());
             let outcome = solve(self.settings.solver, &model.lp, &options, start)?;
             report.build_time_s += tb.elapsed().as_secs_f64() - outcome.solve_time_s;
@@ -425,8 +419,7 @@ impl MilpController {
                 break;
             };
             let sequences = model.sequences(values);
-            let rollouts = rollout_fleet(scene, problem.poses, &sequences);
-            if rollout_clearance(scene, problem.poses, &rollouts).keeps(&now, CHECK_TOLERANCE_M) {
+            if passes_exact_check(problem, &sequences, &now) {
                 let status = match (iteration, outcome.status) {
                     (0, LpStatus::Optimal) => SolveStatus::Optimal,
                     (0, _) => SolveStatus::TimeLimited,
@@ -453,24 +446,17 @@ impl MilpController {
         t0: Instant,
         report: &mut SolveReport,
     ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
-        let scene = problem.scene;
         let horizon = self.settings.horizon;
-        let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
-        let now = fleet_clearance(scene, &positions);
+        let now = standing_clearance(problem);
         let tb = Instant::now();
         let model = build_enumerated(problem, previous.as_deref(), &self.settings)?;
-        let binaries = model.lp.integers();
-        report.size.binaries += binaries;
-        report.size.facet_binaries += binaries - model.sequence_binaries();
-        report.size.continuous += model.lp.columns.len() - binaries;
-        report.size.rows += model.lp.rows.len();
+        add_size(report, &model.lp, model.sequence_binaries());
         if self.settings.bound_shortcut && model.bound_attained {
             report.build_time_s += tb.elapsed().as_secs_f64();
             report.solver_status = Some("bound_attained".into());
             report.gap = Some(0.0);
             let sequences = model.sequences(&model.start);
-            let rollouts = rollout_fleet(scene, problem.poses, &sequences);
-            if rollout_clearance(scene, problem.poses, &rollouts).keeps(&now, CHECK_TOLERANCE_M) {
+            if passes_exact_check(problem, &sequences, &now) {
                 return Ok((
                     sequences,
                     SolveStatus::Optimal,
@@ -501,8 +487,7 @@ impl MilpController {
         report.gap = outcome.gap;
         if let Some(values) = outcome.values.as_ref() {
             let sequences = model.sequences(values);
-            let rollouts = rollout_fleet(scene, problem.poses, &sequences);
-            if rollout_clearance(scene, problem.poses, &rollouts).keeps(&now, CHECK_TOLERANCE_M) {
+            if passes_exact_check(problem, &sequences, &now) {
                 let status = match outcome.status {
                     LpStatus::Optimal => SolveStatus::Optimal,
                     _ => SolveStatus::TimeLimited,
@@ -514,6 +499,32 @@ impl MilpController {
     }
 }
 
+/// The fleet's clearances as it stands: what the exact check must not make worse.
+fn standing_clearance(problem: &Problem<'_>) -> crate::problem::Clearance {
+    let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+    fleet_clearance(problem.scene, &positions)
+}
+
+/// The exact check: the sequences rolled through (7) keep [`CHECK_TOLERANCE_M`] on the true
+/// circles and walls along the segments between steps (or get no closer than `now`).
+fn passes_exact_check(
+    problem: &Problem<'_>,
+    sequences: &[Vec<usize>],
+    now: &crate::problem::Clearance,
+) -> bool {
+    let rollouts = rollout_fleet(problem.scene, problem.poses, sequences);
+    rollout_clearance(problem.scene, problem.poses, &rollouts).keeps(now, CHECK_TOLERANCE_M)
+}
+
+/// Adds a built model's sizes to the report.
+fn add_size(report: &mut SolveReport, lp: &crate::lp::LinearModel, choice_binaries: usize) {
+    let binaries = lp.integers();
+    report.size.binaries += binaries;
+    report.size.facet_binaries += binaries - choice_binaries;
+    report.size.continuous += lp.columns.len() - binaries;
+    report.size.rows += lp.rows.len();
+}
+
 /// The previous plan shifted, when its exact rollout is still safe, else all-stop.
 fn fallback(
     problem: &Problem<'_>,
@@ -522,9 +533,7 @@ fn fallback(
     horizon: usize,
 ) -> (Vec<Vec<usize>>, SolveStatus, Option<f64>) {
     if let Some(prev) = previous {
-        let rollouts = rollout_fleet(problem.scene, problem.poses, &prev);
-        if rollout_clearance(problem.scene, problem.poses, &rollouts).keeps(now, CHECK_TOLERANCE_M)
-        {
+        if passes_exact_check(problem, &prev, now) {
             return (prev, SolveStatus::FallbackPrevious, None);
         }
     }
