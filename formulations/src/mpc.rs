@@ -399,22 +399,10 @@ impl MilpController {
                 report.solver_status = Some("call_budget_spent".into());
                 break;
             }
-            let options = SolverOptions {
-                threads: self.settings.threads,
-                time_limit_s: left_s,
-                mip_rel_gap: self.settings.mip_rel_gap,
-                presolve: self.settings.presolve,
-                lean: false,
-            };
             let tb = Instant::now();
             let model = build(problem, &nominal, &self.settings)?;
             add_size(report, &model.lp, model.mode_binaries());
-            let start = self.settings.mip_start.then_some(model.start.as_slice());
-            let outcome = solve(self.settings.solver, &model.lp, &options, start)?;
-            report.build_time_s += tb.elapsed().as_secs_f64() - outcome.solve_time_s;
-            report.solve_time_s += outcome.solve_time_s;
-            report.solves += 1;
-            report.solver_status = Some(outcome.status.as_str().to_string());
+            let outcome = self.run_solver(&model.lp, &model.start, left_s, false, tb, report)?;
             let Some(values) = outcome.values.as_ref() else {
                 break;
             };
@@ -434,6 +422,33 @@ impl MilpController {
             nominal = sequences;
         }
         Ok(fallback(problem, previous, &now, horizon))
+    }
+
+    /// Hands a built model to the solver with `left_s` of the budget; books the build time
+    /// (since `built_from`, the solve excluded), the solve time and the solver's word.
+    fn run_solver(
+        &self,
+        lp: &crate::lp::LinearModel,
+        start: &[f64],
+        left_s: f64,
+        lean: bool,
+        built_from: Instant,
+        report: &mut SolveReport,
+    ) -> Result<crate::solve::LpOutcome> {
+        let options = SolverOptions {
+            threads: self.settings.threads,
+            time_limit_s: left_s,
+            mip_rel_gap: self.settings.mip_rel_gap,
+            presolve: self.settings.presolve,
+            lean,
+        };
+        let start = self.settings.mip_start.then_some(start);
+        let outcome = solve(self.settings.solver, lp, &options, start)?;
+        report.build_time_s += built_from.elapsed().as_secs_f64() - outcome.solve_time_s;
+        report.solve_time_s += outcome.solve_time_s;
+        report.solves += 1;
+        report.solver_status = Some(outcome.status.as_str().to_string());
+        Ok(outcome)
     }
 
     /// Solves the enumerated model ([`Dynamics::Enumerated`]) once: its positions are
@@ -471,19 +486,7 @@ impl MilpController {
             report.solver_status = Some("call_budget_spent".into());
             return Ok(fallback(problem, previous, &now, horizon));
         }
-        let options = SolverOptions {
-            threads: self.settings.threads,
-            time_limit_s: left_s,
-            mip_rel_gap: self.settings.mip_rel_gap,
-            presolve: self.settings.presolve,
-            lean: true,
-        };
-        let start = self.settings.mip_start.then_some(model.start.as_slice());
-        let outcome = solve(self.settings.solver, &model.lp, &options, start)?;
-        report.build_time_s += tb.elapsed().as_secs_f64() - outcome.solve_time_s;
-        report.solve_time_s += outcome.solve_time_s;
-        report.solves += 1;
-        report.solver_status = Some(outcome.status.as_str().to_string());
+        let outcome = self.run_solver(&model.lp, &model.start, left_s, true, tb, report)?;
         report.gap = outcome.gap;
         if let Some(values) = outcome.values.as_ref() {
             let sequences = model.sequences(values);
