@@ -50,7 +50,7 @@ pub mod prelude {
     pub use crate::error::{Error, Result};
     pub use crate::geometry::{Arena, Circle};
     pub use crate::greedy::{GreedyController, GreedySettings};
-    pub use crate::milp::{FacetStrategy, MilpSettings};
+    pub use crate::milp::{Dynamics, FacetStrategy, MilpSettings, PairRows};
     pub use crate::model::{Point, Pose, RobotParams, Unicycle, WheelSpeeds};
     pub use crate::modes::{Mode, ModeLibrary, ModePreset};
     pub use crate::mpc::MilpController;
