@@ -37,8 +37,72 @@ use crate::mpc::CHECK_TOLERANCE_M;
 use crate::problem::{robot_clearance, Clearance, Problem};
 use serde::{Deserialize, Serialize};
 
-/// Per step t, the facets that count and the radius they must clear.
-type StepRules = Vec<(Vec<usize>, f64)>;
+/// What a candidate must keep from one proximal obstacle, or a robot from another, at every
+/// step: a condition on d = p - c (obstacle centre c) or d = p_i - p_j (robot pair).
+enum Keep {
+    /// |d| >= this radius (the true circle, `exact_circles`).
+    Circle(f64),
+    /// h . d >= this radius for at least one facet of the polygon (12)-(14).
+    AnyFacet(f64),
+    /// Per step, h_k . d >= radius for the one facet k of (13b)/(14b) (`fixed-facet`).
+    Facet(Vec<(usize, f64)>),
+}
+
+impl Keep {
+    /// The condition for a required radius `radius_m`, floored at what `now_d` (d as it stands)
+    /// keeps so that standing still always satisfies it; `nominal_d(t)` is d on the last
+    /// trajectory, where the fixed facets are chosen.
+    fn new(
+        settings: &MilpSettings,
+        circles: bool,
+        normals: &[[f64; 2]],
+        radius_m: f64,
+        now_d: [f64; 2],
+        nominal_d: impl Fn(usize) -> [f64; 2],
+    ) -> Self {
+        let dot = |h: &[f64; 2], d: &[f64; 2]| h[0] * d[0] + h[1] * d[1];
+        if circles {
+            return Keep::Circle(radius_m.min(now_d[0].hypot(now_d[1])));
+        }
+        match settings.facets {
+            FacetStrategy::Disjunctive => {
+                let best_now = normals
+                    .iter()
+                    .map(|h| dot(h, &now_d))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                Keep::AnyFacet(radius_m.min(best_now))
+            }
+            FacetStrategy::Fixed => Keep::Facet(
+                (0..settings.horizon)
+                    .map(|t| {
+                        let d = nominal_d(t);
+                        let k = (0..normals.len())
+                            .max_by(|&a, &b| dot(&normals[a], &d).total_cmp(&dot(&normals[b], &d)))
+                            .unwrap_or(0);
+                        (k, radius_m.min(dot(&normals[k], &now_d)))
+                    })
+                    .collect(),
+            ),
+        }
+    }
+
+    /// True when `d` at step `t` (0-based) meets the condition.
+    fn holds(&self, normals: &[[f64; 2]], t: usize, d: [f64; 2]) -> bool {
+        let dot = |h: &[f64; 2]| h[0] * d[0] + h[1] * d[1];
+        match self {
+            Keep::Circle(radius) => d[0].hypot(d[1]) >= *radius,
+            Keep::AnyFacet(radius) => normals.iter().any(|h| dot(h) >= *radius),
+            Keep::Facet(per_step) => per_step
+                .get(t)
+                .is_none_or(|&(k, radius)| dot(&normals[k]) >= radius),
+        }
+    }
+}
+
+/// p - q as a vector.
+fn diff(p: &Point, q: &Point) -> [f64; 2] {
+    [p.x_m - q.x_m, p.y_m - q.y_m]
+}
 
 /// Most sequences per robot the enumerated model accepts (m^blocks).
 pub const MAX_SEQUENCES: usize = 4096;
@@ -61,18 +125,20 @@ pub fn blocked_sequences(modes: usize, block_of_step: &[usize]) -> Vec<Vec<usize
 }
 
 /// Adds every sequence that holds one mode for k steps and another for the rest
-/// (k = 1..N-1) and is not there yet: "act now, then stop" for any k, which `[1, 1, N - 2]`
-/// blocking cannot say for k > 2 (it has "wait, then act" instead, and a receding horizon
-/// that picks that at every sample never acts).
-pub fn add_one_switch_sequences(sequences: &mut Vec<Vec<usize>>, modes: usize, horizon: usize) {
-    let mut seen: std::collections::HashSet<Vec<usize>> = sequences.iter().cloned().collect();
+/// (k = 1..N-1) that the blocks of `block_of_step` cannot say, i.e. whose switch falls inside
+/// a block: "act now, then stop" for any k, which `[1, 1, N - 2]` blocking cannot say for
+/// k > 2 (it has "wait, then act" instead, and a receding horizon that picks that at every
+/// sample never acts).
+pub fn add_one_switch_sequences(
+    sequences: &mut Vec<Vec<usize>>,
+    modes: usize,
+    block_of_step: &[usize],
+) {
+    let horizon = block_of_step.len();
     for a in 0..modes {
-        for b in 0..modes {
-            for k in 1..horizon {
-                let seq: Vec<usize> = (0..horizon).map(|t| if t < k { a } else { b }).collect();
-                if seen.insert(seq.clone()) {
-                    sequences.push(seq);
-                }
+        for b in (0..modes).filter(|&b| b != a) {
+            for k in (1..horizon).filter(|&k| block_of_step[k - 1] == block_of_step[k]) {
+                sequences.push((0..horizon).map(|t| if t < k { a } else { b }).collect());
             }
         }
     }
@@ -273,7 +339,7 @@ pub fn build_enumerated(
     }
     let mut sequences = blocked_sequences(m, &block_of_step);
     if settings.one_switch_sequences {
-        add_one_switch_sequences(&mut sequences, m, horizon);
+        add_one_switch_sequences(&mut sequences, m, &block_of_step);
     }
     let r = scene.robot.radius_m;
     let dt = scene.sample_time_s;
@@ -342,34 +408,21 @@ pub fn build_enumerated(
                 now[i].distance(&scene.obstacles[j].centre()) < settings.proximity_radius_m
             })
             .collect();
-        // per proximal obstacle and step: the facets that count and the floored radius
-        let obstacle_rules: Vec<(usize, StepRules)> = proximal
+        // what each proximal obstacle requires
+        let keeps: Vec<(Point, Keep)> = proximal
             .iter()
             .map(|&j| {
                 let o = &scene.obstacles[j];
                 let c = o.centre();
-                let radius = r + o.radius_m + margin;
-                let rules = (0..horizon)
-                    .map(|t| match settings.facets {
-                        FacetStrategy::Disjunctive => {
-                            let best_now = normals
-                                .iter()
-                                .map(|h| dot(h, &now[i], &c))
-                                .fold(f64::NEG_INFINITY, f64::max);
-                            ((0..normals.len()).collect(), radius.min(best_now))
-                        }
-                        FacetStrategy::Fixed => {
-                            let p = nominal(i, t);
-                            let k = (0..normals.len())
-                                .max_by(|&a, &b| {
-                                    dot(&normals[a], &p, &c).total_cmp(&dot(&normals[b], &p, &c))
-                                })
-                                .unwrap_or(0);
-                            (vec![k], radius.min(dot(&normals[k], &now[i], &c)))
-                        }
-                    })
-                    .collect();
-                (j, rules)
+                let keep = Keep::new(
+                    settings,
+                    circles,
+                    &normals,
+                    r + o.radius_m + margin,
+                    diff(&now[i], &c),
+                    |t| diff(&nominal(i, t), &c),
+                );
+                (c, keep)
             })
             .collect();
         // the way to the reference goes round the obstacles and the other robots as they
@@ -382,23 +435,13 @@ pub fn build_enumerated(
         let mut feasible = 0usize;
         for seq in &sequences {
             fast_rollout(&pose, seq, &steps, &mut poses);
-            let polygon_ok = if circles {
-                proximal.iter().all(|&j| {
-                    let o = &scene.obstacles[j];
-                    let c = o.centre();
-                    let radius = (r + o.radius_m + margin).min(now[i].distance(&c));
-                    poses.iter().all(|p| p.point().distance(&c) >= radius)
-                })
-            } else {
-                obstacle_rules.iter().all(|(j, rules)| {
-                    let c = scene.obstacles[*j].centre();
-                    poses.iter().zip(rules).all(|(p, (facets, radius))| {
-                        let q = p.point();
-                        facets.iter().any(|&k| dot(&normals[k], &q, &c) >= *radius)
-                    })
-                })
-            };
-            if !polygon_ok || !keeps_obstacles_and_walls(problem, i, &poses, &standing) {
+            let clear = keeps.iter().all(|(c, keep)| {
+                poses
+                    .iter()
+                    .enumerate()
+                    .all(|(t, p)| keep.holds(&normals, t, diff(&p.point(), c)))
+            });
+            if !clear || !keeps_obstacles_and_walls(problem, i, &poses, &standing) {
                 removed += 1;
                 continue;
             }
@@ -481,49 +524,27 @@ pub fn build_enumerated(
     // per pair, per candidate a of robot i, the candidates b of robot j it clashes with
     let mut clashes: Vec<PairClashes> = Vec::with_capacity(pairs.len());
     for &(i, j) in &pairs {
-        // per step, the facets that count and the floored radius
-        let rules: StepRules = (0..horizon)
-            .map(|t| match settings.facets {
-                FacetStrategy::Disjunctive => {
-                    let best_now = normals
-                        .iter()
-                        .map(|h| dot(h, &now[i], &now[j]))
-                        .fold(f64::NEG_INFINITY, f64::max);
-                    ((0..normals.len()).collect(), pair_radius.min(best_now))
-                }
-                FacetStrategy::Fixed => {
-                    let (pi, pj) = (nominal(i, t), nominal(j, t));
-                    let k = (0..normals.len())
-                        .max_by(|&a, &b| {
-                            dot(&normals[a], &pi, &pj).total_cmp(&dot(&normals[b], &pi, &pj))
-                        })
-                        .unwrap_or(0);
-                    (vec![k], pair_radius.min(dot(&normals[k], &now[i], &now[j])))
-                }
-            })
-            .collect();
+        let keep = Keep::new(
+            settings,
+            circles,
+            &normals,
+            pair_radius,
+            diff(&now[i], &now[j]),
+            |t| diff(&nominal(i, t), &nominal(j, t)),
+        );
         let of_first: Vec<Vec<usize>> = candidates[i]
             .iter()
             .map(|ca| {
                 (0..candidates[j].len())
                     .filter(|&b| {
                         let cb = &candidates[j][b];
-                        if circles {
-                            let radius = pair_radius.min(now[i].distance(&now[j]));
-                            return ca
-                                .poses
-                                .iter()
-                                .zip(&cb.poses)
-                                .any(|(pa, pb)| pa.point().distance(&pb.point()) < radius);
-                        }
-                        ca.poses.iter().zip(&cb.poses).zip(&rules).any(
-                            |((pa, pb), (facets, radius))| {
-                                let (qa, qb) = (pa.point(), pb.point());
-                                !facets
-                                    .iter()
-                                    .any(|&k| dot(&normals[k], &qa, &qb) >= *radius)
-                            },
-                        )
+                        ca.poses
+                            .iter()
+                            .zip(&cb.poses)
+                            .enumerate()
+                            .any(|(t, (pa, pb))| {
+                                !keep.holds(&normals, t, diff(&pa.point(), &pb.point()))
+                            })
                     })
                     .collect()
             })

@@ -42,7 +42,7 @@ fn sequences_keep_one_mode_per_block_and_start_with_all_stop() {
     assert!(seqs.iter().all(|s| s[2] == s[3] && s[3] == s[4]));
     // "act now, then stop" for every k: 30 + 30 sequences the blocks cannot say
     let mut all = seqs.clone();
-    add_one_switch_sequences(&mut all, 6, 5);
+    add_one_switch_sequences(&mut all, 6, &blocks);
     assert_eq!(all.len(), 276);
     assert!(all.contains(&vec![3, 3, 3, 0, 0]) && all.contains(&vec![3, 3, 3, 3, 0]));
     let unique: std::collections::HashSet<_> = all.iter().collect();
