@@ -2,7 +2,8 @@
 //! throughput, refusals and deadline misses with many fleets at 30 Hz each, on loopback.
 //! A command that prints figures, not a test.
 
-use crate::client::{fleet_spec, robot_poses, spawn_local_server, Http};
+use crate::cli::SolveOnArg;
+use crate::client::{fleet_spec, robot_poses, spawn_local_server_with, Http};
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
 use crate::metrics::percentile;
@@ -30,6 +31,9 @@ pub struct BenchHttpArgs {
     /// Use this server instead of starting one in process.
     #[arg(long)]
     pub server: Option<String>,
+    /// Which thread of the in-process server runs a solve.
+    #[arg(long, value_enum, default_value = "request-thread")]
+    pub solve_on: SolveOnArg,
 }
 
 #[derive(Debug, Default)]
@@ -113,7 +117,10 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
     crate::cli::check_duration(args.duration_s)?;
     let url = match &args.server {
         Some(u) => u.clone(),
-        None => spawn_local_server()?,
+        None => spawn_local_server_with(smpc_api::ServiceSettings {
+            solve_on: args.solve_on.into(),
+            ..Default::default()
+        })?,
     };
     let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;
     let spec = fleet_spec(
@@ -121,12 +128,22 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         &controller_spec(args.controller, &MilpSettings::default()),
     );
     crate::cli::say(&format!(
-        "{} fleets of 5 robots at 30 Hz on {url}, {} s each; server slots = cores ({})\n",
+        "{} fleets of 5 robots at 30 Hz on {url}, {} s each; {}\n",
         args.controller.as_str(),
         args.duration_s,
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
+        match &args.server {
+            Some(_) => "the server's own settings".to_string(),
+            None => format!(
+                "in-process server, slots = cores ({}), solves on the {}",
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1),
+                match args.solve_on {
+                    SolveOnArg::RequestThread => "request thread",
+                    SolveOnArg::BlockingPool => "blocking pool",
+                }
+            ),
+        }
     ))?;
     // the floor: the same keep-alive connection asking the cheapest route
     let mut http = Http::connect(&url)?;
@@ -148,6 +165,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         "Transport floor, GET /healthz on one keep-alive connection (no solve): back to back p50 {hot50:.3} ms, p99 {hot99:.3} ms; one every 33 ms (threads idle in between) p50 {paced50:.3} ms, p99 {paced99:.3} ms\n"
     ))?;
     crate::cli::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
+    let mut single = None;
     for &f in &args.fleets {
         let t0 = Instant::now();
         let results: Vec<Result<FleetStats>> = std::thread::scope(|s| {
@@ -192,6 +210,15 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
             ms(&all.server_s, 50.0),
             ms(&all.server_s, 99.0),
             ms(&overhead, 50.0),
+        ))?;
+        if f == 1 {
+            single = Some(ms(&overhead, 50.0));
+        }
+    }
+    if let Some(o) = single {
+        crate::cli::say(&format!(
+            "\nOne fleet: the round trip adds {o:.3} ms at p50 to the solve (client serialising and parsing included); {paced50:.3} ms of it is the paced transport floor above, {:.3} ms the rest (JSON on both sides, routing, session, hand-offs)",
+            o - paced50
         ))?;
     }
     Ok(())

@@ -174,6 +174,28 @@ pub struct ServeArgs {
     /// Idle time after which a session is dropped (s).
     #[arg(long)]
     pub session_idle_s: Option<f64>,
+    /// Which thread runs a solve: the one that read the request (lower latency; the reply
+    /// waits for the solve) or tokio's blocking pool (the reply leaves at the deadline).
+    #[arg(long, value_enum, default_value = "request-thread")]
+    pub solve_on: SolveOnArg,
+}
+
+/// `--solve-on` values.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SolveOnArg {
+    /// The thread that read the request.
+    RequestThread,
+    /// tokio's blocking pool.
+    BlockingPool,
+}
+
+impl From<SolveOnArg> for smpc_api::SolveOn {
+    fn from(a: SolveOnArg) -> Self {
+        match a {
+            SolveOnArg::RequestThread => Self::RequestThread,
+            SolveOnArg::BlockingPool => Self::BlockingPool,
+        }
+    }
 }
 
 /// Runs the HTTP service until SIGINT or SIGTERM.
@@ -184,6 +206,7 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
         request_deadline_s: a.request_deadline_s.unwrap_or(d.request_deadline_s),
         queue_wait_s: a.queue_wait_s.unwrap_or(d.queue_wait_s),
         session_idle_s: a.session_idle_s.unwrap_or(d.session_idle_s),
+        solve_on: a.solve_on.into(),
         ..d
     };
     let state =

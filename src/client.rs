@@ -116,6 +116,11 @@ pub fn robot_poses(poses: &[Pose]) -> Vec<Value> {
 /// Starts `smpc serve` with default settings in this process, on a free loopback port, on a
 /// thread of its own; returns its URL.
 pub fn spawn_local_server() -> Result<String> {
+    spawn_local_server_with(smpc_api::ServiceSettings::default())
+}
+
+/// [`spawn_local_server`] with these settings.
+pub fn spawn_local_server_with(settings: smpc_api::ServiceSettings) -> Result<String> {
     let rt = tokio::runtime::Runtime::new().map_err(|e| Error::io("starting the runtime", e))?;
     let listener = rt
         .block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))
@@ -124,8 +129,8 @@ pub fn spawn_local_server() -> Result<String> {
         "http://{}",
         listener.local_addr().map_err(|e| Error::io("address", e))?
     );
-    let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default())
-        .map_err(|e| Error::invalid("serve", e.to_string()))?;
+    let state =
+        smpc_api::AppState::new(settings).map_err(|e| Error::invalid("serve", e.to_string()))?;
     std::thread::spawn(move || rt.block_on(smpc_api::serve(listener, state)));
     Ok(url)
 }

@@ -3,8 +3,8 @@
 //! The smpc optimiser as an HTTP service (axum). A fleet client creates a session
 //! (`POST /v1/fleets`), then at every sample posts the measured poses
 //! (`POST /v1/fleets/{id}/step`) and applies the modes it gets back; `POST /v1/solve` does
-//! the same statelessly, everything in the body. Solves run on tokio's blocking threads, at
-//! most `max_concurrent_solves` at once (a busy service answers `503` with `Retry-After`),
+//! the same statelessly, everything in the body. Solves run off the async runtime (see
+//! [`SolveOn`]), at most `max_concurrent_solves` at once (a busy service answers `503` with `Retry-After`),
 //! each under a deadline shorter than the sample time; a missed deadline answers all-stop and
 //! says so. Bad input is a `4xx` with a JSON body naming the field. `api/openapi.yaml`
 //! describes the API.
@@ -50,6 +50,27 @@ pub struct ServiceSettings {
     pub session_idle_s: f64,
     /// Largest request body (bytes).
     pub body_limit_bytes: usize,
+    /// Which thread runs a solve.
+    pub solve_on: SolveOn,
+}
+
+/// Which thread runs a solve. Either way the async runtime keeps serving other requests
+/// while a solve runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveOn {
+    /// The thread that read the request, after handing its runtime worker to a spare thread
+    /// (`tokio::task::block_in_place`): no thread wake-up on the way in or out, about 0.2 ms
+    /// less per round trip on a 2-core VM. A solve cannot be abandoned part way: the reply
+    /// waits for it (the solver's own `time_limit_s` bounds it), and one that ends after the
+    /// deadline answers all-stop with `deadline_missed`. Needs a multi-thread runtime; on a
+    /// current-thread runtime solves go to the blocking pool.
+    #[default]
+    RequestThread,
+    /// tokio's blocking pool: the reply leaves at the deadline even when the solve is still
+    /// running (the abandoned solve finishes in the background, and the fleet's next step
+    /// answers all-stop at once until it has).
+    BlockingPool,
 }
 
 impl Default for ServiceSettings {
@@ -62,6 +83,7 @@ impl Default for ServiceSettings {
             request_deadline_s: 0.03,
             session_idle_s: 300.0,
             body_limit_bytes: 1 << 20,
+            solve_on: SolveOn::default(),
         }
     }
 }
@@ -174,6 +196,11 @@ struct BodyLimit(usize);
 
 /// Parses a JSON body; errors name the field.
 pub fn parse_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
+    // the plain parser first (the usual case, about twice as fast); the path-tracking one
+    // only to explain a failure
+    if let Ok(value) = serde_json::from_slice(bytes) {
+        return Ok(value);
+    }
     let mut de = serde_json::Deserializer::from_slice(bytes);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
@@ -289,8 +316,8 @@ async fn delete_fleet(State(state): State<AppState>, Path(id): Path<String>) -> 
     }
 }
 
-/// Runs `work` on a blocking thread under a solver slot and the request deadline; on a
-/// missed deadline answers `on_timeout()` instead.
+/// Runs `work` under a solver slot and the request deadline, on the thread `solve_on` says;
+/// on a missed deadline answers `on_timeout()` instead.
 async fn solve_with_deadline<T: Send + 'static>(
     state: &AppState,
     work: impl FnOnce() -> Result<T> + Send + 'static,
@@ -315,14 +342,25 @@ async fn solve_with_deadline<T: Send + 'static>(
             _ => return Err(saturated()),
         },
     };
+    // the deadline counts from the request's arrival, the wait for a slot included
+    let deadline_s = state.0.settings.request_deadline_s;
+    let multi_thread = tokio::runtime::Handle::current().runtime_flavor()
+        == tokio::runtime::RuntimeFlavor::MultiThread;
+    if state.0.settings.solve_on == SolveOn::RequestThread && multi_thread {
+        let out = tokio::task::block_in_place(work);
+        drop(permit);
+        let elapsed_s = t0.elapsed().as_secs_f64();
+        return match out {
+            Ok(_) if elapsed_s > deadline_s => Ok((on_timeout(elapsed_s), true)),
+            out => out.map(|v| (v, false)),
+        };
+    }
     let task = tokio::task::spawn_blocking(move || {
         let out = work();
         drop(permit);
         out
     });
-    // the deadline counts from the request's arrival, the wait for a slot included
-    let deadline =
-        Duration::from_secs_f64(state.0.settings.request_deadline_s).saturating_sub(t0.elapsed());
+    let deadline = Duration::from_secs_f64(deadline_s).saturating_sub(t0.elapsed());
     match tokio::time::timeout(deadline, task).await {
         Ok(Ok(out)) => out.map(|v| (v, false)),
         Ok(Err(join)) => Err(ApiError::Invalid {

@@ -5,7 +5,7 @@ use axum::body::Body;
 use axum::http::{Method, Request, StatusCode};
 use http_body_util::BodyExt;
 use serde_json::{json, Value};
-use smpc_api::{app, AppState, ServiceSettings};
+use smpc_api::{app, AppState, ServiceSettings, SolveOn};
 use tower::ServiceExt;
 
 fn fleet(robots: usize, controller: Value) -> Value {
@@ -276,22 +276,23 @@ async fn idle_sessions_expire() {
     assert_eq!(h["sessions"], 0);
 }
 
-#[tokio::test]
-async fn a_missed_deadline_answers_stop_and_says_so() {
-    // tokio's timer rounds the deadline up to a millisecond: the linearised MILP with a long
-    // horizon takes far longer than that
+/// A fleet whose first step takes far longer than a millisecond: the linearised MILP with a
+/// long horizon and a generous time limit.
+fn slow_fleet() -> Value {
+    fleet(
+        5,
+        json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0}),
+    )
+}
+
+async fn missed_deadline_answers_stop(solve_on: SolveOn) {
+    // tokio's timer rounds the deadline up to a millisecond, far less than the slow solve
     let r = router(ServiceSettings {
         request_deadline_s: 1e-6,
+        solve_on,
         ..Default::default()
     });
-    let id = create(
-        &r,
-        fleet(
-            5,
-            json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0}),
-        ),
-    )
-    .await;
+    let id = create(&r, slow_fleet()).await;
     let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
     let (s, v, _) = call(
         &r,
@@ -301,7 +302,7 @@ async fn a_missed_deadline_answers_stop_and_says_so() {
     )
     .await;
     assert_eq!(s, StatusCode::OK, "{v}");
-    assert_eq!(v["deadline_missed"], true);
+    assert_eq!(v["deadline_missed"], true, "{solve_on:?}");
     assert_eq!(v["report"]["status"], "fallback_stop");
     for c in v["robots"].as_array().expect("robots") {
         assert_eq!(
@@ -309,6 +310,54 @@ async fn a_missed_deadline_answers_stop_and_says_so() {
             (Some(0.0), Some(0.0))
         );
     }
+}
+
+#[tokio::test]
+async fn a_missed_deadline_answers_stop_and_says_so_from_the_pool() {
+    missed_deadline_answers_stop(SolveOn::BlockingPool).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_missed_deadline_answers_stop_and_says_so_on_the_request_thread() {
+    missed_deadline_answers_stop(SolveOn::RequestThread).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 1)]
+async fn the_runtime_keeps_serving_while_a_solve_runs_on_the_request_thread() {
+    // one worker: a solve that held it would hold every other request too
+    let r = router(ServiceSettings {
+        solve_on: SolveOn::RequestThread,
+        request_deadline_s: 5.0,
+        ..Default::default()
+    });
+    let id = create(&r, slow_fleet()).await;
+    let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
+    let uri = format!("/v1/fleets/{id}/step");
+    let solver = r.clone();
+    let solve = tokio::spawn(async move {
+        let out = call(&solver, Method::POST, &uri, Some(body)).await;
+        (out, std::time::Instant::now())
+    });
+    // ask for /healthz again and again while the solve runs: every answer comes back at once
+    tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+    let mut answered = Vec::new();
+    while !solve.is_finished() && answered.len() < 20 {
+        let health = r.clone();
+        let (s, _, _) =
+            tokio::spawn(async move { call(&health, Method::GET, "/healthz", None).await })
+                .await
+                .expect("health task");
+        assert_eq!(s, StatusCode::OK);
+        answered.push(std::time::Instant::now());
+        tokio::time::sleep(std::time::Duration::from_millis(2)).await;
+    }
+    let ((s, v, _), solved_at) = solve.await.expect("solve task");
+    assert_eq!(s, StatusCode::OK, "{v}");
+    assert_eq!(v["deadline_missed"], false, "{v}");
+    assert!(
+        answered.first().is_some_and(|t| *t < solved_at),
+        "no /healthz answer while the solve ran"
+    );
 }
 
 /// Checks `value` against an OpenAPI schema: types, required properties, refs, arrays.
