@@ -13,9 +13,10 @@
 //!   decided for every sequence when the model is built, and a sequence that breaks it (or the
 //!   arena box, or the true circles along the segments between samples) gets no column: the
 //!   feasible set of the big-M rows, without their binaries. With `exact_circles` (default)
-//!   the test is the circle of radius r + r_obs + margin itself; without, the paper's
-//!   n_pol-gon (12)-(13); with [`FacetStrategy::Fixed`] the one facet (13b) chosen at the last
-//!   trajectory.
+//!   the test is the circle of radius r + r_obs + margin itself, for both facet strategies
+//!   (the obstacle and the candidate's positions are constants: no binary and no guess is
+//!   needed); without, the paper's n_pol-gon (12)-(13), or with [`FacetStrategy::Fixed`] the
+//!   one facet (13b) chosen on the last trajectory.
 //! - Robot pairs closer than r_prx (15): [`PairRows::Conflicts`] (default) writes one
 //!   set-packing row per sequence of robot i over the sequences of robot j it clashes with;
 //!   [`PairRows::Facets`] ties position columns to the lambdas and writes the pair polygon (14)
@@ -48,32 +49,62 @@ enum Keep {
     Facet(Vec<(usize, f64)>),
 }
 
+/// Which of the [`Keep`] conditions an obstacle or a robot pair gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum KeepRule {
+    Circle,
+    Polygon,
+    FixedFacet,
+}
+
+impl KeepRule {
+    /// The rule for obstacles. A candidate's positions and the obstacle are constants, so
+    /// with `exact_circles` both variants test the true circle; without, `milp` the
+    /// polygon and `fixed-facet` the one facet of (13b) on the last trajectory.
+    fn obstacles(settings: &MilpSettings) -> Self {
+        match (settings.exact_circles, settings.facets) {
+            (true, _) => KeepRule::Circle,
+            (false, FacetStrategy::Disjunctive) => KeepRule::Polygon,
+            (false, FacetStrategy::Fixed) => KeepRule::FixedFacet,
+        }
+    }
+
+    /// The rule for robot pairs: `fixed-facet` always takes the one facet of (14b) on the
+    /// last trajectory (the other robot's positions are themselves a choice); `milp` the true
+    /// circle with `exact_circles`, else the polygon.
+    fn pairs(settings: &MilpSettings) -> Self {
+        match (settings.exact_circles, settings.facets) {
+            (_, FacetStrategy::Fixed) => KeepRule::FixedFacet,
+            (true, FacetStrategy::Disjunctive) => KeepRule::Circle,
+            (false, FacetStrategy::Disjunctive) => KeepRule::Polygon,
+        }
+    }
+}
+
 impl Keep {
     /// The condition for a required radius `radius_m`, floored at what `now_d` (d as it stands)
     /// keeps so that standing still always satisfies it; `nominal_d(t)` is d on the last
     /// trajectory, where the fixed facets are chosen.
     fn new(
-        settings: &MilpSettings,
-        circles: bool,
+        rule: KeepRule,
+        horizon: usize,
         normals: &[[f64; 2]],
         radius_m: f64,
         now_d: [f64; 2],
         nominal_d: impl Fn(usize) -> [f64; 2],
     ) -> Self {
         let dot = |h: &[f64; 2], d: &[f64; 2]| h[0] * d[0] + h[1] * d[1];
-        if circles {
-            return Keep::Circle(radius_m.min(now_d[0].hypot(now_d[1])));
-        }
-        match settings.facets {
-            FacetStrategy::Disjunctive => {
+        match rule {
+            KeepRule::Circle => Keep::Circle(radius_m.min(now_d[0].hypot(now_d[1]))),
+            KeepRule::Polygon => {
                 let best_now = normals
                     .iter()
                     .map(|h| dot(h, &now_d))
                     .fold(f64::NEG_INFINITY, f64::max);
                 Keep::AnyFacet(radius_m.min(best_now))
             }
-            FacetStrategy::Fixed => Keep::Facet(
-                (0..settings.horizon)
+            KeepRule::FixedFacet => Keep::Facet(
+                (0..horizon)
                     .map(|t| {
                         let d = nominal_d(t);
                         let k = (0..normals.len())
@@ -348,8 +379,6 @@ pub fn build_enumerated(
     let w_max = scene.modes.max_turn_radps(iw);
     let margin = settings.margin_for(dt, v_max);
     let normals = facet_normals(settings.n_pol);
-    // the true circles stand in for the disjunction over their polygons (see `exact_circles`)
-    let circles = settings.exact_circles && settings.facets == FacetStrategy::Disjunctive;
     let dot = |h: &[f64; 2], a: &Point, b: &Point| h[0] * (a.x_m - b.x_m) + h[1] * (a.y_m - b.y_m);
     let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
     let previous_rollouts: Option<Vec<Vec<Pose>>> = previous.map(|prev| {
@@ -395,6 +424,17 @@ pub fn build_enumerated(
         w_max_radps: w_max,
         sample_time_s: dt,
     };
+    let pair_radius = 2.0 * r + margin;
+    let pair_rule = KeepRule::pairs(settings);
+    // a pair kept by its polygon (one fixed facet, or any facet) can be as far apart as the
+    // polygon's corners: the way round another robot goes round them, so that the heading
+    // term does not lead a robot into a corner it may not cross
+    let pair_way_round_m = match pair_rule {
+        KeepRule::Circle => pair_radius,
+        KeepRule::Polygon | KeepRule::FixedFacet => {
+            pair_radius / (std::f64::consts::PI / settings.n_pol as f64).cos()
+        }
+    } - inflate;
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(n);
     let mut removed = 0;
     let mut unpaired_dominated = 0;
@@ -415,8 +455,8 @@ pub fn build_enumerated(
                 let o = &scene.obstacles[j];
                 let c = o.centre();
                 let keep = Keep::new(
-                    settings,
-                    circles,
+                    KeepRule::obstacles(settings),
+                    horizon,
                     &normals,
                     r + o.radius_m + margin,
                     diff(&now[i], &c),
@@ -426,10 +466,10 @@ pub fn build_enumerated(
             })
             .collect();
         // the way to the reference goes round the obstacles and the other robots as they
-        // stand (a robot is a circle of radius r: inflated by r + margin it keeps 2 r + margin)
+        // stand, each robot as the circle that inflated by r + margin is what the pair keeps
         let around: Vec<crate::geometry::Circle> = (0..n)
             .filter(|&j| j != i)
-            .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, r))
+            .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, pair_way_round_m))
             .collect();
         let mut kept: Vec<Candidate> = Vec::new();
         let mut feasible = 0usize;
@@ -520,13 +560,12 @@ pub fn build_enumerated(
     let mut position_columns: Vec<Option<Vec<[usize; 2]>>> = vec![None; n];
     let mut pair_steps = Vec::new();
     let mut conflicts = 0;
-    let pair_radius = 2.0 * r + margin;
     // per pair, per candidate a of robot i, the candidates b of robot j it clashes with
     let mut clashes: Vec<PairClashes> = Vec::with_capacity(pairs.len());
     for &(i, j) in &pairs {
         let keep = Keep::new(
-            settings,
-            circles,
+            pair_rule,
+            horizon,
             &normals,
             pair_radius,
             diff(&now[i], &now[j]),

@@ -100,11 +100,13 @@ pub struct MilpSettings {
     /// With enumerated dynamics, add to the blocked sequences every sequence that switches
     /// mode once (k steps of one mode, then another): "act now, then stop" for every k.
     pub one_switch_sequences: bool,
-    /// With enumerated dynamics and disjunctive facets, test every candidate against the true
-    /// circles (radius + margin, floored at the present distance) instead of their
-    /// n_pol-gons: a candidate's positions are constants, so the disjunction needs no linear
-    /// rows and its polygon would only keep the robots off the circle's corners. The facet
-    /// binaries of `pair_rows: facets` and the fixed facets always use the polygons.
+    /// With enumerated dynamics, test every candidate against the true circles (radius +
+    /// margin, floored at the present distance) instead of their n_pol-gons: a candidate's
+    /// positions are constants, so the disjunction needs no linear rows and its polygon would
+    /// only keep the robots off the circle's corners. Obstacles under both facet strategies;
+    /// robot pairs under disjunctive facets only (`fixed-facet` keeps its one facet (14b) per
+    /// pair, and the facet binaries of `pair_rows: facets` use the polygons). With `false`,
+    /// `fixed-facet` also takes the one facet (13b) per obstacle on the last trajectory.
     pub exact_circles: bool,
     /// The MILP backend.
     pub solver: crate::solve::SolverKind,

@@ -280,3 +280,144 @@ fn too_many_sequences_or_no_candidates_name_the_field() {
         "{err}"
     );
 }
+
+/// Drives `poses` with `settings` until every robot is within 5 cm of its reference; the
+/// sample at which the last one got there, checking the exact clearance at every step.
+fn samples_to_reach(
+    sc: &Scene,
+    poses: &mut [Pose],
+    refs: &[Point],
+    settings: MilpSettings,
+    limit: usize,
+) -> Option<usize> {
+    let mut mpc = MilpController::new(settings).expect("controller");
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    for k in 0..limit {
+        if poses
+            .iter()
+            .zip(refs)
+            .all(|(p, r)| p.point().distance(r) < 0.05)
+        {
+            return Some(k);
+        }
+        let plan = mpc
+            .plan(&Problem {
+                scene: sc,
+                poses,
+                references: refs,
+            })
+            .expect("plan");
+        for (i, p) in poses.iter_mut().enumerate() {
+            *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
+        }
+        let at: Vec<Point> = poses.iter().map(Pose::point).collect();
+        for i in 0..poses.len() {
+            let c = robot_clearance(sc, &at, i);
+            assert!(c.obstacle_m > 0.0 && c.robot_m > 0.0, "sample {k}: {c:?}");
+        }
+    }
+    None
+}
+
+#[test]
+fn fixed_facet_robots_pass_each_other_beside_an_obstacle() {
+    // head on in the gap below an obstacle: with one facet per pair they must slide round
+    // each other's polygon, and the way round leads them past its corners
+    let sc = scene(vec![Circle::new(0.0, 0.22, 0.1)]);
+    for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
+        let mut poses = [
+            Pose::new(-0.5, 0.0, 0.0),
+            Pose::new(0.5, 0.02, std::f64::consts::PI),
+        ];
+        let refs = [Point::new(0.6, 0.0), Point::new(-0.6, 0.0)];
+        let settings = MilpSettings {
+            facets,
+            time_limit_s: 0.05,
+            ..Default::default()
+        };
+        let k = samples_to_reach(&sc, &mut poses, &refs, settings, 600);
+        assert!(k.is_some(), "{facets:?}: not at the references: {poses:?}");
+    }
+}
+
+#[test]
+fn a_fixed_facet_cluster_by_an_obstacle_comes_apart() {
+    // three robots pressed together under an obstacle, as a closed loop on the drop path once
+    // left them for good: the middle one on the obstacle's polygon, the others below and
+    // beside it, the middle one bound for the far side of the obstacle. With the obstacle's
+    // true circle and the way round the pair polygons' corners they come apart.
+    let sc = scene(vec![Circle::new(0.470, -0.263, 0.188)]);
+    let mut poses = [
+        Pose::new(0.570, -0.634, 6.64),
+        Pose::new(0.429, -0.594, -0.61),
+        Pose::new(0.543, -0.512, -6.26),
+    ];
+    let refs = [
+        Point::new(0.863, -0.169),
+        Point::new(0.75, -0.70),
+        Point::new(0.590, 0.397),
+    ];
+    let settings = MilpSettings {
+        facets: FacetStrategy::Fixed,
+        time_limit_s: 0.05,
+        ..Default::default()
+    };
+    let k = samples_to_reach(&sc, &mut poses, &refs, settings, 900);
+    assert!(k.is_some(), "still locked: {poses:?}");
+}
+
+#[test]
+fn fixed_facet_obstacles_are_circles_by_default_and_one_facet_without() {
+    let sc = scene(vec![Circle::new(0.0, 0.0, 0.12)]);
+    // two robots beside the obstacle, close enough to be a pair, so both keep their lists
+    let poses = [Pose::new(-0.19, -0.06, 0.9), Pose::new(-0.2, -0.25, 0.3)];
+    let refs = [Point::new(0.3, 0.3), Point::new(0.4, -0.2)];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let o = sc.obstacles[0];
+    let normals = facet_normals(8);
+    let dot = |h: &[f64; 2], p: &Point| h[0] * (p.x_m - o.x_m) + h[1] * (p.y_m - o.y_m);
+    let base = MilpSettings {
+        facets: FacetStrategy::Fixed,
+        candidates_per_robot: 4096,
+        ..Default::default()
+    };
+    let round = build_enumerated(&problem, None, &base).expect("model");
+    let strict = build_enumerated(
+        &problem,
+        None,
+        &MilpSettings {
+            exact_circles: false,
+            ..base.clone()
+        },
+    )
+    .expect("model");
+    let radius = sc.robot.radius_m + o.radius_m + round.margin_m;
+    for (i, pose) in poses.iter().enumerate() {
+        let now = pose.point();
+        let floor = radius.min(now.distance(&o.centre()));
+        assert!(round.candidates[i].iter().all(|c| c
+            .poses
+            .iter()
+            .all(|q| q.point().distance(&o.centre()) >= floor - 1e-12)));
+        // without the circles: the one facet of (13b) at the pose (no last trajectory given)
+        let k = (0..8)
+            .max_by(|&a, &b| dot(&normals[a], &now).total_cmp(&dot(&normals[b], &now)))
+            .expect("a facet");
+        let floor = radius.min(dot(&normals[k], &now));
+        assert!(strict.candidates[i].iter().all(|c| c
+            .poses
+            .iter()
+            .all(|q| dot(&normals[k], &q.point()) >= floor - 1e-12)));
+    }
+    // the one facet is the stricter test here
+    assert!(
+        strict.removed > round.removed,
+        "{} vs {}",
+        strict.removed,
+        round.removed
+    );
+}
