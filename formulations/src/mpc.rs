@@ -67,6 +67,11 @@ pub const CHECK_TOLERANCE_M: f64 = 1e-3;
 /// A solve is not started with less than this left of the call's budget (s).
 pub const MIN_SOLVE_S: f64 = 2e-4;
 
+/// Budget kept back from HiGHS's time limit (s): HiGHS notices its limit only between steps
+/// of its search and stops a little after it (measured on the star path, 200 s: median 0.34
+/// ms late, 64 of 67 time-limited solves within 2 ms), and the exact check follows the solve.
+pub const SOLVER_OVERRUN_RESERVE_S: f64 = 1e-3;
+
 /// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the
 /// last plan between calls: the linearisation point, the MIP start and the fallback.
 #[derive(Debug, Clone)]
@@ -437,7 +442,7 @@ impl MilpController {
     ) -> Result<crate::solve::LpOutcome> {
         let options = SolverOptions {
             threads: self.settings.threads,
-            time_limit_s: left_s,
+            time_limit_s: (left_s - SOLVER_OVERRUN_RESERVE_S).max(MIN_SOLVE_S),
             mip_rel_gap: self.settings.mip_rel_gap,
             presolve: self.settings.presolve,
             lean,
