@@ -63,8 +63,10 @@ pub enum SolveOn {
     /// (`tokio::task::block_in_place`): no thread wake-up on the way in or out, about 0.2 ms
     /// less per round trip on a 2-core VM. A solve cannot be abandoned part way: the reply
     /// waits for it (the solver's own `time_limit_s` bounds it), and one that ends after the
-    /// deadline answers all-stop with `deadline_missed`. Needs a multi-thread runtime; on a
-    /// current-thread runtime solves go to the blocking pool.
+    /// deadline answers all-stop with `deadline_missed`. A request that had to wait for its
+    /// solver slot (a busy spell, part of its deadline spent) goes to the blocking pool
+    /// instead, where the deadline holds. Needs a multi-thread runtime; on a current-thread
+    /// runtime solves go to the blocking pool.
     #[default]
     RequestThread,
     /// tokio's blocking pool: the reply leaves at the deadline even when the solve is still
@@ -334,11 +336,11 @@ async fn solve_with_deadline<T: Send + 'static>(
             .min(state.0.settings.request_deadline_s),
     );
     let saturated = || ApiError::Saturated(state.0.settings.max_concurrent_solves);
-    let permit = match state.0.solves.clone().try_acquire_owned() {
-        Ok(permit) => permit,
+    let (permit, queued) = match state.0.solves.clone().try_acquire_owned() {
+        Ok(permit) => (permit, false),
         Err(_) if wait.is_zero() => return Err(saturated()),
         Err(_) => match tokio::time::timeout(wait, state.0.solves.clone().acquire_owned()).await {
-            Ok(Ok(permit)) => permit,
+            Ok(Ok(permit)) => (permit, true),
             _ => return Err(saturated()),
         },
     };
@@ -346,7 +348,9 @@ async fn solve_with_deadline<T: Send + 'static>(
     let deadline_s = state.0.settings.request_deadline_s;
     let multi_thread = tokio::runtime::Handle::current().runtime_flavor()
         == tokio::runtime::RuntimeFlavor::MultiThread;
-    if state.0.settings.solve_on == SolveOn::RequestThread && multi_thread {
+    // a request that had to queue for its slot is in a busy spell and has spent part of its
+    // deadline: it goes to the pool, where the deadline is kept even if the solve runs late
+    if state.0.settings.solve_on == SolveOn::RequestThread && multi_thread && !queued {
         let out = tokio::task::block_in_place(work);
         drop(permit);
         let elapsed_s = t0.elapsed().as_secs_f64();
