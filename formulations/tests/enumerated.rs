@@ -1,7 +1,7 @@
 //! The enumerated-sequence MILP (the default dynamics) through the crate's public API.
 
 mod common;
-use common::scene;
+use common::{closed_loop, scene};
 
 use smpc_formulations::enumerated::{
     add_one_switch_sequences, blocked_sequences, build_enumerated, idle_cost, SequenceModel,
@@ -281,8 +281,8 @@ fn too_many_sequences_or_no_candidates_name_the_field() {
     );
 }
 
-/// Drives `poses` with `settings` until every robot is within 5 cm of its reference; the
-/// sample at which the last one got there, checking the exact clearance at every step.
+/// Drives `poses` in closed loop (at most `limit` samples) until every robot is within 5 cm
+/// of its reference; the number of samples that took.
 fn samples_to_reach(
     sc: &Scene,
     poses: &mut [Pose],
@@ -290,33 +290,13 @@ fn samples_to_reach(
     settings: MilpSettings,
     limit: usize,
 ) -> Option<usize> {
-    let mut mpc = MilpController::new(settings).expect("controller");
-    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
-    for k in 0..limit {
-        if poses
-            .iter()
+    let there = |p: &[Pose]| {
+        p.iter()
             .zip(refs)
             .all(|(p, r)| p.point().distance(r) < 0.05)
-        {
-            return Some(k);
-        }
-        let plan = mpc
-            .plan(&Problem {
-                scene: sc,
-                poses,
-                references: refs,
-            })
-            .expect("plan");
-        for (i, p) in poses.iter_mut().enumerate() {
-            *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
-        }
-        let at: Vec<Point> = poses.iter().map(Pose::point).collect();
-        for i in 0..poses.len() {
-            let c = robot_clearance(sc, &at, i);
-            assert!(c.obstacle_m > 0.0 && c.robot_m > 0.0, "sample {k}: {c:?}");
-        }
-    }
-    None
+    };
+    let statuses = closed_loop(sc, poses, refs, settings, limit, there);
+    there(poses).then_some(statuses.len())
 }
 
 #[test]

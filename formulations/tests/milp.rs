@@ -1,14 +1,14 @@
 //! The MILP formulation through the crate's public API.
 
 mod common;
-use common::scene;
+use common::{closed_loop, scene};
 
 use proptest::prelude::*;
 use smpc_formulations::geometry::facet_normals;
 use smpc_formulations::milp::{build, Agent, Dynamics, FacetStrategy, MilpSettings};
 use smpc_formulations::mpc::{rollout_fleet, MilpController};
 use smpc_formulations::prelude::*;
-use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
+use smpc_formulations::problem::fleet_clearance;
 
 #[test]
 fn linearised_prediction_equals_exact_at_the_nominal_modes() {
@@ -174,43 +174,6 @@ proptest! {
     }
 }
 
-fn drive(
-    sc: &Scene,
-    poses: &mut [Pose],
-    refs: &[Point],
-    settings: MilpSettings,
-    samples: usize,
-) -> Vec<SolveStatus> {
-    let mut mpc = MilpController::new(settings).expect("controller");
-    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
-    let mut statuses = Vec::new();
-    for _ in 0..samples {
-        let plan = mpc
-            .plan(&Problem {
-                scene: sc,
-                poses,
-                references: refs,
-            })
-            .expect("plan");
-        statuses.push(plan.report.status);
-        let next: Vec<Pose> = poses
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s)
-            })
-            .collect();
-        let c = rollout_clearance(
-            sc,
-            poses,
-            &next.iter().map(|p| vec![*p]).collect::<Vec<_>>(),
-        );
-        assert!(c.is_safe(), "collision: {c:?}");
-        poses.copy_from_slice(&next);
-    }
-    statuses
-}
-
 #[test]
 fn two_robots_head_on_pass_or_wait_without_collision() {
     let sc = scene(vec![]);
@@ -225,7 +188,7 @@ fn two_robots_head_on_pass_or_wait_without_collision() {
             time_limit_s: 0.05,
             ..Default::default()
         };
-        let statuses = drive(&sc, &mut poses, &refs, settings, 250);
+        let statuses = closed_loop(&sc, &mut poses, &refs, settings, 250, |_| false);
         assert!(
             statuses.iter().filter(|s| s.is_solved()).count() > 200,
             "{facets:?}: {statuses:?}"

@@ -13,3 +13,47 @@ pub fn scene(obstacles: Vec<Circle>) -> Scene {
         obstacles,
     }
 }
+
+/// Runs the MILP with `settings` in closed loop on model (7) for at most `samples` samples,
+/// asserting the exact clearance along every step, and stops early once `done(poses)`;
+/// returns the statuses of the calls made.
+pub fn closed_loop(
+    sc: &Scene,
+    poses: &mut [Pose],
+    refs: &[Point],
+    settings: smpc_formulations::milp::MilpSettings,
+    samples: usize,
+    done: impl Fn(&[Pose]) -> bool,
+) -> Vec<SolveStatus> {
+    let mut mpc = smpc_formulations::mpc::MilpController::new(settings).expect("controller");
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    let mut statuses = Vec::new();
+    for _ in 0..samples {
+        if done(poses) {
+            break;
+        }
+        let plan = mpc
+            .plan(&Problem {
+                scene: sc,
+                poses,
+                references: refs,
+            })
+            .expect("plan");
+        statuses.push(plan.report.status);
+        let next: Vec<Pose> = poses
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s)
+            })
+            .collect();
+        let c = smpc_formulations::problem::rollout_clearance(
+            sc,
+            poses,
+            &next.iter().map(|p| vec![*p]).collect::<Vec<_>>(),
+        );
+        assert!(c.is_safe(), "collision: {c:?}");
+        poses.copy_from_slice(&next);
+    }
+    statuses
+}
