@@ -351,12 +351,16 @@ async fn solve_with_deadline<T: Send + 'static>(
     // a request that had to queue for its slot is in a busy spell and has spent part of its
     // deadline: it goes to the pool, where the deadline is kept even if the solve runs late
     if state.0.settings.solve_on == SolveOn::RequestThread && multi_thread && !queued {
-        let out = tokio::task::block_in_place(work);
+        // a panic in the solve is the same answer as on the pool, not a dropped connection
+        let out = tokio::task::block_in_place(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(work))
+        });
         drop(permit);
         let elapsed_s = t0.elapsed().as_secs_f64();
         return match out {
-            Ok(_) if elapsed_s > deadline_s => Ok((on_timeout(elapsed_s), true)),
-            out => out.map(|v| (v, false)),
+            Err(_) => Err(solve_failed("the solve panicked")),
+            Ok(Ok(_)) if elapsed_s > deadline_s => Ok((on_timeout(elapsed_s), true)),
+            Ok(out) => out.map(|v| (v, false)),
         };
     }
     let task = tokio::task::spawn_blocking(move || {
@@ -367,11 +371,16 @@ async fn solve_with_deadline<T: Send + 'static>(
     let deadline = Duration::from_secs_f64(deadline_s).saturating_sub(t0.elapsed());
     match tokio::time::timeout(deadline, task).await {
         Ok(Ok(out)) => out.map(|v| (v, false)),
-        Ok(Err(join)) => Err(ApiError::Invalid {
-            field: "controller".into(),
-            problem: format!("the solve failed: {join}"),
-        }),
+        Ok(Err(join)) => Err(solve_failed(&join.to_string())),
         Err(_) => Ok((on_timeout(t0.elapsed().as_secs_f64()), true)),
+    }
+}
+
+/// The answer to a solve that died: the controller could not handle this input.
+fn solve_failed(why: &str) -> ApiError {
+    ApiError::Invalid {
+        field: "controller".into(),
+        problem: format!("the solve failed: {why}"),
     }
 }
 
