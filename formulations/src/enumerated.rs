@@ -117,6 +117,15 @@ impl Keep {
         }
     }
 
+    /// The one facet of (13b)/(14b) at step `t` (0-based) and the radius it must clear, for
+    /// [`Keep::Facet`].
+    fn fixed_facet(&self, t: usize) -> Option<(usize, f64)> {
+        match self {
+            Keep::Facet(per_step) => per_step.get(t).copied(),
+            Keep::Circle(_) | Keep::AnyFacet(_) => None,
+        }
+    }
+
     /// True when `d` at step `t` (0-based) meets the condition.
     fn holds(&self, normals: &[[f64; 2]], t: usize, d: [f64; 2]) -> bool {
         let dot = |h: &[f64; 2]| h[0] * d[0] + h[1] * d[1];
@@ -201,6 +210,13 @@ impl Candidate {
     pub fn cost(&self) -> f64 {
         self.stage_cost + self.cost_to_go + self.tie_break
     }
+}
+
+/// The index of the cheapest of `candidates` (0 when there are none).
+fn cheapest_index(candidates: &[Candidate]) -> usize {
+    (0..candidates.len())
+        .min_by(|&a, &b| candidates[a].cost().total_cmp(&candidates[b].cost()))
+        .unwrap_or(0)
 }
 
 /// Cost of one stop step at step t, times N - t (m): far below any distance the modes make
@@ -425,14 +441,19 @@ pub fn build_enumerated(
         sample_time_s: dt,
     };
     let pair_radius = 2.0 * r + margin;
+    let obstacle_rule = KeepRule::obstacles(settings);
     let pair_rule = KeepRule::pairs(settings);
-    // a pair kept by its polygon (one fixed facet, or any facet) can be as far apart as the
-    // polygon's corners: the way round another robot goes round them, so that the heading
-    // term does not lead a robot into a corner it may not cross
+    // The way round another robot: `way_around` grows the circle of radius
+    // `pair_way_round_m + inflate` to its n_pol-gon's circumradius. For a pair kept by a
+    // polygon (one fixed facet, or any facet) the circle is that polygon's circumradius, so
+    // the berth is one corner factor wider still than the polygon's corners. Measured for
+    // `fixed-facet` (60 s, seed 1: drop J~ 2.04 -> 1.28, star 1.81 -> 1.09), where a single
+    // half-plane chosen on the last trajectory holds a robot off more than the polygon does;
+    // not measured for the polygons of `exact_circles: false`.
     let pair_way_round_m = match pair_rule {
         KeepRule::Circle => pair_radius,
         KeepRule::Polygon | KeepRule::FixedFacet => {
-            pair_radius / (std::f64::consts::PI / settings.n_pol as f64).cos()
+            crate::geometry::circumradius(pair_radius, settings.n_pol)
         }
     } - inflate;
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(n);
@@ -455,7 +476,7 @@ pub fn build_enumerated(
                 let o = &scene.obstacles[j];
                 let c = o.centre();
                 let keep = Keep::new(
-                    KeepRule::obstacles(settings),
+                    obstacle_rule,
                     horizon,
                     &normals,
                     r + o.radius_m + margin,
@@ -466,7 +487,7 @@ pub fn build_enumerated(
             })
             .collect();
         // the way to the reference goes round the obstacles and the other robots as they
-        // stand, each robot as the circle that inflated by r + margin is what the pair keeps
+        // stand (see `pair_way_round_m`)
         let around: Vec<crate::geometry::Circle> = (0..n)
             .filter(|&j| j != i)
             .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, pair_way_round_m))
@@ -560,17 +581,23 @@ pub fn build_enumerated(
     let mut position_columns: Vec<Option<Vec<[usize; 2]>>> = vec![None; n];
     let mut pair_steps = Vec::new();
     let mut conflicts = 0;
-    // per pair, per candidate a of robot i, the candidates b of robot j it clashes with
+    // what each pair keeps, and per candidate a of robot i the candidates b of robot j it
+    // clashes with
+    let pair_keeps: Vec<Keep> = pairs
+        .iter()
+        .map(|&(i, j)| {
+            Keep::new(
+                pair_rule,
+                horizon,
+                &normals,
+                pair_radius,
+                diff(&now[i], &now[j]),
+                |t| diff(&nominal(i, t), &nominal(j, t)),
+            )
+        })
+        .collect();
     let mut clashes: Vec<PairClashes> = Vec::with_capacity(pairs.len());
-    for &(i, j) in &pairs {
-        let keep = Keep::new(
-            pair_rule,
-            horizon,
-            &normals,
-            pair_radius,
-            diff(&now[i], &now[j]),
-            |t| diff(&nominal(i, t), &nominal(j, t)),
-        );
+    for (&(i, j), keep) in pairs.iter().zip(&pair_keeps) {
         let of_first: Vec<Vec<usize>> = candidates[i]
             .iter()
             .map(|ca| {
@@ -644,7 +671,7 @@ pub fn build_enumerated(
                 }
                 position_columns[i] = Some(cols);
             }
-            for &(i, j) in &pairs {
+            for (&(i, j), keep) in pairs.iter().zip(&pair_keeps) {
                 let (Some(ci), Some(cj)) = (&position_columns[i], &position_columns[j]) else {
                     continue;
                 };
@@ -673,17 +700,11 @@ pub fn build_enumerated(
                             (f, r_eff)
                         }
                         FacetStrategy::Fixed => {
-                            let (pi, pj) = (nominal(i, t), nominal(j, t));
-                            let k = (0..normals.len())
-                                .max_by(|&a, &b| {
-                                    dot(&normals[a], &pi, &pj).total_cmp(&dot(
-                                        &normals[b],
-                                        &pi,
-                                        &pj,
-                                    ))
-                                })
-                                .unwrap_or(0);
-                            let r_eff = radius.min(dot(&normals[k], &now[i], &now[j]));
+                            // the facet of (14b) the clash test used (`fixed-facet` pairs are
+                            // always kept by their fixed facet)
+                            let Some((k, r_eff)) = keep.fixed_facet(t) else {
+                                continue;
+                            };
                             if range(&normals[k]).0 >= r_eff {
                                 continue;
                             }
@@ -753,15 +774,7 @@ pub fn build_enumerated(
 /// The MIP start: the cheapest candidate of every robot when that is feasible (then it is the
 /// optimum), else the shifted previous plan, else all-stop (always feasible).
 fn start_values(model: &SequenceModel, previous: Option<&[Vec<usize>]>) -> (Vec<f64>, bool) {
-    let cheapest: Vec<usize> = model
-        .candidates
-        .iter()
-        .map(|c| {
-            (0..c.len())
-                .min_by(|&a, &b| c[a].cost().total_cmp(&c[b].cost()))
-                .unwrap_or(0)
-        })
-        .collect();
+    let cheapest: Vec<usize> = model.candidates.iter().map(|c| cheapest_index(c)).collect();
     let find = |i: usize, seq: &[usize]| model.candidates[i].iter().position(|c| c.sequence == seq);
     let previous_choice: Option<Vec<usize>> =
         previous.and_then(|p| p.iter().enumerate().map(|(i, s)| find(i, s)).collect());
@@ -813,9 +826,7 @@ fn shortlist(
     previous: Option<&[usize]>,
 ) -> Vec<Candidate> {
     if limit <= 1 {
-        let best = (0..candidates.len())
-            .min_by(|&a, &b| candidates[a].cost().total_cmp(&candidates[b].cost()))
-            .unwrap_or(0);
+        let best = cheapest_index(&candidates);
         candidates.swap(0, best);
         candidates.truncate(1);
         return candidates;

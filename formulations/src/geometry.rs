@@ -113,6 +113,12 @@ pub fn facet_normals(n_pol: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The circumradius of the regular `n_pol`-gon that circumscribes a circle of `radius_m`:
+/// the distance of its corners (n_pol below 3 counts as 3).
+pub fn circumradius(radius_m: f64, n_pol: usize) -> f64 {
+    radius_m / (std::f64::consts::PI / n_pol.max(3) as f64).cos()
+}
+
 /// rho of (13a)/(14a) for every facet: h_nu . (p - c) - radius.
 pub fn facet_margins(normals: &[[f64; 2]], p: &Point, c: &Point, radius_m: f64) -> Vec<f64> {
     normals

@@ -241,7 +241,7 @@ impl MilpSettings {
         let margin = self.margin_for(scene.sample_time_s, v_max);
         let reach_max = 2.0 * (self.horizon as f64 * scene.sample_time_s * v_max) * 1.5;
         let widest = scene.obstacles.iter().map(|o| o.radius_m).fold(r, f64::max);
-        (r + widest + margin) / (std::f64::consts::PI / self.n_pol as f64).cos() + reach_max
+        crate::geometry::circumradius(r + widest + margin, self.n_pol) + reach_max
     }
 
     /// Checks the settings against a scene: r_prx must cover every agent a robot can reach
@@ -683,7 +683,6 @@ pub fn way_around(
     inflate_m: f64,
     n_pol: usize,
 ) -> (f64, f64) {
-    let corner = 1.0 / (std::f64::consts::PI / n_pol.max(3) as f64).cos();
     let len = from.distance(to);
     let (cos_d, sin_d) = if len > 0.0 {
         ((to.x_m - from.x_m) / len, (to.y_m - from.y_m) / len)
@@ -696,7 +695,7 @@ pub fn way_around(
         .chain(keep_right.iter().map(|o| (o, true)))
         .filter_map(|(o, right)| {
             let c = o.centre();
-            let radius = (o.radius_m + inflate_m) * corner;
+            let radius = crate::geometry::circumradius(o.radius_m + inflate_m, n_pol);
             let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
             if ahead <= 0.0 || ahead - radius > len {
                 return None;
