@@ -149,3 +149,83 @@ fn a_busy_service_makes_the_client_stop() {
     );
     assert!((0..5).all(|i| plan.mode(i) == smpc_formulations::modes::STOP));
 }
+
+/// Steps a fresh session of the star scenario once with its robots listed in `order`;
+/// returns the reply's robots by id.
+fn step_in_order(
+    http: &mut smpc::client::Http,
+    scenario: &Scenario,
+    order: &[usize],
+) -> std::collections::BTreeMap<String, serde_json::Value> {
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let body = smpc::client::fleet_spec(scenario, &spec);
+    let (status, created) = http
+        .request("POST", "/v1/fleets", Some(&body))
+        .expect("create");
+    assert_eq!(status, 201, "{created}");
+    let id = created["id"].as_str().expect("id").to_string();
+    let poses = smpc::client::robot_poses(&scenario.starts);
+    let robots: Vec<serde_json::Value> = order.iter().map(|&i| poses[i].clone()).collect();
+    let step = serde_json::json!({"sample": 0, "robots": robots});
+    let (status, reply) = http
+        .request("POST", &format!("/v1/fleets/{id}/step"), Some(&step))
+        .expect("step");
+    assert_eq!(status, 200, "{reply}");
+    reply["robots"]
+        .as_array()
+        .expect("robots")
+        .iter()
+        .map(|r| (r["id"].as_str().expect("id").to_string(), r.clone()))
+        .collect()
+}
+
+#[test]
+fn a_step_matches_robots_by_id_not_by_position() {
+    let url = server();
+    let mut http = smpc::client::Http::connect(&url).expect("connect");
+    let scenario =
+        Scenario::generate(PathKind::Star, 1, &GeneratorSettings::default()).expect("scenario");
+    let n = scenario.starts.len();
+    let forward = step_in_order(&mut http, &scenario, &(0..n).collect::<Vec<_>>());
+    let reversed = step_in_order(&mut http, &scenario, &(0..n).rev().collect::<Vec<_>>());
+    assert_eq!(forward.len(), n);
+    for (i, start) in scenario.starts.iter().enumerate() {
+        let id = format!("r{i}");
+        let (a, b) = (&forward[&id], &reversed[&id]);
+        assert_eq!(a["mode"], b["mode"], "{id}: the order changed its command");
+        assert_eq!(a["predicted"], b["predicted"], "{id}");
+        // its plan starts where it stands, not where another robot does
+        let first = &b["predicted"][0];
+        let dx = first["x_m"].as_f64().expect("x") - start.x_m;
+        let dy = first["y_m"].as_f64().expect("y") - start.y_m;
+        assert!(
+            dx.hypot(dy) < 0.01,
+            "{id}: predicted {first} from {start:?}"
+        );
+    }
+}
+
+#[test]
+fn a_repeated_robot_id_at_step_is_a_422_naming_it() {
+    let url = server();
+    let mut http = smpc::client::Http::connect(&url).expect("connect");
+    let scenario =
+        Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let (_, created) = http
+        .request(
+            "POST",
+            "/v1/fleets",
+            Some(&smpc::client::fleet_spec(&scenario, &spec)),
+        )
+        .expect("create");
+    let id = created["id"].as_str().expect("id").to_string();
+    let mut robots = smpc::client::robot_poses(&scenario.starts);
+    robots[3] = robots[1].clone();
+    let step = serde_json::json!({"sample": 0, "robots": robots});
+    let (status, reply) = http
+        .request("POST", &format!("/v1/fleets/{id}/step"), Some(&step))
+        .expect("step");
+    assert_eq!(status, 422, "{reply}");
+    assert_eq!(reply["error"]["field"], "robots[3].id", "{reply}");
+}

@@ -14,9 +14,36 @@ pub fn scene(obstacles: Vec<Circle>) -> Scene {
     }
 }
 
+/// Asserts what every plan a controller returns must satisfy: its whole horizon, rolled
+/// through (7) from `poses`, keeps the exact check's tolerance on the true circles and walls
+/// along the segments between steps (or gets no closer where the fleet already is closer),
+/// and a plan labelled `fallback_stop` stops every robot.
+pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
+    use smpc_formulations::mpc::{rollout_fleet, CHECK_TOLERANCE_M};
+    use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
+    let now = fleet_clearance(sc, &poses.iter().map(Pose::point).collect::<Vec<_>>());
+    let rollouts = rollout_fleet(sc, poses, &plan.sequences);
+    let along = rollout_clearance(sc, poses, &rollouts);
+    assert!(
+        along.keeps(&now, CHECK_TOLERANCE_M),
+        "{:?} plan {:?} reaches {along:?} from {now:?}",
+        plan.report.status,
+        plan.sequences
+    );
+    if plan.report.status == SolveStatus::FallbackStop {
+        assert!(
+            plan.sequences
+                .iter()
+                .all(|s| s.iter().all(|&m| m == smpc_formulations::modes::STOP)),
+            "fallback_stop with moving sequences {:?}",
+            plan.sequences
+        );
+    }
+}
+
 /// Runs the MILP with `settings` in closed loop on model (7) for at most `samples` samples,
-/// asserting the exact clearance along every step, and stops early once `done(poses)`;
-/// returns the statuses of the calls made.
+/// asserting [`assert_plan_is_safe`] for every plan and the exact clearance along every
+/// applied step, and stops early once `done(poses)`; returns the statuses of the calls made.
 pub fn closed_loop(
     sc: &Scene,
     poses: &mut [Pose],
@@ -39,6 +66,7 @@ pub fn closed_loop(
                 references: refs,
             })
             .expect("plan");
+        assert_plan_is_safe(sc, poses, &plan);
         statuses.push(plan.report.status);
         let next: Vec<Pose> = poses
             .iter()

@@ -1,0 +1,163 @@
+//! The safety path: every plan a controller returns passes the exact check, also where that
+//! check binds; a fallback is what its status says.
+
+mod common;
+use common::{assert_plan_is_safe, closed_loop, scene};
+
+use smpc_formulations::modes::STOP;
+use smpc_formulations::prelude::*;
+
+/// Mode indices of the `extended` preset.
+const SPIN_CCW: usize = 1;
+const STRAIGHT: usize = 3;
+
+/// Four robots whose straight ways cross beside an obstacle: two head-on along the x axis,
+/// two across it, the obstacle just above the crossing.
+fn crossing() -> (Scene, Vec<Pose>, Vec<Point>) {
+    let sc = scene(vec![Circle::new(0.0, 0.2, 0.1)]);
+    let poses = vec![
+        Pose::new(-0.4, 0.0, 0.0),
+        Pose::new(0.4, 0.02, std::f64::consts::PI),
+        Pose::new(0.02, -0.4, std::f64::consts::FRAC_PI_2),
+        Pose::new(-0.1, -0.35, 1.2),
+    ];
+    let refs = vec![
+        Point::new(0.5, 0.0),
+        Point::new(-0.5, 0.0),
+        Point::new(0.2, 0.5),
+        Point::new(0.15, 0.45),
+    ];
+    (sc, poses, refs)
+}
+
+/// Runs the crossing in closed loop with margin 0 (the check then binds on the segments
+/// between steps); every plan is checked by [`closed_loop`].
+fn crossing_statuses(settings: MilpSettings, samples: usize) -> Vec<SolveStatus> {
+    let (sc, mut poses, refs) = crossing();
+    closed_loop(
+        &sc,
+        &mut poses,
+        &refs,
+        MilpSettings {
+            margin_m: Some(0.0),
+            ..settings
+        },
+        samples,
+        |_| false,
+    )
+}
+
+fn is_fallback(s: &SolveStatus) -> bool {
+    matches!(s, SolveStatus::FallbackPrevious | SolveStatus::FallbackStop)
+}
+
+#[test]
+fn enumerated_plans_pass_the_exact_check_where_it_binds() {
+    for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
+        let statuses = crossing_statuses(
+            MilpSettings {
+                facets,
+                time_limit_s: 0.5,
+                ..Default::default()
+            },
+            40,
+        );
+        assert!(
+            statuses.iter().any(is_fallback),
+            "{facets:?}: the exact check never rejected a plan: {statuses:?}"
+        );
+    }
+}
+
+#[test]
+fn linearised_plans_pass_the_exact_check_where_it_binds() {
+    let statuses = crossing_statuses(
+        MilpSettings {
+            dynamics: Dynamics::Linearised,
+            horizon: 8,
+            proximity_radius_m: 0.7,
+            time_limit_s: 0.5,
+            ..Default::default()
+        },
+        60,
+    );
+    assert!(
+        statuses.contains(&SolveStatus::Relinearised),
+        "never re-linearised: {statuses:?}"
+    );
+    assert!(
+        statuses.iter().any(is_fallback),
+        "the exact check never rejected a plan: {statuses:?}"
+    );
+}
+
+/// A robot 2 cm in front of an obstacle, facing it.
+fn facing_an_obstacle() -> (Scene, Vec<Pose>, Vec<Point>) {
+    let sc = scene(vec![Circle::new(0.0, 0.0, 0.1)]);
+    (
+        sc,
+        vec![Pose::new(-0.175, 0.0, 0.0)],
+        vec![Point::new(0.4, 0.0)],
+    )
+}
+
+/// Settings under which every call is late: the budget is spent before any solve starts.
+fn late(dynamics: Dynamics) -> MilpSettings {
+    MilpSettings {
+        dynamics,
+        time_limit_s: 1e-9,
+        bound_shortcut: false,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_late_solve_never_falls_back_to_an_unsafe_previous_plan() {
+    let (sc, poses, refs) = facing_an_obstacle();
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    for dynamics in [Dynamics::Enumerated, Dynamics::Linearised] {
+        let mut mpc = MilpController::new(late(dynamics)).expect("controller");
+        // the previous plan drives straight on: into the obstacle within the horizon
+        mpc.set_warm_state(Some(vec![vec![STRAIGHT; 5]]));
+        let plan = mpc.plan(&problem).expect("plan");
+        assert_eq!(
+            plan.report.status,
+            SolveStatus::FallbackStop,
+            "{dynamics:?}"
+        );
+        assert_eq!(plan.sequences, vec![vec![STOP; 5]], "{dynamics:?}");
+        assert_plan_is_safe(&sc, &poses, &plan);
+    }
+}
+
+#[test]
+fn a_late_solve_keeps_a_safe_previous_plan_shifted() {
+    let (sc, poses, refs) = facing_an_obstacle();
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    for dynamics in [Dynamics::Enumerated, Dynamics::Linearised] {
+        let mut mpc = MilpController::new(late(dynamics)).expect("controller");
+        // spinning on the spot is safe; the plan comes back shifted by one sample
+        let previous = vec![STOP, SPIN_CCW, SPIN_CCW, SPIN_CCW, STOP];
+        mpc.set_warm_state(Some(vec![previous]));
+        let plan = mpc.plan(&problem).expect("plan");
+        assert_eq!(
+            plan.report.status,
+            SolveStatus::FallbackPrevious,
+            "{dynamics:?}"
+        );
+        assert_eq!(
+            plan.sequences,
+            vec![vec![SPIN_CCW, SPIN_CCW, SPIN_CCW, STOP, STOP]],
+            "{dynamics:?}"
+        );
+        assert_plan_is_safe(&sc, &poses, &plan);
+    }
+}
