@@ -178,6 +178,38 @@ pub struct ServeArgs {
     /// waits for the solve) or tokio's blocking pool (the reply leaves at the deadline).
     #[arg(long, value_enum, default_value = "request-thread")]
     pub solve_on: SolveOnArg,
+    /// API keys, one a line: every `/v1` request then needs `Authorization: Bearer KEY`, and
+    /// a session answers only to the key that created it.
+    #[arg(long)]
+    pub api_key_file: Option<PathBuf>,
+    /// Allow serving without API keys on an address other than loopback.
+    #[arg(long)]
+    pub insecure_no_auth: bool,
+    /// Live sessions in all (429 beyond).
+    #[arg(long)]
+    pub max_sessions: Option<usize>,
+    /// Live sessions per API key (429 beyond).
+    #[arg(long)]
+    pub max_sessions_per_key: Option<usize>,
+    /// Open connections at once; more are closed on arrival.
+    #[arg(long)]
+    pub max_connections: Option<usize>,
+    /// A connection must send a whole request head within this long of opening or of its
+    /// previous reply (s): slow headers and idle keep-alive connections are closed.
+    #[arg(long)]
+    pub header_read_timeout_s: Option<f64>,
+    /// A request body must arrive within this long of its head (s), else 408.
+    #[arg(long)]
+    pub body_read_timeout_s: Option<f64>,
+    /// Largest request body (bytes).
+    #[arg(long)]
+    pub body_limit_bytes: Option<usize>,
+    /// Longest robot id (characters).
+    #[arg(long)]
+    pub max_id_chars: Option<usize>,
+    /// Longest mode name (characters).
+    #[arg(long)]
+    pub max_mode_name_chars: Option<usize>,
 }
 
 /// `--solve-on` values.
@@ -198,35 +230,75 @@ impl From<SolveOnArg> for smpc_api::SolveOn {
     }
 }
 
-/// Runs the HTTP service until SIGINT or SIGTERM.
+impl ServeArgs {
+    /// The service settings these flags ask for, defaults elsewhere.
+    fn settings(&self) -> smpc_api::ServiceSettings {
+        let d = smpc_api::ServiceSettings::default();
+        smpc_api::ServiceSettings {
+            max_concurrent_solves: self
+                .max_concurrent_solves
+                .unwrap_or(d.max_concurrent_solves),
+            request_deadline_s: self.request_deadline_s.unwrap_or(d.request_deadline_s),
+            queue_wait_s: self.queue_wait_s.unwrap_or(d.queue_wait_s),
+            session_idle_s: self.session_idle_s.unwrap_or(d.session_idle_s),
+            solve_on: self.solve_on.into(),
+            max_sessions: self.max_sessions.unwrap_or(d.max_sessions),
+            max_sessions_per_key: self.max_sessions_per_key.unwrap_or(d.max_sessions_per_key),
+            max_connections: self.max_connections.unwrap_or(d.max_connections),
+            header_read_timeout_s: self
+                .header_read_timeout_s
+                .unwrap_or(d.header_read_timeout_s),
+            body_read_timeout_s: self.body_read_timeout_s.unwrap_or(d.body_read_timeout_s),
+            body_limit_bytes: self.body_limit_bytes.unwrap_or(d.body_limit_bytes),
+            max_id_chars: self.max_id_chars.unwrap_or(d.max_id_chars),
+            max_mode_name_chars: self.max_mode_name_chars.unwrap_or(d.max_mode_name_chars),
+        }
+    }
+
+    /// The API keys of `--api-key-file`, or none.
+    fn keys(&self) -> Result<smpc_api::auth::ApiKeys> {
+        let Some(path) = &self.api_key_file else {
+            return Ok(smpc_api::auth::ApiKeys::none());
+        };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(format!("reading {}", path.display()), e))?;
+        smpc_api::auth::ApiKeys::parse(&text)
+            .map_err(|e| Error::invalid("api_key_file", e.to_string()))
+    }
+}
+
+/// Runs the HTTP service until SIGINT or SIGTERM; then in-flight requests get the request
+/// deadline and a little more, and the process ends.
 pub fn serve(a: &ServeArgs) -> Result<()> {
-    let d = smpc_api::ServiceSettings::default();
-    let settings = smpc_api::ServiceSettings {
-        max_concurrent_solves: a.max_concurrent_solves.unwrap_or(d.max_concurrent_solves),
-        request_deadline_s: a.request_deadline_s.unwrap_or(d.request_deadline_s),
-        queue_wait_s: a.queue_wait_s.unwrap_or(d.queue_wait_s),
-        session_idle_s: a.session_idle_s.unwrap_or(d.session_idle_s),
-        solve_on: a.solve_on.into(),
-        ..d
-    };
-    let state =
-        smpc_api::AppState::new(settings).map_err(|e| Error::invalid("serve", e.to_string()))?;
+    let keys = a.keys()?;
+    let open = !keys.required();
+    let state = smpc_api::AppState::with_keys(a.settings(), keys)
+        .map_err(|e| Error::invalid("serve", e.to_string()))?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .map_err(|e| Error::io("starting the runtime", e))?;
-    rt.block_on(async {
+    let out = rt.block_on(async {
         let listener = tokio::net::TcpListener::bind(&a.addr)
             .await
             .map_err(|e| Error::io(format!("binding {}", a.addr), e))?;
         let local = listener
             .local_addr()
             .map_err(|e| Error::io("reading the address", e))?;
+        if open && !local.ip().is_loopback() && !a.insecure_no_auth {
+            return Err(Error::invalid(
+                "addr",
+                format!("{local} is not a loopback address: give --api-key-file (or --insecure-no-auth to serve without keys)"),
+            ));
+        }
         say(&format!("smpc serving on http://{local}"))?;
         smpc_api::serve(listener, state)
             .await
             .map_err(|e| Error::io("serving", e))
-    })
+    });
+    // a solve still running on the blocking pool is not waited for past this
+    rt.shutdown_timeout(std::time::Duration::from_millis(200));
+    out
 }
 
 /// `smpc scenario`.

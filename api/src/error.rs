@@ -33,6 +33,21 @@ pub enum ApiError {
     /// Every solver slot is busy.
     #[error("all {0} solver slots are busy; retry shortly")]
     Saturated(usize),
+    /// No valid `Authorization: Bearer KEY` header on a route that needs one.
+    #[error("a valid `Authorization: Bearer <key>` header is required")]
+    Unauthorized,
+    /// A JSON route got a body of another content type.
+    #[error("the body must be `Content-Type: application/json`")]
+    UnsupportedMediaType,
+    /// The live-session limit is reached (in all, or for this key).
+    #[error("at most {0} live sessions; delete one or retry later")]
+    TooManySessions(usize),
+    /// The body did not arrive within the body-read timeout.
+    #[error("the body did not arrive within {0} s")]
+    BodyTimeout(f64),
+    /// Our failure, not the client's: logged, answered `500`.
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 impl From<smpc_formulations::Error> for ApiError {
@@ -41,10 +56,7 @@ impl From<smpc_formulations::Error> for ApiError {
             smpc_formulations::Error::InvalidField { field, problem } => {
                 ApiError::Invalid { field, problem }
             }
-            smpc_formulations::Error::Solver(problem) => ApiError::Invalid {
-                field: "controller".into(),
-                problem,
-            },
+            smpc_formulations::Error::Solver(problem) => ApiError::Internal(problem),
         }
     }
 }
@@ -73,27 +85,63 @@ impl ApiError {
             ApiError::TooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::NotFound(_) => StatusCode::NOT_FOUND,
             ApiError::Saturated(_) => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
+            ApiError::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            ApiError::TooManySessions(_) => StatusCode::TOO_MANY_REQUESTS,
+            ApiError::BodyTimeout(_) => StatusCode::REQUEST_TIMEOUT,
+            ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    /// The machine-readable `code` of the JSON body.
+    pub fn code(&self) -> &'static str {
+        match self {
+            ApiError::Malformed { .. } => "malformed_json",
+            ApiError::Invalid { .. } => "invalid_field",
+            ApiError::TooLarge(_) => "body_too_large",
+            ApiError::NotFound(_) => "not_found",
+            ApiError::Saturated(_) => "saturated",
+            ApiError::Unauthorized => "unauthorized",
+            ApiError::UnsupportedMediaType => "unsupported_media_type",
+            ApiError::TooManySessions(_) => "too_many_sessions",
+            ApiError::BodyTimeout(_) => "body_timeout",
+            ApiError::Internal(_) => "internal",
         }
     }
 }
 
+/// Longest `field` or `problem` text echoed back (characters): a client's long key or value
+/// is cut, not mirrored.
+pub const MAX_ECHO_CHARS: usize = 200;
+
+/// `text` cut to [`MAX_ECHO_CHARS`] characters.
+fn clipped(text: &str) -> String {
+    if text.chars().count() <= MAX_ECHO_CHARS {
+        return text.to_string();
+    }
+    let mut out: String = text.chars().take(MAX_ECHO_CHARS).collect();
+    out.push_str("...");
+    out
+}
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let (code, field, problem) = match &self {
+        let (field, problem) = match &self {
             ApiError::Malformed { field, problem } => {
-                ("malformed_json", field.as_deref(), problem.clone())
+                (field.as_deref().map(clipped), clipped(problem))
             }
-            ApiError::Invalid { field, problem } => {
-                ("invalid_field", Some(field.as_str()), problem.clone())
+            ApiError::Invalid { field, problem } => (Some(clipped(field)), clipped(problem)),
+            ApiError::NotFound(_) => (None, "no such fleet session".to_string()),
+            ApiError::Internal(why) => {
+                eprintln!("smpc-api: internal error: {why}");
+                (None, "internal error (logged by the server)".to_string())
             }
-            ApiError::TooLarge(_) => ("body_too_large", None, self.to_string()),
-            ApiError::NotFound(_) => ("not_found", None, self.to_string()),
-            ApiError::Saturated(_) => ("saturated", None, self.to_string()),
+            other => (None, other.to_string()),
         };
         let body = serde_json::to_vec(&Body {
             error: Detail {
-                code,
-                field,
+                code: self.code(),
+                field: field.as_deref(),
                 problem,
             },
         })
@@ -104,9 +152,15 @@ impl IntoResponse for ApiError {
             body,
         )
             .into_response();
-        if matches!(self, ApiError::Saturated(_)) {
-            resp.headers_mut()
-                .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
+        let headers = resp.headers_mut();
+        match self {
+            ApiError::Saturated(_) | ApiError::TooManySessions(_) => {
+                headers.insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
+            }
+            ApiError::Unauthorized => {
+                headers.insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+            }
+            _ => {}
         }
         resp
     }

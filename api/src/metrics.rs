@@ -23,6 +23,8 @@ struct Inner {
     latency: BTreeMap<String, Histogram>,
     statuses: BTreeMap<String, u64>,
     deadline_missed: u64,
+    busy_steps: u64,
+    connections_refused: u64,
 }
 
 /// The registry.
@@ -54,6 +56,20 @@ impl ServiceMetrics {
             if deadline_missed {
                 m.deadline_missed += 1;
             }
+        }
+    }
+
+    /// Records a step answered all-stop because its fleet's previous step was still solving.
+    pub fn busy(&self) {
+        if let Ok(mut m) = self.inner.lock() {
+            m.busy_steps += 1;
+        }
+    }
+
+    /// Records a connection closed on arrival: the connection limit was reached.
+    pub fn connection_refused(&self) {
+        if let Ok(mut m) = self.inner.lock() {
+            m.connections_refused += 1;
         }
     }
 
@@ -117,6 +133,22 @@ impl ServiceMetrics {
         );
         let _ = writeln!(s, "# TYPE smpc_deadline_missed_total counter");
         let _ = writeln!(s, "smpc_deadline_missed_total {}", m.deadline_missed);
+        let _ = writeln!(
+            s,
+            "# HELP smpc_busy_steps_total Steps answered stop because the fleet's previous step was still solving."
+        );
+        let _ = writeln!(s, "# TYPE smpc_busy_steps_total counter");
+        let _ = writeln!(s, "smpc_busy_steps_total {}", m.busy_steps);
+        let _ = writeln!(
+            s,
+            "# HELP smpc_connections_refused_total Connections closed on arrival at the connection limit."
+        );
+        let _ = writeln!(s, "# TYPE smpc_connections_refused_total counter");
+        let _ = writeln!(
+            s,
+            "smpc_connections_refused_total {}",
+            m.connections_refused
+        );
         let _ = writeln!(s, "# HELP smpc_sessions Live fleet sessions.");
         let _ = writeln!(s, "# TYPE smpc_sessions gauge");
         let _ = writeln!(s, "smpc_sessions {live_sessions}");

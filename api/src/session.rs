@@ -2,14 +2,15 @@
 //! fleet, kept between the samples a client polls; expired after an idle time.
 
 use crate::error::{ApiError, Result};
-use crate::types::{Effective, Fleet, FleetSpec, RobotCommand, RobotPose, StepResponse};
+use crate::types::{
+    Effective, Fleet, FleetSpec, RequestLimits, RobotCommand, RobotPose, StepResponse,
+};
 use smpc_formulations::controller::Controller;
 use smpc_formulations::model::Point;
 use smpc_formulations::problem::Problem;
 use smpc_formulations::reference::ReferenceTracker;
 use smpc_formulations::report::Plan;
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -38,9 +39,10 @@ impl std::fmt::Debug for Session {
 }
 
 impl Session {
-    /// A session from a spec: validates it, builds the controller, sets the initial indices (9).
-    pub fn new(spec: &FleetSpec) -> Result<Self> {
-        let fleet = spec.validate()?;
+    /// A session from a spec: validates it against `limits`, builds the controller, sets the
+    /// initial indices (9).
+    pub fn new(spec: &FleetSpec, limits: &RequestLimits) -> Result<Self> {
+        let fleet = spec.validate(limits)?;
         let poses = fleet.poses(&spec.robots)?;
         let controller = fleet.controller.build()?;
         let trackers: Vec<ReferenceTracker> = poses
@@ -108,9 +110,20 @@ impl Session {
             &plan,
             &indices,
             &references,
-            false,
+            Reply::Planned,
         ))
     }
+}
+
+/// Why a reply carries the plan it does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reply {
+    /// The controller's plan, on time.
+    Planned,
+    /// All-stop: the deadline passed first.
+    DeadlineMissed,
+    /// All-stop: the fleet's previous step was still solving.
+    Busy,
 }
 
 /// The reply for a plan.
@@ -120,7 +133,7 @@ pub fn answer(
     plan: &Plan,
     indices: &[usize],
     references: &[Point],
-    deadline_missed: bool,
+    why: Reply,
 ) -> StepResponse {
     let scene = &fleet.scene;
     let robots = fleet
@@ -152,14 +165,20 @@ pub fn answer(
         sample,
         robots,
         report: plan.report.clone(),
-        deadline_missed,
+        deadline_missed: why == Reply::DeadlineMissed,
+        busy: why == Reply::Busy,
     }
 }
 
 struct Entry {
     handle: Handle,
+    owner: Owner,
     last_used: Instant,
 }
+
+/// Who created a session: the index of the API key it came with (`None` when the server
+/// runs without keys). A session answers only to its owner.
+pub type Owner = Option<usize>;
 
 /// What a request needs of a session: the session itself (locked while a step runs) and the
 /// parts a reply can read without the lock.
@@ -173,55 +192,101 @@ pub struct Handle {
     pub refs: Arc<Mutex<Vec<(usize, Point)>>>,
 }
 
+/// How many sessions may live at once, and for how long unused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SessionLimits {
+    /// In all.
+    pub total: usize,
+    /// Per owner.
+    pub per_owner: usize,
+    /// A session unused for longer is gone.
+    pub idle: Duration,
+}
+
 /// All live sessions.
-#[derive(Default)]
 pub struct SessionStore {
     sessions: Mutex<HashMap<String, Entry>>,
-    counter: AtomicU64,
+    limits: SessionLimits,
 }
 
 impl std::fmt::Debug for SessionStore {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SessionStore")
             .field("live", &self.len())
+            .field("limits", &self.limits)
             .finish()
     }
 }
 
+/// A new session id: `f` and 128 bits from the operating system's random source, in hex.
+fn new_id() -> Result<String> {
+    let mut bytes = [0u8; 16];
+    getrandom::fill(&mut bytes)
+        .map_err(|e| ApiError::Internal(format!("the random source failed: {e}")))?;
+    let mut id = String::with_capacity(33);
+    id.push('f');
+    for b in bytes {
+        id.push_str(&format!("{b:02x}"));
+    }
+    Ok(id)
+}
+
+fn poisoned() -> ApiError {
+    ApiError::Internal("the session table's lock is poisoned".into())
+}
+
 impl SessionStore {
-    /// Stores a session and returns its new id.
-    pub fn insert(&self, session: Session) -> String {
-        let n = self.counter.fetch_add(1, Ordering::Relaxed);
-        let salt = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.subsec_nanos() as u64)
-            .unwrap_or(0);
-        let id = format!("f{:x}{:06x}", n + 1, salt & 0xff_ffff);
-        if let Ok(mut map) = self.sessions.lock() {
-            let handle = Handle {
-                fleet: session.fleet.clone(),
-                refs: session.refs.clone(),
-                session: Arc::new(Mutex::new(session)),
-            };
-            map.insert(
-                id.clone(),
-                Entry {
-                    handle,
-                    last_used: Instant::now(),
-                },
-            );
+    /// An empty store holding at most `limits` sessions.
+    pub fn new(limits: SessionLimits) -> Self {
+        Self {
+            sessions: Mutex::new(HashMap::new()),
+            limits,
         }
-        id
     }
 
-    /// The session with `id`, marking it used.
-    pub fn get(&self, id: &str) -> Result<Handle> {
-        let mut map = self
-            .sessions
-            .lock()
-            .map_err(|_| ApiError::NotFound(id.into()))?;
+    /// Stores a session for `owner` and returns its new id; `429` past the limits.
+    pub fn insert(&self, session: Session, owner: Owner) -> Result<String> {
+        let id = new_id()?;
+        let mut map = self.sessions.lock().map_err(|_| poisoned())?;
+        if map.len() >= self.limits.total {
+            map.retain(|_, e| e.last_used.elapsed() <= self.limits.idle);
+        }
+        if map.len() >= self.limits.total {
+            return Err(ApiError::TooManySessions(self.limits.total));
+        }
+        let owned = map.values().filter(|e| e.owner == owner).count();
+        if owned >= self.limits.per_owner {
+            return Err(ApiError::TooManySessions(self.limits.per_owner));
+        }
+        let handle = Handle {
+            fleet: session.fleet.clone(),
+            refs: session.refs.clone(),
+            session: Arc::new(Mutex::new(session)),
+        };
+        map.insert(
+            id.clone(),
+            Entry {
+                handle,
+                owner,
+                last_used: Instant::now(),
+            },
+        );
+        Ok(id)
+    }
+
+    /// The session with `id` if `owner` created it, marking it used; `404` otherwise (so
+    /// that another owner's session cannot be told from none).
+    pub fn get(&self, id: &str, owner: Owner) -> Result<Handle> {
+        let mut map = self.sessions.lock().map_err(|_| poisoned())?;
+        if map
+            .get(id)
+            .is_some_and(|e| e.last_used.elapsed() > self.limits.idle)
+        {
+            map.remove(id);
+        }
         let e = map
             .get_mut(id)
+            .filter(|e| e.owner == owner)
             .ok_or_else(|| ApiError::NotFound(id.into()))?;
         e.last_used = Instant::now();
         Ok(e.handle.clone())
@@ -236,21 +301,23 @@ impl SessionStore {
             .unwrap_or(0.0)
     }
 
-    /// Removes `id`; false when there was none.
-    pub fn remove(&self, id: &str) -> bool {
-        self.sessions
-            .lock()
-            .map(|mut m| m.remove(id).is_some())
-            .unwrap_or(false)
+    /// Removes `id` if `owner` created it; false when there was none.
+    pub fn remove(&self, id: &str, owner: Owner) -> Result<bool> {
+        let mut map = self.sessions.lock().map_err(|_| poisoned())?;
+        if map.get(id).is_some_and(|e| e.owner == owner) {
+            map.remove(id);
+            return Ok(true);
+        }
+        Ok(false)
     }
 
-    /// Drops every session idle for longer than `idle`; returns how many.
-    pub fn expire(&self, idle: Duration) -> usize {
+    /// Drops every session idle for longer than the limit; returns how many.
+    pub fn expire(&self) -> usize {
         self.sessions
             .lock()
             .map(|mut m| {
                 let before = m.len();
-                m.retain(|_, e| e.last_used.elapsed() <= idle);
+                m.retain(|_, e| e.last_used.elapsed() <= self.limits.idle);
                 before - m.len()
             })
             .unwrap_or(0)

@@ -18,6 +18,43 @@ pub const MAX_OBSTACLES: usize = 200;
 pub const MAX_PATH_POINTS: usize = 10_000;
 /// Longest horizon the service accepts.
 pub const MAX_HORIZON: usize = 30;
+/// Most motion modes.
+pub const MAX_MODES: usize = 12;
+
+/// What a request may ask for on this server (from [`crate::ServiceSettings`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RequestLimits {
+    /// Largest controller `time_limit_s`: the request deadline (s).
+    pub time_limit_max_s: f64,
+    /// Longest robot id (characters).
+    pub max_id_chars: usize,
+    /// Longest mode name (characters).
+    pub max_mode_name_chars: usize,
+}
+
+impl Default for RequestLimits {
+    fn default() -> Self {
+        crate::ServiceSettings::default().request_limits()
+    }
+}
+
+/// Checks a client's name for something (a robot id, a mode name): 1 to `max_chars`
+/// printable ASCII characters, no spaces or control characters.
+pub fn check_name(field: &str, name: &str, max_chars: usize) -> Result<()> {
+    if name.is_empty() || name.len() > max_chars {
+        return Err(invalid(
+            field,
+            format!("must be 1 to {max_chars} characters"),
+        ));
+    }
+    if !name.bytes().all(|b| b.is_ascii_graphic()) {
+        return Err(invalid(
+            field,
+            "may hold only printable ASCII characters (no spaces or control characters)",
+        ));
+    }
+    Ok(())
+}
 
 /// The mode library: a preset's name or an explicit library.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -124,9 +161,35 @@ fn horizon_of(spec: &ControllerSpec) -> Option<usize> {
     }
 }
 
+/// The controller's time budget per call, when it has one (s).
+fn time_limit_of(spec: &ControllerSpec) -> Option<f64> {
+    match spec {
+        ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => Some(s.time_limit_s),
+        ControllerSpec::Dvz(_) | ControllerSpec::Greedy(_) => None,
+    }
+}
+
+/// Checks the mode library's size and names.
+fn check_modes(modes: &ModeLibrary, limits: &RequestLimits) -> Result<()> {
+    if modes.len() > MAX_MODES {
+        return Err(invalid(
+            "modes.modes",
+            format!("at most {MAX_MODES} modes, got {}", modes.len()),
+        ));
+    }
+    for (k, m) in modes.modes.iter().enumerate() {
+        check_name(
+            &format!("modes.modes[{k}].name"),
+            &m.name,
+            limits.max_mode_name_chars,
+        )?;
+    }
+    Ok(())
+}
+
 impl FleetSpec {
-    /// Validates everything and builds the fleet.
-    pub fn validate(&self) -> Result<Fleet> {
+    /// Validates everything against `limits` and builds the fleet.
+    pub fn validate(&self, limits: &RequestLimits) -> Result<Fleet> {
         if self.robots.is_empty() {
             return Err(invalid("robots", "at least one robot is needed"));
         }
@@ -156,6 +219,7 @@ impl FleetSpec {
             ModesSpec::Preset(p) => ModeLibrary::preset(*p, &self.robot),
             ModesSpec::Library(l) => l.clone(),
         };
+        check_modes(&modes, limits)?;
         let scene = Scene {
             robot: self.robot,
             modes,
@@ -174,17 +238,23 @@ impl FleetSpec {
             }
         }
         self.controller.validate().map_err(controller_field)?;
+        if let Some(t) = time_limit_of(&self.controller) {
+            if t > limits.time_limit_max_s {
+                return Err(invalid(
+                    "controller.time_limit_s",
+                    format!(
+                        "{t} s is more than this server's request deadline allows (at most {} s)",
+                        limits.time_limit_max_s
+                    ),
+                ));
+            }
+        }
         if let ControllerSpec::Milp(m) | ControllerSpec::FixedFacet(m) = &self.controller {
             m.validate_for(&scene).map_err(controller_field)?;
         }
         let mut ids: Vec<String> = Vec::with_capacity(self.robots.len());
         for (i, r) in self.robots.iter().enumerate() {
-            if r.id.is_empty() || r.id.len() > 64 {
-                return Err(invalid(
-                    format!("robots[{i}].id"),
-                    "must be 1 to 64 characters",
-                ));
-            }
+            check_name(&format!("robots[{i}].id"), &r.id, limits.max_id_chars)?;
             if ids.contains(&r.id) {
                 return Err(invalid(
                     format!("robots[{i}].id"),
@@ -329,6 +399,10 @@ pub struct StepResponse {
     pub report: SolveReport,
     /// The solve ran past the request deadline: every robot was told to stop.
     pub deadline_missed: bool,
+    /// The fleet's previous step was still solving: every robot was told to stop at once
+    /// (not a missed deadline).
+    #[serde(default)]
+    pub busy: bool,
 }
 
 /// `POST /v1/solve`: a stateless solve, everything in the body.

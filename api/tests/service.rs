@@ -277,11 +277,11 @@ async fn idle_sessions_expire() {
 }
 
 /// A fleet whose first step takes far longer than a millisecond: the linearised MILP with a
-/// long horizon and a generous time limit.
-fn slow_fleet() -> Value {
+/// long horizon and a time limit of `time_limit_s`.
+fn slow_fleet(time_limit_s: f64) -> Value {
     fleet(
         5,
-        json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "time_limit_s": 0.5, "proximity_radius_m": 1.0}),
+        json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "time_limit_s": time_limit_s, "proximity_radius_m": 1.0}),
     )
 }
 
@@ -292,7 +292,7 @@ async fn missed_deadline_answers_stop(solve_on: SolveOn) {
         solve_on,
         ..Default::default()
     });
-    let id = create(&r, slow_fleet()).await;
+    let id = create(&r, slow_fleet(1e-6)).await;
     let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
     let (s, v, _) = call(
         &r,
@@ -330,7 +330,7 @@ async fn the_runtime_keeps_serving_while_a_solve_runs_on_the_request_thread() {
         request_deadline_s: 5.0,
         ..Default::default()
     });
-    let id = create(&r, slow_fleet()).await;
+    let id = create(&r, slow_fleet(0.5)).await;
     let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
     let uri = format!("/v1/fleets/{id}/step");
     let solver = r.clone();

@@ -44,6 +44,24 @@ pub fn check_finite(field: &str, value: f64) -> Result<()> {
     }
 }
 
+/// Largest magnitude of a coordinate, a length or an angle the crate takes (1000 km, or as
+/// many radians): far beyond any arena, and far from where squared distances overflow.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
+/// Checks that a coordinate, length or angle is finite and at most [`MAX_MAGNITUDE`] in
+/// magnitude.
+pub fn check_coordinate(field: &str, value: f64) -> Result<()> {
+    check_finite(field, value)?;
+    if value.abs() <= MAX_MAGNITUDE {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            field,
+            format!("must be at most {MAX_MAGNITUDE:e} in magnitude, got {value}"),
+        ))
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub fn check_positive(field: &str, value: f64) -> Result<()> {
     check_finite(field, value)?;

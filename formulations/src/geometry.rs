@@ -1,6 +1,6 @@
 //! Circles, the arena, regular polygons (12) and the distance checks used for safety.
 
-use crate::error::{check_finite, check_positive, Error, Result};
+use crate::error::{check_coordinate, check_positive, Error, Result};
 use crate::model::Point;
 use serde::{Deserialize, Serialize};
 
@@ -25,11 +25,13 @@ impl Circle {
     pub fn centre(&self) -> Point {
         Point::new(self.x_m, self.y_m)
     }
-    /// Checks the centre is finite and the radius positive.
+    /// Checks the centre is finite and the radius positive, each within the crate's
+    /// magnitude limit.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_finite(&format!("{prefix}x_m"), self.x_m)?;
-        check_finite(&format!("{prefix}y_m"), self.y_m)?;
-        check_positive(&format!("{prefix}radius_m"), self.radius_m)
+        check_coordinate(&format!("{prefix}x_m"), self.x_m)?;
+        check_coordinate(&format!("{prefix}y_m"), self.y_m)?;
+        check_positive(&format!("{prefix}radius_m"), self.radius_m)?;
+        check_coordinate(&format!("{prefix}radius_m"), self.radius_m)
     }
 }
 
@@ -69,10 +71,10 @@ impl Arena {
     }
     /// Checks finiteness and that the box is not empty.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_finite(&format!("{prefix}x_min_m"), self.x_min_m)?;
-        check_finite(&format!("{prefix}x_max_m"), self.x_max_m)?;
-        check_finite(&format!("{prefix}y_min_m"), self.y_min_m)?;
-        check_finite(&format!("{prefix}y_max_m"), self.y_max_m)?;
+        check_coordinate(&format!("{prefix}x_min_m"), self.x_min_m)?;
+        check_coordinate(&format!("{prefix}x_max_m"), self.x_max_m)?;
+        check_coordinate(&format!("{prefix}y_min_m"), self.y_min_m)?;
+        check_coordinate(&format!("{prefix}y_max_m"), self.y_max_m)?;
         if self.x_max_m <= self.x_min_m {
             return Err(Error::invalid(
                 format!("{prefix}x_max_m"),

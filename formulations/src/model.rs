@@ -1,6 +1,6 @@
 //! The differential-drive robot, its speed conversions and the discrete model (7).
 
-use crate::error::{check_finite, check_positive, Error, Result};
+use crate::error::{check_coordinate, check_positive, Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// Physical parameters of one robot. Defaults are the Robotarium defaults.
@@ -64,8 +64,8 @@ impl Point {
     }
     /// Checks both coordinates are finite.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_finite(&format!("{prefix}x_m"), self.x_m)?;
-        check_finite(&format!("{prefix}y_m"), self.y_m)
+        check_coordinate(&format!("{prefix}x_m"), self.x_m)?;
+        check_coordinate(&format!("{prefix}y_m"), self.y_m)
     }
 }
 
@@ -96,9 +96,9 @@ impl Pose {
     }
     /// Checks all components are finite.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_finite(&format!("{prefix}x_m"), self.x_m)?;
-        check_finite(&format!("{prefix}y_m"), self.y_m)?;
-        check_finite(&format!("{prefix}theta_rad"), self.theta_rad)
+        check_coordinate(&format!("{prefix}x_m"), self.x_m)?;
+        check_coordinate(&format!("{prefix}y_m"), self.y_m)?;
+        check_coordinate(&format!("{prefix}theta_rad"), self.theta_rad)
     }
 }
 

@@ -1,0 +1,73 @@
+//! A solve under a solver slot and the request's deadline, counted from the request's
+//! arrival.
+
+use crate::error::{ApiError, Result};
+use crate::settings::SolveOn;
+use crate::AppState;
+use std::time::{Duration, Instant};
+
+/// When a request's head arrived: put in its extensions by the connection loop, the first
+/// thing that sees it. The deadline counts from here.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Arrival(pub Instant);
+
+/// Runs `work` under a solver slot and the request deadline (from `arrived`), on the thread
+/// `solve_on` says; returns its value and `false`, or `on_timeout(elapsed_s)` and `true` when
+/// the deadline passed first. `503` when no slot frees within `queue_wait_s`.
+pub(crate) async fn solve_with_deadline<T: Send + 'static>(
+    state: &AppState,
+    arrived: Instant,
+    work: impl FnOnce() -> Result<T> + Send + 'static,
+    on_timeout: impl FnOnce(f64) -> T,
+) -> Result<(T, bool)> {
+    let settings = state.settings();
+    let deadline_s = settings.request_deadline_s;
+    let late = |elapsed_s: f64| elapsed_s > deadline_s;
+    if late(arrived.elapsed().as_secs_f64()) {
+        return Ok((on_timeout(arrived.elapsed().as_secs_f64()), true));
+    }
+    // wait a little for a slot (fleets polling on the same clock arrive together), then
+    // refuse: a solve that starts later than this would miss the sample anyway
+    let wait = Duration::from_secs_f64(settings.queue_wait_s.min(deadline_s));
+    let saturated = || ApiError::Saturated(settings.max_concurrent_solves);
+    let slots = state.solver_slots();
+    let (permit, queued) = match slots.clone().try_acquire_owned() {
+        Ok(permit) => (permit, false),
+        Err(_) if wait.is_zero() => return Err(saturated()),
+        Err(_) => match tokio::time::timeout(wait, slots.acquire_owned()).await {
+            Ok(Ok(permit)) => (permit, true),
+            _ => return Err(saturated()),
+        },
+    };
+    let multi_thread = tokio::runtime::Handle::current().runtime_flavor()
+        == tokio::runtime::RuntimeFlavor::MultiThread;
+    // a request that had to queue for its slot is in a busy spell and has spent part of its
+    // deadline: it goes to the pool, where the deadline is kept even if the solve runs late
+    if settings.solve_on == SolveOn::RequestThread && multi_thread && !queued {
+        // a panic in the solve is the same answer as on the pool, not a dropped connection
+        let out = tokio::task::block_in_place(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(work))
+        });
+        drop(permit);
+        let elapsed_s = arrived.elapsed().as_secs_f64();
+        return match out {
+            Err(_) => Err(ApiError::Internal("the solve panicked".into())),
+            Ok(Ok(_)) if late(elapsed_s) => Ok((on_timeout(elapsed_s), true)),
+            Ok(out) => out.map(|v| (v, false)),
+        };
+    }
+    let task = tokio::task::spawn_blocking(move || {
+        let out = work();
+        drop(permit);
+        out
+    });
+    let left = Duration::from_secs_f64(deadline_s).saturating_sub(arrived.elapsed());
+    match tokio::time::timeout(left, task).await {
+        Ok(Ok(Ok(_))) if late(arrived.elapsed().as_secs_f64()) => {
+            Ok((on_timeout(arrived.elapsed().as_secs_f64()), true))
+        }
+        Ok(Ok(out)) => out.map(|v| (v, false)),
+        Ok(Err(join)) => Err(ApiError::Internal(format!("the solve failed: {join}"))),
+        Err(_) => Ok((on_timeout(arrived.elapsed().as_secs_f64()), true)),
+    }
+}

@@ -1,0 +1,91 @@
+//! The JSON body extractor: `Content-Type: application/json` required, the body read within
+//! its timeout and size limit, and errors that name the field.
+
+use crate::error::{ApiError, Result};
+use crate::AppState;
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
+use axum::http::{header, StatusCode};
+use std::time::Duration;
+
+/// A JSON body; its errors say whether it was not JSON (`400`), not what was expected
+/// (`422`, naming the field), too large (`413`), too slow (`408`) or not JSON by its
+/// content type (`415`).
+#[derive(Debug)]
+pub struct ApiJson<T>(pub T);
+
+/// True when the request says its body is JSON.
+fn is_json(req: &Request) -> bool {
+    req.headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.split(';').next())
+        .is_some_and(|mime| mime.trim().eq_ignore_ascii_case("application/json"))
+}
+
+impl<T> FromRequest<AppState> for ApiJson<T>
+where
+    T: serde::de::DeserializeOwned,
+{
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &AppState) -> Result<Self> {
+        if !is_json(&req) {
+            return Err(ApiError::UnsupportedMediaType);
+        }
+        let settings = state.settings();
+        let limit = settings.body_limit_bytes;
+        let timeout_s = settings.body_read_timeout_s;
+        let read = Bytes::from_request(req, state);
+        let bytes = tokio::time::timeout(Duration::from_secs_f64(timeout_s), read)
+            .await
+            .map_err(|_| ApiError::BodyTimeout(timeout_s))?
+            .map_err(|r| {
+                if r.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                    ApiError::TooLarge(limit)
+                } else {
+                    ApiError::Malformed {
+                        field: None,
+                        problem: r.body_text(),
+                    }
+                }
+            })?;
+        parse_json(&bytes).map(ApiJson)
+    }
+}
+
+/// Parses a JSON body. A body that is not JSON at all is `Malformed` wherever its first
+/// type error is; one that is JSON but not what was expected is `Invalid`, naming the field.
+pub fn parse_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
+    // the plain parser first (the usual case, about twice as fast); the checks below only
+    // to explain a failure
+    if let Ok(value) = serde_json::from_slice(bytes) {
+        return Ok(value);
+    }
+    if let Err(e) = serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
+        return Err(ApiError::Malformed {
+            field: None,
+            problem: e.to_string(),
+        });
+    }
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        match inner.classify() {
+            serde_json::error::Category::Data => ApiError::Invalid {
+                field: if path == "." { "body".into() } else { path },
+                problem: inner.to_string(),
+            },
+            _ => ApiError::Malformed {
+                field: (path != ".").then_some(path),
+                problem: inner.to_string(),
+            },
+        }
+    })?;
+    de.end().map_err(|e| ApiError::Malformed {
+        field: None,
+        problem: e.to_string(),
+    })?;
+    Ok(value)
+}

@@ -1,0 +1,263 @@
+//! The route handlers.
+
+use crate::auth::Caller;
+use crate::deadline::{solve_with_deadline, Arrival};
+use crate::error::{ApiError, Result};
+use crate::extract::ApiJson;
+use crate::session::{answer, Handle, Reply, Session};
+use crate::types::{
+    FleetCreated, FleetSpec, FleetStatus, SolveRequest, SolveResponse, StepRequest, StepResponse,
+};
+use crate::AppState;
+use axum::extract::{MatchedPath, Path, Request, State};
+use axum::http::{header, StatusCode};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use axum::{Extension, Json};
+use serde::Serialize;
+use smpc_formulations::model::Point;
+use smpc_formulations::reference::ReferenceTracker;
+use smpc_formulations::report::Plan;
+use std::time::Instant;
+
+/// When the request arrived: as the connection loop stamped it, else now.
+fn arrived(arrival: Option<Extension<Arrival>>) -> Instant {
+    arrival.map_or_else(Instant::now, |a| a.0 .0)
+}
+
+/// Middleware: counts every request by route and status, with its latency.
+pub(crate) async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map(|p| p.as_str().to_string())
+        .unwrap_or_else(|| "unmatched".into());
+    let t0 = Instant::now();
+    let resp = next.run(req).await;
+    state
+        .metrics()
+        .request(&route, resp.status().as_u16(), t0.elapsed().as_secs_f64());
+    resp
+}
+
+#[derive(Serialize)]
+pub(crate) struct Health {
+    status: &'static str,
+    sessions: usize,
+}
+
+/// `GET /healthz`.
+pub(crate) async fn healthz(State(state): State<AppState>) -> Json<Health> {
+    Json(Health {
+        status: "ok",
+        sessions: state.sessions(),
+    })
+}
+
+/// `GET /metrics`.
+pub(crate) async fn metrics_text(State(state): State<AppState>) -> Response {
+    (
+        [(header::CONTENT_TYPE, "text/plain; version=0.0.4")],
+        state.metrics().render(state.sessions()),
+    )
+        .into_response()
+}
+
+/// `POST /v1/fleets`.
+pub(crate) async fn create_fleet(
+    State(state): State<AppState>,
+    Extension(caller): Extension<Caller>,
+    ApiJson(spec): ApiJson<FleetSpec>,
+) -> Result<Response> {
+    let session = Session::new(&spec, &state.request_limits())?;
+    let effective = session.effective();
+    let id = state.store().insert(session, caller.0)?;
+    Ok((StatusCode::CREATED, Json(FleetCreated { id, effective })).into_response())
+}
+
+/// `GET /v1/fleets/{id}`.
+pub(crate) async fn get_fleet(
+    State(state): State<AppState>,
+    Extension(caller): Extension<Caller>,
+    Path(id): Path<String>,
+) -> Result<Json<FleetStatus>> {
+    let idle_s = state.store().idle_s(&id);
+    let h = state.store().get(&id, caller.0)?;
+    let s = h
+        .session
+        .lock()
+        .map_err(|_| ApiError::Internal("a session's lock is poisoned".into()))?;
+    Ok(Json(FleetStatus {
+        idle_s,
+        effective: s.effective(),
+        steps: s.steps,
+        ref_indices: s.trackers.iter().map(|t| t.index).collect(),
+        references_reached: s.trackers.iter().map(|t| t.reached).collect(),
+        id,
+    }))
+}
+
+/// `DELETE /v1/fleets/{id}`.
+pub(crate) async fn delete_fleet(
+    State(state): State<AppState>,
+    Extension(caller): Extension<Caller>,
+    Path(id): Path<String>,
+) -> Result<StatusCode> {
+    if state.store().remove(&id, caller.0)? {
+        Ok(StatusCode::NO_CONTENT)
+    } else {
+        Err(ApiError::NotFound(id))
+    }
+}
+
+/// The all-stop reply to a step, with the fleet's last references.
+fn stop_reply(h: &Handle, req: &StepRequest, elapsed_s: f64, why: Reply) -> StepResponse {
+    let poses = h.fleet.poses(&req.robots).unwrap_or_default();
+    let (indices, refs): (Vec<usize>, Vec<Point>) = h
+        .refs
+        .lock()
+        .map(|r| r.iter().copied().unzip())
+        .unwrap_or_default();
+    answer(
+        &h.fleet,
+        req.sample,
+        &Plan::all_stop(&poses, elapsed_s),
+        &indices,
+        &refs,
+        why,
+    )
+}
+
+/// `POST /v1/fleets/{id}/step`.
+pub(crate) async fn step_fleet(
+    State(state): State<AppState>,
+    Extension(caller): Extension<Caller>,
+    arrival: Option<Extension<Arrival>>,
+    Path(id): Path<String>,
+    ApiJson(req): ApiJson<StepRequest>,
+) -> Result<Json<StepResponse>> {
+    let arrived = arrived(arrival);
+    let h = state.store().get(&id, caller.0)?;
+    // validate the poses before taking a solver slot
+    h.fleet.poses(&req.robots)?;
+    // the previous step of this fleet is still solving: answer stop at once rather than
+    // queue behind it
+    if matches!(
+        h.session.try_lock(),
+        Err(std::sync::TryLockError::WouldBlock)
+    ) {
+        let resp = stop_reply(&h, &req, 0.0, Reply::Busy);
+        state.metrics().busy();
+        return Ok(Json(resp));
+    }
+    let work_h = h.clone();
+    let work_req = req.clone();
+    let (resp, missed) = solve_with_deadline(
+        &state,
+        arrived,
+        move || {
+            let mut s = work_h
+                .session
+                .lock()
+                .map_err(|_| ApiError::Internal("a session's lock is poisoned".into()))?;
+            s.step(work_req.sample, &work_req.robots)
+        },
+        |elapsed| stop_reply(&h, &req, elapsed, Reply::DeadlineMissed),
+    )
+    .await?;
+    state.metrics().solve(resp.report.status.as_str(), missed);
+    Ok(Json(resp))
+}
+
+/// A stateless request's session: the fleet, its reference indices and its warm start as
+/// the client handed them back.
+fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
+    let mut session = Session::new(&req.fleet, &state.request_limits())?;
+    let n = session.fleet.ids.len();
+    if let Some(idx) = &req.ref_indices {
+        if idx.len() != n {
+            return Err(ApiError::Invalid {
+                field: "ref_indices".into(),
+                problem: format!("has {} entries for {n} robots", idx.len()),
+            });
+        }
+        for (i, &k) in idx.iter().enumerate() {
+            if k >= session.fleet.path.len() {
+                return Err(ApiError::Invalid {
+                    field: format!("ref_indices[{i}]"),
+                    problem: format!(
+                        "{k} is past the {} kept reference points",
+                        session.fleet.path.len()
+                    ),
+                });
+            }
+            session.trackers[i] = ReferenceTracker::at(k);
+        }
+        // indices handed back: this is not the first sample, so the epsilon update applies
+        session.steps = 1;
+    }
+    if let Some(last) = &req.last_trajectory {
+        let modes = session.fleet.scene.modes.len();
+        if last.len() != n || last.iter().flatten().any(|&m| m >= modes) {
+            return Err(ApiError::Invalid {
+                field: "last_trajectory".into(),
+                problem: format!("needs {n} sequences of mode indices below {modes}"),
+            });
+        }
+    }
+    session
+        .controller
+        .set_warm_state(req.last_trajectory.clone());
+    Ok(session)
+}
+
+/// `POST /v1/solve`.
+pub(crate) async fn solve_stateless(
+    State(state): State<AppState>,
+    arrival: Option<Extension<Arrival>>,
+    ApiJson(req): ApiJson<SolveRequest>,
+) -> Result<Json<SolveResponse>> {
+    let arrived = arrived(arrival);
+    let mut session = stateless_session(&req, &state)?;
+    let fleet = session.fleet.clone();
+    let n = fleet.ids.len();
+    let robots = req.fleet.robots.clone();
+    let sample = req.sample;
+    let (resp, missed) = solve_with_deadline(
+        &state,
+        arrived,
+        move || {
+            let step = session.step(sample, &robots)?;
+            Ok(SolveResponse {
+                step,
+                ref_indices: session.trackers.iter().map(|t| t.index).collect(),
+                last_trajectory: session.controller.warm_state(),
+            })
+        },
+        |elapsed| {
+            let poses = fleet.poses(&req.fleet.robots).unwrap_or_default();
+            let indices = req.ref_indices.clone().unwrap_or_else(|| vec![0; n]);
+            let refs: Vec<Point> = indices
+                .iter()
+                .map(|&k| fleet.path.points[k % fleet.path.len()])
+                .collect();
+            SolveResponse {
+                step: answer(
+                    &fleet,
+                    sample,
+                    &Plan::all_stop(&poses, elapsed),
+                    &indices,
+                    &refs,
+                    Reply::DeadlineMissed,
+                ),
+                ref_indices: indices,
+                last_trajectory: None,
+            }
+        },
+    )
+    .await?;
+    state
+        .metrics()
+        .solve(resp.step.report.status.as_str(), missed);
+    Ok(Json(resp))
+}
