@@ -151,6 +151,9 @@ pub struct SimulateArgs {
     /// Ask a running `smpc serve` (http://host:port) instead of solving in process.
     #[arg(long)]
     pub server: Option<String>,
+    /// With `--server`: a file whose first line is the API key to send.
+    #[arg(long, requires = "server")]
+    pub api_key_file: Option<PathBuf>,
     /// MILP options.
     #[command(flatten)]
     pub milp: MilpArgs,
@@ -267,6 +270,23 @@ impl ServeArgs {
     }
 }
 
+/// Refuses an address that is not loopback: without API keys anyone who reaches the port
+/// could read and steer every fleet.
+fn require_loopback(addr: &str) -> Result<()> {
+    use std::net::ToSocketAddrs;
+    let resolved: Vec<std::net::SocketAddr> = addr
+        .to_socket_addrs()
+        .map_err(|e| Error::invalid("addr", format!("`{addr}`: {e}")))?
+        .collect();
+    if resolved.is_empty() || resolved.iter().any(|s| !s.ip().is_loopback()) {
+        return Err(Error::invalid(
+            "addr",
+            format!("`{addr}` is not a loopback address: give --api-key-file, or --insecure-no-auth to serve without keys"),
+        ));
+    }
+    Ok(())
+}
+
 /// Runs the HTTP service until SIGINT or SIGTERM; then in-flight requests get the request
 /// deadline and a little more, and the process ends.
 pub fn serve(a: &ServeArgs) -> Result<()> {
@@ -278,6 +298,9 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
         .enable_all()
         .build()
         .map_err(|e| Error::io("starting the runtime", e))?;
+    if open && !a.insecure_no_auth {
+        require_loopback(&a.addr)?;
+    }
     let out = rt.block_on(async {
         let listener = tokio::net::TcpListener::bind(&a.addr)
             .await
@@ -285,12 +308,6 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
         let local = listener
             .local_addr()
             .map_err(|e| Error::io("reading the address", e))?;
-        if open && !local.ip().is_loopback() && !a.insecure_no_auth {
-            return Err(Error::invalid(
-                "addr",
-                format!("{local} is not a loopback address: give --api-key-file (or --insecure-no-auth to serve without keys)"),
-            ));
-        }
         say(&format!("smpc serving on http://{local}"))?;
         smpc_api::serve(listener, state)
             .await
@@ -351,6 +368,17 @@ pub fn check_duration(duration_s: f64) -> Result<()> {
     }
 }
 
+/// The first key of an API key file (one key a line, `#` comments).
+fn read_api_key(path: &std::path::Path) -> Result<String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::io(format!("reading {}", path.display()), e))?;
+    text.lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(str::to_string)
+        .ok_or_else(|| Error::invalid("api_key_file", format!("{} holds no key", path.display())))
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
@@ -360,7 +388,15 @@ pub fn run(cli: Cli) -> Result<()> {
             let spec = crate::controllers::controller_spec(a.controller, &a.milp.settings()?);
             let mut controller: Box<dyn smpc_formulations::controller::Controller> = match &a.server
             {
-                Some(url) => Box::new(crate::client::RemoteController::new(url, &scenario, &spec)?),
+                Some(url) => {
+                    let mut http = crate::client::Http::connect(url)?;
+                    if let Some(file) = &a.api_key_file {
+                        http = http.with_api_key(&read_api_key(file)?);
+                    }
+                    Box::new(crate::client::RemoteController::over(
+                        http, &scenario, &spec,
+                    )?)
+                }
                 None => spec.build()?,
             };
             let pb = progress_bar(&format!("{} {}", scenario.path, a.controller.as_str()));

@@ -19,6 +19,7 @@ pub struct Http {
     host: String,
     reader: BufReader<TcpStream>,
     writer: TcpStream,
+    authorization: String,
 }
 
 fn net(context: &str) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -42,7 +43,14 @@ impl Http {
             host,
             reader: BufReader::new(stream),
             writer,
+            authorization: String::new(),
         })
+    }
+
+    /// Sends `Authorization: Bearer KEY` with every request.
+    pub fn with_api_key(mut self, key: &str) -> Self {
+        self.authorization = format!("Authorization: Bearer {key}\r\n");
+        self
     }
 
     /// Sends a request and returns the status and the JSON body (`Null` when empty).
@@ -55,8 +63,9 @@ impl Http {
         let payload = body.map(|b| b.to_string()).unwrap_or_default();
         // one write: head and body in one segment, so that the server wakes once
         let mut message = format!(
-            "{method} {path} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: keep-alive\r\n\r\n",
+            "{method} {path} HTTP/1.1\r\nHost: {}\r\n{}Content-Type: application/json\r\nContent-Length: {}\r\nConnection: keep-alive\r\n\r\n",
             self.host,
+            self.authorization,
             payload.len()
         );
         message.push_str(&payload);
@@ -163,7 +172,11 @@ pub struct RemoteController {
 impl RemoteController {
     /// Creates a session for `scenario` on the server at `url`.
     pub fn new(url: &str, scenario: &Scenario, controller: &ControllerSpec) -> Result<Self> {
-        let mut http = Http::connect(url)?;
+        Self::over(Http::connect(url)?, scenario, controller)
+    }
+
+    /// Creates a session for `scenario` over `http` (e.g. one with an API key).
+    pub fn over(mut http: Http, scenario: &Scenario, controller: &ControllerSpec) -> Result<Self> {
         let (status, body) = http.request(
             "POST",
             "/v1/fleets",

@@ -46,6 +46,9 @@ struct Inner {
     metrics: ServiceMetrics,
 }
 
+/// Time kept back from a request's deadline for writing its answer (s).
+pub const REPLY_RESERVE_S: f64 = 0.003;
+
 /// The service's shared state.
 #[derive(Clone)]
 pub struct AppState(Arc<Inner>);
@@ -96,6 +99,13 @@ impl AppState {
     /// What a request may ask for.
     pub fn request_limits(&self) -> RequestLimits {
         self.0.settings.request_limits()
+    }
+
+    /// When a request that arrived at `arrived` must have its plan: the deadline, less
+    /// [`REPLY_RESERVE_S`] for the answer.
+    pub(crate) fn plan_by(&self, arrived: std::time::Instant) -> std::time::Instant {
+        let left = (self.0.settings.request_deadline_s - REPLY_RESERVE_S).max(0.0);
+        arrived + Duration::from_secs_f64(left)
     }
 
     pub(crate) fn keys(&self) -> &ApiKeys {

@@ -137,6 +137,7 @@ pub(crate) async fn step_fleet(
     ApiJson(req): ApiJson<StepRequest>,
 ) -> Result<Json<StepResponse>> {
     let arrived = arrived(arrival);
+    let stop_at = state.plan_by(arrived);
     let h = state.store().get(&id, caller.0)?;
     // validate the poses before taking a solver slot
     h.fleet.poses(&req.robots)?;
@@ -152,21 +153,37 @@ pub(crate) async fn step_fleet(
     }
     let work_h = h.clone();
     let work_req = req.clone();
-    let (resp, missed) = solve_with_deadline(
+    let ((resp, busy), missed) = solve_with_deadline(
         &state,
         arrived,
-        move || {
-            let mut s = work_h
-                .session
-                .lock()
-                .map_err(|_| ApiError::Internal("a session's lock is poisoned".into()))?;
-            s.step(work_req.sample, &work_req.robots)
-        },
-        |elapsed| stop_reply(&h, &req, elapsed, Reply::DeadlineMissed),
+        move || step_unless_busy(&work_h, &work_req, stop_at),
+        |elapsed| (stop_reply(&h, &req, elapsed, Reply::DeadlineMissed), false),
     )
     .await?;
-    state.metrics().solve(resp.report.status.as_str(), missed);
+    if busy {
+        state.metrics().busy();
+    } else {
+        state.metrics().solve(resp.report.status.as_str(), missed);
+    }
     Ok(Json(resp))
+}
+
+/// Steps the session, or answers all-stop with `busy` when another step of the same fleet
+/// holds it (concurrent requests for one fleet do not queue behind each other).
+fn step_unless_busy(
+    h: &Handle,
+    req: &StepRequest,
+    stop_at: Instant,
+) -> Result<(StepResponse, bool)> {
+    match h.session.try_lock() {
+        Ok(mut s) => s.step(req.sample, &req.robots, stop_at).map(|r| (r, false)),
+        Err(std::sync::TryLockError::WouldBlock) => {
+            Ok((stop_reply(h, req, 0.0, Reply::Busy), true))
+        }
+        Err(std::sync::TryLockError::Poisoned(_)) => {
+            Err(ApiError::Internal("a session's lock is poisoned".into()))
+        }
+    }
 }
 
 /// A stateless request's session: the fleet, its reference indices and its warm start as
@@ -218,6 +235,7 @@ pub(crate) async fn solve_stateless(
     ApiJson(req): ApiJson<SolveRequest>,
 ) -> Result<Json<SolveResponse>> {
     let arrived = arrived(arrival);
+    let stop_at = state.plan_by(arrived);
     let mut session = stateless_session(&req, &state)?;
     let fleet = session.fleet.clone();
     let n = fleet.ids.len();
@@ -227,7 +245,7 @@ pub(crate) async fn solve_stateless(
         &state,
         arrived,
         move || {
-            let step = session.step(sample, &robots)?;
+            let step = session.step(sample, &robots, stop_at)?;
             Ok(SolveResponse {
                 step,
                 ref_indices: session.trackers.iter().map(|t| t.index).collect(),

@@ -77,8 +77,14 @@ impl Session {
         }
     }
 
-    /// One sample: update the references from the measured poses, plan, and answer.
-    pub fn step(&mut self, sample: u64, robots: &[RobotPose]) -> Result<StepResponse> {
+    /// One sample: update the references from the measured poses, plan by `stop_at`, and
+    /// answer.
+    pub fn step(
+        &mut self,
+        sample: u64,
+        robots: &[RobotPose],
+        stop_at: Instant,
+    ) -> Result<StepResponse> {
         let poses = self.fleet.poses(robots)?;
         if self.steps > 0 {
             for (t, p) in self.trackers.iter_mut().zip(&poses) {
@@ -90,11 +96,14 @@ impl Session {
             .iter()
             .map(|t| *t.reference(&self.fleet.path))
             .collect();
-        let plan = self.controller.plan(&Problem {
-            scene: &self.fleet.scene,
-            poses: &poses,
-            references: &references,
-        })?;
+        let plan = self.controller.plan_until(
+            &Problem {
+                scene: &self.fleet.scene,
+                poses: &poses,
+                references: &references,
+            },
+            stop_at,
+        )?;
         self.steps += 1;
         let indices: Vec<usize> = self.trackers.iter().map(|t| t.index).collect();
         if let Ok(mut snap) = self.refs.lock() {

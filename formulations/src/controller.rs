@@ -11,6 +11,13 @@ pub trait Controller: Send {
     fn name(&self) -> &str;
     /// Plans for one sample. Errors only for unusable input; a failed solve is a status.
     fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan>;
+    /// [`Controller::plan`], done by `stop_at` (a service's request deadline): a controller
+    /// that cannot finish in time answers its safe fallback and says so. By default the
+    /// controller's own budget is all it keeps to.
+    fn plan_until(&mut self, problem: &Problem<'_>, stop_at: std::time::Instant) -> Result<Plan> {
+        let _ = stop_at;
+        self.plan(problem)
+    }
     /// Forgets warm-start state (e.g. after the plant was reset).
     fn reset(&mut self) {}
     /// The warm-start state to hand a stateless client: the last plan's mode sequences.

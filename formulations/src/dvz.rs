@@ -216,10 +216,24 @@ impl Controller for DvzController {
         });
     }
 
-    #[allow(clippy::needless_range_loop)] // t indexes every robot's rollout at once
     fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan> {
+        self.plan_within(problem, None)
+    }
+
+    fn plan_until(&mut self, problem: &Problem<'_>, stop_at: Instant) -> Result<Plan> {
+        self.plan_within(problem, Some(stop_at))
+    }
+}
+
+impl DvzController {
+    /// Searches the candidates; past `stop_at` (checked between candidates) every robot
+    /// stops instead, and the report says `fallback_stop`.
+    #[allow(clippy::needless_range_loop)] // t indexes every robot's rollout at once
+    fn plan_within(&mut self, problem: &Problem<'_>, stop_at: Option<Instant>) -> Result<Plan> {
         problem.validate()?;
         let t0 = Instant::now();
+        let out_of_time = || stop_at.is_some_and(|s| Instant::now() >= s);
+        let give_up = || Plan::all_stop(problem.poses, t0.elapsed().as_secs_f64());
         let scene = problem.scene;
         let n = problem.robots();
         let horizon = self.settings.horizon;
@@ -308,11 +322,17 @@ impl Controller for DvzController {
             }
             total
         };
+        if out_of_time() {
+            return Ok(give_up());
+        }
         let mut best = (score_of(&base), base.clone());
         for i in 0..n {
             for s in 0..m {
                 if s == base[i] {
                     continue;
+                }
+                if out_of_time() {
+                    return Ok(give_up());
                 }
                 candidate[i] = s;
                 let sc = score_of(&candidate);

@@ -365,6 +365,20 @@ pub fn build_enumerated(
     previous: Option<&[Vec<usize>]>,
     settings: &MilpSettings,
 ) -> Result<SequenceModel> {
+    build_enumerated_until(problem, previous, settings, None)?
+        .ok_or_else(|| Error::Solver("a build without a deadline ran out of time".into()))
+}
+
+/// [`build_enumerated`] that gives up once `stop_at` has passed (checked between robots and
+/// between robot pairs): `Ok(None)` then, and the caller falls back. This bounds the build
+/// of a large, crowded fleet by the call's budget.
+pub fn build_enumerated_until(
+    problem: &Problem<'_>,
+    previous: Option<&[Vec<usize>]>,
+    settings: &MilpSettings,
+    stop_at: Option<std::time::Instant>,
+) -> Result<Option<SequenceModel>> {
+    let out_of_time = || stop_at.is_some_and(|s| std::time::Instant::now() >= s);
     settings.validate_for(problem.scene)?;
     problem.validate()?;
     let scene = problem.scene;
@@ -461,6 +475,9 @@ pub fn build_enumerated(
     let mut unpaired_dominated = 0;
     let mut poses: Vec<Pose> = Vec::with_capacity(horizon);
     for i in 0..n {
+        if out_of_time() {
+            return Ok(None);
+        }
         let pose = problem.poses[i];
         let rf = problem.references[i];
         let standing = robot_clearance(scene, &now, i);
@@ -494,7 +511,10 @@ pub fn build_enumerated(
             .collect();
         let mut kept: Vec<Candidate> = Vec::new();
         let mut feasible = 0usize;
-        for seq in &sequences {
+        for (k, seq) in sequences.iter().enumerate() {
+            if k % 16 == 15 && out_of_time() {
+                return Ok(None);
+            }
             fast_rollout(&pose, seq, &steps, &mut poses);
             let clear = keeps.iter().all(|(c, keep)| {
                 poses
@@ -598,6 +618,9 @@ pub fn build_enumerated(
         .collect();
     let mut clashes: Vec<PairClashes> = Vec::with_capacity(pairs.len());
     for (&(i, j), keep) in pairs.iter().zip(&pair_keeps) {
+        if out_of_time() {
+            return Ok(None);
+        }
         let of_first: Vec<Vec<usize>> = candidates[i]
             .iter()
             .map(|ca| {
@@ -620,6 +643,9 @@ pub fn build_enumerated(
             robots: (i, j),
             of_first,
         });
+    }
+    if out_of_time() {
+        return Ok(None);
     }
     match settings.pair_rows {
         PairRows::Conflicts => {
@@ -767,8 +793,11 @@ pub fn build_enumerated(
         margin_m: margin,
         n_pol: settings.n_pol,
     };
+    if out_of_time() {
+        return Ok(None);
+    }
     (model.start, model.bound_attained) = start_values(&model, previous);
-    Ok(model)
+    Ok(Some(model))
 }
 
 /// The MIP start: the cheapest candidate of every robot when that is feasible (then it is the

@@ -857,12 +857,24 @@ pub fn cone_directions<'d>(
 
 /// Builds the MILP for one sample. Index loops mirror the paper's i, j, t, sigma. `nominal[i]` is robot i's last trajectory (N modes): the
 /// linearisation point and the MIP start.
-#[allow(clippy::needless_range_loop)]
 pub fn build(
     problem: &Problem<'_>,
     nominal: &[Vec<usize>],
     settings: &MilpSettings,
 ) -> Result<MilpModel> {
+    build_until(problem, nominal, settings, None)?
+        .ok_or_else(|| Error::Solver("a build without a deadline ran out of time".into()))
+}
+
+/// [`build`] that gives up once `stop_at` has passed (checked between the robots of the
+/// collision rows): `Ok(None)` then, and the caller falls back.
+#[allow(clippy::needless_range_loop)]
+pub fn build_until(
+    problem: &Problem<'_>,
+    nominal: &[Vec<usize>],
+    settings: &MilpSettings,
+    stop_at: Option<std::time::Instant>,
+) -> Result<Option<MilpModel>> {
     settings.validate()?;
     problem.validate()?;
     let scene = problem.scene;
@@ -1075,6 +1087,9 @@ pub fn build(
     }
     // obstacles (15) and robot pairs
     for i in 0..n {
+        if stop_at.is_some_and(|s| std::time::Instant::now() >= s) {
+            return Ok(None);
+        }
         let pi = problem.poses[i].point();
         for (j, o) in scene.obstacles.iter().enumerate() {
             if pi.distance(&o.centre()) >= settings.proximity_radius_m {
@@ -1158,7 +1173,7 @@ pub fn build(
                 .collect()
         })
         .collect();
-    Ok(MilpModel {
+    Ok(Some(MilpModel {
         lp: b.lp,
         robots: n,
         horizon,
@@ -1168,7 +1183,7 @@ pub fn build(
         start: b.start,
         margin_m: margin,
         block_of_step,
-    })
+    }))
 }
 
 #[cfg(test)]

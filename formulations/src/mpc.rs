@@ -1,15 +1,15 @@
 //! The MILP switching MPC in closed loop: solve, exact check, re-linearise, fall back.
 
 use crate::controller::Controller;
-use crate::enumerated::build_enumerated;
+use crate::enumerated::build_enumerated_until;
 use crate::error::Result;
-use crate::milp::{build, Dynamics, FacetStrategy, MilpSettings};
+use crate::milp::{build_until, Dynamics, FacetStrategy, MilpSettings};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, robot_clearance, rollout_clearance, Problem, Scene};
 use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
 use crate::solve::{solve, LpStatus, SolverOptions};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// The heuristic sequence of `formulation.md` for a robot with no moving last trajectory:
 /// spin on the spot towards the bearing of the way to its reference (round the obstacles)
@@ -267,8 +267,21 @@ impl Controller for MilpController {
     }
 
     fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan> {
+        self.plan_within(problem, None)
+    }
+
+    fn plan_until(&mut self, problem: &Problem<'_>, stop_at: Instant) -> Result<Plan> {
+        self.plan_within(problem, Some(stop_at))
+    }
+}
+
+impl MilpController {
+    /// Plans within `time_limit_s`, and by `stop_at` when that comes first.
+    fn plan_within(&mut self, problem: &Problem<'_>, stop_at: Option<Instant>) -> Result<Plan> {
         problem.validate()?;
         let t0 = Instant::now();
+        let by_settings = t0 + Duration::from_secs_f64(self.settings.time_limit_s);
+        let budget_end = stop_at.map_or(by_settings, |s| s.min(by_settings));
         let scene = problem.scene;
         let n = problem.robots();
         let horizon = self.settings.horizon;
@@ -300,7 +313,7 @@ impl Controller for MilpController {
             .map(|l| shift(l));
         if self.settings.dynamics == Dynamics::Enumerated {
             let (sequences, status, objective) =
-                self.solve_enumerated(problem, shifted, t0, &mut report)?;
+                self.solve_enumerated(problem, shifted, budget_end, &mut report)?;
             report.status = status;
             report.objective = objective;
             report.groups = 1;
@@ -311,7 +324,7 @@ impl Controller for MilpController {
         // blocks are solved one by one (the same optimum, far smaller branch-and-bound trees).
         let groups = proximity_groups(&now, self.settings.proximity_radius_m);
         let mut sequences = vec![vec![STOP; horizon]; n];
-        let deadline_s = self.settings.time_limit_s;
+        let deadline_s = budget_end.saturating_duration_since(t0).as_secs_f64();
         let mut objective = Some(0.0);
         let mut status = SolveStatus::Optimal;
         for (g, members) in groups.iter().enumerate() {
@@ -405,7 +418,13 @@ impl MilpController {
                 break;
             }
             let tb = Instant::now();
-            let model = build(problem, &nominal, &self.settings)?;
+            let share_end = t0 + Duration::from_secs_f64(share_end_s.max(0.0));
+            let Some(model) = build_until(problem, &nominal, &self.settings, Some(share_end))?
+            else {
+                report.build_time_s += tb.elapsed().as_secs_f64();
+                report.solver_status = Some("build_budget_spent".into());
+                break;
+            };
             add_size(report, &model.lp, model.mode_binaries());
             let outcome = self.run_solver(&model.lp, &model.start, left_s, false, tb, report)?;
             let Some(values) = outcome.values.as_ref() else {
@@ -463,13 +482,23 @@ impl MilpController {
         &self,
         problem: &Problem<'_>,
         previous: Option<Vec<Vec<usize>>>,
-        t0: Instant,
+        budget_end: Instant,
         report: &mut SolveReport,
     ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
         let horizon = self.settings.horizon;
         let now = standing_clearance(problem);
         let tb = Instant::now();
-        let model = build_enumerated(problem, previous.as_deref(), &self.settings)?;
+        let built = build_enumerated_until(
+            problem,
+            previous.as_deref(),
+            &self.settings,
+            Some(budget_end),
+        )?;
+        let Some(model) = built else {
+            report.build_time_s += tb.elapsed().as_secs_f64();
+            report.solver_status = Some("build_budget_spent".into());
+            return Ok(fallback(problem, previous, &now, horizon));
+        };
         add_size(report, &model.lp, model.sequence_binaries());
         if self.settings.bound_shortcut && model.bound_attained {
             report.build_time_s += tb.elapsed().as_secs_f64();
@@ -485,7 +514,9 @@ impl MilpController {
             }
             return Ok(fallback(problem, previous, &now, horizon));
         }
-        let left_s = self.settings.time_limit_s - t0.elapsed().as_secs_f64();
+        let left_s = budget_end
+            .saturating_duration_since(Instant::now())
+            .as_secs_f64();
         if left_s < MIN_SOLVE_S {
             report.build_time_s += tb.elapsed().as_secs_f64();
             report.solver_status = Some("call_budget_spent".into());

@@ -161,3 +161,74 @@ fn a_late_solve_keeps_a_safe_previous_plan_shifted() {
         assert_plan_is_safe(&sc, &poses, &plan);
     }
 }
+
+#[test]
+fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
+    let (sc, poses, refs) = crossing();
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let past = std::time::Instant::now();
+    for dynamics in [Dynamics::Enumerated, Dynamics::Linearised] {
+        let mut mpc = MilpController::new(MilpSettings {
+            dynamics,
+            time_limit_s: 10.0,
+            ..Default::default()
+        })
+        .expect("controller");
+        let plan = mpc.plan_until(&problem, past).expect("plan");
+        assert_eq!(
+            plan.report.status,
+            SolveStatus::FallbackStop,
+            "{dynamics:?}"
+        );
+        let why = plan.report.solver_status.clone().unwrap_or_default();
+        assert!(why.ends_with("budget_spent"), "{dynamics:?}: {why}");
+        assert_plan_is_safe(&sc, &poses, &plan);
+        // the same call with time to spare plans
+        let plan = mpc
+            .plan_until(&problem, past + std::time::Duration::from_secs(10))
+            .expect("plan");
+        assert!(
+            plan.report.status.is_solved(),
+            "{dynamics:?}: {:?}",
+            plan.report.status
+        );
+    }
+    let mut dvz = DvzController::new(DvzSettings::default()).expect("dvz");
+    let plan = dvz.plan_until(&problem, past).expect("plan");
+    assert_eq!(plan.report.status, SolveStatus::FallbackStop);
+    assert!(plan.sequences.iter().all(|s| s.iter().all(|&m| m == STOP)));
+    let plan = dvz.plan(&problem).expect("plan");
+    assert_eq!(plan.report.status, SolveStatus::Searched);
+}
+
+#[test]
+fn a_build_past_its_deadline_gives_up() {
+    let (sc, poses, refs) = crossing();
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let settings = MilpSettings::default();
+    let past = Some(std::time::Instant::now());
+    let built =
+        smpc_formulations::enumerated::build_enumerated_until(&problem, None, &settings, past)
+            .expect("valid");
+    assert!(built.is_none());
+    let unbounded =
+        smpc_formulations::enumerated::build_enumerated_until(&problem, None, &settings, None)
+            .expect("valid");
+    assert!(unbounded.is_some());
+    let linearised = MilpSettings {
+        dynamics: Dynamics::Linearised,
+        ..Default::default()
+    };
+    let nominal = vec![vec![STOP; 5]; 4];
+    let built =
+        smpc_formulations::milp::build_until(&problem, &nominal, &linearised, past).expect("valid");
+    assert!(built.is_none());
+}
