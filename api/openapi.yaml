@@ -5,7 +5,13 @@ info:
   description: >
     Switching MPC for a fleet of differential-drive robots. Create a fleet session, then at
     every sample post the measured poses and apply the modes that come back; or solve
-    statelessly with everything in the body. Errors are JSON bodies naming the field.
+    statelessly with everything in the body. Errors are JSON bodies naming the field. A server
+    started with API keys needs `Authorization: Bearer KEY` on every /v1 route, and a session
+    answers only to the key that created it (404 for any other). JSON routes need
+    `Content-Type: application/json` (415 otherwise).
+security:
+  - {}
+  - bearer: []
 paths:
   /healthz:
     get:
@@ -39,8 +45,13 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/FleetCreated"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "408": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
+        "415": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
+        "429": {$ref: "#/components/responses/Saturated"}
+        "500": {$ref: "#/components/responses/Error"}
   /v1/fleets/{id}:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
@@ -52,11 +63,13 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/FleetStatus"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/Error"}
     delete:
       summary: End a session.
       responses:
         "204": {description: Deleted.}
+        "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/Error"}
   /v1/fleets/{id}/step:
     parameters:
@@ -75,8 +88,12 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/StepResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/Error"}
+        "408": {$ref: "#/components/responses/Error"}
+        "415": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
         "503": {$ref: "#/components/responses/Saturated"}
   /v1/solve:
     post:
@@ -93,17 +110,30 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/SolveResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "408": {$ref: "#/components/responses/Error"}
+        "415": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
         "503": {$ref: "#/components/responses/Saturated"}
 components:
+  securitySchemes:
+    bearer: {type: http, scheme: bearer, description: "One of the keys in the server's --api-key-file."}
   responses:
+    Unauthorized:
+      description: No valid `Authorization` Bearer key (only on a server with API keys).
+      headers:
+        WWW-Authenticate: {schema: {type: string}}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
     Error:
       description: The request cannot be used; the body names the field and the problem.
       content:
         application/json:
           schema: {$ref: "#/components/schemas/Error"}
     Saturated:
-      description: Every solver slot is busy; retry after the Retry-After header's seconds.
+      description: Every solver slot is busy (503), or the live-session limit is reached (429); retry after the Retry-After header's seconds.
       headers:
         Retry-After: {schema: {type: integer}}
       content:
@@ -118,7 +148,7 @@ components:
           type: object
           required: [code, problem]
           properties:
-            code: {type: string, enum: [malformed_json, invalid_field, body_too_large, not_found, saturated]}
+            code: {type: string, enum: [malformed_json, invalid_field, body_too_large, not_found, saturated, unauthorized, unsupported_media_type, too_many_sessions, body_timeout, internal]}
             field: {type: [string, "null"]}
             problem: {type: string}
     Health:
@@ -151,7 +181,7 @@ components:
       type: object
       required: [id, x_m, y_m, theta_rad]
       properties:
-        id: {type: string, minLength: 1, maxLength: 64}
+        id: {type: string, minLength: 1, maxLength: 64, pattern: "^[!-~]+$", description: "Printable ASCII, no spaces (the server's --max-id-chars, default 64)."}
         x_m: {type: number}
         y_m: {type: number}
         theta_rad: {type: number}
@@ -176,11 +206,12 @@ components:
       properties:
         modes:
           type: array
+          maxItems: 12
           items:
             type: object
             required: [name, wheels]
             properties:
-              name: {type: string}
+              name: {type: string, minLength: 1, maxLength: 32, pattern: "^[!-~]+$", description: "Printable ASCII (the server's --max-mode-name-chars, default 32)."}
               wheels:
                 type: object
                 required: [right_mps, left_mps]
@@ -201,7 +232,7 @@ components:
       properties:
         kind: {type: string, enum: [milp, fixed-facet, dvz, greedy]}
         horizon: {type: integer, minimum: 1, maximum: 30}
-        time_limit_s: {type: number}
+        time_limit_s: {type: number, description: "At most the server's request deadline (default 0.03 s)."}
         n_pol: {type: integer, minimum: 3}
         dynamics: {type: string, enum: [enumerated, linearised], default: enumerated}
         candidates_per_robot: {type: integer, minimum: 1, default: 16}
@@ -225,7 +256,7 @@ components:
         sample_time_s: {type: number, default: 0.033}
         arena: {$ref: "#/components/schemas/Arena"}
         obstacles: {type: array, maxItems: 200, items: {$ref: "#/components/schemas/Circle"}}
-        path: {type: array, minItems: 2, maxItems: 10000, items: {$ref: "#/components/schemas/Point"}}
+        path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}}
         reference: {$ref: "#/components/schemas/ReferenceSettings"}
         controller: {$ref: "#/components/schemas/ControllerSpec"}
         robots: {type: array, minItems: 1, maxItems: 50, items: {$ref: "#/components/schemas/RobotPose"}}
@@ -309,7 +340,8 @@ components:
         sample: {type: integer}
         robots: {type: array, items: {$ref: "#/components/schemas/RobotCommand"}}
         report: {$ref: "#/components/schemas/SolveReport"}
-        deadline_missed: {type: boolean}
+        deadline_missed: {type: boolean, description: "The plan was not ready by the request deadline (counted from the request's arrival): every robot is told to stop."}
+        busy: {type: boolean, description: "The fleet's previous step was still solving: every robot is told to stop at once (not a missed deadline)."}
     SolveRequest:
       type: object
       required: [fleet]
@@ -327,5 +359,6 @@ components:
         robots: {type: array, items: {$ref: "#/components/schemas/RobotCommand"}}
         report: {$ref: "#/components/schemas/SolveReport"}
         deadline_missed: {type: boolean}
+        busy: {type: boolean}
         ref_indices: {type: array, items: {type: integer}}
         last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer}}}

@@ -36,7 +36,7 @@ files=(
   src/sim.rs api/src/types.rs
 )
 regex="(in|replace) ($(IFS='|'; echo "${functions[*]}"))( |$)"
-args=(--workspace --profile release --features smpc/microlp,smpc-formulations/microlp
+args=(--workspace --test-workspace true --profile release --features smpc/microlp,smpc-formulations/microlp
   --re "$regex")
 for f in "${files[@]}"; do args+=(-f "$f"); done
 

@@ -157,7 +157,7 @@ fn run_one(
         ..base
     };
     let mut controller = make_controller(kind, &settings)?;
-    let pb = crate::cli::progress_bar(&case);
+    let pb = crate::console::progress_bar(&case);
     let run = simulate(
         scenario,
         controller.as_mut(),
@@ -175,10 +175,10 @@ fn run_one(
 
 /// Runs the benchmark and prints the tables.
 pub fn run(args: &BenchArgs) -> Result<()> {
-    crate::cli::check_duration(args.duration_s)?;
+    crate::console::check_duration(args.duration_s)?;
     let g = GeneratorSettings::default();
     let d = MilpSettings::default();
-    crate::cli::say(&format!(
+    crate::console::say(&format!(
         "{} on {} thread(s), time limit {} ms per call, {} s closed loop per row\n",
         args.controller.as_str(),
         d.threads,
@@ -186,16 +186,16 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         args.duration_s
     ))?;
     let mut rows = Vec::new();
-    crate::cli::say(&format!(
+    crate::console::say(&format!(
         "Per path (5 robots, 6 obstacles, N = 5):\n{HEADER}"
     ))?;
     for path in PathKind::ALL {
         let s = Scenario::generate(path, args.seed, &g)?;
         let r = run_one(path.to_string(), &s, args.controller, 5, args.duration_s)?;
-        crate::cli::say(&row_line(&r))?;
+        crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
-    crate::cli::say(&format!(
+    crate::console::say(&format!(
         "\nGrowth with N (ellipse, 5 robots; r_prx raised to cover the longer reach):\n{HEADER}"
     ))?;
     let ellipse = Scenario::generate(PathKind::Ellipse, args.seed, &g)?;
@@ -207,10 +207,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             n,
             args.duration_s,
         )?;
-        crate::cli::say(&row_line(&r))?;
+        crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
-    crate::cli::say(&format!("\nGrowth with the fleet (ellipse, N = 5, arena and obstacles scaled with the fleet):\n{HEADER}"))?;
+    crate::console::say(&format!("\nGrowth with the fleet (ellipse, N = 5, arena and obstacles scaled with the fleet):\n{HEADER}"))?;
     for &n in &args.robots {
         let scale = (n as f64 / 5.0).sqrt();
         let a = Arena::default();
@@ -239,12 +239,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             5,
             args.duration_s,
         )?;
-        crate::cli::say(&row_line(&r))?;
+        crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
     let jitter = (args.jitter_s > 0.0).then(|| platform_jitter(args.jitter_s));
     if let Some(j) = &jitter {
-        crate::cli::say(&format!(
+        crate::console::say(&format!(
             "\nPlatform jitter (the same ~{:.2} ms of arithmetic, {} times over {} s, no solver): p50 {:.3} ms, p99 {:.3} ms, p99.9 {:.3} ms, max {:.3} ms; {} chunks took over 2 ms longer than the median. A call's max cannot be kept below the machine's own stalls.",
             j.p50_ms, j.chunks, args.jitter_s, j.p50_ms, j.p99_ms, j.p999_ms, j.max_ms, j.over_2ms
         ))?;
@@ -253,7 +253,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         std::fs::create_dir_all(dir)
             .map_err(|e| crate::error::Error::io(format!("creating {}", dir.display()), e))?;
         write_json(&dir.join("bench.json"), &rows)?;
-        crate::cli::say(&format!("\nwrote {}", dir.join("bench.json").display()))?;
+        crate::console::say(&format!("\nwrote {}", dir.join("bench.json").display()))?;
         if let Some(j) = &jitter {
             write_json(&dir.join("jitter.json"), j)?;
         }

@@ -2,7 +2,7 @@
 //! throughput, refusals and deadline misses with many fleets at 30 Hz each, on loopback.
 //! A command that prints figures, not a test.
 
-use crate::cli::SolveOnArg;
+use crate::console::SolveOnArg;
 use crate::client::{fleet_spec, robot_poses, spawn_local_server_with, Http};
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
@@ -34,18 +34,42 @@ pub struct BenchHttpArgs {
     /// Which thread of the in-process server runs a solve.
     #[arg(long, value_enum, default_value = "request-thread")]
     pub solve_on: SolveOnArg,
+    /// Abuse mode: K clients looping on the largest allowed problem and K more holding
+    /// slow-loris and idle connections, beside `--good-fleets` well-behaved fleets, against
+    /// a `smpc serve` child process (its peak memory is read from /proc).
+    #[arg(long)]
+    pub abusers: Option<usize>,
+    /// Well-behaved fleets in abuse mode.
+    #[arg(long, default_value_t = 30)]
+    pub good_fleets: usize,
 }
 
+/// What one fleet saw.
 #[derive(Debug, Default)]
-struct FleetStats {
-    round_trip_s: Vec<f64>,
-    server_s: Vec<f64>,
-    refused: u64,
-    deadline_missed: u64,
-    late: u64,
+pub(crate) struct FleetStats {
+    pub(crate) round_trip_s: Vec<f64>,
+    pub(crate) server_s: Vec<f64>,
+    pub(crate) refused: u64,
+    pub(crate) server_errors: u64,
+    pub(crate) deadline_missed: u64,
+    pub(crate) late: u64,
 }
 
-fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Result<FleetStats> {
+impl FleetStats {
+    /// Adds another fleet's figures.
+    pub(crate) fn absorb(&mut self, other: FleetStats) {
+        self.round_trip_s.extend(other.round_trip_s);
+        self.server_s.extend(other.server_s);
+        self.refused += other.refused;
+        self.server_errors += other.server_errors;
+        self.deadline_missed += other.deadline_missed;
+        self.late += other.late;
+    }
+}
+
+/// One fleet at 30 Hz for `duration_s`: creates its session, steps the plant with the
+/// replies (stop when refused), deletes the session.
+pub(crate) fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Result<FleetStats> {
     let mut http = Http::connect(url)?;
     let (status, created) = http.request("POST", "/v1/fleets", Some(spec))?;
     if status != 201 {
@@ -103,7 +127,11 @@ fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Resul
                 })
                 .unwrap_or_default()
         } else {
-            stats.refused += 1;
+            if status >= 500 && status != 503 {
+                stats.server_errors += 1;
+            } else {
+                stats.refused += 1;
+            }
             vec![WheelSpeeds::default(); scenario.starts.len()]
         };
         plant.advance(commands, dt);
@@ -114,7 +142,10 @@ fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Resul
 
 /// Runs the benchmark and prints its table.
 pub fn run(args: &BenchHttpArgs) -> Result<()> {
-    crate::cli::check_duration(args.duration_s)?;
+    crate::console::check_duration(args.duration_s)?;
+    if let Some(k) = args.abusers {
+        return crate::bench_abuse::run(k, args.good_fleets, args.duration_s);
+    }
     let url = match &args.server {
         Some(u) => u.clone(),
         None => spawn_local_server_with(smpc_api::ServiceSettings {
@@ -127,7 +158,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         &scenario,
         &controller_spec(args.controller, &MilpSettings::default()),
     );
-    crate::cli::say(&format!(
+    crate::console::say(&format!(
         "{} fleets of 5 robots at 30 Hz on {url}, {} s each; {}\n",
         args.controller.as_str(),
         args.duration_s,
@@ -161,10 +192,10 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
     };
     let (hot50, hot99) = floor(300, None)?;
     let (paced50, paced99) = floor(90, Some(Duration::from_secs_f64(1.0 / 30.0)))?;
-    crate::cli::say(&format!(
+    crate::console::say(&format!(
         "Transport floor, GET /healthz on one keep-alive connection (no solve): back to back p50 {hot50:.3} ms, p99 {hot99:.3} ms; one every 33 ms (threads idle in between) p50 {paced50:.3} ms, p99 {paced99:.3} ms\n"
     ))?;
-    crate::cli::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
+    crate::console::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
     let mut single = None;
     for &f in &args.fleets {
         let t0 = Instant::now();
@@ -184,12 +215,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         let wall = t0.elapsed().as_secs_f64();
         let mut all = FleetStats::default();
         for r in results {
-            let r = r?;
-            all.round_trip_s.extend(r.round_trip_s);
-            all.server_s.extend(r.server_s);
-            all.refused += r.refused;
-            all.deadline_missed += r.deadline_missed;
-            all.late += r.late;
+            all.absorb(r?);
         }
         let ms = |v: &[f64], q: f64| percentile(&v.iter().map(|x| x * 1e3).collect::<Vec<_>>(), q);
         let overhead: Vec<f64> = all
@@ -198,7 +224,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
             .zip(&all.server_s)
             .map(|(a, b)| a - b)
             .collect();
-        crate::cli::say(&format!(
+        crate::console::say(&format!(
             "| {f} | {} | {:.0} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
             all.round_trip_s.len(),
             all.round_trip_s.len() as f64 / wall,
@@ -216,7 +242,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         }
     }
     if let Some(o) = single {
-        crate::cli::say(&format!(
+        crate::console::say(&format!(
             "\nOne fleet: the round trip adds {o:.3} ms at p50 to the solve (client serialising and parsing included); {paced50:.3} ms of it is the paced transport floor above, {:.3} ms the rest (JSON on both sides, routing, session, hand-offs)",
             o - paced50
         ))?;

@@ -220,7 +220,7 @@ fn slug(label: &str) -> String {
 
 /// Runs the comparison and writes its files; returns the table as Markdown.
 pub fn run(args: &CompareArgs) -> Result<String> {
-    crate::cli::check_duration(args.duration_s)?;
+    crate::console::check_duration(args.duration_s)?;
     if args.paths.is_empty() || args.controllers.is_empty() || args.solvers.is_empty() {
         return Err(Error::invalid(
             "paths/controllers/solvers",
@@ -266,7 +266,7 @@ pub fn run(args: &CompareArgs) -> Result<String> {
     };
     let queue = Mutex::new(jobs.iter().cloned().enumerate().collect::<VecDeque<_>>());
     let multi = MultiProgress::new();
-    if !crate::cli::is_interactive() {
+    if !crate::console::is_interactive() {
         multi.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let (tx, rx) = mpsc::channel::<(usize, Result<SimOutput>)>();
@@ -287,7 +287,7 @@ pub fn run(args: &CompareArgs) -> Result<String> {
                     let Some((_, scenario)) = scenarios.iter().find(|(p, _)| *p == job.path) else {
                         break;
                     };
-                    let pb = multi.add(crate::cli::progress_bar(&format!(
+                    let pb = multi.add(crate::console::progress_bar(&format!(
                         "{} {}",
                         job.path, job.label
                     )));

@@ -6,10 +6,12 @@
 #![deny(missing_docs)]
 
 pub mod bench;
+pub mod bench_abuse;
 pub mod bench_http;
 pub mod cli;
 pub mod client;
 pub mod compare;
+pub mod console;
 pub mod controllers;
 pub mod error;
 pub mod metrics;

@@ -1,4 +1,4 @@
-//! Run metrics: J_k and J-tilde as in `formulation.md`, controller time per call, and safety
+//! Run metrics: J_k and J-tilde as in `docs/formulation.md` (section 9), controller time per call, and safety
 //! checked on the plant's true circles at every sub-step, along the motion between them.
 
 use serde::{Deserialize, Serialize};
@@ -148,7 +148,9 @@ impl Recorder {
     }
 
     /// Checks the motion from `from` to `to` (one sub-step, each robot moving linearly):
-    /// counts contact onsets and tracks minimum clearances.
+    /// counts contact onsets and tracks minimum clearances. Contact is a negative clearance;
+    /// a clearance of exactly 0 (touching) is not one. Mutation testing's `<` to `<=` on
+    /// these three tests is an equivalent mutant but for that one float value.
     pub fn motion(&mut self, from: &[Point], to: &[Point]) {
         let r = self.radius_m;
         for i in 0..from.len() {
@@ -239,6 +241,7 @@ impl Recorder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use smpc_formulations::report::SolveStatus;
 
     #[test]
     fn a_crossing_between_samples_is_caught() {
@@ -266,6 +269,86 @@ mod tests {
         );
         let m = rec.finish("x", "y", "simulation", 0, 0.0, vec![0, 0], vec![0, 0], 0.0);
         assert_eq!(m.collisions_robot, 1);
+    }
+
+    fn report(status: SolveStatus, build_s: f64, solve_s: f64) -> SolveReport {
+        SolveReport {
+            build_time_s: build_s,
+            solve_time_s: solve_s,
+            ..SolveReport::searched(status, build_s + solve_s, 0.0)
+        }
+    }
+
+    #[test]
+    fn call_times_and_shares_are_reported_exactly() {
+        let mut rec = Recorder::new(1, 0.055, &[], Arena::default());
+        let calls = [
+            (0.001, SolveStatus::Optimal, 0.0002, 0.0004),
+            (0.004, SolveStatus::TimeLimited, 0.0010, 0.0020),
+            (0.002, SolveStatus::Relinearised, 0.0004, 0.0010),
+            (0.003, SolveStatus::FallbackStop, 0.0008, 0.0002),
+        ];
+        for (wall, status, b, l) in calls {
+            rec.call(wall, &report(status, b, l));
+        }
+        let m = rec.finish("p", "c", "simulation", 3, 0.132, vec![2], vec![1], 0.5);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert_eq!(m.samples, 4);
+        assert!(close(m.mean_solve_ms, 2.5), "{}", m.mean_solve_ms);
+        assert!(close(m.p50_solve_ms, 2.0) && close(m.p99_solve_ms, 4.0));
+        assert!(close(m.p999_solve_ms, 4.0) && close(m.max_solve_ms, 4.0));
+        assert!(close(m.mean_build_ms, 0.6), "{}", m.mean_build_ms);
+        assert!(close(m.mean_lp_solve_ms, 0.9), "{}", m.mean_lp_solve_ms);
+        assert!(close(m.solved_share, 0.75) && close(m.optimal_share, 0.25));
+        assert_eq!(m.status_counts.get("fallback_stop"), Some(&1));
+        assert_eq!(m.status_counts.values().sum::<u64>(), 4);
+        assert_eq!((m.references_reached, m.seed), (2, 3));
+        assert_eq!(m.references_skipped_per_robot, vec![1]);
+        assert!(close(m.longest_wait_s, 0.5) && close(m.duration_s, 0.132));
+    }
+
+    #[test]
+    fn obstacle_contacts_count_onsets_and_the_deepest_overlap() {
+        let obs = [Circle::new(0.0, 0.0, 0.1)];
+        let mut rec = Recorder::new(1, 0.05, &obs, Arena::default());
+        // in (onset), still in, out, clear, in again (a second onset)
+        let path = [-0.3, -0.12, -0.13, -0.3, -0.35, -0.14];
+        for w in path.windows(2) {
+            rec.motion(&[Point::new(w[0], 0.0)], &[Point::new(w[1], 0.0)]);
+        }
+        let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
+        assert_eq!(m.collisions_obstacle, 2);
+        assert!((m.min_obstacle_clearance_m - (-0.03)).abs() < 1e-12, "{}", m.min_obstacle_clearance_m);
+        assert_eq!((m.collisions_robot, m.boundary_violations), (0, 0));
+    }
+
+    #[test]
+    fn robot_contacts_count_onsets_and_the_deepest_overlap() {
+        let mut rec = Recorder::new(2, 0.05, &[], Arena::default());
+        // the gap between the two centres: apart, overlapping twice in a row, apart, clear, again
+        let gaps = [0.3, 0.09, 0.08, 0.3, 0.35, 0.095];
+        for w in gaps.windows(2) {
+            rec.motion(
+                &[Point::new(0.0, 0.0), Point::new(w[0], 0.0)],
+                &[Point::new(0.0, 0.0), Point::new(w[1], 0.0)],
+            );
+        }
+        let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0, 0], vec![0, 0], 0.0);
+        assert_eq!(m.collisions_robot, 2);
+        assert!((m.min_robot_clearance_m - (-0.02)).abs() < 1e-12, "{}", m.min_robot_clearance_m);
+    }
+
+    #[test]
+    fn wall_crossings_count_onsets_and_the_deepest_crossing() {
+        let mut rec = Recorder::new(1, 0.05, &[], Arena::default());
+        // the default arena's right wall is at x = 1.6: out, further out, back, clear, out again
+        let xs = [1.5, 1.57, 1.58, 1.5, 1.45, 1.56];
+        for w in xs.windows(2) {
+            rec.motion(&[Point::new(w[0], 0.0)], &[Point::new(w[1], 0.0)]);
+        }
+        let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
+        assert_eq!(m.boundary_violations, 2);
+        assert!((m.min_wall_clearance_m - (-0.03)).abs() < 1e-12, "{}", m.min_wall_clearance_m);
     }
 
     #[test]

@@ -186,3 +186,78 @@ fn a_short_ellipse_run_tracks_and_reports_its_own_costs() {
     );
     assert!(m.min_robot_clearance_m > 0.0 && m.min_obstacle_clearance_m > 0.0);
 }
+
+#[test]
+fn the_experiment_plant_delays_commands_and_adds_noise() {
+    let sim = PlantSettings::for_profile(Profile::Simulation);
+    assert_eq!(
+        (sim.command_delay_samples, sim.position_noise_m, sim.heading_noise_rad),
+        (0, 0.0, 0.0)
+    );
+    let exp = PlantSettings::for_profile(Profile::Experiment);
+    assert_eq!(
+        (exp.command_delay_samples, exp.position_noise_m, exp.heading_noise_rad),
+        (1, 0.002, 0.01)
+    );
+    // one sample late: the first command applied is stop, the second the first sent
+    let start = Pose::new(0.0, 0.0, 0.0);
+    let mut plant = Plant::new(&[start], RobotParams::default(), exp, 7);
+    let go = WheelSpeeds::new(0.2, 0.2);
+    let (_, first) = plant.advance(vec![go], T);
+    assert_eq!(first, vec![WheelSpeeds::default()]);
+    assert_eq!(plant.poses[0], start, "nothing moves in the first sample");
+    let (_, second) = plant.advance(vec![WheelSpeeds::default()], T);
+    assert_eq!(second, vec![go]);
+    assert!((plant.poses[0].x_m - 0.2 * T).abs() < 1e-12);
+    // the measurement is the truth plus noise of about the stated size
+    let errs: Vec<f64> = (0..400)
+        .map(|_| plant.measure()[0].x_m - plant.poses[0].x_m)
+        .collect();
+    let sd = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
+    assert!((0.0015..0.0025).contains(&sd), "position noise sd {sd}");
+}
+
+/// A controller that keeps every robot where it is.
+#[derive(Debug)]
+struct Still;
+
+impl Controller for Still {
+    fn name(&self) -> &str {
+        "still"
+    }
+    fn plan(&mut self, problem: &Problem<'_>) -> smpc_formulations::Result<Plan> {
+        Ok(Plan::all_stop(problem.poses, 0.0))
+    }
+}
+
+#[test]
+fn references_advance_from_the_second_sample_and_waits_are_counted() {
+    let mut scenario =
+        Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
+    let path = scenario
+        .reference_path(scenario.robot.radius_m)
+        .expect("path");
+    // one robot standing exactly on a reference point, which is its first (9)
+    let k = path.len() / 3;
+    let on = path.points[k];
+    scenario.starts = vec![Pose::new(on.x_m, on.y_m, 0.0)];
+    let run = simulate(
+        &scenario,
+        &mut Still,
+        &SimOptions::new(Profile::Simulation, 1.0),
+        None,
+    )
+    .expect("run");
+    // sample 0 tracks the initial point; the update (epsilon) applies from k = 1 on
+    assert_eq!(run.rows[0].ref_index, k);
+    assert_eq!(run.rows[1].ref_index, (k + 1) % path.len());
+    assert_eq!(run.metrics.references_reached, 1);
+    // it reached its point at sample 1 and nothing after: the wait is the rest of the run
+    let dt = scenario.sample_time_s;
+    let want = (run.metrics.samples - 2) as f64 * dt;
+    assert!(
+        (run.metrics.longest_wait_s - want).abs() < 1e-9,
+        "longest wait {} s, want {want} s",
+        run.metrics.longest_wait_s
+    );
+}

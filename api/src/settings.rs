@@ -46,7 +46,8 @@ pub struct ServiceSettings {
 #[serde(rename_all = "snake_case")]
 pub enum SolveOn {
     /// The thread that read the request, after handing its runtime worker to a spare thread
-    /// (`tokio::task::block_in_place`): no thread wake-up on the way in or out. The reply
+    /// (`tokio::task::block_in_place`): no thread wake-up on the way in or out
+    /// (`docs/decisions.md`). The reply
     /// waits for the solve (its `time_limit_s`, capped by the deadline, bounds it), and one
     /// that ends after the deadline answers all-stop with `deadline_missed`. A request that
     /// had to wait for its solver slot goes to the blocking pool instead. Needs a

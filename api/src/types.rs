@@ -14,8 +14,9 @@ use smpc_formulations::report::SolveReport;
 pub const MAX_ROBOTS: usize = 50;
 /// Most obstacles.
 pub const MAX_OBSTACLES: usize = 200;
-/// Most reference points.
-pub const MAX_PATH_POINTS: usize = 10_000;
+/// Most reference points (README "Security model": with `max_sessions` sessions it bounds
+/// the memory sessions can take).
+pub const MAX_PATH_POINTS: usize = 2_000;
 /// Longest horizon the service accepts.
 pub const MAX_HORIZON: usize = 30;
 /// Most motion modes.

@@ -3,7 +3,7 @@
 //! Under move blocking (Remark 3.1's motion policy) a robot has m^blocks mode sequences over
 //! the horizon (216 for the `extended` library and the default `[1, 1, N - 2]` blocks). The
 //! model has one binary lambda_{i,s} per robot i and sequence s, with sum_s lambda_{i,s} = 1;
-//! the per-step mode binaries of `formulation.md` are the sums delta_{i,t,sigma} =
+//! the per-step mode binaries of `docs/formulation.md` (section 5) are the sums delta_{i,t,sigma} =
 //! sum_{s : s_t = sigma} lambda_{i,s}. Because every sequence's rollout of (7) is computed
 //! exactly, the predicted position p_{i,t} = sum_s lambda_{i,s} p_{i,s,t} is exact for a
 //! binary lambda (no linearisation), and the cost of a sequence (the true 2-norm of (10)
@@ -460,10 +460,8 @@ pub fn build_enumerated_until(
     // The way round another robot: `way_around` grows the circle of radius
     // `pair_way_round_m + inflate` to its n_pol-gon's circumradius. For a pair kept by a
     // polygon (one fixed facet, or any facet) the circle is that polygon's circumradius, so
-    // the berth is one corner factor wider still than the polygon's corners. Measured for
-    // `fixed-facet` (60 s, seed 1: drop J~ 2.04 -> 1.28, star 1.81 -> 1.09), where a single
-    // half-plane chosen on the last trajectory holds a robot off more than the polygon does;
-    // not measured for the polygons of `exact_circles: false`.
+    // the berth is one corner factor wider still than the polygon's corners
+    // (`docs/decisions.md`, "The berth round another robot").
     let pair_way_round_m = match pair_rule {
         KeepRule::Circle => pair_radius,
         KeepRule::Polygon | KeepRule::FixedFacet => {

@@ -1,4 +1,4 @@
-//! The switching-MPC MILP of `formulation.md`: one-hot mode binaries, heading exact,
+//! The linearised switching-MPC MILP (`docs/formulation.md`, section 6): one-hot mode binaries, heading exact,
 //! position linearised around the last trajectory, polygonal 2-norm cost epigraph, big-M
 //! facet binaries for proximal obstacles and robot pairs, arena bounds, reach-based pruning.
 //!
@@ -35,7 +35,7 @@ pub enum Dynamics {
     #[default]
     Enumerated,
     /// One-hot mode binaries per robot and block, position linearised around the last
-    /// trajectory, first order in mode and heading (`formulation.md`): any horizon and
+    /// trajectory, first order in mode and heading (`docs/formulation.md`, section 6): any horizon and
     /// blocking, approximate positions, polygonal cost.
     Linearised,
 }
@@ -65,7 +65,7 @@ pub enum PairRows {
     #[default]
     Conflicts,
     /// Position columns tied to the lambdas and one big-M binary per facet and step, as in
-    /// `formulation.md`.
+    /// `docs/formulation.md` section 5.
     Facets,
 }
 
@@ -125,13 +125,12 @@ pub struct MilpSettings {
     pub mip_start: bool,
     /// Scale of the distance part of the terminal cost-to-go (0 with `terminal_heading_scale`
     /// 0 gives the paper's pure stage cost (10)); `None` takes the dynamics' own: 0.5 with
-    /// enumerated dynamics, 0 with the linearised ones (where more made the MILP slower and
-    /// track worse). The cost-to-go estimates the sum of the distances still to come if the
+    /// enumerated dynamics, 0 with the linearised ones (`docs/decisions.md`). The cost-to-go estimates the sum of the distances still to come if the
     /// robot turned on the spot to the bearing of the way to its reference and drove it at
     /// full speed: b L |theta_N - bearing| / (omega_max T) + a L^2 / (2 v_max T), b
     /// `terminal_heading_scale`, a this scale (1 is that estimate's value), L the length of
     /// the way round the obstacles (linearised: first order about the last trajectory's end).
-    /// See the README's "Deadlock".
+    /// See `docs/formulation.md`, section 3.
     pub terminal_distance_scale: Option<f64>,
     /// Scale of the heading part of the terminal cost-to-go (b above).
     pub terminal_heading_scale: f64,

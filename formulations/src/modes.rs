@@ -14,7 +14,7 @@ pub struct Mode {
     pub wheels: WheelSpeeds,
 }
 
-/// The built-in mode libraries of `formulation.md`.
+/// The built-in mode libraries (`docs/formulation.md`, section 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ModePreset {

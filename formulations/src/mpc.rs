@@ -11,7 +11,7 @@ use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
 use crate::solve::{solve, LpStatus, SolverOptions};
 use std::time::{Duration, Instant};
 
-/// The heuristic sequence of `formulation.md` for a robot with no moving last trajectory:
+/// The linearisation point for a robot with no moving last trajectory (`docs/formulation.md`, section 6):
 /// spin on the spot towards the bearing of the way to its reference (round the obstacles)
 /// for as many steps as that turn takes, then the most forward mode.
 pub fn turn_then_drive(
@@ -67,9 +67,8 @@ pub const CHECK_TOLERANCE_M: f64 = 1e-3;
 /// A solve is not started with less than this left of the call's budget (s).
 pub const MIN_SOLVE_S: f64 = 2e-4;
 
-/// Budget kept back from HiGHS's time limit (s): HiGHS notices its limit only between steps
-/// of its search and stops a little after it (measured on the star path, 200 s: median 0.34
-/// ms late, 64 of 67 time-limited solves within 2 ms), and the exact check follows the solve.
+/// Budget kept back from HiGHS's time limit (s): HiGHS stops a little after its limit, and
+/// the exact check follows the solve (`docs/decisions.md`, "HiGHS overrun reserve").
 pub const SOLVER_OVERRUN_RESERVE_S: f64 = 1e-3;
 
 /// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the

@@ -94,9 +94,12 @@ impl ReferencePath {
             .iter()
             .map(|o| Circle::new(o.x_m, o.y_m, o.radius_m + robot_radius_m + inflation_m))
             .collect();
+        let (mut points, mut source_index) = (kept, source);
+        points.shrink_to_fit();
+        source_index.shrink_to_fit();
         Ok(Self {
-            points: kept,
-            source_index: source,
+            points,
+            source_index,
             grown_obstacles,
         })
     }

@@ -263,7 +263,7 @@ pub fn solve_highs(
     set_option(&mut model, "mip_root_presolve_only", true)?;
     // on the enumerated models symmetry detection and the primal heuristics cost more than
     // they find (every model comes with a good feasible MIP start); the linearised ones need
-    // the heuristics (measured: 10x more fallbacks without them)
+    // the heuristics (`docs/decisions.md`, "HiGHS options")
     if options.lean {
         set_option(&mut model, "mip_detect_symmetry", false)?;
         set_option(&mut model, "mip_heuristic_effort", 0.0)?;
