@@ -248,7 +248,12 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
     for r in good {
         all.absorb(r?);
     }
-    let ms = |q: f64| percentile(&all.round_trip_s.iter().map(|x| x * 1e3).collect::<Vec<_>>(), q);
+    let ms = |q: f64| {
+        percentile(
+            &all.round_trip_s.iter().map(|x| x * 1e3).collect::<Vec<_>>(),
+            q,
+        )
+    };
     let sent = all.round_trip_s.len() as u64 + all.refused + all.server_errors;
     crate::console::say("| well-behaved steps | answered | refused (4xx/503) | 5xx | deadline missed | round trip p50 ms | p99 ms | abuser solves answered | abuser connections opened | server peak RSS MB |\n|---|---|---|---|---|---|---|---|---|---|")?;
     crate::console::say(&format!(

@@ -2,8 +2,8 @@
 //! throughput, refusals and deadline misses with many fleets at 30 Hz each, on loopback.
 //! A command that prints figures, not a test.
 
-use crate::console::SolveOnArg;
 use crate::client::{fleet_spec, robot_poses, spawn_local_server_with, Http};
+use crate::console::SolveOnArg;
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
 use crate::metrics::percentile;
@@ -69,7 +69,12 @@ impl FleetStats {
 
 /// One fleet at 30 Hz for `duration_s`: creates its session, steps the plant with the
 /// replies (stop when refused), deletes the session.
-pub(crate) fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f64) -> Result<FleetStats> {
+pub(crate) fn drive(
+    url: &str,
+    scenario: &Scenario,
+    spec: &Value,
+    duration_s: f64,
+) -> Result<FleetStats> {
     let mut http = Http::connect(url)?;
     let (status, created) = http.request("POST", "/v1/fleets", Some(spec))?;
     if status != 201 {
@@ -143,9 +148,7 @@ pub(crate) fn drive(url: &str, scenario: &Scenario, spec: &Value, duration_s: f6
 /// Runs the benchmark and prints its table.
 pub fn run(args: &BenchHttpArgs) -> Result<()> {
     crate::console::check_duration(args.duration_s)?;
-    if let Some(k) = args.abusers {
-        return crate::bench_abuse::run(k, args.good_fleets, args.duration_s);
-    }
+
     let url = match &args.server {
         Some(u) => u.clone(),
         None => spawn_local_server_with(smpc_api::ServiceSettings {

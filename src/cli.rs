@@ -361,7 +361,13 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
         Command::Serve(a) => serve(&a),
-        Command::BenchHttp(a) => crate::bench_http::run(&a),
+        Command::BenchHttp(a) => match a.abusers {
+            Some(k) => {
+                check_duration(a.duration_s)?;
+                crate::bench_abuse::run(k, a.good_fleets, a.duration_s)
+            }
+            None => crate::bench_http::run(&a),
+        },
         Command::Compare(a) => {
             let md = crate::compare::run(&a)?;
             say(&md)?;

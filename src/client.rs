@@ -6,10 +6,11 @@
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
 use serde_json::{json, Value};
-use smpc_formulations::controller::{Controller, ControllerSpec};
+use smpc_formulations::controller::Controller;
 use smpc_formulations::model::Pose;
 use smpc_formulations::problem::Problem;
 use smpc_formulations::report::{Plan, SolveReport};
+use smpc_formulations::spec::ControllerSpec;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 

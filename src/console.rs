@@ -64,4 +64,3 @@ pub fn check_duration(duration_s: f64) -> Result<()> {
         ))
     }
 }
-

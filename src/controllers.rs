@@ -2,10 +2,11 @@
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::controller::{Controller, ControllerSpec};
+use smpc_formulations::controller::Controller;
 use smpc_formulations::dvz::DvzSettings;
 use smpc_formulations::greedy::GreedySettings;
 use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::spec::ControllerSpec;
 
 /// A controller name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]

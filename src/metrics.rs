@@ -318,7 +318,11 @@ mod tests {
         }
         let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
         assert_eq!(m.collisions_obstacle, 2);
-        assert!((m.min_obstacle_clearance_m - (-0.03)).abs() < 1e-12, "{}", m.min_obstacle_clearance_m);
+        assert!(
+            (m.min_obstacle_clearance_m - (-0.03)).abs() < 1e-12,
+            "{}",
+            m.min_obstacle_clearance_m
+        );
         assert_eq!((m.collisions_robot, m.boundary_violations), (0, 0));
     }
 
@@ -335,7 +339,11 @@ mod tests {
         }
         let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0, 0], vec![0, 0], 0.0);
         assert_eq!(m.collisions_robot, 2);
-        assert!((m.min_robot_clearance_m - (-0.02)).abs() < 1e-12, "{}", m.min_robot_clearance_m);
+        assert!(
+            (m.min_robot_clearance_m - (-0.02)).abs() < 1e-12,
+            "{}",
+            m.min_robot_clearance_m
+        );
     }
 
     #[test]
@@ -348,7 +356,11 @@ mod tests {
         }
         let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
         assert_eq!(m.boundary_violations, 2);
-        assert!((m.min_wall_clearance_m - (-0.03)).abs() < 1e-12, "{}", m.min_wall_clearance_m);
+        assert!(
+            (m.min_wall_clearance_m - (-0.03)).abs() < 1e-12,
+            "{}",
+            m.min_wall_clearance_m
+        );
     }
 
     #[test]

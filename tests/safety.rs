@@ -191,12 +191,20 @@ fn a_short_ellipse_run_tracks_and_reports_its_own_costs() {
 fn the_experiment_plant_delays_commands_and_adds_noise() {
     let sim = PlantSettings::for_profile(Profile::Simulation);
     assert_eq!(
-        (sim.command_delay_samples, sim.position_noise_m, sim.heading_noise_rad),
+        (
+            sim.command_delay_samples,
+            sim.position_noise_m,
+            sim.heading_noise_rad
+        ),
         (0, 0.0, 0.0)
     );
     let exp = PlantSettings::for_profile(Profile::Experiment);
     assert_eq!(
-        (exp.command_delay_samples, exp.position_noise_m, exp.heading_noise_rad),
+        (
+            exp.command_delay_samples,
+            exp.position_noise_m,
+            exp.heading_noise_rad
+        ),
         (1, 0.002, 0.01)
     );
     // one sample late: the first command applied is stop, the second the first sent

@@ -2,13 +2,13 @@
 
 use crate::error::{ApiError, Result};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::controller::ControllerSpec;
 use smpc_formulations::geometry::{Arena, Circle};
 use smpc_formulations::model::{Point, Pose, RobotParams};
 use smpc_formulations::modes::{ModeLibrary, ModePreset};
 use smpc_formulations::problem::Scene;
 use smpc_formulations::reference::{ReferencePath, ReferenceSettings};
 use smpc_formulations::report::SolveReport;
+use smpc_formulations::spec::ControllerSpec;
 
 /// Most robots a fleet may hold (the Robotarium simulator's limit).
 pub const MAX_ROBOTS: usize = 50;

@@ -12,11 +12,11 @@
 use crate::controller::Controller;
 use crate::error::{check_non_negative, check_positive, check_range, Result};
 use crate::geometry::{Arena, Circle};
-use crate::milp::CostToGo;
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::Problem;
 use crate::report::{Plan, SolveReport, SolveStatus};
+use crate::way_around::CostToGo;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -59,7 +59,7 @@ impl DvzSettings {
             "settings.horizon",
             self.horizon,
             1,
-            crate::milp::MAX_HORIZON,
+            crate::milp::settings::MAX_HORIZON,
         )?;
         check_range("settings.n_beam", self.n_beam, 4, 360)?;
         check_positive("settings.zone_radius_m", self.zone_radius_m)?;
@@ -346,7 +346,7 @@ impl DvzController {
         self.last_modes = Some(modes.clone());
         let sequences: Vec<Vec<usize>> = modes.iter().map(|&s| vec![s; horizon]).collect();
         let predicted: Vec<Vec<Pose>> = (0..n).map(|i| rollouts[i][modes[i]].clone()).collect();
-        let cost = crate::mpc::predicted_cost(&predicted, problem.references);
+        let cost = crate::check::predicted_cost(&predicted, problem.references);
         Ok(Plan {
             sequences,
             predicted,

@@ -27,15 +27,17 @@
 //! - Every radius is floored at what standing still keeps, so that the all-stop sequence
 //!   always has a column and the model is always feasible (Remark 3.1).
 
+use crate::check::CHECK_TOLERANCE_M;
 use crate::error::{Error, Result};
 use crate::geometry::facet_normals;
 use crate::geometry::segment_point_distance;
 use crate::lp::{LinearModel, RowKind};
-use crate::milp::{CostToGo, FacetStrategy, MilpSettings, PairRows};
+pub use crate::milp::settings::{sequence_count, MAX_SEQUENCES};
+use crate::milp::settings::{FacetStrategy, MilpSettings, PairRows};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
-use crate::mpc::CHECK_TOLERANCE_M;
 use crate::problem::{robot_clearance, Clearance, Problem};
+use crate::way_around::CostToGo;
 use serde::{Deserialize, Serialize};
 
 /// What a candidate must keep from one proximal obstacle, or a robot from another, at every
@@ -144,9 +146,6 @@ fn diff(p: &Point, q: &Point) -> [f64; 2] {
     [p.x_m - q.x_m, p.y_m - q.y_m]
 }
 
-/// Most sequences per robot the enumerated model accepts (m^blocks).
-pub const MAX_SEQUENCES: usize = 4096;
-
 /// Every sequence of `modes` modes over the steps of `block_of_step` that keeps one mode per
 /// block, in lexicographic order of the blocks' modes (the all-stop sequence first).
 pub fn blocked_sequences(modes: usize, block_of_step: &[usize]) -> Vec<Vec<usize>> {
@@ -182,12 +181,6 @@ pub fn add_one_switch_sequences(
             }
         }
     }
-}
-
-/// Number of blocked sequences, or `None` when it passes [`MAX_SEQUENCES`].
-pub fn sequence_count(modes: usize, blocks: usize) -> Option<usize> {
-    let count = (modes as u128).checked_pow(blocks as u32)?;
-    (count <= MAX_SEQUENCES as u128).then_some(count as usize)
 }
 
 /// One robot's candidate: a sequence, its exact rollout and its cost.

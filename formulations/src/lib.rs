@@ -25,6 +25,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod check;
 pub mod controller;
 pub mod dvz;
 pub mod enumerated;
@@ -40,6 +41,8 @@ pub mod problem;
 pub mod reference;
 pub mod report;
 pub mod solve;
+pub mod spec;
+pub mod way_around;
 
 pub use error::{Error, Result};
 
@@ -58,4 +61,5 @@ pub mod prelude {
     pub use crate::reference::{ReferencePath, ReferenceSettings, ReferenceTracker};
     pub use crate::report::{Plan, SolveReport, SolveStatus};
     pub use crate::solve::SolverKind;
+    pub use crate::spec::ControllerSpec;
 }

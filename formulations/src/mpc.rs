@@ -1,12 +1,13 @@
 //! The MILP switching MPC in closed loop: solve, exact check, re-linearise, fall back.
 
+use crate::check::{passes_exact_check, predicted_cost, rollout_fleet, standing_clearance};
 use crate::controller::Controller;
 use crate::enumerated::build_enumerated_until;
 use crate::error::Result;
 use crate::milp::{build_until, Dynamics, FacetStrategy, MilpSettings};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
-use crate::problem::{fleet_clearance, robot_clearance, rollout_clearance, Problem, Scene};
+use crate::problem::{fleet_clearance, robot_clearance, Problem, Scene};
 use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
 use crate::solve::{solve, LpStatus, SolverOptions};
 use std::time::{Duration, Instant};
@@ -24,7 +25,7 @@ pub fn turn_then_drive(
     let scene = problem.scene;
     let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
     let pose = problem.poses[i];
-    let bearing = crate::milp::bearing_around_obstacles(
+    let bearing = crate::way_around::bearing_around_obstacles(
         &pose.point(),
         &problem.references[i],
         &scene.obstacles,
@@ -60,10 +61,6 @@ pub fn turn_then_drive(
         .collect()
 }
 
-/// The exact check of a plan keeps this much clearance on the true circles (m): it covers the
-/// difference between the straight segments checked and the plant's arcs.
-pub const CHECK_TOLERANCE_M: f64 = 1e-3;
-
 /// A solve is not started with less than this left of the call's budget (s).
 pub const MIN_SOLVE_S: f64 = 2e-4;
 
@@ -77,28 +74,6 @@ pub const SOLVER_OVERRUN_RESERVE_S: f64 = 1e-3;
 pub struct MilpController {
     settings: MilpSettings,
     last: Option<Vec<Vec<usize>>>,
-}
-
-/// Rolls every robot's sequence through the model (7).
-pub fn rollout_fleet(scene: &Scene, poses: &[Pose], sequences: &[Vec<usize>]) -> Vec<Vec<Pose>> {
-    poses
-        .iter()
-        .zip(sequences)
-        .map(|(p, s)| {
-            scene
-                .modes
-                .rollout(p, s, scene.robot.inter_wheel_m, scene.sample_time_s)
-        })
-        .collect()
-}
-
-/// Sum over robots and steps of the true 2-norm distance to the reference.
-pub fn predicted_cost(rollouts: &[Vec<Pose>], references: &[Point]) -> f64 {
-    rollouts
-        .iter()
-        .zip(references)
-        .map(|(r, p)| r.iter().map(|q| q.point().distance(p)).sum::<f64>())
-        .sum()
 }
 
 /// The previous plan shifted by one sample, its last step repeated.
@@ -535,23 +510,6 @@ impl MilpController {
         }
         Ok(fallback(problem, previous, &now, horizon))
     }
-}
-
-/// The fleet's clearances as it stands: what the exact check must not make worse.
-fn standing_clearance(problem: &Problem<'_>) -> crate::problem::Clearance {
-    let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
-    fleet_clearance(problem.scene, &positions)
-}
-
-/// The exact check: the sequences rolled through (7) keep [`CHECK_TOLERANCE_M`] on the true
-/// circles and walls along the segments between steps (or get no closer than `now`).
-fn passes_exact_check(
-    problem: &Problem<'_>,
-    sequences: &[Vec<usize>],
-    now: &crate::problem::Clearance,
-) -> bool {
-    let rollouts = rollout_fleet(problem.scene, problem.poses, sequences);
-    rollout_clearance(problem.scene, problem.poses, &rollouts).keeps(now, CHECK_TOLERANCE_M)
 }
 
 /// Adds a built model's sizes to the report.

@@ -4,9 +4,10 @@ mod common;
 use common::{closed_loop, scene};
 
 use proptest::prelude::*;
+use smpc_formulations::check::rollout_fleet;
 use smpc_formulations::geometry::facet_normals;
 use smpc_formulations::milp::{build, Agent, Dynamics, FacetStrategy, MilpSettings};
-use smpc_formulations::mpc::{rollout_fleet, MilpController};
+use smpc_formulations::mpc::MilpController;
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::fleet_clearance;
 

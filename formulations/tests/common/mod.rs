@@ -19,7 +19,7 @@ pub fn scene(obstacles: Vec<Circle>) -> Scene {
 /// along the segments between steps (or gets no closer where the fleet already is closer),
 /// and a plan labelled `fallback_stop` stops every robot.
 pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
-    use smpc_formulations::mpc::{rollout_fleet, CHECK_TOLERANCE_M};
+    use smpc_formulations::check::{rollout_fleet, CHECK_TOLERANCE_M};
     use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
     let now = fleet_clearance(sc, &poses.iter().map(Pose::point).collect::<Vec<_>>());
     let rollouts = rollout_fleet(sc, poses, &plan.sequences);

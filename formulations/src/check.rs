@@ -1,0 +1,49 @@
+//! The exact check every plan passes before it is sent (`docs/formulation.md`, section 7):
+//! the sequences rolled through the model (7) keep a tolerance on the true circles and walls
+//! along the segments between steps.
+
+use crate::model::{Point, Pose};
+use crate::problem::{fleet_clearance, rollout_clearance, Clearance, Problem, Scene};
+
+/// The exact check of a plan keeps this much clearance on the true circles (m): it covers the
+/// difference between the straight segments checked and the plant's arcs.
+pub const CHECK_TOLERANCE_M: f64 = 1e-3;
+
+/// Rolls every robot's sequence through the model (7).
+pub fn rollout_fleet(scene: &Scene, poses: &[Pose], sequences: &[Vec<usize>]) -> Vec<Vec<Pose>> {
+    poses
+        .iter()
+        .zip(sequences)
+        .map(|(p, s)| {
+            scene
+                .modes
+                .rollout(p, s, scene.robot.inter_wheel_m, scene.sample_time_s)
+        })
+        .collect()
+}
+
+/// Sum over robots and steps of the true 2-norm distance to the reference.
+pub fn predicted_cost(rollouts: &[Vec<Pose>], references: &[Point]) -> f64 {
+    rollouts
+        .iter()
+        .zip(references)
+        .map(|(r, p)| r.iter().map(|q| q.point().distance(p)).sum::<f64>())
+        .sum()
+}
+
+/// The fleet's clearances as it stands: what the exact check must not make worse.
+pub fn standing_clearance(problem: &Problem<'_>) -> Clearance {
+    let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+    fleet_clearance(problem.scene, &positions)
+}
+
+/// The exact check: the sequences rolled through (7) keep [`CHECK_TOLERANCE_M`] on the true
+/// circles and walls along the segments between steps (or get no closer than `now`).
+pub fn passes_exact_check(
+    problem: &Problem<'_>,
+    sequences: &[Vec<usize>],
+    now: &Clearance,
+) -> bool {
+    let rollouts = rollout_fleet(problem.scene, problem.poses, sequences);
+    rollout_clearance(problem.scene, problem.poses, &rollouts).keeps(now, CHECK_TOLERANCE_M)
+}

@@ -1,0 +1,76 @@
+//! A controller and its settings by name ([`ControllerSpec`]): what a scenario, a flag or an
+//! HTTP request asks for, and the one place that builds every controller.
+
+use crate::controller::Controller;
+use crate::error::Result;
+
+/// A controller and its settings, by name: what a scenario, a CLI flag or an HTTP request
+/// asks for. `{"kind": "milp", "horizon": 5, ...}`; every setting has its default.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum ControllerSpec {
+    /// The MILP switching MPC (disjunctive facets).
+    Milp(crate::milp::MilpSettings),
+    /// The paper's one-facet variant of the MILP.
+    FixedFacet(crate::milp::MilpSettings),
+    /// The DVZ baseline.
+    Dvz(crate::dvz::DvzSettings),
+    /// The one-step greedy baseline.
+    Greedy(crate::greedy::GreedySettings),
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        ControllerSpec::Milp(crate::milp::MilpSettings::default())
+    }
+}
+
+impl ControllerSpec {
+    /// The controller's name (`milp`, `fixed-facet`, `dvz`, `greedy`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerSpec::Milp(_) => "milp",
+            ControllerSpec::FixedFacet(_) => "fixed-facet",
+            ControllerSpec::Dvz(_) => "dvz",
+            ControllerSpec::Greedy(_) => "greedy",
+        }
+    }
+
+    /// The settings with the facet strategy the kind implies.
+    pub fn normalised(&self) -> ControllerSpec {
+        use crate::milp::FacetStrategy;
+        match self {
+            ControllerSpec::Milp(s) => ControllerSpec::Milp(crate::milp::MilpSettings {
+                facets: FacetStrategy::Disjunctive,
+                ..s.clone()
+            }),
+            ControllerSpec::FixedFacet(s) => {
+                ControllerSpec::FixedFacet(crate::milp::MilpSettings {
+                    facets: FacetStrategy::Fixed,
+                    ..s.clone()
+                })
+            }
+            other => other.clone(),
+        }
+    }
+
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => s.validate(),
+            ControllerSpec::Dvz(s) => s.validate(),
+            ControllerSpec::Greedy(s) => s.validate(),
+        }
+    }
+
+    /// Builds the controller.
+    pub fn build(&self) -> Result<Box<dyn Controller>> {
+        Ok(match self.normalised() {
+            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => {
+                Box::new(crate::mpc::MilpController::new(s)?)
+            }
+            ControllerSpec::Dvz(s) => Box::new(crate::dvz::DvzController::new(s)?),
+            ControllerSpec::Greedy(s) => Box::new(crate::greedy::GreedyController::new(s)?),
+        })
+    }
+}

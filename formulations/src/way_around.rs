@@ -1,0 +1,245 @@
+//! The way to a reference round the obstacles and the other robots (tangent, arc,
+//! tangent), and the terminal cost-to-go built on it (`docs/formulation.md`, section 3),
+//! shared by the enumerated MILP and the DVZ search.
+
+use crate::model::Point;
+
+/// Weight (per rad) of the terminal heading cost-to-go: the samples a turn of 1 rad takes
+/// (1 / (omega_max T)) times the distance that is not being closed meanwhile, scaled; 0 when
+/// the robot is at its reference or cannot turn.
+pub fn heading_cost_to_go_weight(
+    scale: f64,
+    distance_m: f64,
+    omega_max_radps: f64,
+    sample_time_s: f64,
+) -> f64 {
+    if scale <= 0.0 || omega_max_radps <= 0.0 || distance_m < 1e-3 {
+        0.0
+    } else {
+        scale * distance_m / (omega_max_radps * sample_time_s)
+    }
+}
+
+/// The shortest way from `from` to `to` round the first obstacle in the way, each obstacle
+/// inflated by `inflate_m` and then circumscribed by its `n_pol`-gon (so that the way clears
+/// the polygon's corners, which the MILP's rows see): its length (m) and the bearing of its
+/// first leg (rad). Straight at `to` when the segment is free; else tangent to the circle,
+/// round it and tangent again, on the shorter side. An obstacle that covers `to` is ignored
+/// (the reference logic never leaves a reference inside one).
+pub fn way_around_obstacles(
+    from: &Point,
+    to: &Point,
+    obstacles: &[crate::geometry::Circle],
+    inflate_m: f64,
+    n_pol: usize,
+) -> (f64, f64) {
+    way_around(from, to, obstacles, &[], inflate_m, n_pol)
+}
+
+/// [`way_around_obstacles`] with two kinds of circles: `obstacles`, passed on the shorter
+/// side, and `keep_right` ones (other robots), always passed on the right (the circle on the
+/// left of the way), so that two robots meeting head-on both swerve the same way.
+pub fn way_around(
+    from: &Point,
+    to: &Point,
+    obstacles: &[crate::geometry::Circle],
+    keep_right: &[crate::geometry::Circle],
+    inflate_m: f64,
+    n_pol: usize,
+) -> (f64, f64) {
+    let len = from.distance(to);
+    let (cos_d, sin_d) = if len > 0.0 {
+        ((to.x_m - from.x_m) / len, (to.y_m - from.y_m) / len)
+    } else {
+        (1.0, 0.0)
+    };
+    let blocking = obstacles
+        .iter()
+        .map(|o| (o, false))
+        .chain(keep_right.iter().map(|o| (o, true)))
+        .filter_map(|(o, right)| {
+            let c = o.centre();
+            let radius = crate::geometry::circumradius(o.radius_m + inflate_m, n_pol);
+            let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
+            if ahead <= 0.0 || ahead - radius > len {
+                return None;
+            }
+            // distance along the segment to the closest approach
+            let along = ahead.clamp(0.0, len);
+            let closest = Point::new(from.x_m + along * cos_d, from.y_m + along * sin_d);
+            (ahead > 0.0 && closest.distance(&c) < radius && to.distance(&c) > radius)
+                .then_some((along, c, radius, right))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
+    let Some((_, c, rho, right)) = blocking else {
+        return (len, direct);
+    };
+    round_circle(from, to, &c, rho, right, direct)
+}
+
+/// The shortest way round the circle of radius `rho` about `c` (tangent, arc, tangent), on
+/// the shorter side or, with `left`, with the circle on the left: (length, bearing of the
+/// first leg). From inside the circle the first leg runs along it.
+fn round_circle(
+    from: &Point,
+    to: &Point,
+    c: &Point,
+    rho: f64,
+    left: bool,
+    direct: f64,
+) -> (f64, f64) {
+    let (df, dt) = (from.distance(c), to.distance(c));
+    let alpha_f = (from.y_m - c.y_m).atan2(from.x_m - c.x_m);
+    let alpha_t = (to.y_m - c.y_m).atan2(to.x_m - c.x_m);
+    // half-angle at the centre between a point and its tangent point
+    let (open_f, leg_f) = if df > rho {
+        ((rho / df).acos(), (df * df - rho * rho).sqrt())
+    } else {
+        (0.0, 0.0)
+    };
+    let open_t = (rho / dt).acos();
+    let leg_t = (dt * dt - rho * rho).sqrt();
+    let mut best = (from.distance(to), direct);
+    let mut found = false;
+    // side +1 goes round counter-clockwise about the centre: the circle on the left
+    let sides: &[f64] = if left { &[1.0] } else { &[1.0, -1.0] };
+    for &side in sides {
+        let beta_f = alpha_f + side * open_f;
+        let beta_t = alpha_t - side * open_t;
+        let arc = (side * (beta_t - beta_f)).rem_euclid(std::f64::consts::TAU);
+        let length = leg_f + rho * arc + leg_t;
+        let bearing = if df > rho {
+            let tx = c.x_m + rho * beta_f.cos();
+            let ty = c.y_m + rho * beta_f.sin();
+            (ty - from.y_m).atan2(tx - from.x_m)
+        } else {
+            alpha_f + side * std::f64::consts::FRAC_PI_2
+        };
+        if length.is_finite() && (!found || length < best.0) {
+            best = (length, bearing);
+            found = true;
+        }
+    }
+    best
+}
+
+/// The terminal cost-to-go of the enumerated MILP and the DVZ search: the sum of the
+/// distances still to come if the robot turned on the spot to the bearing of the way to its
+/// reference ([`way_around`]) and drove it at full speed,
+/// b L |theta_N - bearing| / (omega_max T) + a L^2 / (2 v_max T) (0 and 0: the paper's
+/// cost (10)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostToGo {
+    /// a, the scale of the distance part.
+    pub distance_scale: f64,
+    /// b, the scale of the heading part.
+    pub heading_scale: f64,
+    /// How much the obstacles are grown for the way round (m): the robot radius and a margin.
+    pub inflate_m: f64,
+    /// Facets of the polygons whose corners the way round clears.
+    pub n_pol: usize,
+    /// v_max (m/s).
+    pub v_max_mps: f64,
+    /// omega_max (rad/s).
+    pub w_max_radps: f64,
+    /// T (s).
+    pub sample_time_s: f64,
+}
+
+impl CostToGo {
+    /// The cost-to-go of a robot ending at `end`, heading for `reference`, round `obstacles`
+    /// (shorter side) and `keep_right` (other robots, passed on the right).
+    pub fn eval(
+        &self,
+        obstacles: &[crate::geometry::Circle],
+        keep_right: &[crate::geometry::Circle],
+        end: &crate::model::Pose,
+        reference: &Point,
+    ) -> f64 {
+        let (a, b) = (self.distance_scale, self.heading_scale);
+        if a <= 0.0 && b <= 0.0 {
+            return 0.0;
+        }
+        let p = end.point();
+        let (length, bearing) = way_around(
+            &p,
+            reference,
+            obstacles,
+            keep_right,
+            self.inflate_m,
+            self.n_pol,
+        );
+        let turn = crate::model::wrap_angle(bearing - end.theta_rad).abs();
+        let heading =
+            heading_cost_to_go_weight(b, length, self.w_max_radps, self.sample_time_s) * turn;
+        let distance = if self.v_max_mps > 0.0 {
+            a * length * length / (2.0 * self.v_max_mps * self.sample_time_s)
+        } else {
+            0.0
+        };
+        heading + distance
+    }
+}
+
+/// The bearing of [`way_around_obstacles`]: the heading of the terminal heading cost-to-go.
+pub fn bearing_around_obstacles(
+    from: &Point,
+    to: &Point,
+    obstacles: &[crate::geometry::Circle],
+    inflate_m: f64,
+    n_pol: usize,
+) -> f64 {
+    way_around_obstacles(from, to, obstacles, inflate_m, n_pol).1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Circle;
+
+    #[test]
+    fn bearing_goes_round_a_blocking_obstacle() {
+        let from = Point::new(-0.5, 0.0);
+        let to = Point::new(0.5, 0.01);
+        // free: straight at the target
+        assert!(
+            (bearing_around_obstacles(&from, &to, &[], 0.06, 8) - (0.01f64).atan2(1.0)).abs()
+                < 1e-12
+        );
+        // blocked by a circle of inflated radius 0.2 (0.2 / cos(pi/8) with its octagon's
+        // corners) centred on the segment, slightly below
+        let obs = [Circle::new(0.0, -0.02, 0.14)];
+        let b = bearing_around_obstacles(&from, &to, &obs, 0.06, 8);
+        let radius = 0.2 / (std::f64::consts::PI / 8.0).cos();
+        let tangent = (radius / 0.5f64.hypot(0.02)).asin() + (-0.02f64).atan2(0.5);
+        assert!(
+            (b - tangent).abs() < 1e-9,
+            "{b} vs {tangent}: passes above, the shorter side"
+        );
+        // an obstacle behind does not matter
+        let behind = [Circle::new(-0.8, 0.0, 0.1)];
+        assert!(
+            (bearing_around_obstacles(&from, &to, &behind, 0.06, 8) - (0.01f64).atan2(1.0)).abs()
+                < 1e-12
+        );
+    }
+
+    #[test]
+    fn other_robots_are_passed_on_the_right() {
+        let (from, to) = (Point::new(-1.0, 0.0), Point::new(1.0, 0.0));
+        for y in [0.01, -0.01] {
+            let robot = [Circle::new(0.0, y, 0.2)];
+            // an obstacle goes round the shorter side, away from its centre
+            let (_, b) = way_around(&from, &to, &robot, &[], 0.0, 64);
+            assert!(b * y < 0.0, "obstacle at y = {y}: bearing {b}");
+            // a robot always on the right: heading east, that is below
+            let (_, b) = way_around(&from, &to, &[], &robot, 0.0, 64);
+            assert!(b < 0.0, "robot at y = {y}: bearing {b}");
+        }
+        // the length of the way round is the tangents plus the arc
+        let (l, _) = way_around(&from, &to, &[Circle::new(0.0, 0.0, 0.5)], &[], 0.0, 1 << 20);
+        let expected = 2.0 * (1.0f64 - 0.25).sqrt() + 0.5 * std::f64::consts::FRAC_PI_3;
+        assert!((l - expected).abs() < 1e-6, "{l} vs {expected}");
+    }
+}
