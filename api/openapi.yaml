@@ -233,6 +233,7 @@ components:
         kind: {type: string, enum: [milp, fixed-facet, dvz, greedy]}
         horizon: {type: integer, minimum: 1, maximum: 30}
         time_limit_s: {type: number, description: "At most the server's request deadline (default 0.03 s)."}
+        solver_log: {type: boolean, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
         n_pol: {type: integer, minimum: 3}
         dynamics: {type: string, enum: [enumerated, linearised], default: enumerated}
         candidates_per_robot: {type: integer, minimum: 1, default: 16}

@@ -105,6 +105,9 @@ pub struct MilpArgs {
     /// Enumerated dynamics: sequences kept per robot in a proximal pair.
     #[arg(long)]
     pub candidates_per_robot: Option<usize>,
+    /// Show HiGHS's own log for every solve (a diagnostic).
+    #[arg(long)]
+    pub solver_log: bool,
 }
 
 impl MilpArgs {
@@ -122,6 +125,7 @@ impl MilpArgs {
                 .unwrap_or(d.terminal_heading_scale),
             dynamics: self.dynamics.unwrap_or(d.dynamics),
             candidates_per_robot: self.candidates_per_robot.unwrap_or(d.candidates_per_robot),
+            solver_log: self.solver_log,
             ..d
         };
         s.validate()?;

@@ -415,6 +415,15 @@ fn signals_say_what_happened() {
         (status, body["error"]["field"].clone()),
         (422, json!("robots[0].x_m"))
     );
+    // a client cannot turn the server's console into its log
+    let (status, body) = create(
+        &mut http,
+        &spec_with(json!({"kind": "milp", "solver_log": true})),
+    );
+    assert_eq!(
+        (status, body["error"]["field"].clone()),
+        (422, json!("controller.solver_log"))
+    );
     let mut spec = default_spec();
     spec["robots"][2]["id"] = json!("r\u{0}2");
     let (status, body) = create(&mut http, &spec);

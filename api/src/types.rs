@@ -239,6 +239,14 @@ impl FleetSpec {
             }
         }
         self.controller.validate().map_err(controller_field)?;
+        if let ControllerSpec::Milp(m) | ControllerSpec::FixedFacet(m) = &self.controller {
+            if m.solver_log {
+                return Err(invalid(
+                    "controller.solver_log",
+                    "the solver's log goes to the server's console and is not available over HTTP",
+                ));
+            }
+        }
         if let Some(t) = time_limit_of(&self.controller) {
             if t > limits.time_limit_max_s {
                 return Err(invalid(

@@ -439,6 +439,7 @@ impl MilpController {
             mip_rel_gap: self.settings.mip_rel_gap,
             presolve: self.settings.presolve,
             lean,
+            log: self.settings.solver_log,
         };
         let start = self.settings.mip_start.then_some(start);
         let outcome = solve(self.settings.solver, lp, &options, start)?;

@@ -33,6 +33,8 @@ pub struct SolverOptions {
     /// Symmetry detection and primal heuristics off: for models whose MIP start is already
     /// good (the enumerated MILP).
     pub lean: bool,
+    /// HiGHS's own log on the console, for diagnosing a slow or odd solve.
+    pub log: bool,
 }
 
 /// How a solve ended, in the solver's terms.
@@ -244,10 +246,8 @@ pub fn solve_highs(
     let mut model = problem
         .try_into_inner()
         .map_err(|e| Error::Solver(format!("HiGHS rejected the model: {e}")))?;
-    // SMPC_HIGHS_LOG=1 shows HiGHS's own log, for diagnosing a slow or odd solve.
-    let log = std::env::var_os("SMPC_HIGHS_LOG").is_some();
-    set_option(&mut model, "output_flag", log)?;
-    set_option(&mut model, "log_to_console", log)?;
+    set_option(&mut model, "output_flag", options.log)?;
+    set_option(&mut model, "log_to_console", options.log)?;
     set_option(&mut model, "threads", options.threads as i32)?;
     set_option(&mut model, "time_limit", options.time_limit_s)?;
     set_option(&mut model, "mip_rel_gap", options.mip_rel_gap)?;
@@ -267,20 +267,6 @@ pub fn solve_highs(
     if options.lean {
         set_option(&mut model, "mip_detect_symmetry", false)?;
         set_option(&mut model, "mip_heuristic_effort", 0.0)?;
-    }
-    if let Ok(extra) = std::env::var("SMPC_HIGHS_OPTS") {
-        for kv in extra.split(',').filter(|s| !s.is_empty()) {
-            let (k, v) = kv.split_once('=').unwrap_or((kv, ""));
-            if let Ok(b) = v.parse::<bool>() {
-                set_option(&mut model, k, b)?;
-            } else if let Ok(i) = v.parse::<i32>() {
-                set_option(&mut model, k, i)?;
-            } else if let Ok(f) = v.parse::<f64>() {
-                set_option(&mut model, k, f)?;
-            } else {
-                set_option(&mut model, k, v)?;
-            }
-        }
     }
     if let Some(x) = start {
         if x.len() == lp.columns.len() {

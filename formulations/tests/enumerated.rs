@@ -22,6 +22,7 @@ fn solve_exactly(model: &SequenceModel) -> (Vec<f64>, f64) {
             mip_rel_gap: 1e-9,
             presolve: false,
             lean: false,
+            log: false,
         },
         Some(&model.start),
     )

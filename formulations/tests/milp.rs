@@ -99,6 +99,7 @@ fn the_chosen_plan_satisfies_every_kept_row() {
                 mip_rel_gap: 1e-6,
                 presolve: false,
                 lean: false,
+                log: false,
             },
             Some(&model.start),
         )

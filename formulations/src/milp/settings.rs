@@ -105,6 +105,8 @@ pub struct MilpSettings {
     pub solver: crate::solve::SolverKind,
     /// HiGHS threads.
     pub threads: u32,
+    /// HiGHS's own log on the console (a diagnostic; refused over HTTP).
+    pub solver_log: bool,
     /// Time budget of one controller call, all solves together (s); each HiGHS solve gets
     /// what is left of it.
     pub time_limit_s: f64,
@@ -151,6 +153,7 @@ impl Default for MilpSettings {
             exact_circles: true,
             solver: crate::solve::SolverKind::Highs,
             threads: 1,
+            solver_log: false,
             time_limit_s: 0.008,
             presolve: false,
             mip_rel_gap: 0.02,
