@@ -311,8 +311,8 @@ mod tests {
     fn obstacle_contacts_count_onsets_and_the_deepest_overlap() {
         let obs = [Circle::new(0.0, 0.0, 0.1)];
         let mut rec = Recorder::new(1, 0.05, &obs, Arena::default());
-        // in (onset), still in, out, clear, in again (a second onset)
-        let path = [-0.3, -0.12, -0.13, -0.3, -0.35, -0.14];
+        // in (onset), still in twice, out, clear, in again (a second onset)
+        let path = [-0.3, -0.12, -0.13, -0.125, -0.3, -0.35, -0.14];
         for w in path.windows(2) {
             rec.motion(&[Point::new(w[0], 0.0)], &[Point::new(w[1], 0.0)]);
         }
@@ -329,8 +329,8 @@ mod tests {
     #[test]
     fn robot_contacts_count_onsets_and_the_deepest_overlap() {
         let mut rec = Recorder::new(2, 0.05, &[], Arena::default());
-        // the gap between the two centres: apart, overlapping twice in a row, apart, clear, again
-        let gaps = [0.3, 0.09, 0.08, 0.3, 0.35, 0.095];
+        // the gap between the two centres: apart, overlapping three times in a row, apart, clear, again
+        let gaps = [0.3, 0.09, 0.08, 0.085, 0.3, 0.35, 0.095];
         for w in gaps.windows(2) {
             rec.motion(
                 &[Point::new(0.0, 0.0), Point::new(w[0], 0.0)],
@@ -349,8 +349,8 @@ mod tests {
     #[test]
     fn wall_crossings_count_onsets_and_the_deepest_crossing() {
         let mut rec = Recorder::new(1, 0.05, &[], Arena::default());
-        // the default arena's right wall is at x = 1.6: out, further out, back, clear, out again
-        let xs = [1.5, 1.57, 1.58, 1.5, 1.45, 1.56];
+        // the default arena's right wall is at x = 1.6: out, further out, still out, back, clear, out again
+        let xs = [1.5, 1.57, 1.58, 1.575, 1.5, 1.45, 1.56];
         for w in xs.windows(2) {
             rec.motion(&[Point::new(w[0], 0.0)], &[Point::new(w[1], 0.0)]);
         }
