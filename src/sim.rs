@@ -10,7 +10,7 @@ use smpc_formulations::controller::Controller;
 use smpc_formulations::model::{Point, Pose, WheelSpeeds};
 use smpc_formulations::modes::ModeLibrary;
 use smpc_formulations::problem::{Problem, Scene};
-use smpc_formulations::reference::{ReferencePath, ReferenceTracker};
+use smpc_formulations::reference::{Advance, FleetTracker, ReferencePath};
 use std::time::Instant;
 
 /// Options of one run.
@@ -109,11 +109,8 @@ pub fn simulate(
         options.plant,
         scenario.seed,
     );
-    let mut trackers: Vec<ReferenceTracker> = scenario
-        .starts
-        .iter()
-        .map(|p| ReferenceTracker::new(&path, &p.point()))
-        .collect();
+    let starts: Vec<Point> = scenario.starts.iter().map(Pose::point).collect();
+    let mut trackers = FleetTracker::new(&path, &starts);
     let mut last_reach_sample = vec![0usize; n];
     let mut longest_wait = 0usize;
     let mut rec = Recorder::new(
@@ -130,19 +127,17 @@ pub fn simulate(
     }
     for k in 0..samples {
         let measured = plant.measure();
-        if k > 0 {
-            for (i, tr) in trackers.iter_mut().enumerate() {
-                let before = tr.reached;
-                tr.update(&path, &measured[i].point(), &scenario.reference);
-                if tr.reached > before {
-                    last_reach_sample[i] = k;
-                }
+        let positions: Vec<Point> = measured.iter().map(Pose::point).collect();
+        let moved = trackers.update(&path, &positions, &scenario.reference);
+        for (i, how) in moved.iter().enumerate() {
+            if *how == Advance::Reached {
+                last_reach_sample[i] = k;
             }
         }
         for &s in &last_reach_sample {
             longest_wait = longest_wait.max(k - s);
         }
-        let references: Vec<Point> = trackers.iter().map(|t| *t.reference(&path)).collect();
+        let references = trackers.references(&path);
         let truth: Vec<Point> = plant.poses.iter().map(Pose::point).collect();
         rec.cost(&truth, &references);
         let problem = Problem {
@@ -157,14 +152,14 @@ pub fn simulate(
         let commands: Vec<WheelSpeeds> = (0..n)
             .map(|i| scene.modes.modes[plan.mode(i)].wheels)
             .collect();
-        for i in 0..n {
+        for (i, (tracker, reference)) in trackers.robots.iter().zip(&references).enumerate() {
             rows.push(TrajectoryRow {
                 t_s: k as f64 * dt,
                 robot: i,
                 pose: plant.poses[i],
                 mode: scene.modes.modes[plan.mode(i)].name.clone(),
-                ref_index: trackers[i].index,
-                reference: references[i],
+                ref_index: tracker.index,
+                reference: *reference,
             });
         }
         let mut prev = truth;
@@ -184,8 +179,8 @@ pub fn simulate(
         options.profile.as_str(),
         scenario.seed,
         samples as f64 * dt,
-        trackers.iter().map(|t| t.reached).collect(),
-        trackers.iter().map(|t| t.skipped).collect(),
+        trackers.robots.iter().map(|t| t.reached).collect(),
+        trackers.robots.iter().map(|t| t.skipped).collect(),
         longest_wait as f64 * dt,
     );
     Ok(SimOutput {

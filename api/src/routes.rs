@@ -16,7 +16,7 @@ use axum::response::{IntoResponse, Response};
 use axum::{Extension, Json};
 use serde::Serialize;
 use smpc_formulations::model::Point;
-use smpc_formulations::reference::ReferenceTracker;
+use smpc_formulations::reference::FleetTracker;
 use smpc_formulations::report::Plan;
 use std::time::Instant;
 
@@ -91,8 +91,8 @@ pub(crate) async fn get_fleet(
         idle_s,
         effective: s.effective(),
         steps: s.steps,
-        ref_indices: s.trackers.iter().map(|t| t.index).collect(),
-        references_reached: s.trackers.iter().map(|t| t.reached).collect(),
+        ref_indices: s.trackers.indices(),
+        references_reached: s.trackers.robots.iter().map(|t| t.reached).collect(),
         id,
     }))
 }
@@ -208,9 +208,9 @@ fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
                     ),
                 });
             }
-            session.trackers[i] = ReferenceTracker::at(k);
         }
         // indices handed back: this is not the first sample, so the epsilon update applies
+        session.trackers = FleetTracker::at(idx);
         session.steps = 1;
     }
     if let Some(last) = &req.last_trajectory {
@@ -248,7 +248,7 @@ pub(crate) async fn solve_stateless(
             let step = session.step(sample, &robots, stop_at)?;
             Ok(SolveResponse {
                 step,
-                ref_indices: session.trackers.iter().map(|t| t.index).collect(),
+                ref_indices: session.trackers.indices(),
                 last_trajectory: session.controller.warm_state(),
             })
         },

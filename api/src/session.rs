@@ -8,7 +8,7 @@ use crate::types::{
 use smpc_formulations::controller::Controller;
 use smpc_formulations::model::Point;
 use smpc_formulations::problem::Problem;
-use smpc_formulations::reference::ReferenceTracker;
+use smpc_formulations::reference::FleetTracker;
 use smpc_formulations::report::Plan;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -22,8 +22,8 @@ pub struct Session {
     pub refs: Arc<Mutex<Vec<(usize, Point)>>>,
     /// Its controller, warm between samples.
     pub controller: Box<dyn Controller>,
-    /// One reference tracker per robot.
-    pub trackers: Vec<ReferenceTracker>,
+    /// The robots' reference trackers.
+    pub trackers: FleetTracker,
     /// Steps served.
     pub steps: u64,
 }
@@ -45,13 +45,12 @@ impl Session {
         let fleet = spec.validate(limits)?;
         let poses = fleet.poses(&spec.robots)?;
         let controller = fleet.controller.build()?;
-        let trackers: Vec<ReferenceTracker> = poses
-            .iter()
-            .map(|p| ReferenceTracker::new(&fleet.path, &p.point()))
-            .collect();
+        let starts: Vec<Point> = poses.iter().map(|p| p.point()).collect();
+        let trackers = FleetTracker::new(&fleet.path, &starts);
         let refs = trackers
-            .iter()
-            .map(|t| (t.index, *t.reference(&fleet.path)))
+            .indices()
+            .into_iter()
+            .zip(trackers.references(&fleet.path))
             .collect();
         Ok(Self {
             fleet: Arc::new(fleet),
@@ -86,16 +85,10 @@ impl Session {
         stop_at: Instant,
     ) -> Result<StepResponse> {
         let poses = self.fleet.poses(robots)?;
-        if self.steps > 0 {
-            for (t, p) in self.trackers.iter_mut().zip(&poses) {
-                t.update(&self.fleet.path, &p.point(), &self.fleet.reference);
-            }
-        }
-        let references: Vec<Point> = self
-            .trackers
-            .iter()
-            .map(|t| *t.reference(&self.fleet.path))
-            .collect();
+        let positions: Vec<Point> = poses.iter().map(|p| p.point()).collect();
+        self.trackers
+            .update(&self.fleet.path, &positions, &self.fleet.reference);
+        let references = self.trackers.references(&self.fleet.path);
         let plan = self.controller.plan_until(
             &Problem {
                 scene: &self.fleet.scene,
@@ -105,7 +98,7 @@ impl Session {
             stop_at,
         )?;
         self.steps += 1;
-        let indices: Vec<usize> = self.trackers.iter().map(|t| t.index).collect();
+        let indices = self.trackers.indices();
         if let Ok(mut snap) = self.refs.lock() {
             *snap = indices
                 .iter()

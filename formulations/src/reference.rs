@@ -237,6 +237,69 @@ impl ReferenceTracker {
     }
 }
 
+/// The reference trackers of a whole fleet, one per robot, as the simulator and a service
+/// session both keep them: the initial indices (9) at the first sample, the update rule from
+/// the second sample on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FleetTracker {
+    /// One tracker per robot.
+    pub robots: Vec<ReferenceTracker>,
+    /// Samples seen so far.
+    pub samples: u64,
+}
+
+impl FleetTracker {
+    /// Trackers at the initial indices (9) of robots at `starts`.
+    pub fn new(path: &ReferencePath, starts: &[Point]) -> Self {
+        Self {
+            robots: starts
+                .iter()
+                .map(|p| ReferenceTracker::new(path, p))
+                .collect(),
+            samples: 0,
+        }
+    }
+
+    /// Trackers at given indices, past the first sample (a stateless client hands its
+    /// indices back between samples).
+    pub fn at(indices: &[usize]) -> Self {
+        Self {
+            robots: indices.iter().map(|&k| ReferenceTracker::at(k)).collect(),
+            samples: 1,
+        }
+    }
+
+    /// One sample: from the second sample on, every robot's index follows the update rule
+    /// for its position now. Returns, per robot, how its index moved.
+    pub fn update(
+        &mut self,
+        path: &ReferencePath,
+        positions: &[Point],
+        settings: &ReferenceSettings,
+    ) -> Vec<Advance> {
+        let first = self.samples == 0;
+        self.samples += 1;
+        if first {
+            return vec![Advance::Held; self.robots.len()];
+        }
+        self.robots
+            .iter_mut()
+            .zip(positions)
+            .map(|(t, p)| t.update(path, p, settings))
+            .collect()
+    }
+
+    /// Every robot's reference point.
+    pub fn references(&self, path: &ReferencePath) -> Vec<Point> {
+        self.robots.iter().map(|t| *t.reference(path)).collect()
+    }
+
+    /// Every robot's index s.
+    pub fn indices(&self) -> Vec<usize> {
+        self.robots.iter().map(|t| t.index).collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
