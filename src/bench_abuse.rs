@@ -79,7 +79,7 @@ impl Drop for ServerProcess {
 /// The largest problem the service accepts: 50 robots 0.14 m apart in a block, 200
 /// obstacles, a 10 000-point path, horizon 30, the widest proximity radius that horizon
 /// needs, and the time limit the deadline allows.
-fn largest_problem() -> Value {
+pub fn largest_problem() -> Value {
     let n_path = smpc_api::types::MAX_PATH_POINTS;
     let path: Vec<Value> = (0..n_path)
         .map(|k| {

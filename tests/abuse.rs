@@ -532,3 +532,72 @@ fn sigterm_ends_the_server_within_the_deadline_and_a_second() {
         "still running after SIGTERM"
     );
 }
+
+/// Steps `id` every 20 ms until it is answered, for at most `limit`; true when it was.
+fn answered_within(http: &mut Http, id: &str, limit: Duration) -> bool {
+    let t0 = Instant::now();
+    while t0.elapsed() < limit {
+        let (status, _) = http
+            .request(
+                "POST",
+                &format!("/v1/fleets/{id}/step"),
+                Some(&step_body(0)),
+            )
+            .expect("step");
+        if status == 200 {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    false
+}
+
+#[test]
+fn a_deleted_session_or_a_departed_client_stops_its_solve() {
+    // one slot, no queueing, a deadline long enough for the largest problem's build (seconds
+    // without a cancel)
+    let server = Server::start(&[
+        "--max-concurrent-solves",
+        "1",
+        "--queue-wait-s",
+        "0",
+        "--request-deadline-s",
+        "5",
+        "--solve-on",
+        "blocking-pool",
+    ]);
+    let mut big = smpc::bench_abuse::largest_problem();
+    big["fleet"]["controller"]["time_limit_s"] = json!(4.0);
+    let mut http = server.http();
+    let (status, small) = create(&mut http, &default_spec());
+    assert_eq!(status, 201, "{small}");
+    let small = small["id"].as_str().expect("id").to_string();
+    // a session deleted while its step solves
+    let (status, created) = create(&mut http, &big["fleet"]);
+    assert_eq!(status, 201, "{created}");
+    let id = created["id"].as_str().expect("id").to_string();
+    let body = json!({"sample": 0, "robots": big["fleet"]["robots"].clone()}).to_string();
+    let mut s = TcpStream::connect(&server.addr).expect("connect");
+    s.write_all(post(&format!("/v1/fleets/{id}/step"), "application/json", &body).as_bytes())
+        .expect("send");
+    std::thread::sleep(Duration::from_millis(150));
+    let (status, _) = http
+        .request("DELETE", &format!("/v1/fleets/{id}"), None)
+        .expect("delete");
+    assert_eq!(status, 204);
+    assert!(
+        answered_within(&mut http, &small, Duration::from_secs(1)),
+        "the deleted session's solve kept the slot"
+    );
+    drop(s);
+    // a stateless solve whose client hangs up
+    let mut s = TcpStream::connect(&server.addr).expect("connect");
+    s.write_all(post("/v1/solve", "application/json", &big.to_string()).as_bytes())
+        .expect("send");
+    std::thread::sleep(Duration::from_millis(150));
+    drop(s);
+    assert!(
+        answered_within(&mut http, &small, Duration::from_secs(1)),
+        "the departed client's solve kept the slot"
+    );
+}

@@ -15,10 +15,42 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::{Extension, Json};
 use serde::Serialize;
+use smpc_formulations::deadline::Deadline;
 use smpc_formulations::model::Point;
 use smpc_formulations::reference::FleetTracker;
 use smpc_formulations::report::Plan;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
+
+/// A request's cancel flag, raised when the request is dropped before it has answered (its
+/// client went away): the solve it started then stops at its next check.
+struct CancelOnDrop {
+    flag: Arc<AtomicBool>,
+    armed: bool,
+}
+
+impl CancelOnDrop {
+    fn new() -> Self {
+        Self {
+            flag: Arc::new(AtomicBool::new(false)),
+            armed: true,
+        }
+    }
+
+    /// The request has answered: nothing to cancel.
+    fn disarm(&mut self) {
+        self.armed = false;
+    }
+}
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        if self.armed {
+            self.flag.store(true, Ordering::Relaxed);
+        }
+    }
+}
 
 /// When the request arrived: as the connection loop stamped it, else now.
 fn arrived(arrival: Option<Extension<Arrival>>) -> Instant {
@@ -137,7 +169,8 @@ pub(crate) async fn step_fleet(
     ApiJson(req): ApiJson<StepRequest>,
 ) -> Result<Json<StepResponse>> {
     let arrived = arrived(arrival);
-    let stop_at = state.plan_by(arrived);
+    let mut cancel = CancelOnDrop::new();
+    let deadline = Deadline::cancellable(state.plan_by(arrived), cancel.flag.clone());
     let h = state.store().get(&id, caller.0)?;
     // validate the poses before taking a solver slot
     h.fleet.poses(&req.robots)?;
@@ -156,10 +189,11 @@ pub(crate) async fn step_fleet(
     let ((resp, busy), missed) = solve_with_deadline(
         &state,
         arrived,
-        move || step_unless_busy(&work_h, &work_req, stop_at),
+        move || step_unless_busy(&work_h, &work_req, &deadline),
         |elapsed| (stop_reply(&h, &req, elapsed, Reply::DeadlineMissed), false),
     )
     .await?;
+    cancel.disarm();
     if busy {
         state.metrics().busy();
     } else {
@@ -173,10 +207,16 @@ pub(crate) async fn step_fleet(
 fn step_unless_busy(
     h: &Handle,
     req: &StepRequest,
-    stop_at: Instant,
+    deadline: &Deadline,
 ) -> Result<(StepResponse, bool)> {
     match h.session.try_lock() {
-        Ok(mut s) => s.step(req.sample, &req.robots, stop_at).map(|r| (r, false)),
+        Ok(mut s) => {
+            if let Some(flag) = &deadline.cancel {
+                h.solving(flag);
+            }
+            s.step(req.sample, &req.robots, deadline)
+                .map(|r| (r, false))
+        }
         Err(std::sync::TryLockError::WouldBlock) => {
             Ok((stop_reply(h, req, 0.0, Reply::Busy), true))
         }
@@ -235,7 +275,8 @@ pub(crate) async fn solve_stateless(
     ApiJson(req): ApiJson<SolveRequest>,
 ) -> Result<Json<SolveResponse>> {
     let arrived = arrived(arrival);
-    let stop_at = state.plan_by(arrived);
+    let mut cancel = CancelOnDrop::new();
+    let deadline = Deadline::cancellable(state.plan_by(arrived), cancel.flag.clone());
     let mut session = stateless_session(&req, &state)?;
     let fleet = session.fleet.clone();
     let n = fleet.ids.len();
@@ -245,7 +286,7 @@ pub(crate) async fn solve_stateless(
         &state,
         arrived,
         move || {
-            let step = session.step(sample, &robots, stop_at)?;
+            let step = session.step(sample, &robots, &deadline)?;
             Ok(SolveResponse {
                 step,
                 ref_indices: session.trackers.indices(),
@@ -274,6 +315,7 @@ pub(crate) async fn solve_stateless(
         },
     )
     .await?;
+    cancel.disarm();
     state
         .metrics()
         .solve(resp.step.report.status.as_str(), missed);

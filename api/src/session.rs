@@ -6,11 +6,13 @@ use crate::types::{
     Effective, Fleet, FleetSpec, RequestLimits, RobotCommand, RobotPose, StepResponse,
 };
 use smpc_formulations::controller::Controller;
+use smpc_formulations::deadline::Deadline;
 use smpc_formulations::model::Point;
 use smpc_formulations::problem::Problem;
 use smpc_formulations::reference::FleetTracker;
 use smpc_formulations::report::Plan;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -82,7 +84,7 @@ impl Session {
         &mut self,
         sample: u64,
         robots: &[RobotPose],
-        stop_at: Instant,
+        deadline: &Deadline,
     ) -> Result<StepResponse> {
         let poses = self.fleet.poses(robots)?;
         let positions: Vec<Point> = poses.iter().map(|p| p.point()).collect();
@@ -95,7 +97,7 @@ impl Session {
                 poses: &poses,
                 references: &references,
             },
-            stop_at,
+            deadline,
         )?;
         self.steps += 1;
         let indices = self.trackers.indices();
@@ -192,6 +194,26 @@ pub struct Handle {
     pub fleet: Arc<Fleet>,
     /// Its reference snapshot.
     pub refs: Arc<Mutex<Vec<(usize, Point)>>>,
+    /// The cancel flag of the step solving now, raised when the session is deleted.
+    pub inflight: Arc<Mutex<Option<Arc<AtomicBool>>>>,
+}
+
+impl Handle {
+    /// Marks `cancel` as the flag of the step now solving this session.
+    pub fn solving(&self, cancel: &Arc<AtomicBool>) {
+        if let Ok(mut slot) = self.inflight.lock() {
+            *slot = Some(cancel.clone());
+        }
+    }
+
+    /// Cancels the step solving now, if any: its build stops at its next check.
+    pub fn cancel_inflight(&self) {
+        if let Ok(slot) = self.inflight.lock() {
+            if let Some(flag) = slot.as_ref() {
+                flag.store(true, Ordering::Relaxed);
+            }
+        }
+    }
 }
 
 /// How many sessions may live at once, and for how long unused.
@@ -264,6 +286,7 @@ impl SessionStore {
             fleet: session.fleet.clone(),
             refs: session.refs.clone(),
             session: Arc::new(Mutex::new(session)),
+            inflight: Arc::new(Mutex::new(None)),
         };
         map.insert(
             id.clone(),
@@ -307,7 +330,9 @@ impl SessionStore {
     pub fn remove(&self, id: &str, owner: Owner) -> Result<bool> {
         let mut map = self.sessions.lock().map_err(|_| poisoned())?;
         if map.get(id).is_some_and(|e| e.owner == owner) {
-            map.remove(id);
+            if let Some(e) = map.remove(id) {
+                e.handle.cancel_inflight();
+            }
             return Ok(true);
         }
         Ok(false)

@@ -1,5 +1,6 @@
 //! The controller interface shared by the simulator and the service.
 
+use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::problem::Problem;
 use crate::report::Plan;
@@ -11,11 +12,11 @@ pub trait Controller: Send {
     fn name(&self) -> &str;
     /// Plans for one sample. Errors only for unusable input; a failed solve is a status.
     fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan>;
-    /// [`Controller::plan`], done by `stop_at` (a service's request deadline): a controller
-    /// that cannot finish in time answers its safe fallback and says so. By default the
-    /// controller's own budget is all it keeps to.
-    fn plan_until(&mut self, problem: &Problem<'_>, stop_at: std::time::Instant) -> Result<Plan> {
-        let _ = stop_at;
+    /// [`Controller::plan`], done by `deadline` (a service's request deadline, or a cancel):
+    /// a controller that cannot finish in time answers its safe fallback and says so. By
+    /// default the controller's own budget is all it keeps to.
+    fn plan_until(&mut self, problem: &Problem<'_>, deadline: &Deadline) -> Result<Plan> {
+        let _ = deadline;
         self.plan(problem)
     }
     /// Forgets warm-start state (e.g. after the plant was reset).

@@ -10,6 +10,7 @@
 //! model (7) and scored; the best is applied.
 
 use crate::controller::Controller;
+use crate::deadline::Deadline;
 use crate::error::{check_non_negative, check_positive, check_range, Result};
 use crate::geometry::{Arena, Circle};
 use crate::model::{Point, Pose};
@@ -220,8 +221,8 @@ impl Controller for DvzController {
         self.plan_within(problem, None)
     }
 
-    fn plan_until(&mut self, problem: &Problem<'_>, stop_at: Instant) -> Result<Plan> {
-        self.plan_within(problem, Some(stop_at))
+    fn plan_until(&mut self, problem: &Problem<'_>, deadline: &Deadline) -> Result<Plan> {
+        self.plan_within(problem, Some(deadline))
     }
 }
 
@@ -229,10 +230,10 @@ impl DvzController {
     /// Searches the candidates; past `stop_at` (checked between candidates) every robot
     /// stops instead, and the report says `fallback_stop`.
     #[allow(clippy::needless_range_loop)] // t indexes every robot's rollout at once
-    fn plan_within(&mut self, problem: &Problem<'_>, stop_at: Option<Instant>) -> Result<Plan> {
+    fn plan_within(&mut self, problem: &Problem<'_>, stop_at: Option<&Deadline>) -> Result<Plan> {
         problem.validate()?;
         let t0 = Instant::now();
-        let out_of_time = || stop_at.is_some_and(|s| Instant::now() >= s);
+        let out_of_time = || stop_at.is_some_and(Deadline::passed);
         let give_up = || Plan::all_stop(problem.poses, t0.elapsed().as_secs_f64());
         let scene = problem.scene;
         let n = problem.robots();

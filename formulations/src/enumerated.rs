@@ -362,16 +362,16 @@ pub fn build_enumerated(
         .ok_or_else(|| Error::Solver("a build without a deadline ran out of time".into()))
 }
 
-/// [`build_enumerated`] that gives up once `stop_at` has passed (checked between robots and
+/// [`build_enumerated`] that gives up once `stop_at` has passed (checked between robots,
 /// between robot pairs): `Ok(None)` then, and the caller falls back. This bounds the build
 /// of a large, crowded fleet by the call's budget.
 pub fn build_enumerated_until(
     problem: &Problem<'_>,
     previous: Option<&[Vec<usize>]>,
     settings: &MilpSettings,
-    stop_at: Option<std::time::Instant>,
+    stop_at: Option<&crate::deadline::Deadline>,
 ) -> Result<Option<SequenceModel>> {
-    let out_of_time = || stop_at.is_some_and(|s| std::time::Instant::now() >= s);
+    let out_of_time = || stop_at.is_some_and(crate::deadline::Deadline::passed);
     settings.validate_for(problem.scene)?;
     problem.validate()?;
     let scene = problem.scene;

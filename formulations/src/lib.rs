@@ -27,6 +27,7 @@
 
 pub mod check;
 pub mod controller;
+pub mod deadline;
 pub mod dvz;
 pub mod enumerated;
 pub mod error;
@@ -49,6 +50,7 @@ pub use error::{Error, Result};
 /// The names most users need.
 pub mod prelude {
     pub use crate::controller::Controller;
+    pub use crate::deadline::Deadline;
     pub use crate::dvz::{DvzController, DvzSettings};
     pub use crate::error::{Error, Result};
     pub use crate::geometry::{Arena, Circle};

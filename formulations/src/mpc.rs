@@ -2,6 +2,7 @@
 
 use crate::check::{passes_exact_check, predicted_cost, rollout_fleet, standing_clearance};
 use crate::controller::Controller;
+use crate::deadline::Deadline;
 use crate::enumerated::build_enumerated_until;
 use crate::error::Result;
 use crate::milp::{build_until, Dynamics, FacetStrategy, MilpSettings};
@@ -244,18 +245,19 @@ impl Controller for MilpController {
         self.plan_within(problem, None)
     }
 
-    fn plan_until(&mut self, problem: &Problem<'_>, stop_at: Instant) -> Result<Plan> {
-        self.plan_within(problem, Some(stop_at))
+    fn plan_until(&mut self, problem: &Problem<'_>, deadline: &Deadline) -> Result<Plan> {
+        self.plan_within(problem, Some(deadline))
     }
 }
 
 impl MilpController {
-    /// Plans within `time_limit_s`, and by `stop_at` when that comes first.
-    fn plan_within(&mut self, problem: &Problem<'_>, stop_at: Option<Instant>) -> Result<Plan> {
+    /// Plans within `time_limit_s`, and by `deadline` when that comes first.
+    fn plan_within(&mut self, problem: &Problem<'_>, deadline: Option<&Deadline>) -> Result<Plan> {
         problem.validate()?;
         let t0 = Instant::now();
         let by_settings = t0 + Duration::from_secs_f64(self.settings.time_limit_s);
-        let budget_end = stop_at.map_or(by_settings, |s| s.min(by_settings));
+        let budget = deadline.map_or(Deadline::at(by_settings), |d| d.sooner(by_settings));
+        let budget_end = budget.at;
         let scene = problem.scene;
         let n = problem.robots();
         let horizon = self.settings.horizon;
@@ -287,7 +289,7 @@ impl MilpController {
             .map(|l| shift(l));
         if self.settings.dynamics == Dynamics::Enumerated {
             let (sequences, status, objective) =
-                self.solve_enumerated(problem, shifted, budget_end, &mut report)?;
+                self.solve_enumerated(problem, shifted, &budget, &mut report)?;
             report.status = status;
             report.objective = objective;
             report.groups = 1;
@@ -324,7 +326,7 @@ impl MilpController {
             let left_s = deadline_s - t0.elapsed().as_secs_f64();
             let share_end_s = t0.elapsed().as_secs_f64() + left_s / (groups.len() - g) as f64;
             let (seqs, group_status, group_objective) =
-                self.solve_group(&sub, nominal, prev, t0, share_end_s, &mut report)?;
+                self.solve_group(&sub, nominal, prev, (t0, share_end_s), &budget, &mut report)?;
             for (k, &i) in members.iter().enumerate() {
                 sequences[i] = seqs[k].clone();
             }
@@ -379,8 +381,8 @@ impl MilpController {
         problem: &Problem<'_>,
         mut nominal: Vec<Vec<usize>>,
         previous: Option<Vec<Vec<usize>>>,
-        t0: Instant,
-        share_end_s: f64,
+        (t0, share_end_s): (Instant, f64),
+        budget: &Deadline,
         report: &mut SolveReport,
     ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
         let horizon = self.settings.horizon;
@@ -392,9 +394,8 @@ impl MilpController {
                 break;
             }
             let tb = Instant::now();
-            let share_end = t0 + Duration::from_secs_f64(share_end_s.max(0.0));
-            let Some(model) = build_until(problem, &nominal, &self.settings, Some(share_end))?
-            else {
+            let share = budget.sooner(t0 + Duration::from_secs_f64(share_end_s.max(0.0)));
+            let Some(model) = build_until(problem, &nominal, &self.settings, Some(&share))? else {
                 report.build_time_s += tb.elapsed().as_secs_f64();
                 report.solver_status = Some("build_budget_spent".into());
                 break;
@@ -457,18 +458,14 @@ impl MilpController {
         &self,
         problem: &Problem<'_>,
         previous: Option<Vec<Vec<usize>>>,
-        budget_end: Instant,
+        budget: &Deadline,
         report: &mut SolveReport,
     ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
         let horizon = self.settings.horizon;
         let now = standing_clearance(problem);
         let tb = Instant::now();
-        let built = build_enumerated_until(
-            problem,
-            previous.as_deref(),
-            &self.settings,
-            Some(budget_end),
-        )?;
+        let built =
+            build_enumerated_until(problem, previous.as_deref(), &self.settings, Some(budget))?;
         let Some(model) = built else {
             report.build_time_s += tb.elapsed().as_secs_f64();
             report.solver_status = Some("build_budget_spent".into());
@@ -489,7 +486,8 @@ impl MilpController {
             }
             return Ok(fallback(problem, previous, &now, horizon));
         }
-        let left_s = budget_end
+        let left_s = budget
+            .at
             .saturating_duration_since(Instant::now())
             .as_secs_f64();
         if left_s < MIN_SOLVE_S {

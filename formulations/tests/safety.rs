@@ -170,7 +170,8 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
         poses: &poses,
         references: &refs,
     };
-    let past = std::time::Instant::now();
+    let now = std::time::Instant::now();
+    let past = Deadline::at(now);
     for dynamics in [Dynamics::Enumerated, Dynamics::Linearised] {
         let mut mpc = MilpController::new(MilpSettings {
             dynamics,
@@ -178,7 +179,7 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
             ..Default::default()
         })
         .expect("controller");
-        let plan = mpc.plan_until(&problem, past).expect("plan");
+        let plan = mpc.plan_until(&problem, &past).expect("plan");
         assert_eq!(
             plan.report.status,
             SolveStatus::FallbackStop,
@@ -189,7 +190,10 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
         assert_plan_is_safe(&sc, &poses, &plan);
         // the same call with time to spare plans
         let plan = mpc
-            .plan_until(&problem, past + std::time::Duration::from_secs(10))
+            .plan_until(
+                &problem,
+                &Deadline::at(now + std::time::Duration::from_secs(10)),
+            )
             .expect("plan");
         assert!(
             plan.report.status.is_solved(),
@@ -198,11 +202,36 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
         );
     }
     let mut dvz = DvzController::new(DvzSettings::default()).expect("dvz");
-    let plan = dvz.plan_until(&problem, past).expect("plan");
+    let plan = dvz.plan_until(&problem, &past).expect("plan");
     assert_eq!(plan.report.status, SolveStatus::FallbackStop);
     assert!(plan.sequences.iter().all(|s| s.iter().all(|&m| m == STOP)));
     let plan = dvz.plan(&problem).expect("plan");
     assert_eq!(plan.report.status, SolveStatus::Searched);
+}
+
+#[test]
+fn a_cancelled_call_gives_up_before_its_time() {
+    let (sc, poses, refs) = crossing();
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let later = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let cancelled = Deadline::cancellable(later, flag);
+    let mut mpc = MilpController::new(MilpSettings {
+        time_limit_s: 10.0,
+        ..Default::default()
+    })
+    .expect("controller");
+    let plan = mpc.plan_until(&problem, &cancelled).expect("plan");
+    assert_eq!(plan.report.status, SolveStatus::FallbackStop);
+    assert_eq!(
+        plan.report.solver_status.as_deref(),
+        Some("build_budget_spent")
+    );
+    assert!(!Deadline::at(later).passed());
 }
 
 #[test]
@@ -214,7 +243,8 @@ fn a_build_past_its_deadline_gives_up() {
         references: &refs,
     };
     let settings = MilpSettings::default();
-    let past = Some(std::time::Instant::now());
+    let past = Deadline::at(std::time::Instant::now());
+    let past = Some(&past);
     let built =
         smpc_formulations::enumerated::build_enumerated_until(&problem, None, &settings, past)
             .expect("valid");

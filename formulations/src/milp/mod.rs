@@ -400,7 +400,7 @@ pub fn build_until(
     problem: &Problem<'_>,
     nominal: &[Vec<usize>],
     settings: &MilpSettings,
-    stop_at: Option<std::time::Instant>,
+    stop_at: Option<&crate::deadline::Deadline>,
 ) -> Result<Option<MilpModel>> {
     settings.validate()?;
     problem.validate()?;
@@ -614,7 +614,7 @@ pub fn build_until(
     }
     // obstacles (15) and robot pairs
     for i in 0..n {
-        if stop_at.is_some_and(|s| std::time::Instant::now() >= s) {
+        if stop_at.is_some_and(crate::deadline::Deadline::passed) {
             return Ok(None);
         }
         let pi = problem.poses[i].point();
