@@ -28,10 +28,11 @@ functions=(
   segment_point_distance moving_points_min_distance Arena::clearance
   Plant::advance exact_step WheelSpeeds::saturated WheelSpeeds::to_unicycle
   Recorder::cost Recorder::motion Recorder::finish percentile simulate
-  ReferenceTracker::update Fleet::poses
+  ReferenceTracker::update FleetTracker::update Fleet::poses
 )
 files=(
-  formulations/src/mpc.rs formulations/src/problem.rs formulations/src/geometry.rs
+  formulations/src/check.rs formulations/src/mpc.rs formulations/src/problem.rs
+  formulations/src/geometry.rs
   formulations/src/model.rs formulations/src/reference.rs src/plant.rs src/metrics.rs
   src/sim.rs api/src/types.rs
 )
