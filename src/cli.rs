@@ -216,6 +216,12 @@ pub struct ServeArgs {
     /// Longest mode name (characters).
     #[arg(long)]
     pub max_mode_name_chars: Option<usize>,
+    /// Solver slots, of those beyond the first, that only light steps may take.
+    #[arg(long)]
+    pub reserved_light_solves: Option<usize>,
+    /// A step is light when robots x horizon x (obstacles + robots) is at most this.
+    #[arg(long)]
+    pub light_work_max: Option<usize>,
 }
 
 impl ServeArgs {
@@ -240,6 +246,10 @@ impl ServeArgs {
             body_limit_bytes: self.body_limit_bytes.unwrap_or(d.body_limit_bytes),
             max_id_chars: self.max_id_chars.unwrap_or(d.max_id_chars),
             max_mode_name_chars: self.max_mode_name_chars.unwrap_or(d.max_mode_name_chars),
+            reserved_light_solves: self
+                .reserved_light_solves
+                .unwrap_or(d.reserved_light_solves),
+            light_work_max: self.light_work_max.unwrap_or(d.light_work_max),
         }
     }
 

@@ -601,3 +601,50 @@ fn a_deleted_session_or_a_departed_client_stops_its_solve() {
         "the departed client's solve kept the slot"
     );
 }
+
+#[test]
+fn heavy_steps_cannot_hold_every_solver_slot() {
+    // two slots, one kept for light steps; a heavy step holds the other for seconds
+    let server = Server::start(&[
+        "--max-concurrent-solves",
+        "2",
+        "--reserved-light-solves",
+        "1",
+        "--queue-wait-s",
+        "0",
+        "--request-deadline-s",
+        "5",
+        "--solve-on",
+        "blocking-pool",
+    ]);
+    let mut big = smpc::bench_abuse::largest_problem();
+    big["fleet"]["controller"]["time_limit_s"] = json!(4.0);
+    let mut hold = TcpStream::connect(&server.addr).expect("connect");
+    hold.write_all(post("/v1/solve", "application/json", &big.to_string()).as_bytes())
+        .expect("send");
+    std::thread::sleep(Duration::from_millis(300));
+    // a second heavy request finds no slot it may take
+    let (status, _) = raw(
+        &server.addr,
+        &post("/v1/solve", "application/json", &big.to_string()),
+    );
+    assert!(
+        status.contains("503"),
+        "a heavy step took the light slot: {status}"
+    );
+    // a light fleet is still answered at once
+    let mut http = server.http();
+    let (s, created) = create(&mut http, &default_spec());
+    assert_eq!(s, 201);
+    let id = created["id"].as_str().expect("id").to_string();
+    let (status, reply) = http
+        .request(
+            "POST",
+            &format!("/v1/fleets/{id}/step"),
+            Some(&step_body(0)),
+        )
+        .expect("step");
+    assert_eq!(status, 200, "{reply}");
+    assert_eq!(reply["deadline_missed"], false);
+    drop(hold);
+}

@@ -3,20 +3,59 @@
 
 use crate::error::{ApiError, Result};
 use crate::settings::SolveOn;
-use crate::AppState;
+use crate::{AppState, SolverSlots};
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
+use tokio::sync::OwnedSemaphorePermit;
 
 /// When a request's head arrived: put in its extensions by the connection loop, the first
 /// thing that sees it. The deadline counts from here.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Arrival(pub Instant);
 
+/// A free slot now: a light step tries the reserved pool first, then the shared one; a
+/// heavy step takes none while a light one waits.
+fn take_slot(slots: &SolverSlots, light: bool) -> Option<OwnedSemaphorePermit> {
+    if light {
+        if let Ok(p) = slots.light.clone().try_acquire_owned() {
+            return Some(p);
+        }
+    } else if slots.light_waiting.load(Ordering::Relaxed) > 0 {
+        return None;
+    }
+    slots.shared.clone().try_acquire_owned().ok()
+}
+
+/// The first slot to free up that this step may take. Light steps go first: a heavy step
+/// that gets a slot while a light one waits hands it on and waits again.
+async fn wait_for_slot(slots: &SolverSlots, light: bool) -> Option<OwnedSemaphorePermit> {
+    if light {
+        slots.light_waiting.fetch_add(1, Ordering::Relaxed);
+        let permit = tokio::select! {
+            p = slots.light.clone().acquire_owned() => p.ok(),
+            p = slots.shared.clone().acquire_owned() => p.ok(),
+        };
+        slots.light_waiting.fetch_sub(1, Ordering::Relaxed);
+        return permit;
+    }
+    loop {
+        let permit = slots.shared.clone().acquire_owned().await.ok()?;
+        if slots.light_waiting.load(Ordering::Relaxed) == 0 {
+            return Some(permit);
+        }
+        drop(permit);
+        tokio::time::sleep(Duration::from_micros(200)).await;
+    }
+}
+
 /// Runs `work` under a solver slot and the request deadline (from `arrived`), on the thread
 /// `solve_on` says; returns its value and `false`, or `on_timeout(elapsed_s)` and `true` when
-/// the deadline passed first. `503` when no slot frees within `queue_wait_s`.
+/// the deadline passed first. `503` when no slot it may take frees within `queue_wait_s`; a
+/// `light` step may also take the slots reserved for light steps.
 pub(crate) async fn solve_with_deadline<T: Send + 'static>(
     state: &AppState,
     arrived: Instant,
+    light: bool,
     work: impl FnOnce() -> Result<T> + Send + 'static,
     on_timeout: impl FnOnce(f64) -> T,
 ) -> Result<(T, bool)> {
@@ -30,14 +69,15 @@ pub(crate) async fn solve_with_deadline<T: Send + 'static>(
     // refuse: a solve that starts later than this would miss the sample anyway
     let wait = Duration::from_secs_f64(settings.queue_wait_s.min(deadline_s));
     let saturated = || ApiError::Saturated(settings.max_concurrent_solves);
-    let slots = state.solver_slots();
-    let (permit, queued) = match slots.clone().try_acquire_owned() {
-        Ok(permit) => (permit, false),
-        Err(_) if wait.is_zero() => return Err(saturated()),
-        Err(_) => match tokio::time::timeout(wait, slots.acquire_owned()).await {
-            Ok(Ok(permit)) => (permit, true),
-            _ => return Err(saturated()),
-        },
+    let (permit, queued) = match take_slot(state.solver_slots(), light) {
+        Some(permit) => (permit, false),
+        None if wait.is_zero() => return Err(saturated()),
+        None => {
+            match tokio::time::timeout(wait, wait_for_slot(state.solver_slots(), light)).await {
+                Ok(Some(permit)) => (permit, true),
+                _ => return Err(saturated()),
+            }
+        }
     };
     let multi_thread = tokio::runtime::Handle::current().runtime_flavor()
         == tokio::runtime::RuntimeFlavor::MultiThread;

@@ -42,8 +42,27 @@ struct Inner {
     settings: ServiceSettings,
     keys: ApiKeys,
     sessions: SessionStore,
-    solves: Arc<Semaphore>,
+    solves: SolverSlots,
     metrics: ServiceMetrics,
+}
+
+/// The solver slots: a shared pool, and a few only light steps may take.
+pub(crate) struct SolverSlots {
+    pub(crate) shared: Arc<Semaphore>,
+    pub(crate) light: Arc<Semaphore>,
+    /// Light steps waiting for a slot now: a heavy step gives way to them.
+    pub(crate) light_waiting: std::sync::atomic::AtomicUsize,
+}
+
+impl SolverSlots {
+    fn new(settings: &ServiceSettings) -> Self {
+        let reserved = settings.light_only_solves();
+        Self {
+            shared: Arc::new(Semaphore::new(settings.max_concurrent_solves - reserved)),
+            light: Arc::new(Semaphore::new(reserved)),
+            light_waiting: std::sync::atomic::AtomicUsize::new(0),
+        }
+    }
 }
 
 /// Time kept back from a request's deadline for writing its answer (s).
@@ -83,7 +102,7 @@ impl AppState {
             idle: Duration::from_secs_f64(settings.session_idle_s),
         };
         Ok(Self(Arc::new(Inner {
-            solves: Arc::new(Semaphore::new(settings.max_concurrent_solves)),
+            solves: SolverSlots::new(&settings),
             settings,
             keys,
             sessions: SessionStore::new(limits),
@@ -120,8 +139,8 @@ impl AppState {
         &self.0.metrics
     }
 
-    pub(crate) fn solver_slots(&self) -> Arc<Semaphore> {
-        self.0.solves.clone()
+    pub(crate) fn solver_slots(&self) -> &SolverSlots {
+        &self.0.solves
     }
 
     /// Live sessions.

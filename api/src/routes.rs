@@ -186,9 +186,11 @@ pub(crate) async fn step_fleet(
     }
     let work_h = h.clone();
     let work_req = req.clone();
+    let light = h.fleet.work() <= state.settings().light_work_max;
     let ((resp, busy), missed) = solve_with_deadline(
         &state,
         arrived,
+        light,
         move || step_unless_busy(&work_h, &work_req, &deadline),
         |elapsed| (stop_reply(&h, &req, elapsed, Reply::DeadlineMissed), false),
     )
@@ -282,9 +284,11 @@ pub(crate) async fn solve_stateless(
     let n = fleet.ids.len();
     let robots = req.fleet.robots.clone();
     let sample = req.sample;
+    let light = fleet.work() <= state.settings().light_work_max;
     let (resp, missed) = solve_with_deadline(
         &state,
         arrived,
+        light,
         move || {
             let step = session.step(sample, &robots, &deadline)?;
             Ok(SolveResponse {

@@ -38,6 +38,11 @@ pub struct ServiceSettings {
     pub max_id_chars: usize,
     /// Longest mode name (characters); with the robot and horizon limits it bounds a reply.
     pub max_mode_name_chars: usize,
+    /// Of the solver slots beyond the first, how many only light steps may take: heavy
+    /// requests cannot hold every slot (with one slot in all, none is reserved).
+    pub reserved_light_solves: usize,
+    /// A step is light when robots x horizon x (obstacles + robots) is at most this.
+    pub light_work_max: usize,
 }
 
 /// Which thread runs a solve. Either way the async runtime keeps serving other requests
@@ -77,6 +82,8 @@ impl Default for ServiceSettings {
             body_read_timeout_s: 5.0,
             max_id_chars: 64,
             max_mode_name_chars: 32,
+            reserved_light_solves: 1,
+            light_work_max: 3_000,
         }
     }
 }
@@ -105,6 +112,13 @@ fn check_seconds(field: &str, value: f64, allow_zero: bool) -> Result<()> {
 }
 
 impl ServiceSettings {
+    /// The slots only light steps may take: `reserved_light_solves`, of those beyond the
+    /// first.
+    pub fn light_only_solves(&self) -> usize {
+        self.reserved_light_solves
+            .min(self.max_concurrent_solves.saturating_sub(1))
+    }
+
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
         check_count("max_concurrent_solves", self.max_concurrent_solves, 1, 1024)?;
@@ -124,6 +138,8 @@ impl ServiceSettings {
         check_seconds("body_read_timeout_s", self.body_read_timeout_s, false)?;
         check_count("max_id_chars", self.max_id_chars, 1, 4096)?;
         check_count("max_mode_name_chars", self.max_mode_name_chars, 1, 4096)?;
+        check_count("reserved_light_solves", self.reserved_light_solves, 0, 1024)?;
+        check_count("light_work_max", self.light_work_max, 1, usize::MAX)?;
         Ok(())
     }
 }

@@ -137,6 +137,16 @@ pub struct Fleet {
     pub controller: ControllerSpec,
 }
 
+impl Fleet {
+    /// A measure of one step's work: robots x horizon x (obstacles + robots), what the
+    /// candidate checks of every formulation grow with.
+    pub fn work(&self) -> usize {
+        let n = self.ids.len();
+        let horizon = horizon_of(&self.controller).unwrap_or(1);
+        n * horizon * (self.scene.obstacles.len() + n)
+    }
+}
+
 fn invalid(field: impl Into<String>, problem: impl Into<String>) -> ApiError {
     ApiError::Invalid {
         field: field.into(),
