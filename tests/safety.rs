@@ -256,12 +256,21 @@ fn references_advance_from_the_second_sample_and_waits_are_counted() {
         None,
     )
     .expect("run");
+    // one row a sample, stamped with its time
+    let dt = scenario.sample_time_s;
+    assert_eq!(run.rows.len(), run.metrics.samples);
+    for (j, row) in run.rows.iter().enumerate() {
+        assert!(
+            (row.t_s - j as f64 * dt).abs() < 1e-12,
+            "row {j} at {} s",
+            row.t_s
+        );
+    }
     // sample 0 tracks the initial point; the update (epsilon) applies from k = 1 on
     assert_eq!(run.rows[0].ref_index, k);
     assert_eq!(run.rows[1].ref_index, (k + 1) % path.len());
     assert_eq!(run.metrics.references_reached, 1);
     // it reached its point at sample 1 and nothing after: the wait is the rest of the run
-    let dt = scenario.sample_time_s;
     let want = (run.metrics.samples - 2) as f64 * dt;
     assert!(
         (run.metrics.longest_wait_s - want).abs() < 1e-9,

@@ -216,7 +216,10 @@ pub fn fleet_euler_step(
 }
 
 /// The exact solution of the continuous kinematics (2)-(3) over `dt_s` with constant speeds:
-/// a circular arc (a straight segment when omega is 0).
+/// a circular arc (a straight segment when omega is 0). Below a turn of 1e-9 rad the arc is
+/// taken as its chord, in the mid heading (the arc formula would lose its precision there);
+/// whether exactly 1e-9 rad counts as straight changes nothing measurable (an equivalent
+/// mutant of `<` to `<=`).
 pub fn exact_step(pose: &Pose, speeds: &Unicycle, dt_s: f64) -> Pose {
     let w = speeds.omega_radps;
     let th = pose.theta_rad;
@@ -247,6 +250,24 @@ pub fn wrap_angle(theta_rad: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn near_straight_steps_are_the_chord_in_the_mid_heading() {
+        // turns below 1e-9 rad: the chord of length v dt (its sinc factor is 1 - 1e-19)
+        for (w, dt) in [(9e-10, 1.0), (-9e-10, 1.0), (9e-8, 0.01), (0.0, 0.5)] {
+            let start = Pose::new(0.1, 0.2, 0.3);
+            let u = Unicycle {
+                v_mps: 0.2,
+                omega_radps: w,
+            };
+            let got = exact_step(&start, &u, dt);
+            let mid = 0.3 + 0.5 * w * dt;
+            let (x, y) = (0.1 + 0.2 * dt * mid.cos(), 0.2 + 0.2 * dt * mid.sin());
+            assert!((got.x_m - x).abs() < 1e-14, "w {w}: x {} vs {x}", got.x_m);
+            assert!((got.y_m - y).abs() < 1e-14, "w {w}: y {} vs {y}", got.y_m);
+            assert!((got.theta_rad - (0.3 + w * dt)).abs() < 1e-15);
+        }
+    }
 
     #[test]
     fn conversions_round_trip() {

@@ -179,3 +179,75 @@ pub fn rollout_clearance(scene: &Scene, start: &[Pose], rollouts: &[Vec<Pose>]) 
     }
     worst
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn touching_an_obstacle_or_a_robot_is_not_safe_touching_a_wall_is() {
+        let clear = Clearance {
+            obstacle_m: 0.01,
+            robot_m: 0.01,
+            arena_m: 0.01,
+        };
+        assert!(clear.is_safe());
+        assert!(!Clearance {
+            obstacle_m: 0.0,
+            ..clear
+        }
+        .is_safe());
+        assert!(!Clearance {
+            robot_m: 0.0,
+            ..clear
+        }
+        .is_safe());
+        assert!(Clearance {
+            arena_m: 0.0,
+            ..clear
+        }
+        .is_safe());
+        assert!(!Clearance {
+            arena_m: -1e-12,
+            ..clear
+        }
+        .is_safe());
+    }
+
+    #[test]
+    fn keeps_holds_the_tolerance_or_what_is_already_closer() {
+        let now = Clearance {
+            obstacle_m: 0.0005,
+            robot_m: 0.5,
+            arena_m: 0.5,
+        };
+        let tol = 0.001;
+        // closer than the tolerance already: getting no closer is enough
+        assert!(Clearance {
+            obstacle_m: 0.0005,
+            ..now
+        }
+        .keeps(&now, tol));
+        assert!(!Clearance {
+            obstacle_m: 0.0004,
+            ..now
+        }
+        .keeps(&now, tol));
+        // farther: the tolerance holds
+        assert!(Clearance {
+            robot_m: 0.001,
+            ..now
+        }
+        .keeps(&now, tol));
+        assert!(!Clearance {
+            robot_m: 0.0009,
+            ..now
+        }
+        .keeps(&now, tol));
+        assert!(!Clearance {
+            arena_m: 0.0009,
+            ..now
+        }
+        .keeps(&now, tol));
+    }
+}

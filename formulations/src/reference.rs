@@ -244,8 +244,8 @@ impl ReferenceTracker {
 pub struct FleetTracker {
     /// One tracker per robot.
     pub robots: Vec<ReferenceTracker>,
-    /// Samples seen so far.
-    pub samples: u64,
+    /// True once the first sample has been seen.
+    pub started: bool,
 }
 
 impl FleetTracker {
@@ -256,7 +256,7 @@ impl FleetTracker {
                 .iter()
                 .map(|p| ReferenceTracker::new(path, p))
                 .collect(),
-            samples: 0,
+            started: false,
         }
     }
 
@@ -265,7 +265,7 @@ impl FleetTracker {
     pub fn at(indices: &[usize]) -> Self {
         Self {
             robots: indices.iter().map(|&k| ReferenceTracker::at(k)).collect(),
-            samples: 1,
+            started: true,
         }
     }
 
@@ -277,9 +277,7 @@ impl FleetTracker {
         positions: &[Point],
         settings: &ReferenceSettings,
     ) -> Vec<Advance> {
-        let first = self.samples == 0;
-        self.samples += 1;
-        if first {
+        if !std::mem::replace(&mut self.started, true) {
             return vec![Advance::Held; self.robots.len()];
         }
         self.robots
@@ -306,6 +304,79 @@ mod tests {
 
     fn square() -> Vec<Point> {
         (0..8).map(|k| Point::new(k as f64 * 0.1, 0.0)).collect()
+    }
+
+    #[test]
+    fn a_fleet_tracker_updates_from_the_second_sample_on() {
+        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let settings = ReferenceSettings::default();
+        let on_first = [Point::new(0.0, 0.0)];
+        let mut fleet = FleetTracker::new(&path, &on_first);
+        assert_eq!(fleet.indices(), vec![0]);
+        assert_eq!(
+            fleet.update(&path, &on_first, &settings),
+            vec![Advance::Held]
+        );
+        assert_eq!(
+            fleet.update(&path, &on_first, &settings),
+            vec![Advance::Reached]
+        );
+        assert_eq!(fleet.references(&path), vec![Point::new(0.1, 0.0)]);
+        // handed back by a stateless client: past its first sample already
+        let mut resumed = FleetTracker::at(&[1]);
+        let at_second = [Point::new(0.1, 0.0)];
+        assert_eq!(
+            resumed.update(&path, &at_second, &settings),
+            vec![Advance::Reached]
+        );
+    }
+
+    #[test]
+    fn a_robot_exactly_epsilon_away_has_not_reached_its_point() {
+        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let settings = ReferenceSettings {
+            epsilon_m: 0.05,
+            stall_samples: 0,
+            ..Default::default()
+        };
+        let mut t = ReferenceTracker::at(0);
+        assert_eq!(
+            t.update(&path, &Point::new(0.0, 0.05), &settings),
+            Advance::Held
+        );
+        assert_eq!(
+            t.update(&path, &Point::new(0.0, 0.0499), &settings),
+            Advance::Reached
+        );
+        assert_eq!(t.index, 1);
+    }
+
+    #[test]
+    fn progress_of_exactly_the_stall_threshold_is_not_progress() {
+        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let settings = ReferenceSettings {
+            epsilon_m: 0.01,
+            stall_samples: 1,
+            stall_progress_m: 0.5,
+            ..Default::default()
+        };
+        // from 2.0 m to 1.5 m: an improvement of exactly 0.5 m, so it stalls
+        let mut t = ReferenceTracker::at(0);
+        assert_eq!(
+            t.update(&path, &Point::new(0.0, 2.0), &settings),
+            Advance::Held
+        );
+        assert_eq!(
+            t.update(&path, &Point::new(0.0, 1.5), &settings),
+            Advance::Skipped
+        );
+        // a little more is progress
+        let mut t = ReferenceTracker::at(0);
+        t.update(&path, &Point::new(0.0, 2.0), &settings);
+        assert_eq!(
+            t.update(&path, &Point::new(0.0, 1.4), &settings),
+            Advance::Held
+        );
     }
 
     #[test]
