@@ -256,9 +256,11 @@ fn references_advance_from_the_second_sample_and_waits_are_counted() {
         None,
     )
     .expect("run");
-    // one row a sample, stamped with its time
+    // one row a sample, stamped with its time; the run's duration is its samples'
     let dt = scenario.sample_time_s;
     assert_eq!(run.rows.len(), run.metrics.samples);
+    assert_eq!(run.metrics.samples, 30);
+    assert!((run.metrics.duration_s - 30.0 * dt).abs() < 1e-12);
     for (j, row) in run.rows.iter().enumerate() {
         assert!(
             (row.t_s - j as f64 * dt).abs() < 1e-12,
