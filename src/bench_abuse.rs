@@ -202,8 +202,13 @@ fn big_sessions(server: &ServerProcess, count: usize) -> Result<(f64, f64)> {
     for id in &ids {
         http.request("DELETE", &format!("/v1/fleets/{id}"), None)?;
     }
+    // the allocator returns freed memory after a decay time (jemalloc: about 10 s)
+    std::thread::sleep(Duration::from_secs(RELEASE_WAIT_S));
     Ok((alive, server.memory_mb("VmRSS:")))
 }
+
+/// How long after deleting sessions their memory is read again (s).
+const RELEASE_WAIT_S: u64 = 15;
 
 /// Runs the abuse benchmark and prints its figures.
 pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
@@ -281,7 +286,7 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
     let count = 2_000;
     let (alive, after) = big_sessions(&server, count)?;
     crate::console::say(&format!(
-        "{count} sessions with a {}-point path each: server RSS {alive:.0} MB with all alive, {after:.0} MB once deleted",
+        "{count} sessions with a {}-point path each: server RSS {alive:.0} MB with all alive, {after:.0} MB {RELEASE_WAIT_S} s after they were deleted",
         smpc_api::types::MAX_PATH_POINTS
     ))?;
     Ok(())
