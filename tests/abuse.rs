@@ -552,6 +552,13 @@ fn answered_within(http: &mut Http, id: &str, limit: Duration) -> bool {
     false
 }
 
+/// The largest accepted problem with a 4 s budget: its build takes seconds unless stopped.
+fn slow_largest_problem() -> Value {
+    let mut big = smpc::bench_abuse::largest_problem();
+    big["fleet"]["controller"]["time_limit_s"] = json!(4.0);
+    big
+}
+
 #[test]
 fn a_deleted_session_or_a_departed_client_stops_its_solve() {
     // one slot, no queueing, a deadline long enough for the largest problem's build (seconds
@@ -566,8 +573,7 @@ fn a_deleted_session_or_a_departed_client_stops_its_solve() {
         "--solve-on",
         "blocking-pool",
     ]);
-    let mut big = smpc::bench_abuse::largest_problem();
-    big["fleet"]["controller"]["time_limit_s"] = json!(4.0);
+    let big = slow_largest_problem();
     let mut http = server.http();
     let (status, small) = create(&mut http, &default_spec());
     assert_eq!(status, 201, "{small}");
@@ -617,8 +623,7 @@ fn heavy_steps_cannot_hold_every_solver_slot() {
         "--solve-on",
         "blocking-pool",
     ]);
-    let mut big = smpc::bench_abuse::largest_problem();
-    big["fleet"]["controller"]["time_limit_s"] = json!(4.0);
+    let big = slow_largest_problem();
     let mut hold = TcpStream::connect(&server.addr).expect("connect");
     hold.write_all(post("/v1/solve", "application/json", &big.to_string()).as_bytes())
         .expect("send");

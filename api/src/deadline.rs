@@ -61,9 +61,10 @@ pub(crate) async fn solve_with_deadline<T: Send + 'static>(
 ) -> Result<(T, bool)> {
     let settings = state.settings();
     let deadline_s = settings.request_deadline_s;
+    let elapsed_s = || arrived.elapsed().as_secs_f64();
     let late = |elapsed_s: f64| elapsed_s > deadline_s;
-    if late(arrived.elapsed().as_secs_f64()) {
-        return Ok((on_timeout(arrived.elapsed().as_secs_f64()), true));
+    if late(elapsed_s()) {
+        return Ok((on_timeout(elapsed_s()), true));
     }
     // wait a little for a slot (fleets polling on the same clock arrive together), then
     // refuse: a solve that starts later than this would miss the sample anyway
@@ -89,10 +90,10 @@ pub(crate) async fn solve_with_deadline<T: Send + 'static>(
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(work))
         });
         drop(permit);
-        let elapsed_s = arrived.elapsed().as_secs_f64();
+        let done_s = elapsed_s();
         return match out {
             Err(_) => Err(ApiError::Internal("the solve panicked".into())),
-            Ok(Ok(_)) if late(elapsed_s) => Ok((on_timeout(elapsed_s), true)),
+            Ok(Ok(_)) if late(done_s) => Ok((on_timeout(done_s), true)),
             Ok(out) => out.map(|v| (v, false)),
         };
     }
@@ -102,12 +103,12 @@ pub(crate) async fn solve_with_deadline<T: Send + 'static>(
         out
     });
     let left = Duration::from_secs_f64(deadline_s).saturating_sub(arrived.elapsed());
-    match tokio::time::timeout(left, task).await {
-        Ok(Ok(Ok(_))) if late(arrived.elapsed().as_secs_f64()) => {
-            Ok((on_timeout(arrived.elapsed().as_secs_f64()), true))
-        }
+    let out = tokio::time::timeout(left, task).await;
+    let done_s = elapsed_s();
+    match out {
+        Ok(Ok(Ok(_))) if late(done_s) => Ok((on_timeout(done_s), true)),
         Ok(Ok(out)) => out.map(|v| (v, false)),
         Ok(Err(join)) => Err(ApiError::Internal(format!("the solve failed: {join}"))),
-        Err(_) => Ok((on_timeout(arrived.elapsed().as_secs_f64()), true)),
+        Err(_) => Ok((on_timeout(done_s), true)),
     }
 }

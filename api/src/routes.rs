@@ -253,7 +253,6 @@ fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
         }
         // indices handed back: this is not the first sample, so the epsilon update applies
         session.trackers = FleetTracker::at(idx);
-        session.steps = 1;
     }
     if let Some(last) = &req.last_trajectory {
         let modes = session.fleet.scene.modes.len();

@@ -180,6 +180,13 @@ struct Entry {
     last_used: Instant,
 }
 
+impl Entry {
+    /// True when the session has been unused for longer than `idle`: it is gone.
+    fn expired(&self, idle: Duration) -> bool {
+        self.last_used.elapsed() > idle
+    }
+}
+
 /// Who created a session: the index of the API key it came with (`None` when the server
 /// runs without keys). A session answers only to its owner.
 pub type Owner = Option<usize>;
@@ -273,7 +280,7 @@ impl SessionStore {
         let id = new_id()?;
         let mut map = self.sessions.lock().map_err(|_| poisoned())?;
         if map.len() >= self.limits.total {
-            map.retain(|_, e| e.last_used.elapsed() <= self.limits.idle);
+            map.retain(|_, e| !e.expired(self.limits.idle));
         }
         if map.len() >= self.limits.total {
             return Err(ApiError::TooManySessions(self.limits.total));
@@ -303,10 +310,7 @@ impl SessionStore {
     /// that another owner's session cannot be told from none).
     pub fn get(&self, id: &str, owner: Owner) -> Result<Handle> {
         let mut map = self.sessions.lock().map_err(|_| poisoned())?;
-        if map
-            .get(id)
-            .is_some_and(|e| e.last_used.elapsed() > self.limits.idle)
-        {
+        if map.get(id).is_some_and(|e| e.expired(self.limits.idle)) {
             map.remove(id);
         }
         let e = map
@@ -329,13 +333,13 @@ impl SessionStore {
     /// Removes `id` if `owner` created it; false when there was none.
     pub fn remove(&self, id: &str, owner: Owner) -> Result<bool> {
         let mut map = self.sessions.lock().map_err(|_| poisoned())?;
-        if map.get(id).is_some_and(|e| e.owner == owner) {
-            if let Some(e) = map.remove(id) {
-                e.handle.cancel_inflight();
-            }
-            return Ok(true);
+        if map.get(id).is_none_or(|e| e.owner != owner) {
+            return Ok(false);
         }
-        Ok(false)
+        if let Some(e) = map.remove(id) {
+            e.handle.cancel_inflight();
+        }
+        Ok(true)
     }
 
     /// Drops every session idle for longer than the limit; returns how many.
@@ -344,7 +348,7 @@ impl SessionStore {
             .lock()
             .map(|mut m| {
                 let before = m.len();
-                m.retain(|_, e| e.last_used.elapsed() <= self.limits.idle);
+                m.retain(|_, e| !e.expired(self.limits.idle));
                 before - m.len()
             })
             .unwrap_or(0)

@@ -325,8 +325,9 @@ impl MilpController {
                 .collect();
             let left_s = deadline_s - t0.elapsed().as_secs_f64();
             let share_end_s = t0.elapsed().as_secs_f64() + left_s / (groups.len() - g) as f64;
+            let share = budget.sooner(t0 + Duration::from_secs_f64(share_end_s.max(0.0)));
             let (seqs, group_status, group_objective) =
-                self.solve_group(&sub, nominal, prev, (t0, share_end_s), &budget, &mut report)?;
+                self.solve_group(&sub, nominal, prev, &share, &mut report)?;
             for (k, &i) in members.iter().enumerate() {
                 sequences[i] = seqs[k].clone();
             }
@@ -373,29 +374,30 @@ pub fn proximity_groups(positions: &[Point], radius_m: f64) -> Vec<Vec<usize>> {
 }
 
 impl MilpController {
-    /// Solves one group of robots: solve, exact check, re-linearise while it fails and time
-    /// is left, then fall back to the previous plan or to all-stop. Returns the sequences,
+    /// Solves one group of robots by `share`, its part of the call's budget: solve, exact
+    /// check, re-linearise while it fails and time is left, then fall back to the previous plan or to all-stop. Returns the sequences,
     /// the status and the objective of the accepted MILP solution.
     fn solve_group(
         &self,
         problem: &Problem<'_>,
         mut nominal: Vec<Vec<usize>>,
         previous: Option<Vec<Vec<usize>>>,
-        (t0, share_end_s): (Instant, f64),
-        budget: &Deadline,
+        share: &Deadline,
         report: &mut SolveReport,
     ) -> Result<(Vec<Vec<usize>>, SolveStatus, Option<f64>)> {
         let horizon = self.settings.horizon;
         let now = standing_clearance(problem);
         for iteration in 0..=self.settings.relinearisations {
-            let left_s = share_end_s - t0.elapsed().as_secs_f64();
+            let left_s = share
+                .at
+                .saturating_duration_since(Instant::now())
+                .as_secs_f64();
             if left_s < MIN_SOLVE_S {
                 report.solver_status = Some("call_budget_spent".into());
                 break;
             }
             let tb = Instant::now();
-            let share = budget.sooner(t0 + Duration::from_secs_f64(share_end_s.max(0.0)));
-            let Some(model) = build_until(problem, &nominal, &self.settings, Some(&share))? else {
+            let Some(model) = build_until(problem, &nominal, &self.settings, Some(share))? else {
                 report.build_time_s += tb.elapsed().as_secs_f64();
                 report.solver_status = Some("build_budget_spent".into());
                 break;
