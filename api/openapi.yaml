@@ -235,15 +235,32 @@ components:
         time_limit_s: {type: number, description: "At most the server's request deadline (default 0.03 s)."}
         solver_log: {type: boolean, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
         n_pol: {type: integer, minimum: 3}
-        dynamics: {type: string, enum: [enumerated, linearised], default: enumerated}
-        candidates_per_robot: {type: integer, minimum: 1, default: 16}
-        pair_rows: {type: string, enum: [conflicts, facets], default: conflicts}
-        bound_shortcut: {type: boolean, default: true}
-        exact_circles: {type: boolean, default: true}
-        one_switch_sequences: {type: boolean, default: true}
-        terminal_distance_scale: {type: [number, "null"], minimum: 0, description: "null: 0.5 with enumerated dynamics, 0 with linearised"}
+        margin_m: {type: [number, "null"], minimum: 0, description: "null: T v_max"}
+        move_blocks: {type: array, items: {type: integer, minimum: 1}, description: "Block lengths adding up to the horizon; empty: [1, 1, N - 2]"}
+        formulation: {$ref: "#/components/schemas/Formulation"}
+        terminal_distance_scale: {type: [number, "null"], minimum: 0, description: "null: 0.5 with the enumerated formulation, 0 with the linearised one"}
         terminal_heading_scale: {type: number, minimum: 0, default: 1}
       additionalProperties: true
+    Formulation:
+      description: The MILP formulation and the settings only it reads (milp and fixed-facet).
+      oneOf:
+        - type: object
+          required: [kind]
+          additionalProperties: false
+          properties:
+            kind: {const: enumerated}
+            candidates_per_robot: {type: integer, minimum: 1, default: 16}
+            pair_rows: {type: string, enum: [conflicts, facets], default: conflicts}
+            bound_shortcut: {type: boolean, default: true}
+            exact_circles: {type: boolean, default: true}
+            one_switch_sequences: {type: boolean, default: true}
+        - type: object
+          required: [kind]
+          additionalProperties: false
+          properties:
+            kind: {const: linearised}
+            n_cost: {type: integer, minimum: 3, default: 16}
+            relinearisations: {type: integer, minimum: 0, maximum: 10, default: 3}
     FleetSpec:
       type: object
       required: [path, robots]

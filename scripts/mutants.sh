@@ -29,10 +29,12 @@ functions=(
   Plant::advance exact_step WheelSpeeds::saturated WheelSpeeds::to_unicycle
   Recorder::cost Recorder::motion Recorder::finish percentile simulate
   ReferenceTracker::update FleetTracker::update Fleet::poses
+  Keep::holds keeps_obstacles_and_walls rollout
 )
 files=(
-  formulations/src/check.rs formulations/src/mpc.rs formulations/src/problem.rs
-  formulations/src/geometry.rs
+  formulations/src/check.rs formulations/src/milp/fallback.rs formulations/src/problem.rs
+  formulations/src/geometry.rs formulations/src/milp/enumerated/keep.rs
+  formulations/src/milp/enumerated/candidates.rs formulations/src/milp/sequences.rs
   formulations/src/model.rs formulations/src/reference.rs src/plant.rs src/metrics.rs
   src/sim.rs api/src/types.rs
 )

@@ -172,13 +172,13 @@ fn churn(url: &str, count: usize) -> Result<(f64, f64)> {
         let (status, created) = http.request("POST", "/v1/fleets", Some(&spec))?;
         if status == 201 {
             let id = created["id"].as_str().unwrap_or_default();
-            http.request("DELETE", &format!("/v1/fleets/{id}"), None)?;
+            http.call("DELETE", &format!("/v1/fleets/{id}"))?;
         }
     }
     let mut ms = Vec::with_capacity(100);
     for _ in 0..100 {
         let t = Instant::now();
-        http.request("GET", "/healthz", None)?;
+        http.call("GET", "/healthz")?;
         ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
     Ok((percentile(&ms, 50.0), percentile(&ms, 99.0)))
@@ -200,7 +200,7 @@ fn big_sessions(server: &ServerProcess, count: usize) -> Result<(f64, f64)> {
     }
     let alive = server.memory_mb("VmRSS:");
     for id in &ids {
-        http.request("DELETE", &format!("/v1/fleets/{id}"), None)?;
+        http.call("DELETE", &format!("/v1/fleets/{id}"))?;
     }
     // the allocator returns freed memory after a decay time (jemalloc: about 10 s)
     std::thread::sleep(Duration::from_secs(RELEASE_WAIT_S));

@@ -11,7 +11,7 @@ use crate::paths::PathKind;
 use crate::plant::{Plant, PlantSettings};
 use crate::scenario::{GeneratorSettings, Scenario};
 use clap::Args;
-use serde_json::{json, Value};
+use smpc_api::types::{FleetSpec, StepRequest};
 use smpc_formulations::milp::MilpSettings;
 use smpc_formulations::model::WheelSpeeds;
 use std::time::{Duration, Instant};
@@ -72,7 +72,7 @@ impl FleetStats {
 pub(crate) fn drive(
     url: &str,
     scenario: &Scenario,
-    spec: &Value,
+    spec: &FleetSpec,
     duration_s: f64,
 ) -> Result<FleetStats> {
     let mut http = Http::connect(url)?;
@@ -104,7 +104,10 @@ pub(crate) fn drive(
         let (status, reply) = http.request(
             "POST",
             &format!("/v1/fleets/{id}/step"),
-            Some(&json!({"sample": k, "robots": robots})),
+            Some(&StepRequest {
+                sample: k as u64,
+                robots,
+            }),
         )?;
         let rt = ts.elapsed().as_secs_f64();
         let commands: Vec<WheelSpeeds> = if status == 200 {
@@ -141,7 +144,7 @@ pub(crate) fn drive(
         };
         plant.advance(commands, dt);
     }
-    http.request("DELETE", &format!("/v1/fleets/{id}"), None)?;
+    http.call("DELETE", &format!("/v1/fleets/{id}"))?;
     Ok(stats)
 }
 
@@ -188,7 +191,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
                 std::thread::sleep(p);
             }
             let t = Instant::now();
-            http.request("GET", "/healthz", None)?;
+            http.call("GET", "/healthz")?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
         Ok((percentile(&times, 50.0), percentile(&times, 99.0)))

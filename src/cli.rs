@@ -9,7 +9,7 @@ use crate::plant::Profile;
 use crate::scenario::{GeneratorSettings, Scenario};
 use crate::sim::{simulate, SimOptions};
 use clap::{Args, Parser, Subcommand};
-use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::milp::{EnumeratedSettings, Formulation, MilpSettings};
 use smpc_formulations::modes::{ModeLibrary, ModePreset};
 use std::path::PathBuf;
 
@@ -98,13 +98,26 @@ pub struct MilpArgs {
     /// Scale of the heading part of the terminal cost-to-go.
     #[arg(long)]
     pub terminal_heading_scale: Option<f64>,
-    /// How the MILP predicts positions: `enumerated` (exact rollouts of the blocked mode
-    /// sequences, the default) or `linearised` (around the last trajectory).
+    /// Safety margin added to every collision radius (m); default T v_max.
     #[arg(long)]
-    pub dynamics: Option<smpc_formulations::milp::Dynamics>,
-    /// Enumerated dynamics: sequences kept per robot in a proximal pair.
+    pub margin_m: Option<f64>,
+    /// Move blocks: lengths adding up to the horizon, e.g. `1,1,1,1,1` (one mode per step);
+    /// default `1,1,N-2`.
+    #[arg(long, value_delimiter = ',')]
+    pub move_blocks: Option<Vec<usize>>,
+    /// The MILP formulation: `enumerated` (exact rollouts of the blocked mode sequences, the
+    /// default) or `linearised` (around the last trajectory).
+    #[arg(long)]
+    pub formulation: Option<Formulation>,
+    /// Enumerated formulation: sequences kept per robot in a proximal pair.
     #[arg(long)]
     pub candidates_per_robot: Option<usize>,
+    /// Enumerated formulation: test the true circles (`true`, default) or the n_pol-gons.
+    #[arg(long)]
+    pub exact_circles: Option<bool>,
+    /// Enumerated formulation: add the sequences that switch mode once (default `true`).
+    #[arg(long)]
+    pub one_switch_sequences: Option<bool>,
     /// Show HiGHS's own log for every solve (a diagnostic).
     #[arg(long)]
     pub solver_log: bool,
@@ -123,13 +136,41 @@ impl MilpArgs {
             terminal_heading_scale: self
                 .terminal_heading_scale
                 .unwrap_or(d.terminal_heading_scale),
-            dynamics: self.dynamics.unwrap_or(d.dynamics),
-            candidates_per_robot: self.candidates_per_robot.unwrap_or(d.candidates_per_robot),
+            margin_m: self.margin_m.or(d.margin_m),
+            move_blocks: self.move_blocks.clone().unwrap_or_default(),
+            formulation: self.formulation()?,
             solver_log: self.solver_log,
             ..d
         };
         s.validate()?;
         Ok(s)
+    }
+
+    /// The formulation these options give; its own flags refused for the other one.
+    fn formulation(&self) -> Result<Formulation> {
+        match self.formulation.clone().unwrap_or_default() {
+            Formulation::Enumerated(d) => Ok(Formulation::Enumerated(EnumeratedSettings {
+                candidates_per_robot: self.candidates_per_robot.unwrap_or(d.candidates_per_robot),
+                exact_circles: self.exact_circles.unwrap_or(d.exact_circles),
+                one_switch_sequences: self.one_switch_sequences.unwrap_or(d.one_switch_sequences),
+                ..d
+            })),
+            linearised => {
+                let given = [
+                    ("candidates_per_robot", self.candidates_per_robot.is_some()),
+                    ("exact_circles", self.exact_circles.is_some()),
+                    ("one_switch_sequences", self.one_switch_sequences.is_some()),
+                ];
+                match given.iter().find(|(_, on)| *on) {
+                    Some((flag, _)) => Err(smpc_formulations::Error::invalid(
+                        *flag,
+                        "applies to the enumerated formulation only",
+                    )
+                    .into()),
+                    None => Ok(linearised),
+                }
+            }
+        }
     }
 }
 

@@ -5,11 +5,13 @@
 
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
+use smpc_api::types::{FleetSpec, ModesSpec, RobotPose, StepRequest, StepResponse};
 use smpc_formulations::controller::Controller;
 use smpc_formulations::model::Pose;
 use smpc_formulations::problem::Problem;
-use smpc_formulations::report::{Plan, SolveReport};
+use smpc_formulations::report::Plan;
 use smpc_formulations::spec::ControllerSpec;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -54,14 +56,23 @@ impl Http {
         self
     }
 
+    /// Sends a request without a body: [`Http::request`].
+    pub fn call(&mut self, method: &str, path: &str) -> Result<(u16, Value)> {
+        self.request::<()>(method, path, None)
+    }
+
     /// Sends a request and returns the status and the JSON body (`Null` when empty).
-    pub fn request(
+    pub fn request<B: Serialize>(
         &mut self,
         method: &str,
         path: &str,
-        body: Option<&Value>,
+        body: Option<&B>,
     ) -> Result<(u16, Value)> {
-        let payload = body.map(|b| b.to_string()).unwrap_or_default();
+        let payload = match body {
+            Some(b) => serde_json::to_string(b)
+                .map_err(|e| Error::invalid("body", format!("not serialisable: {e}")))?,
+            None => String::new(),
+        };
         // one write: head and body in one segment, so that the server wakes once
         let mut message = format!(
             "{method} {path} HTTP/1.1\r\nHost: {}\r\n{}Content-Type: application/json\r\nContent-Length: {}\r\nConnection: keep-alive\r\n\r\n",
@@ -115,11 +126,16 @@ impl Http {
 }
 
 /// Robot poses as the service takes them, robot `i` named `r{i}`.
-pub fn robot_poses(poses: &[Pose]) -> Vec<Value> {
+pub fn robot_poses(poses: &[Pose]) -> Vec<RobotPose> {
     poses
         .iter()
         .enumerate()
-        .map(|(i, p)| json!({"id": format!("r{i}"), "x_m": p.x_m, "y_m": p.y_m, "theta_rad": p.theta_rad}))
+        .map(|(i, p)| RobotPose {
+            id: format!("r{i}"),
+            x_m: p.x_m,
+            y_m: p.y_m,
+            theta_rad: p.theta_rad,
+        })
         .collect()
 }
 
@@ -146,19 +162,23 @@ pub fn spawn_local_server_with(settings: smpc_api::ServiceSettings) -> Result<St
 }
 
 /// The fleet spec of a scenario, as `POST /v1/fleets` takes it.
-pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> Value {
-    let robots = robot_poses(&scenario.starts);
-    json!({
-        "robot": scenario.robot,
-        "modes": scenario.modes,
-        "sample_time_s": scenario.sample_time_s,
-        "arena": scenario.arena,
-        "obstacles": scenario.obstacles,
-        "path": scenario.path_points,
-        "reference": scenario.reference,
-        "controller": controller,
-        "robots": robots,
-    })
+pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> FleetSpec {
+    FleetSpec {
+        robot: scenario.robot,
+        modes: ModesSpec::Library(scenario.modes.clone()),
+        sample_time_s: scenario.sample_time_s,
+        arena: scenario.arena,
+        obstacles: scenario.obstacles.clone(),
+        path: scenario.path_points.clone(),
+        reference: scenario.reference,
+        controller: controller.clone(),
+        robots: robot_poses(&scenario.starts),
+    }
+}
+
+/// The reply of the service as `T`, or what went wrong in the words of `context`.
+fn parse<T: serde::de::DeserializeOwned>(context: &str, body: Value) -> Result<T> {
+    serde_json::from_value(body).map_err(|e| Error::invalid("server", format!("{context}: {e}")))
 }
 
 /// A controller that asks the service.
@@ -189,6 +209,7 @@ impl RemoteController {
                 format!("creating the fleet: {status} {body}"),
             ));
         }
+        // only the id is needed (`FleetCreated` has it beside the effective settings)
         let id = body["id"]
             .as_str()
             .ok_or_else(|| Error::invalid("server", "no id in the reply"))?
@@ -204,7 +225,7 @@ impl RemoteController {
     /// Ends the session.
     pub fn close(mut self) -> Result<()> {
         let path = format!("/v1/fleets/{}", self.id);
-        self.http.request("DELETE", &path, None).map(|_| ())
+        self.http.call("DELETE", &path).map(|_| ())
     }
 }
 
@@ -214,45 +235,36 @@ impl Controller for RemoteController {
     }
 
     fn plan(&mut self, problem: &Problem<'_>) -> smpc_formulations::Result<Plan> {
-        let robots = robot_poses(problem.poses);
+        let body = StepRequest {
+            sample: self.sample,
+            robots: robot_poses(problem.poses),
+        };
         let path = format!("/v1/fleets/{}/step", self.id);
-        let body = json!({"sample": self.sample, "robots": robots});
         self.sample += 1;
-        let remote =
-            |problem: String| smpc_formulations::Error::Solver(format!("server: {problem}"));
+        let unavailable = |problem: String| smpc_formulations::Error::Unavailable(problem);
         let t0 = std::time::Instant::now();
         let (status, reply) = self
             .http
             .request("POST", &path, Some(&body))
-            .map_err(|e| remote(e.to_string()))?;
+            .map_err(|e| unavailable(e.to_string()))?;
         if status == 503 {
             // the service is busy: the safe command is stop, and the report says so
             return Ok(Plan::all_stop(problem.poses, t0.elapsed().as_secs_f64()));
         }
         if status != 200 {
-            return Err(remote(format!("{status} {reply}")));
+            return Err(unavailable(format!("the server answered {status} {reply}")));
         }
-        let commands = reply["robots"]
-            .as_array()
-            .ok_or_else(|| remote("no robots in the reply".into()))?;
-        let mut sequences = Vec::with_capacity(commands.len());
-        let mut predicted = Vec::with_capacity(commands.len());
-        for c in commands {
-            let mode = c["mode"]
-                .as_u64()
-                .ok_or_else(|| remote("a command lacks its mode".into()))?
-                as usize;
-            sequences.push(vec![mode]);
-            let poses: Vec<Pose> =
-                serde_json::from_value(c["predicted"].clone()).unwrap_or_default();
-            predicted.push(poses);
-        }
-        let report: SolveReport = serde_json::from_value(reply["report"].clone())
-            .map_err(|e| remote(format!("report: {e}")))?;
+        let reply: StepResponse =
+            parse("the step's reply", reply).map_err(|e| unavailable(e.to_string()))?;
+        let (sequences, predicted) = reply
+            .robots
+            .into_iter()
+            .map(|c| (vec![c.mode], c.predicted))
+            .unzip();
         Ok(Plan {
             sequences,
             predicted,
-            report,
+            report: reply.report,
         })
     }
 }

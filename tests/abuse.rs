@@ -79,10 +79,12 @@ fn scenario() -> Scenario {
 }
 
 fn spec_with(controller: Value) -> Value {
-    let mut spec = fleet_spec(
+    // an abuser's controller need not parse as ours: the spec is raw JSON here
+    let mut spec = serde_json::to_value(fleet_spec(
         &scenario(),
         &controller_spec(ControllerKind::Milp, &MilpSettings::default()),
-    );
+    ))
+    .expect("a spec is JSON");
     spec["controller"] = controller;
     spec
 }
@@ -176,7 +178,7 @@ fn no_request_can_ask_for_more_work_than_its_deadline() {
 fn an_abandoned_solve_frees_its_slot() {
     let server = Server::start(&["--max-concurrent-solves", "1", "--queue-wait-s", "0"]);
     // a client sends the slowest solve it may ask for and hangs up at once
-    let slow = json!({"fleet": spec_with(json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}))});
+    let slow = json!({"fleet": spec_with(json!({"kind": "milp", "formulation": {"kind": "linearised"}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}))});
     for _ in 0..3 {
         let mut s = TcpStream::connect(&server.addr).expect("connect");
         let _ = s.write_all(post("/v1/solve", "application/json", &slow.to_string()).as_bytes());
@@ -234,18 +236,16 @@ fn sessions_answer_only_to_the_key_that_created_them() {
     // bravo can neither read, step nor delete it: it does not exist for bravo
     let mut bravo = server.http().with_api_key("bravo-0123456789abcdef");
     let fleet = format!("/v1/fleets/{id}");
-    let (s_get, _) = bravo.request("GET", &fleet, None).expect("get");
+    let (s_get, _) = bravo.call("GET", &fleet).expect("get");
     let (s_step, _) = bravo
         .request("POST", &format!("{fleet}/step"), Some(&step_body(0)))
         .expect("step");
-    let (s_del, _) = bravo.request("DELETE", &fleet, None).expect("delete");
+    let (s_del, _) = bravo.call("DELETE", &fleet).expect("delete");
     assert_eq!((s_get, s_step, s_del), (404, 404, 404));
-    let (s_unknown, _) = bravo
-        .request("GET", "/v1/fleets/fdeadbeef", None)
-        .expect("get");
+    let (s_unknown, _) = bravo.call("GET", "/v1/fleets/fdeadbeef").expect("get");
     assert_eq!(s_unknown, 404, "another's session and none look the same");
     // alpha still can
-    let (status, _) = alpha.request("GET", &fleet, None).expect("get");
+    let (status, _) = alpha.call("GET", &fleet).expect("get");
     assert_eq!(status, 200);
     // every id is new: no two of 50 alike
     let mut ids = std::collections::BTreeSet::new();
@@ -253,7 +253,7 @@ fn sessions_answer_only_to_the_key_that_created_them() {
         let (_, created) = create(&mut alpha, &spec_with(json!({"kind": "greedy"})));
         let id = created["id"].as_str().expect("id").to_string();
         alpha
-            .request("DELETE", &format!("/v1/fleets/{id}"), None)
+            .call("DELETE", &format!("/v1/fleets/{id}"))
             .expect("delete");
         ids.insert(id);
     }
@@ -317,11 +317,11 @@ fn connection_limits_and_timeouts_hold() {
     assert!(t0.elapsed() < Duration::from_secs(6));
     // a kept-alive connection that idles is closed too
     let mut http = server.http();
-    let (status, _) = http.request("GET", "/healthz", None).expect("health");
+    let (status, _) = http.call("GET", "/healthz").expect("health");
     assert_eq!(status, 200);
     std::thread::sleep(Duration::from_millis(800));
     assert!(
-        http.request("GET", "/healthz", None).is_err(),
+        http.call("GET", "/healthz").is_err(),
         "idle keep-alive left open"
     );
 }
@@ -356,7 +356,7 @@ fn the_session_limit_answers_429_with_retry_after() {
         head.to_ascii_lowercase().contains("retry-after: 1"),
         "{head}"
     );
-    http.request("DELETE", &format!("/v1/fleets/{}", ids[0]), None)
+    http.call("DELETE", &format!("/v1/fleets/{}", ids[0]))
         .expect("delete");
     let (status, _) = create(&mut http, &spec);
     assert_eq!(status, 201, "a freed place is usable again");
@@ -443,7 +443,7 @@ fn concurrent_steps_to_one_fleet_answer_busy_not_late() {
     ]);
     let mut http = server.http();
     let slow = spec_with(
-        json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}),
+        json!({"kind": "milp", "formulation": {"kind": "linearised"}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}),
     );
     let (status, created) = create(&mut http, &slow);
     assert_eq!(status, 201, "{created}");
@@ -492,7 +492,7 @@ fn a_plan_held_up_past_its_deadline_is_answered_stop() {
     let server = Server::start(&["--request-deadline-s", "0.5"]);
     let mut http = server.http();
     let slow = spec_with(
-        json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.4}),
+        json!({"kind": "milp", "formulation": {"kind": "linearised"}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.4}),
     );
     let (status, created) = create(&mut http, &slow);
     assert_eq!(status, 201, "{created}");
@@ -588,7 +588,7 @@ fn a_deleted_session_or_a_departed_client_stops_its_solve() {
         .expect("send");
     std::thread::sleep(Duration::from_millis(150));
     let (status, _) = http
-        .request("DELETE", &format!("/v1/fleets/{id}"), None)
+        .call("DELETE", &format!("/v1/fleets/{id}"))
         .expect("delete");
     assert_eq!(status, 204);
     assert!(

@@ -43,7 +43,7 @@ fn the_fleet_client_runs_a_closed_loop_over_http() {
         remote.close().expect("delete");
     }
     let mut http = Http::connect(&url).expect("connect");
-    let (status, health) = http.request("GET", "/healthz", None).expect("health");
+    let (status, health) = http.call("GET", "/healthz").expect("health");
     assert_eq!(
         (status, health["sessions"].as_u64()),
         (200, Some(0)),
@@ -165,7 +165,7 @@ fn step_in_order(
     assert_eq!(status, 201, "{created}");
     let id = created["id"].as_str().expect("id").to_string();
     let poses = smpc::client::robot_poses(&scenario.starts);
-    let robots: Vec<serde_json::Value> = order.iter().map(|&i| poses[i].clone()).collect();
+    let robots: Vec<_> = order.iter().map(|&i| poses[i].clone()).collect();
     let step = serde_json::json!({"sample": 0, "robots": robots});
     let (status, reply) = http
         .request("POST", &format!("/v1/fleets/{id}/step"), Some(&step))

@@ -56,7 +56,9 @@ impl From<smpc_formulations::Error> for ApiError {
             smpc_formulations::Error::InvalidField { field, problem } => {
                 ApiError::Invalid { field, problem }
             }
-            smpc_formulations::Error::Solver(problem) => ApiError::Internal(problem),
+            smpc_formulations::Error::Solver(problem)
+            | smpc_formulations::Error::Unavailable(problem)
+            | smpc_formulations::Error::Internal(problem) => ApiError::Internal(problem),
         }
     }
 }

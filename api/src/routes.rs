@@ -256,12 +256,7 @@ fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
     }
     if let Some(last) = &req.last_trajectory {
         let modes = session.fleet.scene.modes.len();
-        if last.len() != n || last.iter().flatten().any(|&m| m >= modes) {
-            return Err(ApiError::Invalid {
-                field: "last_trajectory".into(),
-                problem: format!("needs {n} sequences of mode indices below {modes}"),
-            });
-        }
+        smpc_formulations::problem::check_sequences("last_trajectory", last, n, modes, None)?;
     }
     session
         .controller

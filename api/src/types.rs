@@ -294,7 +294,7 @@ impl FleetSpec {
             path,
             reference: self.reference,
             ids,
-            controller: self.controller.normalised(),
+            controller: self.controller.clone(),
         })
     }
 }

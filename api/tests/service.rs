@@ -281,7 +281,7 @@ async fn idle_sessions_expire() {
 fn slow_fleet(time_limit_s: f64) -> Value {
     fleet(
         5,
-        json!({"kind": "milp", "dynamics": "linearised", "horizon": 20, "time_limit_s": time_limit_s, "proximity_radius_m": 1.0}),
+        json!({"kind": "milp", "formulation": {"kind": "linearised"}, "horizon": 20, "time_limit_s": time_limit_s, "proximity_radius_m": 1.0}),
     )
 }
 

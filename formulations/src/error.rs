@@ -17,6 +17,13 @@ pub enum Error {
     /// The solver could not be set up (not a failed solve: see `SolveStatus`).
     #[error("solver set-up failed: {0}")]
     Solver(String),
+    /// A remote planner could not be reached or failed to answer (network, server): neither
+    /// the input's fault nor a solve's outcome.
+    #[error("planner unavailable: {0}")]
+    Unavailable(String),
+    /// A broken invariant of this crate: a bug of ours, not of the input.
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 impl Error {

@@ -2,6 +2,7 @@
 
 use crate::error::{check_coordinate, check_positive, Error, Result};
 use crate::model::Point;
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// A circular obstacle.
@@ -106,11 +107,11 @@ impl Arena {
 }
 
 /// The facet normals h_nu of (12): `n_pol` unit vectors at angles 2 pi (nu - 1) / n_pol.
-pub fn facet_normals(n_pol: usize) -> Vec<[f64; 2]> {
+pub fn facet_normals(n_pol: usize) -> Vec<Vector2<f64>> {
     (0..n_pol)
         .map(|nu| {
             let a = std::f64::consts::TAU * nu as f64 / n_pol as f64;
-            [a.cos(), a.sin()]
+            Vector2::new(a.cos(), a.sin())
         })
         .collect()
 }
@@ -121,26 +122,21 @@ pub fn circumradius(radius_m: f64, n_pol: usize) -> f64 {
     radius_m / (std::f64::consts::PI / n_pol.max(3) as f64).cos()
 }
 
-/// rho of (13a)/(14a) for every facet: h_nu . (p - c) - radius.
-pub fn facet_margins(normals: &[[f64; 2]], p: &Point, c: &Point, radius_m: f64) -> Vec<f64> {
+/// The largest h_nu . d over the facets: d lies outside the polygon of inradius R exactly
+/// when this is >= R ((13)-(14), the "outside at least one facet" condition).
+pub fn polygon_value(normals: &[Vector2<f64>], d: &Vector2<f64>) -> f64 {
     normals
         .iter()
-        .map(|h| h[0] * (p.x_m - c.x_m) + h[1] * (p.y_m - c.y_m) - radius_m)
-        .collect()
+        .map(|h| h.dot(d))
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// (13b)/(14b): the facet with the largest rho, and that rho.
-pub fn best_facet(normals: &[[f64; 2]], p: &Point, c: &Point, radius_m: f64) -> (usize, f64) {
-    facet_margins(normals, p, c, radius_m)
-        .into_iter()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |best, (k, r)| {
-            if r > best.1 {
-                (k, r)
-            } else {
-                best
-            }
-        })
+/// (13b)/(14b): the facet whose normal has the largest h . d (the last of equals), and that
+/// value.
+pub fn best_facet(normals: &[Vector2<f64>], d: &Vector2<f64>) -> (usize, f64) {
+    (0..normals.len())
+        .max_by(|&a, &b| normals[a].dot(d).total_cmp(&normals[b].dot(d)))
+        .map_or((0, f64::NEG_INFINITY), |k| (k, normals[k].dot(d)))
 }
 
 /// Smallest distance from `q` to the segment from `a` to `b`.
@@ -176,8 +172,8 @@ mod tests {
             let a = k as f64 * 0.01;
             for rr in [0.99, 1.0, 1.2] {
                 let p = Point::new(c.x_m + 0.2 * rr * a.cos(), c.y_m + 0.2 * rr * a.sin());
-                let (_, rho) = best_facet(&n, &p, &c, 0.2);
-                if rho > 0.0 {
+                let (_, h_dot_d) = best_facet(&n, &(p - c));
+                if h_dot_d - 0.2 > 0.0 {
                     assert!(p.distance(&c) > 0.2);
                 }
             }

@@ -2,8 +2,9 @@
 //!
 //! The embeddable core of smpc, a switching model predictive controller (SMPC) for
 //! collision-free path tracking by a team of differential-drive robots: the robot model and
-//! its motion modes, polygon geometry, reference tracking, the typed problem, the MILP
-//! formulation (and the paper's fixed-facet variant) solved by HiGHS, and the solve reports.
+//! its motion modes, polygon geometry, reference tracking, the typed problem, the two MILP
+//! formulations (and the paper's fixed-facet variant) solved by HiGHS, the baselines, and the
+//! solve reports. The layout is described in `docs/architecture.md`.
 //!
 //! No HTTP, no files, no plotting: those live in `smpc-api` and the `smpc` application.
 //!
@@ -29,7 +30,6 @@ pub mod check;
 pub mod controller;
 pub mod deadline;
 pub mod dvz;
-pub mod enumerated;
 pub mod error;
 pub mod geometry;
 pub mod greedy;
@@ -37,13 +37,12 @@ pub mod lp;
 pub mod milp;
 pub mod model;
 pub mod modes;
-pub mod mpc;
 pub mod problem;
 pub mod reference;
 pub mod report;
 pub mod solve;
 pub mod spec;
-pub mod way_around;
+pub(crate) mod way_around;
 
 pub use error::{Error, Result};
 
@@ -55,10 +54,12 @@ pub mod prelude {
     pub use crate::error::{Error, Result};
     pub use crate::geometry::{Arena, Circle};
     pub use crate::greedy::{GreedyController, GreedySettings};
-    pub use crate::milp::{Dynamics, FacetStrategy, MilpSettings, PairRows};
+    pub use crate::milp::{
+        EnumeratedSettings, FacetStrategy, Formulation, LinearisedSettings, MilpController,
+        MilpSettings, PairRows, Prepared,
+    };
     pub use crate::model::{Point, Pose, RobotParams, Unicycle, WheelSpeeds};
     pub use crate::modes::{Mode, ModeLibrary, ModePreset};
-    pub use crate::mpc::MilpController;
     pub use crate::problem::{Problem, Scene};
     pub use crate::reference::{ReferencePath, ReferenceSettings, ReferenceTracker};
     pub use crate::report::{Plan, SolveReport, SolveStatus};

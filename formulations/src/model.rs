@@ -1,6 +1,7 @@
 //! The differential-drive robot, its speed conversions and the discrete model (7).
 
 use crate::error::{check_coordinate, check_positive, Error, Result};
+use nalgebra::{Isometry2, Point2, UnitComplex, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// Physical parameters of one robot. Defaults are the Robotarium defaults.
@@ -67,6 +68,24 @@ impl Point {
         check_coordinate(&format!("{prefix}x_m"), self.x_m)?;
         check_coordinate(&format!("{prefix}y_m"), self.y_m)
     }
+    /// The point as a nalgebra point.
+    pub fn to_point2(&self) -> Point2<f64> {
+        Point2::new(self.x_m, self.y_m)
+    }
+}
+
+impl From<Point2<f64>> for Point {
+    fn from(p: Point2<f64>) -> Self {
+        Point::new(p.x, p.y)
+    }
+}
+
+/// `p - q`: the vector from `q` to `p`.
+impl std::ops::Sub for Point {
+    type Output = Vector2<f64>;
+    fn sub(self, q: Point) -> Vector2<f64> {
+        Vector2::new(self.x_m - q.x_m, self.y_m - q.y_m)
+    }
 }
 
 /// A robot pose: position and heading.
@@ -99,6 +118,14 @@ impl Pose {
         check_coordinate(&format!("{prefix}x_m"), self.x_m)?;
         check_coordinate(&format!("{prefix}y_m"), self.y_m)?;
         check_coordinate(&format!("{prefix}theta_rad"), self.theta_rad)
+    }
+    /// The heading as a rotation.
+    pub fn heading(&self) -> UnitComplex<f64> {
+        UnitComplex::new(self.theta_rad)
+    }
+    /// The pose as a rigid motion of the plane (the robot frame in the world frame).
+    pub fn isometry(&self) -> Isometry2<f64> {
+        Isometry2::new(Vector2::new(self.x_m, self.y_m), self.theta_rad)
     }
 }
 

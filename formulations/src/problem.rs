@@ -77,6 +77,50 @@ impl Problem<'_> {
         }
         Ok(())
     }
+
+    /// Checks a plan handed in (when there is one): a sequence of `horizon` modes of the
+    /// scene per robot; `field` names it in the error.
+    pub fn check_plan(
+        &self,
+        field: &str,
+        plan: Option<&[Vec<usize>]>,
+        horizon: usize,
+    ) -> Result<()> {
+        match plan {
+            Some(p) => check_sequences(
+                field,
+                p,
+                self.robots(),
+                self.scene.modes.len(),
+                Some(horizon),
+            ),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Checks that `sequences` holds one sequence per robot (`robots`), of `horizon` steps when
+/// that is given, each a mode index below `modes`; `field` names it in the error.
+pub fn check_sequences(
+    field: &str,
+    sequences: &[Vec<usize>],
+    robots: usize,
+    modes: usize,
+    horizon: Option<usize>,
+) -> Result<()> {
+    let long_enough = |s: &Vec<usize>| horizon.is_none_or(|h| s.len() == h);
+    if sequences.len() == robots
+        && sequences
+            .iter()
+            .all(|s| long_enough(s) && s.iter().all(|&k| k < modes))
+    {
+        return Ok(());
+    }
+    let steps = horizon.map_or(String::new(), |h| format!("{h} "));
+    Err(Error::invalid(
+        field,
+        format!("needs {robots} sequences of {steps}mode indices below {modes}"),
+    ))
 }
 
 /// Signed clearances of a fleet configuration on the true circles: negative means overlap.

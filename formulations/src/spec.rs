@@ -36,24 +36,6 @@ impl ControllerSpec {
         }
     }
 
-    /// The settings with the facet strategy the kind implies.
-    pub fn normalised(&self) -> ControllerSpec {
-        use crate::milp::FacetStrategy;
-        match self {
-            ControllerSpec::Milp(s) => ControllerSpec::Milp(crate::milp::MilpSettings {
-                facets: FacetStrategy::Disjunctive,
-                ..s.clone()
-            }),
-            ControllerSpec::FixedFacet(s) => {
-                ControllerSpec::FixedFacet(crate::milp::MilpSettings {
-                    facets: FacetStrategy::Fixed,
-                    ..s.clone()
-                })
-            }
-            other => other.clone(),
-        }
-    }
-
     /// Checks the settings.
     pub fn validate(&self) -> Result<()> {
         match self {
@@ -65,9 +47,13 @@ impl ControllerSpec {
 
     /// Builds the controller.
     pub fn build(&self) -> Result<Box<dyn Controller>> {
-        Ok(match self.normalised() {
-            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => {
-                Box::new(crate::mpc::MilpController::new(s)?)
+        use crate::milp::{FacetStrategy, MilpController};
+        Ok(match self.clone() {
+            ControllerSpec::Milp(s) => {
+                Box::new(MilpController::with_facets(s, FacetStrategy::Disjunctive)?)
+            }
+            ControllerSpec::FixedFacet(s) => {
+                Box::new(MilpController::with_facets(s, FacetStrategy::Fixed)?)
             }
             ControllerSpec::Dvz(s) => Box::new(crate::dvz::DvzController::new(s)?),
             ControllerSpec::Greedy(s) => Box::new(crate::greedy::GreedyController::new(s)?),

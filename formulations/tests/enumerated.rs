@@ -1,14 +1,11 @@
 //! The enumerated-sequence MILP (the default dynamics) through the crate's public API.
 
 mod common;
-use common::{closed_loop, scene};
+use common::{build_enumerated, closed_loop, enumerated, scene};
 
-use smpc_formulations::enumerated::{
-    add_one_switch_sequences, blocked_sequences, build_enumerated, idle_cost, SequenceModel,
-};
+use nalgebra::Vector2;
 use smpc_formulations::geometry::facet_normals;
-use smpc_formulations::milp::{FacetStrategy, MilpSettings, PairRows};
-use smpc_formulations::mpc::MilpController;
+use smpc_formulations::milp::enumerated::SequenceModel;
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::robot_clearance;
 use smpc_formulations::solve::{solve_highs, SolverOptions};
@@ -33,27 +30,6 @@ fn solve_exactly(model: &SequenceModel) -> (Vec<f64>, f64) {
 }
 
 #[test]
-fn sequences_keep_one_mode_per_block_and_start_with_all_stop() {
-    let blocks = [0, 1, 2, 2, 2];
-    let seqs = blocked_sequences(6, &blocks);
-    assert_eq!(seqs.len(), 216);
-    assert_eq!(seqs[0], vec![0; 5]);
-    let unique: std::collections::HashSet<_> = seqs.iter().collect();
-    assert_eq!(unique.len(), 216);
-    assert!(seqs.iter().all(|s| s[2] == s[3] && s[3] == s[4]));
-    // "act now, then stop" for every k: 30 + 30 sequences the blocks cannot say
-    let mut all = seqs.clone();
-    add_one_switch_sequences(&mut all, 6, &blocks);
-    assert_eq!(all.len(), 276);
-    assert!(all.contains(&vec![3, 3, 3, 0, 0]) && all.contains(&vec![3, 3, 3, 3, 0]));
-    let unique: std::collections::HashSet<_> = all.iter().collect();
-    assert_eq!(unique.len(), all.len());
-    // and between two sequences with the same end, acting first is cheaper
-    assert!(idle_cost(&[2, 0, 3, 3, 3]) < idle_cost(&[0, 2, 3, 3, 3]));
-    assert_eq!(idle_cost(&[3; 5]), 0.0);
-}
-
-#[test]
 fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
     let sc = scene(vec![Circle::new(0.0, 0.0, 0.12)]);
     // close to the obstacle, facing it: some sequences must go
@@ -64,12 +40,13 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
         poses: &poses,
         references: &refs,
     };
-    let settings = MilpSettings {
+    let settings = enumerated(EnumeratedSettings {
         candidates_per_robot: 4096,
         exact_circles: false,
         ..Default::default()
-    };
-    let model = build_enumerated(&problem, None, &settings).expect("model");
+    });
+    let model =
+        build_enumerated(&problem, None, &settings, FacetStrategy::Disjunctive).expect("model");
     assert!(model.removed > 0, "driving straight on hits the obstacle");
     // a lone robot keeps its cheapest candidate only: every other one is dominated
     assert_eq!(model.candidates[0].len(), 1);
@@ -83,7 +60,8 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
         poses: &poses,
         references: &refs,
     };
-    let model = build_enumerated(&problem, None, &settings).expect("model");
+    let model =
+        build_enumerated(&problem, None, &settings, FacetStrategy::Disjunctive).expect("model");
     let normals = facet_normals(settings.n_pol);
     let r = sc.robot.radius_m;
     let margin = model.margin_m;
@@ -108,12 +86,12 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
                 let o = sc.obstacles[0];
                 let now_best = normals
                     .iter()
-                    .map(|h| h[0] * (poses[i].x_m - o.x_m) + h[1] * (poses[i].y_m - o.y_m))
+                    .map(|h| h.x * (poses[i].x_m - o.x_m) + h.y * (poses[i].y_m - o.y_m))
                     .fold(f64::NEG_INFINITY, f64::max);
                 let radius = (r + o.radius_m + margin).min(now_best);
                 assert!(normals
                     .iter()
-                    .any(|h| h[0] * (q.x_m - o.x_m) + h[1] * (q.y_m - o.y_m) >= radius - 1e-12));
+                    .any(|h| h.x * (q.x_m - o.x_m) + h.y * (q.y_m - o.y_m) >= radius - 1e-12));
                 let mut at = vec![poses[0].point(), poses[1].point()];
                 at[i] = q.point();
                 assert!(robot_clearance(&sc, &at, i).obstacle_m > 0.0);
@@ -123,11 +101,12 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
     }
     // with the true circles (the default) every kept candidate clears the circle grown by
     // the margin, and no fewer candidates are kept than with the polygons round them
-    let circles = MilpSettings {
-        exact_circles: true,
-        ..settings.clone()
-    };
-    let round = build_enumerated(&problem, None, &circles).expect("model");
+    let circles = enumerated(EnumeratedSettings {
+        candidates_per_robot: 4096,
+        ..Default::default()
+    });
+    let round =
+        build_enumerated(&problem, None, &circles, FacetStrategy::Disjunctive).expect("model");
     assert!(
         round.removed <= model.removed,
         "{} vs {}",
@@ -169,13 +148,12 @@ fn conflict_rows_and_facet_binaries_give_the_same_safe_optimum() {
         let mut objectives = Vec::new();
         for pair_rows in [PairRows::Conflicts, PairRows::Facets] {
             // facet binaries always use the polygons: compare like with like
-            let settings = MilpSettings {
-                facets,
+            let settings = enumerated(EnumeratedSettings {
                 pair_rows,
                 exact_circles: false,
                 ..Default::default()
-            };
-            let model = build_enumerated(&problem, None, &settings).expect("model");
+            });
+            let model = build_enumerated(&problem, None, &settings, facets).expect("model");
             assert!(!model.bound_attained, "the cheapest plans collide");
             assert!(
                 model.lp.max_violation(&model.start) < 1e-9,
@@ -211,7 +189,13 @@ fn the_bound_shortcut_returns_the_solvers_optimum() {
         poses: &poses,
         references: &refs,
     };
-    let model = build_enumerated(&problem, None, &MilpSettings::default()).expect("model");
+    let model = build_enumerated(
+        &problem,
+        None,
+        &MilpSettings::default(),
+        FacetStrategy::Disjunctive,
+    )
+    .expect("model");
     assert!(model.bound_attained);
     let (_, objective) = solve_exactly(&model);
     let shortcut = model.lp.objective(&model.start);
@@ -269,15 +253,16 @@ fn too_many_sequences_or_no_candidates_name_the_field() {
         move_blocks: vec![1; 5],
         ..Default::default()
     };
-    let err = build_enumerated(&problem, None, &unblocked).unwrap_err();
+    let err = build_enumerated(&problem, None, &unblocked, FacetStrategy::Disjunctive).unwrap_err();
     assert!(err.to_string().contains("settings.move_blocks"), "{err}");
-    let none = MilpSettings {
+    let none = enumerated(EnumeratedSettings {
         candidates_per_robot: 0,
         ..Default::default()
-    };
+    });
     let err = MilpController::new(none).unwrap_err();
     assert!(
-        err.to_string().contains("settings.candidates_per_robot"),
+        err.to_string()
+            .contains("settings.formulation.candidates_per_robot"),
         "{err}"
     );
 }
@@ -289,6 +274,7 @@ fn samples_to_reach(
     poses: &mut [Pose],
     refs: &[Point],
     settings: MilpSettings,
+    facets: FacetStrategy,
     limit: usize,
 ) -> Option<usize> {
     let there = |p: &[Pose]| {
@@ -296,7 +282,7 @@ fn samples_to_reach(
             .zip(refs)
             .all(|(p, r)| p.point().distance(r) < 0.05)
     };
-    let statuses = closed_loop(sc, poses, refs, settings, limit, there);
+    let statuses = closed_loop(sc, poses, refs, settings, facets, limit, there);
     there(poses).then_some(statuses.len())
 }
 
@@ -312,11 +298,10 @@ fn fixed_facet_robots_pass_each_other_beside_an_obstacle() {
         ];
         let refs = [Point::new(0.6, 0.0), Point::new(-0.6, 0.0)];
         let settings = MilpSettings {
-            facets,
             time_limit_s: 0.05,
             ..Default::default()
         };
-        let k = samples_to_reach(&sc, &mut poses, &refs, settings, 600);
+        let k = samples_to_reach(&sc, &mut poses, &refs, settings, facets, 600);
         assert!(k.is_some(), "{facets:?}: not at the references: {poses:?}");
     }
 }
@@ -339,11 +324,10 @@ fn a_fixed_facet_cluster_by_an_obstacle_comes_apart() {
         Point::new(0.590, 0.397),
     ];
     let settings = MilpSettings {
-        facets: FacetStrategy::Fixed,
         time_limit_s: 0.05,
         ..Default::default()
     };
-    let k = samples_to_reach(&sc, &mut poses, &refs, settings, 900);
+    let k = samples_to_reach(&sc, &mut poses, &refs, settings, FacetStrategy::Fixed, 900);
     assert!(k.is_some(), "still locked: {poses:?}");
 }
 
@@ -360,22 +344,18 @@ fn fixed_facet_obstacles_are_circles_by_default_and_one_facet_without() {
     };
     let o = sc.obstacles[0];
     let normals = facet_normals(8);
-    let dot = |h: &[f64; 2], p: &Point| h[0] * (p.x_m - o.x_m) + h[1] * (p.y_m - o.y_m);
-    let base = MilpSettings {
-        facets: FacetStrategy::Fixed,
+    let dot = |h: &Vector2<f64>, p: &Point| h.x * (p.x_m - o.x_m) + h.y * (p.y_m - o.y_m);
+    let base = EnumeratedSettings {
         candidates_per_robot: 4096,
         ..Default::default()
     };
-    let round = build_enumerated(&problem, None, &base).expect("model");
-    let strict = build_enumerated(
-        &problem,
-        None,
-        &MilpSettings {
-            exact_circles: false,
-            ..base.clone()
-        },
-    )
-    .expect("model");
+    let fixed = FacetStrategy::Fixed;
+    let round = build_enumerated(&problem, None, &enumerated(base.clone()), fixed).expect("model");
+    let strict = enumerated(EnumeratedSettings {
+        exact_circles: false,
+        ..base
+    });
+    let strict = build_enumerated(&problem, None, &strict, fixed).expect("model");
     let radius = sc.robot.radius_m + o.radius_m + round.margin_m;
     for (i, pose) in poses.iter().enumerate() {
         let now = pose.point();

@@ -1,13 +1,12 @@
 //! The MILP formulation through the crate's public API.
 
 mod common;
-use common::{closed_loop, scene};
+use common::{build_linearised, closed_loop, linearised, scene};
 
 use proptest::prelude::*;
 use smpc_formulations::check::rollout_fleet;
 use smpc_formulations::geometry::facet_normals;
-use smpc_formulations::milp::{build, Agent, Dynamics, FacetStrategy, MilpSettings};
-use smpc_formulations::mpc::MilpController;
+use smpc_formulations::milp::linearised::Agent;
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::fleet_clearance;
 
@@ -24,10 +23,10 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     let nominal = vec![vec![3, 4, 1, 5, 3], vec![2, 2, 3, 4, 0]];
     let unblocked = MilpSettings {
         move_blocks: vec![1; 5],
-        dynamics: Dynamics::Linearised,
-        ..Default::default()
+        ..linearised()
     };
-    let model = build(&problem, &nominal, &unblocked).expect("model");
+    let disjunctive = FacetStrategy::Disjunctive;
+    let model = build_linearised(&problem, &nominal, &unblocked, disjunctive).expect("model");
     let x = model.assignment(&nominal);
     let exact = rollout_fleet(&sc, &poses, &nominal);
     for (i, robot) in exact.iter().enumerate() {
@@ -45,7 +44,7 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     assert!(err < 5e-3, "linearisation error {err}");
     // with move blocking (the default [1, 1, N - 2]) the same holds for block-wise sequences
     let blocked = vec![vec![3, 4, 1, 1, 1], vec![2, 0, 5, 5, 5]];
-    let model = build(&problem, &blocked, &MilpSettings::default()).expect("model");
+    let model = build_linearised(&problem, &blocked, &linearised(), disjunctive).expect("model");
     assert_eq!(model.mode_binaries(), 2 * 3 * 6);
     let x = model.assignment(&blocked);
     assert_eq!(model.sequences(&x), blocked);
@@ -81,11 +80,11 @@ fn the_chosen_plan_satisfies_every_kept_row() {
     };
     for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
         let settings = MilpSettings {
-            facets,
             time_limit_s: 1.0,
-            ..Default::default()
+            ..linearised()
         };
-        let model = build(&problem, &vec![vec![0; 5]; 3], &settings).expect("model");
+        let nominal = vec![vec![0; 5]; 3];
+        let model = build_linearised(&problem, &nominal, &settings, facets).expect("model");
         assert!(model
             .lp
             .rows
@@ -131,7 +130,14 @@ fn all_stop_start_is_feasible_for_the_model() {
         poses: &poses,
         references: &refs,
     };
-    let model = build(&problem, &vec![vec![3; 5]; 2], &MilpSettings::default()).expect("model");
+    let nominal = vec![vec![3; 5]; 2];
+    let model = build_linearised(
+        &problem,
+        &nominal,
+        &linearised(),
+        FacetStrategy::Disjunctive,
+    )
+    .expect("model");
     let mut x = model.start.clone();
     let stop = model.assignment(&vec![vec![0; 5]; 2]);
     let modes = 2 * 5 * model.modes;
@@ -161,7 +167,7 @@ proptest! {
         let poses = [Pose::new(x, y, th)];
         let refs = [Point::new(0.9, 0.0)];
         let problem = Problem { scene: &sc, poses: &poses, references: &refs };
-        let model = build(&problem, &[nominal], &MilpSettings::default()).expect("model");
+        let model = build_linearised(&problem, &[nominal], &linearised(), FacetStrategy::Disjunctive).expect("model");
         let normals = facet_normals(8);
         for seq in &seqs {
             let roll = sc.modes.rollout(&poses[0], seq, sc.robot.inter_wheel_m, sc.sample_time_s);
@@ -169,7 +175,7 @@ proptest! {
                 prop_assert_eq!(f.agent, Agent::Obstacle(0));
                 let p = roll[f.step - 1];
                 let h = normals[f.facet];
-                let rho = h[0] * (p.x_m - obstacle.x_m) + h[1] * (p.y_m - obstacle.y_m);
+                let rho = h.x * (p.x_m - obstacle.x_m) + h.y * (p.y_m - obstacle.y_m);
                 prop_assert!(rho >= f.radius_m - 1e-12, "facet {} step {}: {} < {}", f.facet, f.step, rho, f.radius_m);
             }
         }
@@ -186,11 +192,10 @@ fn two_robots_head_on_pass_or_wait_without_collision() {
         ];
         let refs = [Point::new(0.6, 0.0), Point::new(-0.6, 0.0)];
         let settings = MilpSettings {
-            facets,
             time_limit_s: 0.05,
             ..Default::default()
         };
-        let statuses = closed_loop(&sc, &mut poses, &refs, settings, 250, |_| false);
+        let statuses = closed_loop(&sc, &mut poses, &refs, settings, facets, 250, |_| false);
         assert!(
             statuses.iter().filter(|s| s.is_solved()).count() > 200,
             "{facets:?}: {statuses:?}"
@@ -331,4 +336,42 @@ fn bad_settings_and_input_name_the_field() {
         })
         .expect_err("count");
     assert!(err.to_string().contains("references"), "{err}");
+}
+
+#[test]
+fn a_controller_prepares_again_when_the_scene_changes() {
+    // what the controller prepared (sequences, steps) belongs to one scene: a scene with
+    // fewer modes must not be planned with the old scene's sequences
+    let extended = scene(vec![]);
+    let mut paper = extended.clone();
+    paper.modes = ModeLibrary::preset(ModePreset::Paper, &paper.robot);
+    let poses = [Pose::new(0.0, 0.0, 0.0)];
+    let refs = [Point::new(0.5, 0.3)];
+    let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
+    for (sc, modes) in [(&extended, 6), (&paper, paper.modes.len()), (&extended, 6)] {
+        let plan = mpc
+            .plan(&Problem {
+                scene: sc,
+                poses: &poses,
+                references: &refs,
+            })
+            .expect("plan");
+        assert!(plan.report.status.is_solved(), "{:?}", plan.report.status);
+        assert!(
+            plan.sequences.iter().flatten().all(|&m| m < modes),
+            "{modes} modes, plan {:?}",
+            plan.sequences
+        );
+        mpc.reset();
+    }
+    // and one prepared for the other formulation is refused by the builder
+    let prepared =
+        Prepared::new(&linearised(), FacetStrategy::Disjunctive, &extended).expect("prepared");
+    let problem = Problem {
+        scene: &extended,
+        poses: &poses,
+        references: &refs,
+    };
+    let err = smpc_formulations::milp::enumerated::build(&problem, None, &prepared).unwrap_err();
+    assert!(err.to_string().contains("settings.formulation"), "{err}");
 }

@@ -2,7 +2,7 @@
 //! check binds; a fallback is what its status says.
 
 mod common;
-use common::{assert_plan_is_safe, closed_loop, scene};
+use common::{assert_plan_is_safe, closed_loop, linearised, scene};
 
 use smpc_formulations::modes::STOP;
 use smpc_formulations::prelude::*;
@@ -32,7 +32,11 @@ fn crossing() -> (Scene, Vec<Pose>, Vec<Point>) {
 
 /// Runs the crossing in closed loop with margin 0 (the check then binds on the segments
 /// between steps); every plan is checked by [`closed_loop`].
-fn crossing_statuses(settings: MilpSettings, samples: usize) -> Vec<SolveStatus> {
+fn crossing_statuses(
+    settings: MilpSettings,
+    facets: FacetStrategy,
+    samples: usize,
+) -> Vec<SolveStatus> {
     let (sc, mut poses, refs) = crossing();
     closed_loop(
         &sc,
@@ -42,6 +46,7 @@ fn crossing_statuses(settings: MilpSettings, samples: usize) -> Vec<SolveStatus>
             margin_m: Some(0.0),
             ..settings
         },
+        facets,
         samples,
         |_| false,
     )
@@ -56,10 +61,10 @@ fn enumerated_plans_pass_the_exact_check_where_it_binds() {
     for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
         let statuses = crossing_statuses(
             MilpSettings {
-                facets,
                 time_limit_s: 0.5,
                 ..Default::default()
             },
+            facets,
             40,
         );
         assert!(
@@ -73,12 +78,12 @@ fn enumerated_plans_pass_the_exact_check_where_it_binds() {
 fn linearised_plans_pass_the_exact_check_where_it_binds() {
     let statuses = crossing_statuses(
         MilpSettings {
-            dynamics: Dynamics::Linearised,
             horizon: 8,
             proximity_radius_m: 0.7,
             time_limit_s: 0.5,
-            ..Default::default()
+            ..linearised()
         },
+        FacetStrategy::Disjunctive,
         60,
     );
     assert!(
@@ -101,12 +106,22 @@ fn facing_an_obstacle() -> (Scene, Vec<Pose>, Vec<Point>) {
     )
 }
 
+/// Both formulations, the enumerated one without its bound shortcut.
+fn both_formulations() -> [Formulation; 2] {
+    [
+        Formulation::Enumerated(EnumeratedSettings {
+            bound_shortcut: false,
+            ..Default::default()
+        }),
+        Formulation::Linearised(LinearisedSettings::default()),
+    ]
+}
+
 /// Settings under which every call is late: the budget is spent before any solve starts.
-fn late(dynamics: Dynamics) -> MilpSettings {
+fn late(formulation: Formulation) -> MilpSettings {
     MilpSettings {
-        dynamics,
+        formulation,
         time_limit_s: 1e-9,
-        bound_shortcut: false,
         ..Default::default()
     }
 }
@@ -119,17 +134,14 @@ fn a_late_solve_never_falls_back_to_an_unsafe_previous_plan() {
         poses: &poses,
         references: &refs,
     };
-    for dynamics in [Dynamics::Enumerated, Dynamics::Linearised] {
-        let mut mpc = MilpController::new(late(dynamics)).expect("controller");
+    for formulation in both_formulations() {
+        let name = formulation.name();
+        let mut mpc = MilpController::new(late(formulation)).expect("controller");
         // the previous plan drives straight on: into the obstacle within the horizon
         mpc.set_warm_state(Some(vec![vec![STRAIGHT; 5]]));
         let plan = mpc.plan(&problem).expect("plan");
-        assert_eq!(
-            plan.report.status,
-            SolveStatus::FallbackStop,
-            "{dynamics:?}"
-        );
-        assert_eq!(plan.sequences, vec![vec![STOP; 5]], "{dynamics:?}");
+        assert_eq!(plan.report.status, SolveStatus::FallbackStop, "{name}");
+        assert_eq!(plan.sequences, vec![vec![STOP; 5]], "{name}");
         assert_plan_is_safe(&sc, &poses, &plan);
     }
 }
@@ -142,21 +154,18 @@ fn a_late_solve_keeps_a_safe_previous_plan_shifted() {
         poses: &poses,
         references: &refs,
     };
-    for dynamics in [Dynamics::Enumerated, Dynamics::Linearised] {
-        let mut mpc = MilpController::new(late(dynamics)).expect("controller");
+    for formulation in both_formulations() {
+        let name = formulation.name();
+        let mut mpc = MilpController::new(late(formulation)).expect("controller");
         // spinning on the spot is safe; the plan comes back shifted by one sample
         let previous = vec![STOP, SPIN_CCW, SPIN_CCW, SPIN_CCW, STOP];
         mpc.set_warm_state(Some(vec![previous]));
         let plan = mpc.plan(&problem).expect("plan");
-        assert_eq!(
-            plan.report.status,
-            SolveStatus::FallbackPrevious,
-            "{dynamics:?}"
-        );
+        assert_eq!(plan.report.status, SolveStatus::FallbackPrevious, "{name}");
         assert_eq!(
             plan.sequences,
             vec![vec![SPIN_CCW, SPIN_CCW, SPIN_CCW, STOP, STOP]],
-            "{dynamics:?}"
+            "{name}"
         );
         assert_plan_is_safe(&sc, &poses, &plan);
     }
@@ -172,21 +181,18 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
     };
     let now = std::time::Instant::now();
     let past = Deadline::at(now);
-    for dynamics in [Dynamics::Enumerated, Dynamics::Linearised] {
+    for formulation in [Formulation::default(), linearised().formulation] {
+        let name = formulation.name();
         let mut mpc = MilpController::new(MilpSettings {
-            dynamics,
+            formulation,
             time_limit_s: 10.0,
             ..Default::default()
         })
         .expect("controller");
         let plan = mpc.plan_until(&problem, &past).expect("plan");
-        assert_eq!(
-            plan.report.status,
-            SolveStatus::FallbackStop,
-            "{dynamics:?}"
-        );
+        assert_eq!(plan.report.status, SolveStatus::FallbackStop, "{name}");
         let why = plan.report.solver_status.clone().unwrap_or_default();
-        assert!(why.ends_with("budget_spent"), "{dynamics:?}: {why}");
+        assert!(why.ends_with("budget_spent"), "{name}: {why}");
         assert_plan_is_safe(&sc, &poses, &plan);
         // the same call with time to spare plans
         let plan = mpc
@@ -197,7 +203,7 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
             .expect("plan");
         assert!(
             plan.report.status.is_solved(),
-            "{dynamics:?}: {:?}",
+            "{name}: {:?}",
             plan.report.status
         );
     }
@@ -242,23 +248,19 @@ fn a_build_past_its_deadline_gives_up() {
         poses: &poses,
         references: &refs,
     };
-    let settings = MilpSettings::default();
+    use smpc_formulations::milp::{enumerated, linearised as lin};
+    let disjunctive = FacetStrategy::Disjunctive;
+    let prepared = Prepared::new(&MilpSettings::default(), disjunctive, &sc).expect("valid");
     let past = Deadline::at(std::time::Instant::now());
     let past = Some(&past);
-    let built =
-        smpc_formulations::enumerated::build_enumerated_until(&problem, None, &settings, past)
-            .expect("valid");
+    let built = enumerated::build_until(&problem, None, &prepared, past).expect("valid");
     assert!(built.is_none());
-    let unbounded =
-        smpc_formulations::enumerated::build_enumerated_until(&problem, None, &settings, None)
-            .expect("valid");
+    let unbounded = enumerated::build_until(&problem, None, &prepared, None).expect("valid");
     assert!(unbounded.is_some());
-    let linearised = MilpSettings {
-        dynamics: Dynamics::Linearised,
-        ..Default::default()
-    };
+    let prepared = Prepared::new(&linearised(), disjunctive, &sc).expect("valid");
     let nominal = vec![vec![STOP; 5]; 4];
-    let built =
-        smpc_formulations::milp::build_until(&problem, &nominal, &linearised, past).expect("valid");
+    let built = lin::build_until(&problem, &nominal, &prepared, past).expect("valid");
     assert!(built.is_none());
+    let unbounded = lin::build_until(&problem, &nominal, &prepared, None).expect("valid");
+    assert!(unbounded.is_some());
 }

@@ -1,6 +1,49 @@
 //! What the formulation tests share.
 
+use smpc_formulations::milp::enumerated::{self, SequenceModel};
 use smpc_formulations::prelude::*;
+
+/// MILP settings with the enumerated formulation and its own settings `e`.
+#[allow(dead_code)]
+pub fn enumerated(e: EnumeratedSettings) -> MilpSettings {
+    MilpSettings {
+        formulation: Formulation::Enumerated(e),
+        ..Default::default()
+    }
+}
+
+/// MILP settings with the linearised formulation and its default settings.
+#[allow(dead_code)]
+pub fn linearised() -> MilpSettings {
+    MilpSettings {
+        formulation: Formulation::Linearised(LinearisedSettings::default()),
+        ..Default::default()
+    }
+}
+
+/// The linearised model of `problem` around `nominal` for `settings` and `facets`.
+#[allow(dead_code)]
+pub fn build_linearised(
+    problem: &Problem<'_>,
+    nominal: &[Vec<usize>],
+    settings: &MilpSettings,
+    facets: FacetStrategy,
+) -> Result<smpc_formulations::milp::linearised::LinearisedModel> {
+    let prepared = Prepared::new(settings, facets, problem.scene)?;
+    smpc_formulations::milp::linearised::build(problem, nominal, &prepared)
+}
+
+/// The enumerated model of `problem` for `settings` and `facets`.
+#[allow(dead_code)]
+pub fn build_enumerated(
+    problem: &Problem<'_>,
+    previous: Option<&[Vec<usize>]>,
+    settings: &MilpSettings,
+    facets: FacetStrategy,
+) -> Result<SequenceModel> {
+    let prepared = Prepared::new(settings, facets, problem.scene)?;
+    enumerated::build(problem, previous, &prepared)
+}
 
 /// The Robotarium robot with the `extended` modes in the default arena, with `obstacles`.
 pub fn scene(obstacles: Vec<Circle>) -> Scene {
@@ -41,18 +84,19 @@ pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
     }
 }
 
-/// Runs the MILP with `settings` in closed loop on model (7) for at most `samples` samples,
+/// Runs the MILP with `settings` and `facets` in closed loop on model (7) for at most `samples` samples,
 /// asserting [`assert_plan_is_safe`] for every plan and the exact clearance along every
 /// applied step, and stops early once `done(poses)`; returns the statuses of the calls made.
 pub fn closed_loop(
     sc: &Scene,
     poses: &mut [Pose],
     refs: &[Point],
-    settings: smpc_formulations::milp::MilpSettings,
+    settings: MilpSettings,
+    facets: FacetStrategy,
     samples: usize,
     done: impl Fn(&[Pose]) -> bool,
 ) -> Vec<SolveStatus> {
-    let mut mpc = smpc_formulations::mpc::MilpController::new(settings).expect("controller");
+    let mut mpc = MilpController::with_facets(settings, facets).expect("controller");
     let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
     let mut statuses = Vec::new();
     for _ in 0..samples {

@@ -1,0 +1,164 @@
+//! The MILP switching MPC in closed loop: prepare once per settings and scene, then per
+//! sample solve, check exactly, fall back; the last plan is the warm start.
+
+use super::engine::{solve_enumerated, solve_linearised};
+use super::fallback::{escape_plan, shift, Settled};
+use super::prepared::Prepared;
+use super::settings::{FacetStrategy, Formulation, MilpSettings};
+use crate::check::{predicted_cost, rollout_fleet};
+use crate::controller::Controller;
+use crate::deadline::Deadline;
+use crate::error::Result;
+use crate::model::{Point, Pose};
+use crate::problem::{fleet_clearance, Problem};
+use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
+use std::time::{Duration, Instant};
+
+/// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the
+/// last plan between calls (the linearisation point, the MIP start and the fallback) and
+/// what it prepared for the scene.
+#[derive(Debug, Clone)]
+pub struct MilpController {
+    settings: MilpSettings,
+    facets: FacetStrategy,
+    prepared: Option<Prepared>,
+    last: Option<Vec<Vec<usize>>>,
+}
+
+impl MilpController {
+    /// The `milp` controller (disjunctive facets) with validated settings.
+    pub fn new(settings: MilpSettings) -> Result<Self> {
+        Self::with_facets(settings, FacetStrategy::Disjunctive)
+    }
+
+    /// A controller with validated settings and the given facet strategy.
+    pub fn with_facets(settings: MilpSettings, facets: FacetStrategy) -> Result<Self> {
+        settings.validate()?;
+        Ok(Self {
+            settings,
+            facets,
+            prepared: None,
+            last: None,
+        })
+    }
+
+    /// The settings in force.
+    pub fn settings(&self) -> &MilpSettings {
+        &self.settings
+    }
+
+    /// What was prepared for `scene`: kept while the scene stays the same.
+    fn prepared_for(&mut self, scene: &crate::problem::Scene) -> Result<Prepared> {
+        match self.prepared.take() {
+            Some(p) if p.fits(scene) => Ok(p),
+            _ => Prepared::new(&self.settings, self.facets, scene),
+        }
+    }
+
+    /// Books the plan: its exact rollout, predicted cost and time; keeps it as the last plan.
+    fn finish(
+        &mut self,
+        problem: &Problem<'_>,
+        settled: Settled,
+        mut report: SolveReport,
+        t0: Instant,
+    ) -> Plan {
+        let sequences = settled.sequences;
+        report.status = settled.status;
+        report.objective = settled.objective;
+        let predicted = rollout_fleet(problem.scene, problem.poses, &sequences);
+        report.predicted_cost = predicted_cost(&predicted, problem.references);
+        report.total_time_s = t0.elapsed().as_secs_f64();
+        self.last = Some(sequences.clone());
+        Plan {
+            sequences,
+            predicted,
+            report,
+        }
+    }
+
+    /// Plans within `time_limit_s`, and by `deadline` when that comes first.
+    fn plan_within(&mut self, problem: &Problem<'_>, deadline: Option<&Deadline>) -> Result<Plan> {
+        problem.validate()?;
+        let t0 = Instant::now();
+        let by_settings = t0 + Duration::from_secs_f64(self.settings.time_limit_s);
+        let budget = deadline.map_or(Deadline::at(by_settings), |d| d.sooner(by_settings));
+        let prepared = self.prepared_for(problem.scene)?;
+        let horizon = self.settings.horizon;
+        let mut report = empty_report();
+        let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+        if !fleet_clearance(problem.scene, &now).is_safe() {
+            let escape = Settled {
+                sequences: escape_plan(problem, horizon),
+                status: SolveStatus::InfeasibleStart,
+                objective: None,
+            };
+            self.prepared = Some(prepared);
+            return Ok(self.finish(problem, escape, report, t0));
+        }
+        let n = problem.robots();
+        let shifted = self
+            .last
+            .as_ref()
+            .filter(|l| l.len() == n && l.iter().all(|s| s.len() == horizon))
+            .map(|l| shift(l));
+        let solved = match self.settings.formulation {
+            Formulation::Enumerated(_) => {
+                solve_enumerated(&prepared, problem, shifted, &budget, &mut report).map(|s| (s, 1))
+            }
+            Formulation::Linearised(_) => {
+                solve_linearised(&prepared, problem, shifted, &budget, &mut report)
+            }
+        };
+        self.prepared = Some(prepared);
+        let (settled, groups) = solved?;
+        report.groups = groups;
+        Ok(self.finish(problem, settled, report, t0))
+    }
+}
+
+/// A report before any solve: nothing built, nothing solved.
+fn empty_report() -> SolveReport {
+    SolveReport {
+        status: SolveStatus::FallbackStop,
+        solver_status: None,
+        objective: None,
+        gap: None,
+        predicted_cost: 0.0,
+        build_time_s: 0.0,
+        solve_time_s: 0.0,
+        total_time_s: 0.0,
+        solves: 0,
+        size: ModelSize::default(),
+        groups: 0,
+    }
+}
+
+impl Controller for MilpController {
+    fn name(&self) -> &str {
+        match self.facets {
+            FacetStrategy::Disjunctive => "milp",
+            FacetStrategy::Fixed => "fixed-facet",
+        }
+    }
+
+    fn reset(&mut self) {
+        self.last = None;
+    }
+
+    fn warm_state(&self) -> Option<Vec<Vec<usize>>> {
+        self.last.clone()
+    }
+
+    fn set_warm_state(&mut self, state: Option<Vec<Vec<usize>>>) {
+        self.last = state;
+    }
+
+    fn plan(&mut self, problem: &Problem<'_>) -> Result<Plan> {
+        self.plan_within(problem, None)
+    }
+
+    fn plan_until(&mut self, problem: &Problem<'_>, deadline: &Deadline) -> Result<Plan> {
+        self.plan_within(problem, Some(deadline))
+    }
+}

@@ -1,0 +1,200 @@
+//! Every robot's feasible candidates: each sequence rolled out exactly, tested against the
+//! proximal obstacles, the walls and the segments between samples, and priced.
+
+use super::keep::Keep;
+use super::model::Candidate;
+use super::sample::Sample;
+use super::start::shortlist;
+use crate::check::CHECK_TOLERANCE_M;
+use crate::geometry::{segment_point_distance, Circle};
+use crate::milp::sequences::{idle_cost, rollout};
+use crate::model::{Point, Pose};
+use crate::modes::STOP;
+use crate::problem::{robot_clearance, Clearance, Problem};
+
+/// The candidates of every robot after the shortlist, with the counts of the sequences
+/// removed (obstacles, walls, fixed facets) and dropped (dominated or off the shortlist).
+pub(crate) struct Generated {
+    pub candidates: Vec<Vec<Candidate>>,
+    pub removed: usize,
+    pub dominated: usize,
+}
+
+/// Every robot's candidates; `None` when `out_of_time` says so first.
+pub(crate) fn generate(
+    sample: &Sample<'_>,
+    previous: Option<&[Vec<usize>]>,
+    out_of_time: &dyn Fn() -> bool,
+) -> Option<Generated> {
+    let n = sample.problem.robots();
+    let mut out = Generated {
+        candidates: Vec::with_capacity(n),
+        removed: 0,
+        dominated: 0,
+    };
+    for i in 0..n {
+        if out_of_time() {
+            return None;
+        }
+        let (kept, removed, dominated) = robot_candidates(sample, i, out_of_time)?;
+        out.candidates.push(kept);
+        out.removed += removed;
+        out.dominated += dominated;
+    }
+    let stop = vec![STOP; sample.horizon()];
+    for i in 0..n {
+        let before = out.candidates[i].len();
+        let limit = if sample.paired[i] {
+            sample.settings.candidates_per_robot
+        } else {
+            1
+        };
+        if before > limit {
+            let previous_seq = previous.map(|p| p[i].as_slice());
+            let all = std::mem::take(&mut out.candidates[i]);
+            out.candidates[i] = shortlist(all, limit, &stop, previous_seq);
+            out.dominated += before - out.candidates[i].len();
+        }
+    }
+    Some(out)
+}
+
+/// What each obstacle within r_prx of robot `i` requires of it.
+fn obstacle_keeps(sample: &Sample<'_>, i: usize) -> Vec<(Point, Keep)> {
+    let scene = sample.problem.scene;
+    let prepared = sample.prepared;
+    let r = scene.robot.radius_m;
+    let proximity = prepared.settings().proximity_radius_m;
+    scene
+        .obstacles
+        .iter()
+        .filter(|o| sample.now[i].distance(&o.centre()) < proximity)
+        .map(|o| {
+            let c = o.centre();
+            let keep = Keep::new(
+                sample.obstacle_rule,
+                sample.horizon(),
+                &prepared.normals,
+                r + o.radius_m + prepared.margin_m,
+                sample.now[i] - c,
+                |t| sample.nominal(i, t) - c,
+            );
+            (c, keep)
+        })
+        .collect()
+}
+
+/// Robot `i`'s feasible candidates (only the cheapest for a robot in no pair: the others are
+/// dominated), with how many were removed and dominated; `None` out of time.
+fn robot_candidates(
+    sample: &Sample<'_>,
+    i: usize,
+    out_of_time: &dyn Fn() -> bool,
+) -> Option<(Vec<Candidate>, usize, usize)> {
+    let problem = &sample.problem;
+    let scene = problem.scene;
+    let prepared = sample.prepared;
+    let (pose, rf) = (problem.poses[i], problem.references[i]);
+    let standing = robot_clearance(scene, &sample.now, i);
+    let keeps = obstacle_keeps(sample, i);
+    // the way to the reference goes round the obstacles and the other robots as they stand
+    let around: Vec<Circle> = (0..problem.robots())
+        .filter(|&j| j != i)
+        .map(|j| {
+            Circle::new(
+                sample.now[j].x_m,
+                sample.now[j].y_m,
+                sample.pair_way_round_m,
+            )
+        })
+        .collect();
+    let mut kept: Vec<Candidate> = Vec::new();
+    let (mut removed, mut feasible) = (0usize, 0usize);
+    let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());
+    for (k, seq) in prepared.sequences.iter().enumerate() {
+        if k % 16 == 15 && out_of_time() {
+            return None;
+        }
+        rollout(&pose, seq, &prepared.steps, &mut poses);
+        let clear = keeps.iter().all(|(c, keep)| {
+            poses
+                .iter()
+                .enumerate()
+                .all(|(t, p)| keep.holds(&prepared.normals, t, p.point() - *c))
+        });
+        if !clear || !keeps_obstacles_and_walls(problem, i, &poses, &standing) {
+            removed += 1;
+            continue;
+        }
+        let stage_cost: f64 = poses.iter().map(|p| p.point().distance(&rf)).sum();
+        let end = poses.last().copied().unwrap_or(pose);
+        let cost_to_go = sample.cost_to_go.eval(&scene.obstacles, &around, &end, &rf);
+        let tie_break = idle_cost(seq);
+        feasible += 1;
+        // a robot in no pair keeps its cheapest candidate alone: only an improvement is copied
+        let paired = sample.paired[i];
+        if !paired
+            && kept
+                .first()
+                .is_some_and(|b| b.cost() <= stage_cost + cost_to_go + tie_break)
+        {
+            continue;
+        }
+        let candidate = Candidate {
+            sequence: seq.clone(),
+            poses: poses.clone(),
+            stage_cost,
+            cost_to_go,
+            tie_break,
+        };
+        if paired {
+            kept.push(candidate);
+        } else {
+            kept = vec![candidate];
+        }
+    }
+    let dominated = if sample.paired[i] {
+        0
+    } else {
+        feasible.saturating_sub(1)
+    };
+    Some((kept, removed, dominated))
+}
+
+/// True when robot `i` moving along `poses` keeps the exact check's clearances from the
+/// obstacles' true circles (on the segments between samples) and the walls.
+fn keeps_obstacles_and_walls(
+    problem: &Problem<'_>,
+    i: usize,
+    poses: &[Pose],
+    standing: &Clearance,
+) -> bool {
+    let scene = problem.scene;
+    let r = scene.robot.radius_m;
+    let need_obstacle = CHECK_TOLERANCE_M.min(standing.obstacle_m);
+    let need_wall = CHECK_TOLERANCE_M.min(standing.arena_m);
+    let start = problem.poses[i].point();
+    let reach = poses
+        .iter()
+        .map(|p| p.point().distance(&start))
+        .fold(0.0, f64::max);
+    let near: Vec<&Circle> = scene
+        .obstacles
+        .iter()
+        .filter(|o| start.distance(&o.centre()) - r - o.radius_m - reach < need_obstacle)
+        .collect();
+    let mut prev = start;
+    for p in poses {
+        let q = p.point();
+        if scene.arena.clearance(&q, r) < need_wall {
+            return false;
+        }
+        if near.iter().any(|o| {
+            segment_point_distance(&prev, &q, &o.centre()) - r - o.radius_m < need_obstacle
+        }) {
+            return false;
+        }
+        prev = q;
+    }
+    true
+}

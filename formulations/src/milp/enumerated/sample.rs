@@ -1,0 +1,110 @@
+//! What every part of one sample's enumerated build shares: the robots as they stand, the
+//! last trajectory, the proximal pairs, the radii, the keep rules and the cost-to-go.
+
+use super::keep::KeepRule;
+use crate::geometry::circumradius;
+use crate::milp::prepared::Prepared;
+use crate::milp::settings::EnumeratedSettings;
+use crate::model::{Point, Pose};
+use crate::problem::Problem;
+use crate::way_around::CostToGo;
+
+/// One sample's shared data.
+pub(crate) struct Sample<'a> {
+    pub problem: Problem<'a>,
+    pub prepared: &'a Prepared,
+    pub settings: &'a EnumeratedSettings,
+    /// Positions as they stand.
+    pub now: Vec<Point>,
+    /// The last trajectory's rollout per robot, when there is one.
+    pub nominal_rollouts: Option<Vec<Vec<Pose>>>,
+    /// Robot pairs i < j closer than r_prx.
+    pub pairs: Vec<(usize, usize)>,
+    /// Robots in some proximal pair.
+    pub paired: Vec<bool>,
+    /// The terminal cost-to-go.
+    pub cost_to_go: CostToGo,
+    /// 2r + margin (m).
+    pub pair_radius_m: f64,
+    pub obstacle_rule: KeepRule,
+    pub pair_rule: KeepRule,
+    /// The radius of the way round another robot, before `way_around` grows it by r + margin
+    /// (`docs/decisions.md`, "The berth round another robot").
+    pub pair_way_round_m: f64,
+}
+
+impl<'a> Sample<'a> {
+    /// The sample's shared data; `previous` has been checked.
+    pub fn new(
+        problem: Problem<'a>,
+        previous: Option<&[Vec<usize>]>,
+        prepared: &'a Prepared,
+        settings: &'a EnumeratedSettings,
+    ) -> Self {
+        let scene = problem.scene;
+        let n = problem.robots();
+        let s = prepared.settings();
+        let r = scene.robot.radius_m;
+        let (dt, iw) = (scene.sample_time_s, scene.robot.inter_wheel_m);
+        let margin = prepared.margin_m;
+        let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+        let nominal_rollouts = previous.map(|prev| {
+            prev.iter()
+                .zip(problem.poses)
+                .map(|(seq, p)| scene.modes.rollout(p, seq, iw, dt))
+                .collect()
+        });
+        let pairs: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| ((i + 1)..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| now[i].distance(&now[j]) < s.proximity_radius_m)
+            .collect();
+        let mut paired = vec![false; n];
+        for &(i, j) in &pairs {
+            paired[i] = true;
+            paired[j] = true;
+        }
+        let inflate = r + margin;
+        let cost_to_go = CostToGo {
+            distance_scale: s.distance_scale(),
+            heading_scale: s.terminal_heading_scale,
+            inflate_m: inflate,
+            n_pol: s.n_pol,
+            v_max_mps: scene.modes.max_speed_mps(iw),
+            w_max_radps: scene.modes.max_turn_radps(iw),
+            sample_time_s: dt,
+        };
+        let pair_radius_m = 2.0 * r + margin;
+        let pair_rule = KeepRule::pairs(settings, prepared.facets());
+        let pair_way_round_m = match pair_rule {
+            KeepRule::Circle => pair_radius_m,
+            KeepRule::Polygon | KeepRule::FixedFacet => circumradius(pair_radius_m, s.n_pol),
+        } - inflate;
+        Self {
+            problem,
+            prepared,
+            settings,
+            now,
+            nominal_rollouts,
+            pairs,
+            paired,
+            cost_to_go,
+            pair_radius_m,
+            obstacle_rule: KeepRule::obstacles(settings, prepared.facets()),
+            pair_rule,
+            pair_way_round_m,
+        }
+    }
+
+    /// Robot `i`'s position at step `t` (0-based) of the last trajectory, where the fixed
+    /// facets are chosen; where it stands without one.
+    pub fn nominal(&self, i: usize, t: usize) -> Point {
+        self.nominal_rollouts
+            .as_ref()
+            .map_or(self.now[i], |r| r[i][t].point())
+    }
+
+    /// Horizon N.
+    pub fn horizon(&self) -> usize {
+        self.prepared.horizon()
+    }
+}

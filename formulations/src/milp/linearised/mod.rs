@@ -1,0 +1,402 @@
+//! The linearised switching-MPC MILP (`docs/formulation.md`, section 6): one-hot mode
+//! binaries, heading exact, position linearised around the last trajectory, polygonal 2-norm
+//! cost epigraph, big-M facet binaries for proximal obstacles and robot pairs, arena bounds,
+//! reach-based pruning.
+//!
+//! [`build`] is a pure function from a [`Problem`] and the nominal (last) trajectory to a
+//! [`LinearisedModel`]; solving is [`crate::solve`], the closed loop [`crate::milp::MilpController`].
+
+mod model;
+mod nominal;
+mod prediction;
+mod rows;
+
+pub use model::{Affine, Agent, LinearisedModel, PrunedFacet};
+pub(crate) use nominal::turn_then_drive;
+
+use crate::deadline::Deadline;
+use crate::error::{Error, Result};
+use crate::lp::{LinearModel, RowKind};
+use crate::milp::prepared::Prepared;
+use crate::milp::settings::Formulation;
+use crate::problem::Problem;
+use crate::way_around::{bearing_around_obstacles, heading_cost_to_go_weight};
+use prediction::{predict, Prediction};
+use rows::{cone_directions, Builder, Separation};
+
+/// Builds the MILP for one sample. `nominal[i]` is robot i's last trajectory (N modes): the
+/// linearisation point and the MIP start.
+pub fn build(
+    problem: &Problem<'_>,
+    nominal: &[Vec<usize>],
+    prepared: &Prepared,
+) -> Result<LinearisedModel> {
+    build_until(problem, nominal, prepared, None)?
+        .ok_or_else(|| Error::Internal("a build without a deadline ran out of time".into()))
+}
+
+/// [`build`] that gives up once `stop_at` has passed (checked between the robots of the
+/// collision rows): `Ok(None)` then, and the caller falls back.
+pub fn build_until(
+    problem: &Problem<'_>,
+    nominal: &[Vec<usize>],
+    prepared: &Prepared,
+    stop_at: Option<&Deadline>,
+) -> Result<Option<LinearisedModel>> {
+    if !matches!(prepared.settings().formulation, Formulation::Linearised(_)) {
+        return Err(Error::invalid(
+            "settings.formulation",
+            "prepared for the enumerated formulation, not the linearised one",
+        ));
+    }
+    problem.validate()?;
+    let horizon = prepared.horizon();
+    problem.check_plan("last_trajectory", Some(nominal), horizon)?;
+    let (n, m) = (problem.robots(), problem.scene.modes.len());
+    let block_of_step = &prepared.block_of_step;
+    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    let nominal = blocked_nominal(nominal, block_of_step);
+    let preds: Vec<Prediction> = (0..n)
+        .map(|i| predict(problem, i, &nominal[i], horizon))
+        .collect();
+    let mut b = Builder {
+        lp: LinearModel::default(),
+        start: Vec::new(),
+        pruned: Vec::new(),
+        normals: &prepared.normals,
+        strategy: prepared.facets(),
+        modes: m,
+        block_of_step,
+        robot_columns: blocks * m,
+    };
+    mode_columns(&mut b, &nominal, blocks);
+    let end_distance: Vec<f64> = (0..n)
+        .map(|i| preds[i].nominal[horizon - 1].distance(&problem.references[i]))
+        .collect();
+    cost_rows(&mut b, problem, prepared, &preds, &end_distance);
+    heading_rows(&mut b, problem, prepared, &preds, &nominal, &end_distance);
+    arena_rows(&mut b, problem, &preds);
+    if !collision_rows(&mut b, problem, prepared, &preds, stop_at) {
+        return Ok(None);
+    }
+    let positions = preds
+        .iter()
+        .enumerate()
+        .map(|(i, p)| positions(&b, i, p))
+        .collect();
+    Ok(Some(LinearisedModel {
+        lp: b.lp,
+        robots: n,
+        horizon,
+        modes: m,
+        positions,
+        pruned: b.pruned,
+        start: b.start,
+        margin_m: prepared.margin_m,
+        block_of_step: block_of_step.clone(),
+    }))
+}
+
+/// The nominal with move blocking: each block keeps the mode of its first step, so that the
+/// linearisation point is itself a sequence of the model.
+fn blocked_nominal(nominal: &[Vec<usize>], block_of_step: &[usize]) -> Vec<Vec<usize>> {
+    let first_step = first_steps(block_of_step);
+    nominal
+        .iter()
+        .map(|seq| {
+            block_of_step
+                .iter()
+                .map(|&bl| seq[first_step[bl]])
+                .collect()
+        })
+        .collect()
+}
+
+/// The first step of every block.
+fn first_steps(block_of_step: &[usize]) -> Vec<usize> {
+    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    (0..blocks)
+        .map(|bl| block_of_step.iter().position(|&x| x == bl).unwrap_or(0))
+        .collect()
+}
+
+/// The mode binaries, robot-major then block then mode, started at the nominal, and one
+/// choice row per robot and block.
+fn mode_columns(b: &mut Builder<'_>, nominal: &[Vec<usize>], blocks: usize) {
+    let m = b.modes;
+    let first_step = first_steps(b.block_of_step);
+    for seq in nominal {
+        for &t in &first_step {
+            for s in 0..m {
+                b.lp.add_binary();
+                b.start.push(if seq[t] == s { 1.0 } else { 0.0 });
+            }
+        }
+    }
+    for i in 0..nominal.len() {
+        for bl in 0..blocks {
+            let terms = (0..m).map(|s| ((i * blocks + bl) * m + s, 1.0)).collect();
+            b.lp.add_row(RowKind::ModeChoice, terms, 1.0, 1.0);
+        }
+    }
+}
+
+/// The polygonal 2-norm cost epigraph of every robot and step, the last step weighted by the
+/// distance part of the cost-to-go.
+fn cost_rows(
+    b: &mut Builder<'_>,
+    problem: &Problem<'_>,
+    prepared: &Prepared,
+    preds: &[Prediction],
+    end_distance: &[f64],
+) {
+    let scene = problem.scene;
+    let (dt, horizon) = (scene.sample_time_s, prepared.horizon());
+    let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
+    let scale = prepared.settings().distance_scale();
+    let width = horizon * b.modes;
+    let cost_dirs = &prepared.cost_directions;
+    for (i, pred) in preds.iter().enumerate() {
+        let rf = problem.references[i];
+        let terminal_weight = if v_max > 0.0 {
+            scale * end_distance[i] / (v_max * dt)
+        } else {
+            0.0
+        };
+        for t in 0..horizon {
+            // bounded above (by the farthest reachable distance, with slack) so that the LP
+            // relaxation's feasible set is bounded (`docs/decisions.md`, "Bounded epigraph")
+            let e_max = problem.poses[i].point().distance(&rf) + pred.reach[t] + 0.01;
+            let weight = if t + 1 == horizon {
+                1.0 + terminal_weight
+            } else {
+                1.0
+            };
+            let e = b.lp.add_column(0.0, e_max, false, weight);
+            let p = &pred.nominal[t];
+            let start_e = cost_dirs
+                .iter()
+                .map(|h| h.x * (p.x_m - rf.x_m) + h.y * (p.y_m - rf.y_m))
+                .fold(0.0, f64::max);
+            b.start.push(start_e);
+            let (xc, xa) = &pred.x[t];
+            let (yc, ya) = &pred.y[t];
+            for h in cone_directions(cost_dirs, &problem.poses[i].point(), &rf, pred.reach[t]) {
+                // e - h . a >= h . (c - ref)
+                let mut terms = vec![(e, 1.0)];
+                let dense: Vec<f64> = (0..width).map(|k| h.x * xa[k] + h.y * ya[k]).collect();
+                b.global(i, &dense, -1.0, &mut terms);
+                let lower = h.x * (xc - rf.x_m) + h.y * (yc - rf.y_m);
+                b.lp.add_row(RowKind::CostEpigraph, terms, lower, f64::INFINITY);
+            }
+        }
+    }
+}
+
+/// The heading part of the cost-to-go: h_i >= |theta_N - bearing|, the bearing taken at the
+/// nominal end point and unwrapped next to the nominal heading (linear: heading is exact).
+fn heading_rows(
+    b: &mut Builder<'_>,
+    problem: &Problem<'_>,
+    prepared: &Prepared,
+    preds: &[Prediction],
+    nominal: &[Vec<usize>],
+    end_distance: &[f64],
+) {
+    let scene = problem.scene;
+    let settings = prepared.settings();
+    let (dt, horizon, m) = (scene.sample_time_s, prepared.horizon(), b.modes);
+    let w_abs_max = scene.modes.max_turn_radps(scene.robot.inter_wheel_m);
+    let heading_scale = settings.terminal_heading_scale;
+    if heading_scale <= 0.0 || w_abs_max <= 0.0 {
+        return;
+    }
+    let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
+    let inflate = scene.robot.radius_m + prepared.margin_m;
+    for (i, pred) in preds.iter().enumerate() {
+        let rf = problem.references[i];
+        let end = pred.nominal[horizon - 1];
+        let w_heading = heading_cost_to_go_weight(heading_scale, end_distance[i], w_abs_max, dt);
+        if w_heading == 0.0 {
+            continue;
+        }
+        let th0 = problem.poses[i].theta_rad;
+        let th_bar_end = th0
+            + nominal[i]
+                .iter()
+                .map(|&s| dt * speeds[s].omega_radps)
+                .sum::<f64>();
+        let raw = bearing_around_obstacles(&end, &rf, &scene.obstacles, inflate, settings.n_pol);
+        let bearing = th_bar_end + crate::model::wrap_angle(raw - th_bar_end);
+        let turn_max = horizon as f64 * dt * w_abs_max;
+        let h_max = (th0 - bearing).abs() + turn_max + 0.1;
+        let hcol = b.lp.add_column(0.0, h_max, false, w_heading);
+        b.start.push((th_bar_end - bearing).abs());
+        let dense: Vec<f64> = (0..horizon * m)
+            .map(|k| dt * speeds[k % m].omega_radps)
+            .collect();
+        let mut turn = Vec::new();
+        b.global(i, &dense, 1.0, &mut turn);
+        // h - (th0 + turn - bearing) >= 0 and h + (th0 + turn - bearing) >= 0
+        let mut minus = vec![(hcol, 1.0)];
+        minus.extend(turn.iter().map(|&(c, a)| (c, -a)));
+        b.lp.add_row(RowKind::CostEpigraph, minus, th0 - bearing, f64::INFINITY);
+        let mut plus = vec![(hcol, 1.0)];
+        plus.extend(turn.iter().copied());
+        b.lp.add_row(RowKind::CostEpigraph, plus, bearing - th0, f64::INFINITY);
+    }
+}
+
+/// The arena walls, shrunk by the radius and the exact check's tolerance, for the steps a
+/// robot can reach them; floored at what standing still keeps.
+fn arena_rows(b: &mut Builder<'_>, problem: &Problem<'_>, preds: &[Prediction]) {
+    let scene = problem.scene;
+    let (arena, r) = (scene.arena, scene.robot.radius_m);
+    let tol = crate::check::CHECK_TOLERANCE_M;
+    for (i, pred) in preds.iter().enumerate() {
+        let pose = problem.poses[i];
+        for t in 0..pred.reach.len() {
+            let (reach, slack) = (pred.reach[t], pred.slack[t]);
+            for (axis, now, lo, hi) in [
+                (
+                    0,
+                    pose.x_m,
+                    arena.x_min_m + r + tol,
+                    arena.x_max_m - r - tol,
+                ),
+                (
+                    1,
+                    pose.y_m,
+                    arena.y_min_m + r + tol,
+                    arena.y_max_m - r - tol,
+                ),
+            ] {
+                let (c, a) = if axis == 0 { &pred.x[t] } else { &pred.y[t] };
+                let (need_lo, need_hi) = (now - reach < lo, now + reach > hi);
+                if !(need_lo || need_hi) {
+                    continue;
+                }
+                let mut terms = Vec::new();
+                b.global(i, a, 1.0, &mut terms);
+                let lower = if need_lo {
+                    lo.min(now - slack) - c
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let upper = if need_hi {
+                    hi.max(now + slack) - c
+                } else {
+                    f64::INFINITY
+                };
+                b.lp.add_row(RowKind::Arena, terms, lower, upper);
+            }
+        }
+    }
+}
+
+/// The separations (13)-(15) from the proximal obstacles and robots; false when `stop_at`
+/// passed first (checked between robots).
+fn collision_rows(
+    b: &mut Builder<'_>,
+    problem: &Problem<'_>,
+    prepared: &Prepared,
+    preds: &[Prediction],
+    stop_at: Option<&Deadline>,
+) -> bool {
+    let scene = problem.scene;
+    let (r, margin) = (scene.robot.radius_m, prepared.margin_m);
+    let proximity = prepared.settings().proximity_radius_m;
+    let n = problem.robots();
+    for i in 0..n {
+        if stop_at.is_some_and(Deadline::passed) {
+            return false;
+        }
+        let pi = problem.poses[i].point();
+        for (j, o) in scene.obstacles.iter().enumerate() {
+            if pi.distance(&o.centre()) >= proximity {
+                continue;
+            }
+            for t in 0..prepared.horizon() {
+                let (mut tx, mut ty) = (Vec::new(), Vec::new());
+                b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
+                b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
+                b.separation(Separation {
+                    robot: i,
+                    agent: Agent::Obstacle(j),
+                    step: t + 1,
+                    cx: preds[i].x[t].0 - o.x_m,
+                    cy: preds[i].y[t].0 - o.y_m,
+                    terms_x: tx,
+                    terms_y: ty,
+                    now: pi - o.centre(),
+                    nominal: preds[i].nominal[t] - o.centre(),
+                    reach: preds[i].reach[t],
+                    slack: preds[i].slack[t],
+                    radius: r + o.radius_m + margin,
+                    kind: RowKind::Obstacle,
+                });
+            }
+        }
+        for j in (i + 1)..n {
+            let pj = problem.poses[j].point();
+            if pi.distance(&pj) < proximity {
+                pair_rows(b, preds, i, j, pi - pj, 2.0 * r + margin);
+            }
+        }
+    }
+    true
+}
+
+/// The separation of robots i and j at every step; `now` is p_i - p_j as they stand.
+fn pair_rows(
+    b: &mut Builder<'_>,
+    preds: &[Prediction],
+    i: usize,
+    j: usize,
+    now: nalgebra::Vector2<f64>,
+    radius: f64,
+) {
+    for t in 0..preds[i].reach.len() {
+        let (mut tx, mut ty) = (Vec::new(), Vec::new());
+        b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
+        b.global(j, &preds[j].x[t].1, -1.0, &mut tx);
+        b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
+        b.global(j, &preds[j].y[t].1, -1.0, &mut ty);
+        b.separation(Separation {
+            robot: i,
+            agent: Agent::Robot(j),
+            step: t + 1,
+            cx: preds[i].x[t].0 - preds[j].x[t].0,
+            cy: preds[i].y[t].0 - preds[j].y[t].0,
+            terms_x: tx,
+            terms_y: ty,
+            now,
+            nominal: preds[i].nominal[t] - preds[j].nominal[t],
+            reach: preds[i].reach[t] + preds[j].reach[t],
+            slack: preds[i].slack[t] + preds[j].slack[t],
+            radius,
+            kind: RowKind::RobotPair,
+        });
+    }
+}
+
+/// Robot `i`'s predicted positions as affine functions of the mode columns.
+fn positions(b: &Builder<'_>, i: usize, p: &Prediction) -> Vec<[Affine; 2]> {
+    (0..p.reach.len())
+        .map(|t| {
+            let (mut tx, mut ty) = (Vec::new(), Vec::new());
+            b.global(i, &p.x[t].1, 1.0, &mut tx);
+            b.global(i, &p.y[t].1, 1.0, &mut ty);
+            [
+                Affine {
+                    constant: p.x[t].0,
+                    terms: tx,
+                },
+                Affine {
+                    constant: p.y[t].0,
+                    terms: ty,
+                },
+            ]
+        })
+        .collect()
+}

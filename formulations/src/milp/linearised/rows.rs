@@ -1,0 +1,179 @@
+//! The rows of the linearised model: a robot's coefficients on its mode columns, and one
+//! separation requirement as big-M facet rows (or one plain row).
+
+use super::model::{Agent, PrunedFacet};
+use crate::geometry::polygon_value;
+use crate::lp::{LinearModel, RowKind};
+use crate::milp::settings::FacetStrategy;
+use crate::model::Point;
+use nalgebra::Vector2;
+
+/// The model under construction.
+pub(crate) struct Builder<'p> {
+    pub lp: LinearModel,
+    pub start: Vec<f64>,
+    pub pruned: Vec<PrunedFacet>,
+    pub normals: &'p [Vector2<f64>],
+    pub strategy: FacetStrategy,
+    /// Modes m.
+    pub modes: usize,
+    /// Move block of every step.
+    pub block_of_step: &'p [usize],
+    /// Mode columns per robot (blocks x modes).
+    pub robot_columns: usize,
+}
+
+/// One separation requirement h . d >= R for at least one facet, d = p_i,t - q.
+pub(crate) struct Separation {
+    pub robot: usize,
+    pub agent: Agent,
+    pub step: usize,
+    /// d's constant part and (column, coef) terms, per axis.
+    pub cx: f64,
+    pub cy: f64,
+    pub terms_x: Vec<(usize, f64)>,
+    pub terms_y: Vec<(usize, f64)>,
+    /// d as it stands and on the last trajectory.
+    pub now: Vector2<f64>,
+    pub nominal: Vector2<f64>,
+    pub reach: f64,
+    pub slack: f64,
+    pub radius: f64,
+    pub kind: RowKind,
+}
+
+impl Builder<'_> {
+    /// Maps a robot's dense step-by-mode coefficients onto its mode columns (summing the
+    /// steps of a move block), appending (column, sign * coef) in column order.
+    pub fn global(&self, robot: usize, dense: &[f64], sign: f64, out: &mut Vec<(usize, f64)>) {
+        let base = robot * self.robot_columns;
+        let mut acc = vec![0.0; self.robot_columns];
+        for (k, a) in dense.iter().enumerate() {
+            if *a != 0.0 {
+                acc[self.block_of_step[k / self.modes] * self.modes + k % self.modes] += a;
+            }
+        }
+        out.extend(
+            acc.iter()
+                .enumerate()
+                .filter(|(_, a)| **a != 0.0)
+                .map(|(k, a)| (base + k, sign * a)),
+        );
+    }
+
+    fn merged(x: &[(usize, f64)], y: &[(usize, f64)], hx: f64, hy: f64) -> Vec<(usize, f64)> {
+        // both lists hold the same columns in the same order (built from the same dense vectors)
+        let mut out: Vec<(usize, f64)> = Vec::with_capacity(x.len().max(y.len()));
+        let (mut a, mut b) = (0, 0);
+        while a < x.len() || b < y.len() {
+            match (x.get(a), y.get(b)) {
+                (Some(&(ca, va)), Some(&(cb, vb))) if ca == cb => {
+                    out.push((ca, hx * va + hy * vb));
+                    a += 1;
+                    b += 1;
+                }
+                (Some(&(ca, va)), Some(&(cb, _))) if ca < cb => {
+                    out.push((ca, hx * va));
+                    a += 1;
+                }
+                (Some(_), Some(&(cb, vb))) => {
+                    out.push((cb, hy * vb));
+                    b += 1;
+                }
+                (Some(&(ca, va)), None) => {
+                    out.push((ca, hx * va));
+                    a += 1;
+                }
+                (None, Some(&(cb, vb))) => {
+                    out.push((cb, hy * vb));
+                    b += 1;
+                }
+                (None, None) => break,
+            }
+        }
+        out
+    }
+
+    pub fn separation(&mut self, s: Separation) {
+        let best_now = polygon_value(self.normals, &s.now);
+        // Floor the radius at what the all-stop plan is guaranteed to keep, so that stopping
+        // stays feasible (Remark 3.1) even for a robot already inside the margin.
+        let r_eff = s.radius.min(best_now - s.slack);
+        if let Some(facet) = self
+            .normals
+            .iter()
+            .position(|h| h.dot(&s.now) - s.reach >= r_eff)
+        {
+            self.pruned.push(PrunedFacet {
+                robot: s.robot,
+                agent: s.agent,
+                step: s.step,
+                facet,
+                radius_m: r_eff,
+            });
+            return;
+        }
+        let candidates: Vec<usize> = (0..self.normals.len())
+            .filter(|&k| self.normals[k].dot(&s.now) + s.reach >= r_eff)
+            .collect();
+        let by_nominal = candidates.iter().copied().max_by(|&a, &b| {
+            self.normals[a]
+                .dot(&s.nominal)
+                .total_cmp(&self.normals[b].dot(&s.nominal))
+        });
+        let Some(chosen) = by_nominal else {
+            return; // unreachable: the best facet at `now` is always a candidate
+        };
+        let single = self.strategy == FacetStrategy::Fixed || candidates.len() == 1;
+        let facets = if single { vec![chosen] } else { candidates };
+        let mut binaries = Vec::new();
+        for &k in &facets {
+            let h = self.normals[k];
+            let terms = Self::merged(&s.terms_x, &s.terms_y, h.x, h.y);
+            let constant = h.x * s.cx + h.y * s.cy;
+            if single {
+                self.lp
+                    .add_row(s.kind, terms, r_eff - constant, f64::INFINITY);
+            } else {
+                let big_m = r_eff - (h.dot(&s.now) - s.reach);
+                let z = self.lp.add_binary();
+                self.start.push(if k == chosen { 1.0 } else { 0.0 });
+                binaries.push((z, 1.0));
+                let mut terms = terms;
+                terms.push((z, -big_m));
+                self.lp
+                    .add_row(s.kind, terms, r_eff - big_m - constant, f64::INFINITY);
+            }
+        }
+        if !single {
+            self.lp
+                .add_row(RowKind::Disjunction, binaries, 1.0, f64::INFINITY);
+        }
+    }
+}
+
+/// The cost directions that can be the active (largest) one for some reachable position.
+///
+/// The error p_t - p_ref lies within `reach` of p_k - p_ref, so its angle lies within
+/// asin(reach / |p_k - p_ref|) of that vector's angle; the largest h_q . e is reached at the
+/// direction nearest to e's angle, at most pi / n_cost away. Keeping the directions within
+/// the sum of the two angles keeps the epigraph exact.
+pub(crate) fn cone_directions<'d>(
+    dirs: &'d [Vector2<f64>],
+    now: &Point,
+    reference: &Point,
+    reach: f64,
+) -> impl Iterator<Item = &'d Vector2<f64>> + 'd {
+    let (ex, ey) = (now.x_m - reference.x_m, now.y_m - reference.y_m);
+    let d = ex.hypot(ey);
+    let half = if d > reach {
+        (reach / d).asin() + std::f64::consts::PI / dirs.len() as f64 + 1e-9
+    } else {
+        std::f64::consts::PI + 1.0
+    };
+    let phi = ey.atan2(ex);
+    dirs.iter().filter(move |h| {
+        let a = h.y.atan2(h.x);
+        crate::model::wrap_angle(a - phi).abs() <= half
+    })
+}

@@ -1,0 +1,132 @@
+//! The mode sequences of the enumerated formulation, their exact rollouts and the
+//! tie-break against waiting.
+
+use crate::model::Pose;
+use crate::modes::STOP;
+use crate::problem::Scene;
+use nalgebra::{UnitComplex, Vector2};
+
+/// Every sequence of `modes` modes over the steps of `block_of_step` that keeps one mode per
+/// block, in lexicographic order of the blocks' modes (the all-stop sequence first).
+pub fn blocked_sequences(modes: usize, block_of_step: &[usize]) -> Vec<Vec<usize>> {
+    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    let count = modes.pow(blocks as u32);
+    (0..count)
+        .map(|mut code| {
+            let mut per_block = vec![0; blocks];
+            for b in (0..blocks).rev() {
+                per_block[b] = code % modes;
+                code /= modes;
+            }
+            block_of_step.iter().map(|&b| per_block[b]).collect()
+        })
+        .collect()
+}
+
+/// Adds every sequence that holds one mode for k steps and another for the rest
+/// (k = 1..N-1) that the blocks of `block_of_step` cannot say, i.e. whose switch falls inside
+/// a block: "act now, then stop" for any k (`docs/formulation.md`, section 5).
+pub fn add_one_switch_sequences(
+    sequences: &mut Vec<Vec<usize>>,
+    modes: usize,
+    block_of_step: &[usize],
+) {
+    let horizon = block_of_step.len();
+    for a in 0..modes {
+        for b in (0..modes).filter(|&b| b != a) {
+            for k in (1..horizon).filter(|&k| block_of_step[k - 1] == block_of_step[k]) {
+                sequences.push((0..horizon).map(|t| if t < k { a } else { b }).collect());
+            }
+        }
+    }
+}
+
+/// Cost of one stop step at step t, times N - t (m): far below any distance the modes make
+/// in a sample, it only breaks ties.
+pub const IDLE_COST_M: f64 = 1e-4;
+
+/// A tie-break against waiting: [`IDLE_COST_M`] (N - t) for every stop at step t, so that
+/// of two sequences with the same end the one that acts first is cheaper.
+pub fn idle_cost(sequence: &[usize]) -> f64 {
+    let n = sequence.len();
+    sequence
+        .iter()
+        .enumerate()
+        .filter(|(_, &m)| m == STOP)
+        .map(|(t, _)| IDLE_COST_M * (n - t) as f64)
+        .sum()
+}
+
+/// One mode's step of (7): advance T v along the heading, then turn by T omega.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeStep {
+    /// T v (m).
+    pub advance_m: f64,
+    /// T omega (rad).
+    pub turn_rad: f64,
+    /// The turn as a rotation.
+    pub rotation: UnitComplex<f64>,
+}
+
+impl ModeStep {
+    /// The step of every mode of `scene`.
+    pub fn of_modes(scene: &Scene) -> Vec<ModeStep> {
+        let dt = scene.sample_time_s;
+        scene
+            .modes
+            .unicycles(scene.robot.inter_wheel_m)
+            .iter()
+            .map(|u| {
+                let turn = dt * u.omega_radps;
+                ModeStep {
+                    advance_m: dt * u.v_mps,
+                    turn_rad: turn,
+                    rotation: UnitComplex::from_cos_sin_unchecked(turn.cos(), turn.sin()),
+                }
+            })
+            .collect()
+    }
+}
+
+/// The exact rollout of (7) from `start` into `out`: the heading carried as a rotation, so
+/// that a step needs no trigonometry.
+pub fn rollout(start: &Pose, sequence: &[usize], steps: &[ModeStep], out: &mut Vec<Pose>) {
+    let mut p = Vector2::new(start.x_m, start.y_m);
+    let mut theta = start.theta_rad;
+    let (s, c) = theta.sin_cos();
+    let mut heading = UnitComplex::from_cos_sin_unchecked(c, s);
+    out.clear();
+    out.extend(sequence.iter().map(|&k| {
+        let step = &steps[k];
+        p += Vector2::new(heading.re, heading.im) * step.advance_m;
+        theta += step.turn_rad;
+        heading *= step.rotation;
+        Pose::new(p.x, p.y, theta)
+    }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sequences_keep_one_mode_per_block_and_start_with_all_stop() {
+        let blocks = [0, 1, 2, 2, 2];
+        let seqs = blocked_sequences(6, &blocks);
+        assert_eq!(seqs.len(), 216);
+        assert_eq!(seqs[0], vec![0; 5]);
+        let unique: std::collections::HashSet<_> = seqs.iter().collect();
+        assert_eq!(unique.len(), 216);
+        assert!(seqs.iter().all(|s| s[2] == s[3] && s[3] == s[4]));
+        // "act now, then stop" for every k: 30 + 30 sequences the blocks cannot say
+        let mut all = seqs.clone();
+        add_one_switch_sequences(&mut all, 6, &blocks);
+        assert_eq!(all.len(), 276);
+        assert!(all.contains(&vec![3, 3, 3, 0, 0]) && all.contains(&vec![3, 3, 3, 3, 0]));
+        let unique: std::collections::HashSet<_> = all.iter().collect();
+        assert_eq!(unique.len(), all.len());
+        // and between two sequences with the same end, acting first is cheaper
+        assert!(idle_cost(&[2, 0, 3, 3, 3]) < idle_cost(&[0, 2, 3, 3, 3]));
+        assert_eq!(idle_cost(&[3; 5]), 0.0);
+    }
+}

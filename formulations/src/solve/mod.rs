@@ -1,0 +1,179 @@
+//! Solving a [`LinearModel`]: the solver-neutral options and outcome, the backends behind
+//! [`solve`] (one file each: [`highs`], `microlp` with its cargo feature), and the hand-over
+//! of a model to good_lp that they share.
+
+pub mod highs;
+#[cfg(feature = "microlp")]
+pub mod microlp;
+
+pub use self::highs::solve_highs;
+#[cfg(feature = "microlp")]
+pub use self::microlp::solve_microlp;
+
+use crate::error::{Error, Result};
+use crate::lp::LinearModel;
+use good_lp::{variable, Expression, ProblemVariables, SolverModel, Variable};
+use serde::{Deserialize, Serialize};
+
+/// Solver options for one solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// HiGHS threads.
+    pub threads: u32,
+    /// Time limit (s).
+    pub time_limit_s: f64,
+    /// Relative MIP gap.
+    pub mip_rel_gap: f64,
+    /// Run HiGHS's presolve.
+    pub presolve: bool,
+    /// Symmetry detection and primal heuristics off: for models whose MIP start is already
+    /// good (the enumerated MILP).
+    pub lean: bool,
+    /// HiGHS's own log on the console, for diagnosing a slow or odd solve.
+    pub log: bool,
+}
+
+/// How a solve ended, in the solver's terms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LpStatus {
+    /// Optimal within the gap.
+    Optimal,
+    /// Time limit reached with an incumbent.
+    TimeLimitWithIncumbent,
+    /// Time limit reached without any feasible point.
+    TimeLimitWithoutIncumbent,
+    /// Proven infeasible.
+    Infeasible,
+    /// Anything else HiGHS reported (unbounded, solve error, ...).
+    Failed,
+}
+
+impl LpStatus {
+    /// The snake_case name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LpStatus::Optimal => "optimal",
+            LpStatus::TimeLimitWithIncumbent => "time_limit_with_incumbent",
+            LpStatus::TimeLimitWithoutIncumbent => "time_limit_without_incumbent",
+            LpStatus::Infeasible => "infeasible",
+            LpStatus::Failed => "failed",
+        }
+    }
+}
+
+/// The outcome of one solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LpOutcome {
+    /// How it ended.
+    pub status: LpStatus,
+    /// Column values, when a feasible point exists.
+    pub values: Option<Vec<f64>>,
+    /// Objective, when a feasible point exists.
+    pub objective: Option<f64>,
+    /// Relative MIP gap, when reported.
+    pub gap: Option<f64>,
+    /// Time to hand the model to HiGHS (s).
+    pub load_time_s: f64,
+    /// Time inside HiGHS (s).
+    pub solve_time_s: f64,
+}
+
+/// Which MILP backend solves the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverKind {
+    /// HiGHS (always built).
+    #[default]
+    Highs,
+    /// microlp, pure Rust, through good_lp (cargo feature `microlp`).
+    Microlp,
+}
+
+impl SolverKind {
+    /// The lower-case name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SolverKind::Highs => "highs",
+            SolverKind::Microlp => "microlp",
+        }
+    }
+    /// True when this build can use it.
+    pub fn is_available(&self) -> bool {
+        match self {
+            SolverKind::Highs => true,
+            SolverKind::Microlp => cfg!(feature = "microlp"),
+        }
+    }
+}
+
+impl std::str::FromStr for SolverKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "highs" => Ok(Self::Highs),
+            "microlp" => Ok(Self::Microlp),
+            other => Err(Error::invalid(
+                "solver",
+                format!("unknown solver `{other}` (expected highs or microlp)"),
+            )),
+        }
+    }
+}
+
+/// Solves `lp` with `kind`.
+pub fn solve(
+    kind: SolverKind,
+    lp: &LinearModel,
+    options: &SolverOptions,
+    start: Option<&[f64]>,
+) -> Result<LpOutcome> {
+    match kind {
+        SolverKind::Highs => highs::solve_highs(lp, options, start),
+        #[cfg(feature = "microlp")]
+        SolverKind::Microlp => microlp::solve_microlp(lp, options, start),
+        #[cfg(not(feature = "microlp"))]
+        SolverKind::Microlp => Err(Error::invalid(
+            "settings.solver",
+            "this build has no microlp (cargo feature `microlp`)",
+        )),
+    }
+}
+
+/// Hands `lp` to a good_lp solver: its columns as variables, its rows as constraints.
+pub(crate) fn load<S: good_lp::Solver>(lp: &LinearModel, solver: S) -> (S::Model, Vec<Variable>) {
+    let mut vars = ProblemVariables::new();
+    let cols: Vec<Variable> = lp
+        .columns
+        .iter()
+        .map(|c| {
+            let def = variable().min(c.lower).max(c.upper);
+            vars.add(if c.integer { def.integer() } else { def })
+        })
+        .collect();
+    let objective: Expression = lp
+        .columns
+        .iter()
+        .zip(&cols)
+        .filter(|(c, _)| c.cost != 0.0)
+        .map(|(c, v)| c.cost * *v)
+        .sum();
+    let mut problem = vars.minimise(objective).using(solver);
+    for row in &lp.rows {
+        let mut e = Expression::with_capacity(row.terms.len());
+        for &(c, a) in &row.terms {
+            e.add_mul(a, cols[c]);
+        }
+        if row.lower == row.upper {
+            problem.add_constraint(e.eq(row.lower));
+        } else {
+            if row.lower.is_finite() {
+                problem.add_constraint(e.clone().geq(row.lower));
+            }
+            if row.upper.is_finite() {
+                problem.add_constraint(e.leq(row.upper));
+            }
+        }
+    }
+    (problem, cols)
+}
