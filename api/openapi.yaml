@@ -230,7 +230,7 @@ components:
       required: [kind]
       description: The controller and any of its settings (the rest take their defaults).
       properties:
-        kind: {type: string, enum: [milp, fixed-facet, dvz, greedy]}
+        kind: {type: string, enum: [pol, milp, fixed-facet, dvz, greedy], description: "pol: the paper's method as published (its settings: horizon, n_pol, proximity_radius_m, solver, threads, time_limit_s, mip_rel_gap; use modes `paper` for the published modes); milp: ours"}
         horizon: {type: integer, minimum: 1, maximum: 30}
         time_limit_s: {type: number, description: "At most the server's request deadline (default 0.03 s)."}
         solver_log: {type: boolean, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
@@ -254,6 +254,7 @@ components:
             bound_shortcut: {type: boolean, default: true}
             exact_circles: {type: boolean, default: true}
             one_switch_sequences: {type: boolean, default: true}
+            tie_break: {type: boolean, default: true, description: "Acting now beats waiting, stopping beats moving for nothing"}
         - type: object
           required: [kind]
           additionalProperties: false

@@ -15,7 +15,7 @@ fn main() -> Result<()> {
     let reference = [Point::new(0.5, 0.0)];
     let mut poses = vec![Pose::new(-0.5, 0.0, 1.0)];
     let mut mpc = MilpController::new(MilpSettings::default())?;
-    for k in 0..300 {
+    for k in 0..400 {
         let plan = mpc.plan(&Problem {
             scene: &scene,
             poses: &poses,

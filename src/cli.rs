@@ -1,7 +1,7 @@
 //! The command line: `smpc simulate`, `smpc scenario`, `smpc bench`.
 
 use crate::console::{check_duration, progress_bar, say, SolveOnArg};
-use crate::controllers::ControllerKind;
+use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Method};
 use crate::error::{Error, Result};
 use crate::output::write_run;
 use crate::paths::PathKind;
@@ -33,6 +33,8 @@ pub enum Command {
     Bench(crate::bench::BenchArgs),
     /// Run every path with every controller (the paper's Table I / II, Fig. 4 and 5).
     Compare(crate::compare::CompareArgs),
+    /// From the paper's method to ours one departure at a time, on every path.
+    Ablation(crate::ablation::AblationArgs),
     /// Serve the optimiser over HTTP (see api/openapi.yaml).
     Serve(ServeArgs),
     /// Benchmark the HTTP service: round trip vs solve, and many fleets at 30 Hz.
@@ -198,9 +200,30 @@ pub struct SimulateArgs {
     /// With `--server`: a file whose first line is the API key to send.
     #[arg(long, requires = "server")]
     pub api_key_file: Option<PathBuf>,
+    /// Departures from the paper's method for `pol` and `dvz` (`all`: every one; `dvz` then
+    /// searches as `milp` does).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub departures: Vec<Departure>,
     /// MILP options.
     #[command(flatten)]
     pub milp: MilpArgs,
+}
+
+impl SimulateArgs {
+    /// The method this run is, and the scenario it runs on.
+    fn method(&self) -> Result<(Method, Scenario)> {
+        let milp = self.milp.settings()?;
+        let departures = Departures::of(&self.departures);
+        let method = Method::new(self.controller, &departures, &pol_settings(&milp), &milp)?;
+        if method.modes.is_some() && self.source.modes.is_some() {
+            return Err(Error::invalid(
+                "modes",
+                "pol and dvz take their modes from --departures (extended-modes)",
+            ));
+        }
+        let scenario = method.scenario(&self.source.load()?);
+        Ok((method, scenario))
+    }
 }
 
 /// `smpc serve`.
@@ -378,8 +401,8 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate(a) => {
             check_duration(a.duration_s)?;
-            let scenario = a.source.load()?;
-            let spec = crate::controllers::controller_spec(a.controller, &a.milp.settings()?);
+            let (method, scenario) = a.method()?;
+            let spec = method.spec.clone();
             let mut controller: Box<dyn smpc_formulations::controller::Controller> = match &a.server
             {
                 Some(url) => {
@@ -393,21 +416,26 @@ pub fn run(cli: Cli) -> Result<()> {
                 }
                 None => spec.build()?,
             };
-            let pb = progress_bar(&format!("{} {}", scenario.path, a.controller.as_str()));
-            let run = simulate(
+            let pb = progress_bar(&format!("{} {}", scenario.path, method.label));
+            let mut run = simulate(
                 &scenario,
                 controller.as_mut(),
                 &SimOptions::new(a.profile, a.duration_s),
                 Some(&pb),
             )?;
             pb.finish_and_clear();
+            run.metrics.controller = match &a.server {
+                Some(_) => format!("{} (http)", method.label),
+                None => method.label.clone(),
+            };
             write_run(&a.out, &run)?;
             let m = &run.metrics;
             say(&format!(
-                "{} {} seed {}: {} samples, J~ = {:.3} m, call p50 {:.3} ms p99 {:.3} ms max {:.3} ms, collisions obstacle {} robot {}, boundary {}, min clearance obstacle {:.4} m robot {:.4} m, references reached {} {:?}",
+                "{} {} seed {}: {} samples, J~ = {:.3} m, call p50 {:.3} ms p99 {:.3} ms max {:.3} ms, collisions obstacle {} robot {}, boundary {}, min clearance obstacle {:.4} m robot {:.4} m, references reached {} {:?}, {:.1} per robot per minute (slowest {:.1}), travelled {:.2} m per robot, longest stall {:.1} s",
                 m.path, m.controller, m.seed, m.samples, m.mean_cost, m.p50_solve_ms, m.p99_solve_ms, m.max_solve_ms,
                 m.collisions_obstacle, m.collisions_robot, m.boundary_violations, m.min_obstacle_clearance_m,
-                m.min_robot_clearance_m, m.references_reached, m.references_reached_per_robot
+                m.min_robot_clearance_m, m.references_reached, m.references_reached_per_robot,
+                m.reached_per_min, m.reached_per_min_min, m.travelled_m, m.longest_stall_s
             ))?;
             say(&format!("statuses {:?}", m.status_counts))?;
             say(&format!("wrote {}", a.out.display()))?;
@@ -423,6 +451,15 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             None => crate::bench_http::run(&a),
         },
+        Command::Ablation(a) => {
+            say(&crate::ablation::run(&a)?)?;
+            say(&format!(
+                "wrote {} {} {}",
+                a.out.join("ablation.md").display(),
+                a.out.join("ablation.json").display(),
+                a.out.join("ablation.png").display()
+            ))
+        }
         Command::Compare(a) => {
             let md = crate::compare::run(&a)?;
             say(&md)?;

@@ -5,6 +5,7 @@
 //! `smpc-formulations` crate.
 #![deny(missing_docs)]
 
+pub mod ablation;
 pub mod bench;
 pub mod bench_abuse;
 pub mod bench_http;

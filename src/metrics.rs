@@ -60,12 +60,41 @@ pub struct Metrics {
     pub references_skipped_per_robot: Vec<u64>,
     /// Longest time any robot went without reaching a point (s).
     pub longest_wait_s: f64,
+    /// References reached per robot per minute, mean over the robots.
+    pub reached_per_min: f64,
+    /// References reached per minute by the slowest robot.
+    pub reached_per_min_min: f64,
+    /// Distance travelled per robot, mean over the robots (m).
+    pub travelled_m: f64,
+    /// Distance travelled, per robot (m).
+    pub travelled_per_robot_m: Vec<f64>,
+    /// Longest time any robot made no progress (s): it neither reached its reference nor came
+    /// [`PROGRESS_M`] closer to it than it had been; a reference skipped by the stall rule is
+    /// not progress.
+    pub longest_stall_s: f64,
     /// Controller call statuses and their counts.
     pub status_counts: BTreeMap<String, u64>,
     /// Share of calls with a fresh solution (optimal, time-limited or re-linearised).
     pub solved_share: f64,
     /// Share of calls solved to optimality at the first solve.
     pub optimal_share: f64,
+}
+
+/// What a run was, for its metrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunInfo<'a> {
+    /// Path name.
+    pub path: &'a str,
+    /// Controller name.
+    pub controller: &'a str,
+    /// `simulation` or `experiment`.
+    pub profile: &'a str,
+    /// Scenario seed.
+    pub seed: u64,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Sample time T (s).
+    pub sample_time_s: f64,
 }
 
 /// Percentile (nearest rank) of unsorted values; 0 for none.
@@ -77,6 +106,18 @@ pub fn percentile(values: &[f64], q: f64) -> f64 {
     v.sort_by(f64::total_cmp);
     let rank = ((q / 100.0) * v.len() as f64).ceil() as usize;
     v[rank.clamp(1, v.len()) - 1]
+}
+
+/// How much closer to its reference a robot must come for that to count as progress (m).
+pub const PROGRESS_M: f64 = 0.005;
+
+/// One robot's progress towards its references.
+#[derive(Debug, Clone, PartialEq)]
+struct Progress {
+    reference: Option<Point>,
+    best_m: f64,
+    last_progress: usize,
+    last_reached: usize,
 }
 
 /// Accumulates the metrics of a run.
@@ -99,6 +140,10 @@ pub struct Recorder {
     min_obs: f64,
     min_rob: f64,
     min_wall: f64,
+    travelled: Vec<f64>,
+    progress: Vec<Progress>,
+    longest_wait: usize,
+    longest_stall: usize,
 }
 
 impl Recorder {
@@ -122,6 +167,47 @@ impl Recorder {
             min_obs: f64::INFINITY,
             min_rob: f64::INFINITY,
             min_wall: f64::INFINITY,
+            travelled: vec![0.0; robots],
+            progress: vec![
+                Progress {
+                    reference: None,
+                    best_m: f64::INFINITY,
+                    last_progress: 0,
+                    last_reached: 0,
+                };
+                robots
+            ],
+            longest_wait: 0,
+            longest_stall: 0,
+        }
+    }
+
+    /// Records every robot's progress at sample `k`: its position, its reference after the
+    /// update and whether it reached one at this sample.
+    pub fn progress(
+        &mut self,
+        k: usize,
+        positions: &[Point],
+        references: &[Point],
+        reached: &[bool],
+    ) {
+        for (i, pr) in self.progress.iter_mut().enumerate() {
+            let d = positions[i].distance(&references[i]);
+            if reached[i] {
+                pr.last_reached = k;
+                pr.last_progress = k;
+                pr.best_m = d;
+            } else if pr.reference != Some(references[i]) {
+                // a new reference without reaching the last one (the start, or the stall
+                // rule): measured from here, and not progress
+                pr.best_m = d;
+            } else if d < pr.best_m - PROGRESS_M {
+                pr.best_m = d;
+                pr.last_progress = k;
+            }
+            pr.reference = Some(references[i]);
+            self.longest_wait = self.longest_wait.max(k - pr.last_reached);
+            self.longest_stall = self.longest_stall.max(k - pr.last_progress);
         }
     }
 
@@ -154,6 +240,7 @@ impl Recorder {
     pub fn motion(&mut self, from: &[Point], to: &[Point]) {
         let r = self.radius_m;
         for i in 0..from.len() {
+            self.travelled[i] += from[i].distance(&to[i]);
             for (j, o) in self.obstacles.iter().enumerate() {
                 let c = segment_point_distance(&from[i], &to[i], &o.centre()) - r - o.radius_m;
                 self.min_obs = self.min_obs.min(c);
@@ -190,28 +277,20 @@ impl Recorder {
         &self.costs
     }
 
-    /// Final metrics.
-    #[allow(clippy::too_many_arguments)]
-    pub fn finish(
-        &self,
-        path: &str,
-        controller: &str,
-        profile: &str,
-        seed: u64,
-        duration_s: f64,
-        reached: Vec<u64>,
-        skipped: Vec<u64>,
-        longest_wait_s: f64,
-    ) -> Metrics {
+    /// Final metrics of a run of `run.duration_s` with samples `sample_time_s` apart.
+    pub fn finish(&self, run: &RunInfo<'_>, reached: Vec<u64>, skipped: Vec<u64>) -> Metrics {
         let n = self.call_s.len().max(1) as f64;
+        let minutes = (run.duration_s / 60.0).max(f64::MIN_POSITIVE);
+        let per_min: Vec<f64> = reached.iter().map(|&r| r as f64 / minutes).collect();
+        let robots = per_min.len().max(1) as f64;
         let ms: Vec<f64> = self.call_s.iter().map(|s| s * 1e3).collect();
         let count = |k: &str| self.statuses.get(k).copied().unwrap_or(0) as f64;
         Metrics {
-            path: path.to_string(),
-            controller: controller.to_string(),
-            profile: profile.to_string(),
-            seed,
-            duration_s,
+            path: run.path.to_string(),
+            controller: run.controller.to_string(),
+            profile: run.profile.to_string(),
+            seed: run.seed,
+            duration_s: run.duration_s,
             samples: self.call_s.len(),
             mean_cost: self.costs.iter().sum::<f64>() / self.costs.len().max(1) as f64,
             mean_solve_ms: ms.iter().sum::<f64>() / n,
@@ -230,7 +309,12 @@ impl Recorder {
             references_reached: reached.iter().sum(),
             references_reached_per_robot: reached,
             references_skipped_per_robot: skipped,
-            longest_wait_s,
+            longest_wait_s: self.longest_wait as f64 * run.sample_time_s,
+            reached_per_min: per_min.iter().sum::<f64>() / robots,
+            reached_per_min_min: per_min.iter().copied().reduce(f64::min).unwrap_or(0.0),
+            travelled_m: self.travelled.iter().sum::<f64>() / robots,
+            travelled_per_robot_m: self.travelled.clone(),
+            longest_stall_s: self.longest_stall as f64 * run.sample_time_s,
             status_counts: self.statuses.clone(),
             solved_share: (count("optimal") + count("time_limited") + count("relinearised")) / n,
             optimal_share: count("optimal") / n,
@@ -255,7 +339,7 @@ mod tests {
             .all(|p| p.distance(&obs[0].centre()) > 0.075);
         assert!(end_points_clear);
         rec.motion(&from, &to);
-        let m = rec.finish("x", "y", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
+        let m = rec.finish(&info(0, 0.0), vec![0], vec![0]);
         assert_eq!(m.collisions_obstacle, 1);
         assert!(m.min_obstacle_clearance_m < 0.0);
     }
@@ -267,7 +351,7 @@ mod tests {
             &[Point::new(-0.1, 0.0), Point::new(0.1, 0.0)],
             &[Point::new(0.1, 0.0), Point::new(-0.1, 0.0)],
         );
-        let m = rec.finish("x", "y", "simulation", 0, 0.0, vec![0, 0], vec![0, 0], 0.0);
+        let m = rec.finish(&info(0, 0.0), vec![0, 0], vec![0, 0]);
         assert_eq!(m.collisions_robot, 1);
     }
 
@@ -291,7 +375,7 @@ mod tests {
         for (wall, status, b, l) in calls {
             rec.call(wall, &report(status, b, l));
         }
-        let m = rec.finish("p", "c", "simulation", 3, 0.132, vec![2], vec![1], 0.5);
+        let m = rec.finish(&info(3, 0.132), vec![2], vec![1]);
         let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
         assert_eq!(m.samples, 4);
         assert!(close(m.mean_solve_ms, 2.5), "{}", m.mean_solve_ms);
@@ -304,7 +388,52 @@ mod tests {
         assert_eq!(m.status_counts.values().sum::<u64>(), 4);
         assert_eq!((m.references_reached, m.seed), (2, 3));
         assert_eq!(m.references_skipped_per_robot, vec![1]);
-        assert!(close(m.longest_wait_s, 0.5) && close(m.duration_s, 0.132));
+        assert!(close(m.duration_s, 0.132));
+    }
+
+    #[test]
+    fn progress_is_reaching_or_closing_in_and_a_skip_is_not() {
+        let mut rec = Recorder::new(1, 0.05, &[], Arena::default());
+        let (a, b) = (Point::new(0.0, 0.0), Point::new(5.0, 0.0));
+        // x per sample; the reference and whether it was reached at that sample
+        let samples = [
+            (1.0, a, false),   // the start: measured from here
+            (0.998, a, false), // 2 mm closer: not progress
+            (0.99, a, false),  // 10 mm closer than the start: progress at k = 2
+            (0.99, a, false),
+            (0.99, a, false),
+            (0.99, a, false),
+            (0.99, a, false),
+            (0.99, b, false), // skipped to b by the stall rule: not progress
+            (0.99, b, false),
+            (4.96, b, true), // reached at k = 9
+        ];
+        for (k, (x, r, reached)) in samples.iter().enumerate() {
+            rec.progress(k, &[Point::new(*x, 0.0)], &[*r], &[*reached]);
+        }
+        rec.motion(&[Point::new(0.0, 0.0)], &[Point::new(0.3, 0.4)]);
+        let run = RunInfo {
+            sample_time_s: 0.1,
+            ..info(0, 30.0)
+        };
+        let m = rec.finish(&run, vec![3], vec![1]);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        // no progress from k = 3 to k = 8, nothing reached from k = 1 to k = 8
+        assert!(close(m.longest_stall_s, 0.6), "{}", m.longest_stall_s);
+        assert!(close(m.longest_wait_s, 0.8), "{}", m.longest_wait_s);
+        assert!(close(m.reached_per_min, 6.0) && close(m.reached_per_min_min, 6.0));
+        assert!(close(m.travelled_m, 0.5), "{}", m.travelled_m);
+    }
+
+    fn info(seed: u64, duration_s: f64) -> RunInfo<'static> {
+        RunInfo {
+            path: "p",
+            controller: "c",
+            profile: "simulation",
+            seed,
+            duration_s,
+            sample_time_s: 0.033,
+        }
     }
 
     #[test]
@@ -316,7 +445,7 @@ mod tests {
         for w in path.windows(2) {
             rec.motion(&[Point::new(w[0], 0.0)], &[Point::new(w[1], 0.0)]);
         }
-        let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
+        let m = rec.finish(&info(0, 0.0), vec![0], vec![0]);
         assert_eq!(m.collisions_obstacle, 2);
         assert!(
             (m.min_obstacle_clearance_m - (-0.03)).abs() < 1e-12,
@@ -337,7 +466,7 @@ mod tests {
                 &[Point::new(0.0, 0.0), Point::new(w[1], 0.0)],
             );
         }
-        let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0, 0], vec![0, 0], 0.0);
+        let m = rec.finish(&info(0, 0.0), vec![0, 0], vec![0, 0]);
         assert_eq!(m.collisions_robot, 2);
         assert!(
             (m.min_robot_clearance_m - (-0.02)).abs() < 1e-12,
@@ -354,7 +483,7 @@ mod tests {
         for w in xs.windows(2) {
             rec.motion(&[Point::new(w[0], 0.0)], &[Point::new(w[1], 0.0)]);
         }
-        let m = rec.finish("p", "c", "simulation", 0, 0.0, vec![0], vec![0], 0.0);
+        let m = rec.finish(&info(0, 0.0), vec![0], vec![0]);
         assert_eq!(m.boundary_violations, 2);
         assert!(
             (m.min_wall_clearance_m - (-0.03)).abs() < 1e-12,

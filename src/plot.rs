@@ -264,3 +264,83 @@ pub fn write_costs(dir: &Path, stem: &str, runs: &[&SimOutput]) -> Result<()> {
     });
     Ok(())
 }
+
+/// One line of a step chart: its name and a value per step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend.
+    pub name: String,
+    /// A value per step.
+    pub values: Vec<f64>,
+}
+
+fn draw_steps<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    y_desc: &str,
+    series: &[Series],
+) -> DrawResult<DB> {
+    let steps = series
+        .iter()
+        .map(|s| s.values.len())
+        .max()
+        .unwrap_or(1)
+        .max(2);
+    let y_max = series
+        .iter()
+        .flat_map(|s| s.values.iter().copied())
+        .fold(0.1, f64::max)
+        * 1.1;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..(steps - 1) as f64, 0.0..y_max)?;
+    chart
+        .configure_mesh()
+        .x_desc("departures added (0: pol ... last: milp)")
+        .y_desc(y_desc)
+        .draw()?;
+    for (k, s) in series.iter().enumerate() {
+        let c = robot_colour(k);
+        chart
+            .draw_series(LineSeries::new(
+                s.values.iter().enumerate().map(|(i, v)| (i as f64, *v)),
+                c.stroke_width(2),
+            ))?
+            .label(s.name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: one panel per quantity, a line per path, the
+/// ablation's steps along x.
+pub fn write_steps(dir: &Path, stem: &str, panels: &[(&str, &str, Vec<Series>)]) -> Result<()> {
+    ensure_font()?;
+    let size = (700 * panels.len().max(1) as u32, 450);
+    render!(SVGBackend, dir.join(format!("{stem}.svg")), size, |r| {
+        step_panels(r, panels)
+    });
+    render!(BitMapBackend, dir.join(format!("{stem}.png")), size, |r| {
+        step_panels(r, panels)
+    });
+    Ok(())
+}
+
+fn step_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[(&str, &str, Vec<Series>)],
+) -> DrawResult<DB> {
+    let areas = root.split_evenly((1, panels.len().max(1)));
+    for (area, (title, y, series)) in areas.iter().zip(panels) {
+        draw_steps(area, title, y, series)?;
+    }
+    Ok(())
+}

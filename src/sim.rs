@@ -2,7 +2,7 @@
 //! modes' wheel speeds to the plant, check safety along the motion, record.
 
 use crate::error::Result;
-use crate::metrics::{Metrics, Recorder};
+use crate::metrics::{Metrics, Recorder, RunInfo};
 use crate::plant::{Plant, PlantSettings, Profile};
 use crate::scenario::Scenario;
 use indicatif::ProgressBar;
@@ -111,8 +111,6 @@ pub fn simulate(
     );
     let starts: Vec<Point> = scenario.starts.iter().map(Pose::point).collect();
     let mut trackers = FleetTracker::new(&path, &starts);
-    let mut last_reach_sample = vec![0usize; n];
-    let mut longest_wait = 0usize;
     let mut rec = Recorder::new(
         n,
         scenario.robot.radius_m,
@@ -129,17 +127,11 @@ pub fn simulate(
         let measured = plant.measure();
         let positions: Vec<Point> = measured.iter().map(Pose::point).collect();
         let moved = trackers.update(&path, &positions, &scenario.reference);
-        for (i, how) in moved.iter().enumerate() {
-            if *how == Advance::Reached {
-                last_reach_sample[i] = k;
-            }
-        }
-        for &s in &last_reach_sample {
-            longest_wait = longest_wait.max(k - s);
-        }
+        let reached: Vec<bool> = moved.iter().map(|a| *a == Advance::Reached).collect();
         let references = trackers.references(&path);
         let truth: Vec<Point> = plant.poses.iter().map(Pose::point).collect();
         rec.cost(&truth, &references);
+        rec.progress(k, &truth, &references, &reached);
         let problem = Problem {
             scene: &scene,
             poses: &measured,
@@ -173,15 +165,18 @@ pub fn simulate(
             pb.inc(1);
         }
     }
+    let run = RunInfo {
+        path: scenario.path.as_str(),
+        controller: controller.name(),
+        profile: options.profile.as_str(),
+        seed: scenario.seed,
+        duration_s: samples as f64 * dt,
+        sample_time_s: dt,
+    };
     let metrics = rec.finish(
-        scenario.path.as_str(),
-        controller.name(),
-        options.profile.as_str(),
-        scenario.seed,
-        samples as f64 * dt,
+        &run,
         trackers.robots.iter().map(|t| t.reached).collect(),
         trackers.robots.iter().map(|t| t.skipped).collect(),
-        longest_wait as f64 * dt,
     );
     Ok(SimOutput {
         metrics,

@@ -58,43 +58,74 @@ fn eta_has_the_papers_sign() {
 
 #[test]
 fn compare_writes_both_tables_with_every_column() {
-    let (md, json, tmp) = compare(&[
-        "--duration-s",
-        "3",
-        "--paths",
-        "ellipse,star",
-        "--controllers",
-        "dvz,milp,fixed-facet",
-    ]);
+    let (md, json, tmp) = compare(&["--duration-s", "3", "--paths", "ellipse,star"]);
     for col in [
         "| Path |",
         "J~ dvz",
+        "J~ pol",
         "J~ milp",
-        "J~ fixed-facet",
-        "eta_J milp (%)",
-        "eta_J fixed-facet (%)",
+        "eta_J pol/dvz (%)",
+        "eta_J milp/pol (%)",
         "t dvz (s)",
-        "t milp (s)",
-        "eta_t milp (%)",
-        "collisions obs/rob/wall milp",
-        "min clearance obs/rob (m) dvz",
-        "optimal milp",
+        "t pol (s)",
+        "eta_t pol/dvz (%)",
+        "eta_t milp/pol (%)",
+        "paper J~ dvz",
+        "paper eta_t",
+        "reached/min",
+        "longest stall (s)",
+        "collisions obs/rob/wall",
         "| ellipse |",
         "| star |",
         "not ours",
+        "- `pol`: the paper's method as published",
+        "- `milp`: our method",
+        "- `dvz`: the paper's DVZ baseline",
     ] {
         assert!(md.contains(col), "table.md lacks {col}:\n{md}");
     }
     let paths = json["paths"].as_array().expect("paths");
     assert_eq!(paths.len(), 2);
     for p in paths {
-        assert_eq!(p["controllers"].as_array().map(Vec::len), Some(3));
-        for k in ["mean_cost", "eta_j_pct", "mean_time_s", "eta_t_pct", "runs"] {
+        assert_eq!(p["controllers"], serde_json::json!(["dvz", "pol", "milp"]));
+        for k in ["mean_cost", "mean_time_s", "runs"] {
             assert_eq!(p[k].as_array().map(Vec::len), Some(3), "{k}");
         }
-        assert_eq!(p["eta_j_pct"][0], 0.0);
+        // pol against dvz (the paper's Table I) and milp against pol
+        let etas = p["eta"].as_array().expect("eta");
+        let pairs: Vec<(&str, &str)> = etas
+            .iter()
+            .map(|e| {
+                (
+                    e["of"].as_str().unwrap_or(""),
+                    e["against"].as_str().unwrap_or(""),
+                )
+            })
+            .collect();
+        assert_eq!(pairs, vec![("pol", "dvz"), ("milp", "pol")]);
+        let j = |k: usize| p["mean_cost"][k].as_f64().unwrap_or(f64::NAN);
+        let want = 100.0 * (j(0) - j(1)) / j(0);
+        assert!((etas[0]["j_pct"].as_f64().unwrap_or(f64::NAN) - want).abs() < 1e-9);
         assert_eq!(p["runs"][1]["samples"], 91);
+        for run in p["runs"].as_array().expect("runs") {
+            for k in [
+                "reached_per_min",
+                "reached_per_min_min",
+                "travelled_m",
+                "longest_stall_s",
+            ] {
+                assert!(run[k].is_number(), "{k} in {run}");
+            }
+        }
     }
+    // pol runs the paper's modes, milp ours
+    let modes = |c: &str| -> usize {
+        let s = std::fs::read_to_string(tmp.path().join("ellipse").join(c).join("scenario.json"))
+            .expect("scenario.json");
+        let v: serde_json::Value = serde_json::from_str(&s).expect("json");
+        v["modes"]["modes"].as_array().map_or(0, Vec::len)
+    };
+    assert_eq!((modes("pol"), modes("dvz"), modes("milp")), (3, 3, 6));
     assert_eq!(json["paper"]["rows"].as_array().map(Vec::len), Some(4));
     for path in ["ellipse", "star"] {
         for f in [
@@ -112,6 +143,42 @@ fn compare_writes_both_tables_with_every_column() {
             .join("metrics.json")
             .exists());
     }
+}
+
+#[test]
+fn the_ablation_goes_from_pol_to_milp_one_departure_at_a_time() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let out = Command::new(env!("CARGO_BIN_EXE_smpc"))
+        .args([
+            "ablation",
+            "--duration-s",
+            "1",
+            "--paths",
+            "ellipse",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("ablation.json")).expect("json"),
+    )
+    .expect("parse");
+    let steps = json["steps"].as_array().expect("steps");
+    assert_eq!(steps.len(), 8);
+    assert_eq!(steps[0], "pol");
+    assert_eq!(steps[1], "pol+circles");
+    assert!(steps[7].as_str().unwrap_or("").starts_with("milp"));
+    let runs = json["paths"][0][1].as_array().expect("runs");
+    assert_eq!(runs.len(), 8);
+    let md = std::fs::read_to_string(tmp.path().join("ablation.md")).expect("md");
+    assert!(md.contains("| ellipse | 0: pol |"), "{md}");
+    assert!(tmp.path().join("ablation.png").exists());
 }
 
 #[test]
@@ -147,8 +214,8 @@ fn the_same_formulation_runs_on_two_backends() {
     for col in [
         "J~ milp (highs)",
         "J~ milp (microlp)",
-        "eta_t milp (microlp) (%)",
-        "optimal milp (microlp)",
+        "eta_t milp (microlp)/milp (highs) (%)",
+        "| ellipse | milp (microlp) |",
     ] {
         assert!(md.contains(col), "table.md lacks {col}:\n{md}");
     }

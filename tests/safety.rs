@@ -129,7 +129,15 @@ fn mean_cost_is_the_mean_of_the_recorded_costs() {
     for (got, want) in costs.iter().zip([1.0, 3.0, 2.0]) {
         assert!((got - want).abs() < 1e-12, "J_k {got} != {want}");
     }
-    let m = rec.finish("p", "c", "simulation", 0, 0.1, vec![0, 0], vec![0, 0], 0.0);
+    let run = smpc::metrics::RunInfo {
+        path: "p",
+        controller: "c",
+        profile: "simulation",
+        seed: 0,
+        duration_s: 0.1,
+        sample_time_s: 0.033,
+    };
+    let m = rec.finish(&run, vec![0, 0], vec![0, 0]);
     assert!((m.mean_cost - 2.0).abs() < 1e-12, "J~ {}", m.mean_cost);
 }
 

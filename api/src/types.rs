@@ -166,17 +166,16 @@ fn controller_field(e: smpc_formulations::Error) -> ApiError {
 
 fn horizon_of(spec: &ControllerSpec) -> Option<usize> {
     match spec {
-        ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => Some(s.horizon),
         ControllerSpec::Dvz(s) => Some(s.horizon),
-        ControllerSpec::Greedy(_) => None,
+        other => other.milp_settings(0).map(|s| s.horizon),
     }
 }
 
 /// The controller's time budget per call, when it has one (s).
 fn time_limit_of(spec: &ControllerSpec) -> Option<f64> {
     match spec {
-        ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => Some(s.time_limit_s),
-        ControllerSpec::Dvz(_) | ControllerSpec::Greedy(_) => None,
+        ControllerSpec::Dvz(s) => Some(s.time_limit_s),
+        other => other.milp_settings(0).map(|s| s.time_limit_s),
     }
 }
 
@@ -249,7 +248,8 @@ impl FleetSpec {
             }
         }
         self.controller.validate().map_err(controller_field)?;
-        if let ControllerSpec::Milp(m) | ControllerSpec::FixedFacet(m) = &self.controller {
+        let milp = self.controller.milp_settings(scene.modes.len());
+        if let Some(m) = &milp {
             if m.solver_log {
                 return Err(invalid(
                     "controller.solver_log",
@@ -268,7 +268,7 @@ impl FleetSpec {
                 ));
             }
         }
-        if let ControllerSpec::Milp(m) | ControllerSpec::FixedFacet(m) = &self.controller {
+        if let Some(m) = &milp {
             m.validate_for(&scene).map_err(controller_field)?;
         }
         let mut ids: Vec<String> = Vec::with_capacity(self.robots.len());

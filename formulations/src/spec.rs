@@ -9,7 +9,9 @@ use crate::error::Result;
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum ControllerSpec {
-    /// The MILP switching MPC (disjunctive facets).
+    /// The paper's method as published.
+    Pol(crate::milp::PolSettings),
+    /// The MILP switching MPC (disjunctive facets), our method.
     Milp(crate::milp::MilpSettings),
     /// The paper's one-facet variant of the MILP.
     FixedFacet(crate::milp::MilpSettings),
@@ -26,9 +28,10 @@ impl Default for ControllerSpec {
 }
 
 impl ControllerSpec {
-    /// The controller's name (`milp`, `fixed-facet`, `dvz`, `greedy`).
+    /// The controller's name (`pol`, `milp`, `fixed-facet`, `dvz`, `greedy`).
     pub fn name(&self) -> &'static str {
         match self {
+            ControllerSpec::Pol(_) => "pol",
             ControllerSpec::Milp(_) => "milp",
             ControllerSpec::FixedFacet(_) => "fixed-facet",
             ControllerSpec::Dvz(_) => "dvz",
@@ -39,9 +42,19 @@ impl ControllerSpec {
     /// Checks the settings.
     pub fn validate(&self) -> Result<()> {
         match self {
+            ControllerSpec::Pol(s) => s.validate(),
             ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => s.validate(),
             ControllerSpec::Dvz(s) => s.validate(),
             ControllerSpec::Greedy(s) => s.validate(),
+        }
+    }
+
+    /// The MILP settings in force for a scene of `modes` modes, for the MILP controllers.
+    pub fn milp_settings(&self, modes: usize) -> Option<crate::milp::MilpSettings> {
+        match self {
+            ControllerSpec::Pol(s) => Some(s.milp(modes)),
+            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => Some(s.clone()),
+            ControllerSpec::Dvz(_) | ControllerSpec::Greedy(_) => None,
         }
     }
 
@@ -49,6 +62,7 @@ impl ControllerSpec {
     pub fn build(&self) -> Result<Box<dyn Controller>> {
         use crate::milp::{FacetStrategy, MilpController};
         Ok(match self.clone() {
+            ControllerSpec::Pol(s) => Box::new(MilpController::pol(s)?),
             ControllerSpec::Milp(s) => {
                 Box::new(MilpController::with_facets(s, FacetStrategy::Disjunctive)?)
             }

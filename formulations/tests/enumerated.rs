@@ -6,6 +6,7 @@ use common::{build_enumerated, closed_loop, enumerated, scene};
 use nalgebra::Vector2;
 use smpc_formulations::geometry::facet_normals;
 use smpc_formulations::milp::enumerated::SequenceModel;
+use smpc_formulations::modes::STOP;
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::robot_clearance;
 use smpc_formulations::solve::{solve_highs, SolverOptions};
@@ -237,6 +238,41 @@ fn a_robot_facing_away_turns_and_reaches_its_reference() {
     let k = reached.expect("reached within 200 samples");
     // 1.65 s of turning and 1.3 s of driving at most: about 90 samples
     assert!(k < 120, "took {k} samples");
+}
+
+#[test]
+fn a_robot_at_its_goal_stops() {
+    // nothing left to gain: the robot must stand still, not spin on the spot for ever
+    let sc = scene(vec![Circle::new(0.0, 0.02, 0.1)]);
+    let mut poses = [Pose::new(-0.5, 0.0, 1.0)];
+    let goal = [Point::new(0.5, 0.0)];
+    let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    let mut modes = Vec::new();
+    for _ in 0..400 {
+        let plan = mpc
+            .plan(&Problem {
+                scene: &sc,
+                poses: &poses,
+                references: &goal,
+            })
+            .expect("plan");
+        modes.push(plan.mode(0));
+        poses[0] = smpc_formulations::model::euler_step(
+            &poses[0],
+            &speeds[plan.mode(0)],
+            sc.sample_time_s,
+        );
+    }
+    assert!(
+        poses[0].point().distance(&goal[0]) < 0.01,
+        "not there: {poses:?}"
+    );
+    let last = &modes[300..];
+    assert!(
+        last.iter().all(|&m| m == STOP),
+        "still moving at the goal: {last:?}"
+    );
 }
 
 #[test]

@@ -3,6 +3,7 @@
 
 use super::engine::{solve_enumerated, solve_linearised};
 use super::fallback::{escape_plan, shift, Settled};
+use super::paper::PolSettings;
 use super::prepared::Prepared;
 use super::settings::{FacetStrategy, Formulation, MilpSettings};
 use crate::check::{predicted_cost, rollout_fleet};
@@ -21,6 +22,8 @@ use std::time::{Duration, Instant};
 pub struct MilpController {
     settings: MilpSettings,
     facets: FacetStrategy,
+    /// `pol`: its settings, which give the MILP settings for the scene's mode count.
+    pol: Option<PolSettings>,
     prepared: Option<Prepared>,
     last: Option<Vec<Vec<usize>>>,
 }
@@ -37,6 +40,19 @@ impl MilpController {
         Ok(Self {
             settings,
             facets,
+            pol: None,
+            prepared: None,
+            last: None,
+        })
+    }
+
+    /// The paper's method as published (`pol`), with validated settings.
+    pub fn pol(settings: PolSettings) -> Result<Self> {
+        settings.validate()?;
+        Ok(Self {
+            settings: settings.milp(3),
+            facets: FacetStrategy::Disjunctive,
+            pol: Some(settings),
             prepared: None,
             last: None,
         })
@@ -51,7 +67,12 @@ impl MilpController {
     fn prepared_for(&mut self, scene: &crate::problem::Scene) -> Result<Prepared> {
         match self.prepared.take() {
             Some(p) if p.fits(scene) => Ok(p),
-            _ => Prepared::new(&self.settings, self.facets, scene),
+            _ => {
+                if let Some(pol) = &self.pol {
+                    self.settings = pol.milp(scene.modes.len());
+                }
+                Prepared::new(&self.settings, self.facets, scene)
+            }
         }
     }
 
@@ -136,9 +157,10 @@ fn empty_report() -> SolveReport {
 
 impl Controller for MilpController {
     fn name(&self) -> &str {
-        match self.facets {
-            FacetStrategy::Disjunctive => "milp",
-            FacetStrategy::Fixed => "fixed-facet",
+        match (self.facets, &self.pol) {
+            (_, Some(_)) => "pol",
+            (FacetStrategy::Disjunctive, None) => "milp",
+            (FacetStrategy::Fixed, None) => "fixed-facet",
         }
     }
 

@@ -8,11 +8,13 @@ pub mod enumerated;
 mod fallback;
 mod groups;
 pub mod linearised;
+mod paper;
 mod prepared;
-mod sequences;
+pub(crate) mod sequences;
 pub mod settings;
 
 pub use controller::MilpController;
+pub use paper::PolSettings;
 pub use prepared::Prepared;
 pub use settings::{
     EnumeratedSettings, FacetStrategy, Formulation, LinearisedSettings, MilpSettings, PairRows,

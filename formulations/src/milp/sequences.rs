@@ -1,5 +1,5 @@
 //! The mode sequences of the enumerated formulation, their exact rollouts and the
-//! tie-break against waiting.
+//! tie-break.
 
 use crate::model::Pose;
 use crate::modes::STOP;
@@ -41,20 +41,29 @@ pub fn add_one_switch_sequences(
     }
 }
 
-/// Cost of one stop step at step t, times N - t (m): far below any distance the modes make
-/// in a sample, it only breaks ties.
+/// Cost of waiting one step at step t, times N - t (m): far below any distance the modes
+/// make in a sample, it only breaks ties.
 pub const IDLE_COST_M: f64 = 1e-4;
 
-/// A tie-break against waiting: [`IDLE_COST_M`] (N - t) for every stop at step t, so that
-/// of two sequences with the same end the one that acts first is cheaper.
-pub fn idle_cost(sequence: &[usize]) -> f64 {
+/// Cost of one moving step (m): far below [`IDLE_COST_M`], it only breaks the ties that
+/// are left.
+pub const MOTION_COST_M: f64 = 1e-6;
+
+/// The tie-break of a sequence (`docs/formulation.md`, section 5): [`IDLE_COST_M`] (N - t)
+/// for every stop at step t that a move follows (waiting), so that of two sequences with the
+/// same end the one that acts first is cheaper; and [`MOTION_COST_M`] per moving step, so
+/// that a robot with nothing to gain stops rather than moves.
+pub fn tie_break(sequence: &[usize]) -> f64 {
     let n = sequence.len();
-    sequence
+    let last_move = sequence.iter().rposition(|&m| m != STOP);
+    let waiting: f64 = sequence
         .iter()
         .enumerate()
-        .filter(|(_, &m)| m == STOP)
+        .filter(|&(t, &m)| m == STOP && last_move.is_some_and(|l| t < l))
         .map(|(t, _)| IDLE_COST_M * (n - t) as f64)
-        .sum()
+        .sum();
+    let moving = sequence.iter().filter(|&&m| m != STOP).count();
+    waiting + MOTION_COST_M * moving as f64
 }
 
 /// One mode's step of (7): advance T v along the heading, then turn by T omega.
@@ -126,7 +135,14 @@ mod tests {
         let unique: std::collections::HashSet<_> = all.iter().collect();
         assert_eq!(unique.len(), all.len());
         // and between two sequences with the same end, acting first is cheaper
-        assert!(idle_cost(&[2, 0, 3, 3, 3]) < idle_cost(&[0, 2, 3, 3, 3]));
-        assert_eq!(idle_cost(&[3; 5]), 0.0);
+        assert!(tie_break(&[2, 0, 3, 3, 3]) < tie_break(&[0, 2, 3, 3, 3]));
+        assert!(tie_break(&[3, 0, 0, 0, 0]) < tie_break(&[0, 0, 0, 3, 0]));
+        // and with nothing to gain, stopping is the cheapest of all
+        let stop = tie_break(&[0; 5]);
+        assert_eq!(stop, 0.0);
+        assert!(all
+            .iter()
+            .filter(|s| s.iter().any(|&m| m != 0))
+            .all(|s| tie_break(s) > stop));
     }
 }

@@ -49,6 +49,9 @@ pub struct EnumeratedSettings {
     /// Test candidates against the true circles instead of their n_pol-gons (obstacles under
     /// both facet strategies, robot pairs under disjunctive facets).
     pub exact_circles: bool,
+    /// Add the tie-break to every candidate's cost: acting now beats waiting, stopping beats
+    /// moving for nothing (`docs/formulation.md`, section 5).
+    pub tie_break: bool,
 }
 
 impl Default for EnumeratedSettings {
@@ -59,6 +62,7 @@ impl Default for EnumeratedSettings {
             pair_rows: PairRows::Conflicts,
             one_switch_sequences: true,
             exact_circles: true,
+            tie_break: true,
         }
     }
 }

@@ -7,7 +7,7 @@ use super::sample::Sample;
 use super::start::shortlist;
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
-use crate::milp::sequences::{idle_cost, rollout};
+use crate::milp::sequences::{rollout, tie_break};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{robot_clearance, Clearance, Problem};
@@ -129,7 +129,11 @@ fn robot_candidates(
         let stage_cost: f64 = poses.iter().map(|p| p.point().distance(&rf)).sum();
         let end = poses.last().copied().unwrap_or(pose);
         let cost_to_go = sample.cost_to_go.eval(&scene.obstacles, &around, &end, &rf);
-        let tie_break = idle_cost(seq);
+        let tie_break = if sample.settings.tie_break {
+            tie_break(seq)
+        } else {
+            0.0
+        };
         feasible += 1;
         // a robot in no pair keeps its cheapest candidate alone: only an improvement is copied
         let paired = sample.paired[i];

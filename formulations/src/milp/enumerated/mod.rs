@@ -34,7 +34,7 @@ mod pairs;
 mod sample;
 mod start;
 
-pub use crate::milp::sequences::{idle_cost, IDLE_COST_M};
+pub use crate::milp::sequences::{tie_break, IDLE_COST_M, MOTION_COST_M};
 pub use model::{Candidate, PairClashes, PairStep, SequenceModel};
 
 use crate::deadline::Deadline;

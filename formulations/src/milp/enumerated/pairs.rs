@@ -48,14 +48,17 @@ pub(crate) fn clashes(
                 .enumerate()
                 .any(|(t, (pa, pb))| !keep.holds(normals, t, pa.point() - pb.point()))
         };
-        let of_first: Vec<Vec<usize>> = candidates[i]
-            .iter()
-            .map(|ca| {
+        let mut of_first: Vec<Vec<usize>> = Vec::with_capacity(candidates[i].len());
+        for (a, ca) in candidates[i].iter().enumerate() {
+            if a % 16 == 15 && out_of_time() {
+                return None;
+            }
+            of_first.push(
                 (0..candidates[j].len())
                     .filter(|&b| clash(ca, &candidates[j][b]))
-                    .collect()
-            })
-            .collect();
+                    .collect(),
+            );
+        }
         out.push(PairClashes {
             robots: (i, j),
             of_first,

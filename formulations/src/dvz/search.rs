@@ -1,0 +1,367 @@
+//! The DVZ search: every robot's candidate sequences rolled out exactly and priced on their
+//! own (distance, cost-to-go, the intrusion of obstacles and walls), then best-response
+//! rounds on the joint cost, robot-to-robot intrusion included (`docs/formulation.md`,
+//! section 8).
+
+use super::intrusion::{beam_intrusion, ray_box, ray_circle};
+use super::DvzSettings;
+use crate::deadline::Deadline;
+use crate::error::Result;
+use crate::geometry::Circle;
+use crate::milp::sequences::{add_one_switch_sequences, blocked_sequences, rollout, ModeStep};
+use crate::model::{Point, Pose};
+use crate::problem::{Problem, Scene};
+use crate::way_around::CostToGo;
+
+/// The candidate sequences for one scene, prepared once.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Candidates {
+    scene: Scene,
+    sequences: Vec<Vec<usize>>,
+    steps: Vec<ModeStep>,
+    beams: Vec<(f64, f64)>,
+}
+
+impl Candidates {
+    /// The candidates of `settings` for `scene`.
+    pub(crate) fn new(settings: &DvzSettings, scene: &Scene) -> Result<Self> {
+        settings.validate_for(scene)?;
+        let block_of_step = settings.block_of_step();
+        let m = scene.modes.len();
+        let mut sequences = blocked_sequences(m, &block_of_step);
+        if settings.one_switch_sequences {
+            add_one_switch_sequences(&mut sequences, m, &block_of_step);
+        }
+        Ok(Self {
+            scene: scene.clone(),
+            sequences,
+            steps: ModeStep::of_modes(scene),
+            beams: super::beams(settings.n_beam),
+        })
+    }
+
+    /// True when prepared for `scene`.
+    pub(crate) fn fits(&self, scene: &Scene) -> bool {
+        self.scene == *scene
+    }
+}
+
+/// Why the rounds stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Stopped {
+    /// A full round changed nothing: no single robot can improve the joint cost.
+    Converged,
+    /// `max_rounds` rounds, still changing.
+    RoundLimit,
+    /// The budget ran out; the best joint choice so far.
+    Budget,
+}
+
+impl Stopped {
+    pub(crate) fn as_str(&self) -> &'static str {
+        match self {
+            Stopped::Converged => "converged",
+            Stopped::RoundLimit => "round_limit",
+            Stopped::Budget => "budget_spent",
+        }
+    }
+}
+
+/// What the search found.
+#[derive(Debug, Clone)]
+pub(crate) struct Found {
+    pub sequences: Vec<Vec<usize>>,
+    pub predicted: Vec<Vec<Pose>>,
+    pub objective: f64,
+    pub rounds: u32,
+    pub stopped: Stopped,
+}
+
+/// One robot's candidates in one sample: rollouts, own costs and static beam readings.
+struct Robot {
+    rollouts: Vec<Vec<Pose>>,
+    /// Distance cost (10) over the horizon plus the cost-to-go, per candidate.
+    own: Vec<f64>,
+    /// Readings of the obstacles and walls per candidate, step and beam (flattened), or
+    /// `None` when none is within the zone's reach.
+    readings: Option<Vec<f64>>,
+    /// The robots whose zones this robot can enter within the horizon, and the other way.
+    neighbours: Vec<usize>,
+}
+
+/// The sample's shared data.
+struct Sample<'a> {
+    settings: &'a DvzSettings,
+    candidates: &'a Candidates,
+    robots: Vec<Robot>,
+    radius_m: f64,
+    horizon: usize,
+}
+
+impl Sample<'_> {
+    fn saturation(&self) -> f64 {
+        self.radius_m + self.settings.zone_radius_m
+    }
+
+    /// I of robot `i` at step `t` with candidate `a`, the other robots at `others`.
+    fn intrusion(&self, i: usize, a: usize, t: usize, others: &[Point]) -> f64 {
+        let beams = &self.candidates.beams;
+        let nb = beams.len();
+        let robot = &self.robots[i];
+        let p = robot.rollouts[a][t].point();
+        let sat = self.saturation();
+        let near: Vec<&Point> = others
+            .iter()
+            .filter(|q| p.distance(q) - self.radius_m < sat)
+            .collect();
+        if robot.readings.is_none() && near.is_empty() {
+            return 0.0;
+        }
+        let zone = self.settings.zone_radius_m;
+        let d_alpha = std::f64::consts::TAU / nb as f64;
+        (0..nb)
+            .map(|k| {
+                let mut r_s = match &robot.readings {
+                    Some(r) => r[(a * self.horizon + t) * nb + k],
+                    None => sat,
+                };
+                for q in &near {
+                    if let Some(s) = ray_circle(&p, beams[k], q, self.radius_m) {
+                        r_s = r_s.min(s);
+                    }
+                }
+                beam_intrusion(r_s, self.radius_m, zone) * d_alpha
+            })
+            .sum()
+    }
+
+    /// The part of the joint cost that depends on robot `i`'s candidate `a`, the others
+    /// holding `choice`: its own cost and the intrusions of it and of its neighbours.
+    fn local_cost(&self, i: usize, a: usize, choice: &[usize]) -> f64 {
+        let w = 0.5 * self.settings.intrusion_weight;
+        let robot = &self.robots[i];
+        let mut total = robot.own[a];
+        let at = |j: usize, t: usize| -> Point {
+            let c = if j == i { a } else { choice[j] };
+            self.robots[j].rollouts[c][t].point()
+        };
+        let mut others = Vec::with_capacity(robot.neighbours.len());
+        for t in 0..self.horizon {
+            others.clear();
+            others.extend(robot.neighbours.iter().map(|&j| at(j, t)));
+            let own = self.intrusion(i, a, t, &others);
+            total += w * own * own;
+            for &j in &robot.neighbours {
+                others.clear();
+                others.extend(self.robots[j].neighbours.iter().map(|&k| at(k, t)));
+                let theirs = self.intrusion(j, choice[j], t, &others);
+                total += w * theirs * theirs;
+            }
+        }
+        total
+    }
+}
+
+/// Beam readings of the obstacles and walls along every candidate of a robot starting at
+/// `start`, or `None` when nothing is within the zone's reach of any of them.
+fn static_readings(
+    scene: &Scene,
+    start: &Point,
+    rollouts: &[Vec<Pose>],
+    beams: &[(f64, f64)],
+    saturation: f64,
+) -> Option<Vec<f64>> {
+    let reach = rollouts
+        .iter()
+        .flatten()
+        .map(|p| p.point().distance(start))
+        .fold(0.0, f64::max);
+    let near: Vec<&Circle> = scene
+        .obstacles
+        .iter()
+        .filter(|o| start.distance(&o.centre()) - o.radius_m < saturation + reach)
+        .collect();
+    let near_wall = scene.arena.clearance(start, 0.0) < saturation + reach;
+    if near.is_empty() && !near_wall {
+        return None;
+    }
+    let mut out = Vec::with_capacity(rollouts.len() * rollouts[0].len() * beams.len());
+    for pose in rollouts.iter().flatten() {
+        let p = pose.point();
+        for &u in beams {
+            let mut r_s = saturation;
+            for o in &near {
+                if let Some(s) = ray_circle(&p, u, &o.centre(), o.radius_m) {
+                    r_s = r_s.min(s);
+                }
+            }
+            if near_wall {
+                r_s = r_s.min(ray_box(&p, u, &scene.arena));
+            }
+            out.push(r_s);
+        }
+    }
+    Some(out)
+}
+
+/// Every robot's candidates for this sample, priced on their own.
+fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>) -> Vec<Robot> {
+    let scene = problem.scene;
+    let iw = scene.robot.inter_wheel_m;
+    let r = scene.robot.radius_m;
+    let saturation = r + settings.zone_radius_m;
+    let v_max = scene.modes.max_speed_mps(iw);
+    let ctg = CostToGo {
+        distance_scale: settings.terminal_distance_scale,
+        heading_scale: settings.terminal_heading_scale,
+        inflate_m: r + settings.zone_radius_m * 0.5,
+        n_pol: 64,
+        v_max_mps: v_max,
+        w_max_radps: scene.modes.max_turn_radps(iw),
+        sample_time_s: scene.sample_time_s,
+    };
+    let n = problem.robots();
+    let reach = settings.horizon as f64 * scene.sample_time_s * v_max;
+    (0..n)
+        .map(|i| {
+            let start = problem.poses[i];
+            let rf = problem.references[i];
+            let around: Vec<Circle> = (0..n)
+                .filter(|&j| j != i)
+                .map(|j| Circle::new(problem.poses[j].x_m, problem.poses[j].y_m, r))
+                .collect();
+            let rollouts: Vec<Vec<Pose>> = candidates
+                .sequences
+                .iter()
+                .map(|seq| {
+                    let mut out = Vec::with_capacity(seq.len());
+                    rollout(&start, seq, &candidates.steps, &mut out);
+                    out
+                })
+                .collect();
+            let own = rollouts
+                .iter()
+                .map(|roll| {
+                    let distance: f64 = roll.iter().map(|q| q.point().distance(&rf)).sum();
+                    let end = roll.last().copied().unwrap_or(start);
+                    distance + ctg.eval(&scene.obstacles, &around, &end, &rf)
+                })
+                .collect();
+            let readings = static_readings(
+                scene,
+                &start.point(),
+                &rollouts,
+                &candidates.beams,
+                saturation,
+            );
+            let neighbours = (0..n)
+                .filter(|&j| {
+                    j != i
+                        && start.point().distance(&problem.poses[j].point())
+                            < 2.0 * reach + r + saturation
+                })
+                .collect();
+            Robot {
+                rollouts,
+                own,
+                readings,
+                neighbours,
+            }
+        })
+        .collect()
+}
+
+/// The best-response search: start from every robot's own best candidate (its distance,
+/// cost-to-go and static intrusion, other robots ignored), then in rounds let each robot with
+/// neighbours take the candidate that lowers the joint cost most with the others held (a
+/// strict improvement only, so the joint cost falls at every change and the rounds end).
+pub(crate) fn best_response(
+    settings: &DvzSettings,
+    candidates: &Candidates,
+    problem: &Problem<'_>,
+    budget: &Deadline,
+) -> Result<Found> {
+    let sample = Sample {
+        settings,
+        candidates,
+        robots: robots(settings, candidates, problem),
+        radius_m: problem.scene.robot.radius_m,
+        horizon: settings.horizon,
+    };
+    let n = problem.robots();
+    let count = candidates.sequences.len();
+    let w = 0.5 * settings.intrusion_weight;
+    let alone = |i: usize, a: usize| -> f64 {
+        let static_part: f64 = (0..sample.horizon)
+            .map(|t| sample.intrusion(i, a, t, &[]).powi(2))
+            .sum();
+        sample.robots[i].own[a] + w * static_part
+    };
+    let mut choice: Vec<usize> = (0..n)
+        .map(|i| {
+            (0..count)
+                .min_by(|&a, &b| alone(i, a).total_cmp(&alone(i, b)))
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut rounds = 0;
+    let stopped = 'rounds: loop {
+        if rounds >= settings.max_rounds {
+            break Stopped::RoundLimit;
+        }
+        rounds += 1;
+        let mut changed = false;
+        for i in (0..n).filter(|&i| !sample.robots[i].neighbours.is_empty()) {
+            if budget.passed() {
+                break 'rounds Stopped::Budget;
+            }
+            let mut best = (sample.local_cost(i, choice[i], &choice), choice[i]);
+            for a in 0..count {
+                let c = sample.local_cost(i, a, &choice);
+                if c < best.0 - 1e-12 {
+                    best = (c, a);
+                }
+            }
+            if best.1 != choice[i] {
+                choice[i] = best.1;
+                changed = true;
+            }
+        }
+        if !changed {
+            break Stopped::Converged;
+        }
+    };
+    let objective = joint_cost(&sample, &choice);
+    Ok(Found {
+        sequences: choice
+            .iter()
+            .map(|&a| candidates.sequences[a].clone())
+            .collect(),
+        predicted: choice
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| sample.robots[i].rollouts[a].clone())
+            .collect(),
+        objective,
+        rounds,
+        stopped,
+    })
+}
+
+/// The joint cost of a choice: every robot's own cost and its intrusion by everything.
+fn joint_cost(sample: &Sample<'_>, choice: &[usize]) -> f64 {
+    let w = 0.5 * sample.settings.intrusion_weight;
+    let mut total = 0.0;
+    for (i, robot) in sample.robots.iter().enumerate() {
+        total += robot.own[choice[i]];
+        for t in 0..sample.horizon {
+            let others: Vec<Point> = robot
+                .neighbours
+                .iter()
+                .map(|&j| sample.robots[j].rollouts[choice[j]][t].point())
+                .collect();
+            total += w * sample.intrusion(i, choice[i], t, &others).powi(2);
+        }
+    }
+    total
+}

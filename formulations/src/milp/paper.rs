@@ -1,0 +1,99 @@
+//! The paper's method as published (`pol`): the exact switched model (7) rolled per
+//! sequence, one mode per step, the polygons (12) with the "outside at least one facet"
+//! condition (13)-(14) for obstacles and proximal robots (15), cost (10) summed over the
+//! horizon with nothing added (`docs/formulation.md`, section 10). Only what the paper leaves
+//! open, and the solver's budget, are settings.
+
+use super::settings::{EnumeratedSettings, Formulation, MilpSettings, PairRows, MAX_SEQUENCES};
+use crate::error::Result;
+use crate::solve::SolverKind;
+use serde::{Deserialize, Serialize};
+
+/// Settings of `pol`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PolSettings {
+    /// Horizon N (the paper's 5).
+    pub horizon: usize,
+    /// Facets of the polygons, n_pol (the paper leaves it open; 8).
+    pub n_pol: usize,
+    /// r_prx of (15) (m; the paper leaves it open).
+    pub proximity_radius_m: f64,
+    /// The MILP backend.
+    pub solver: SolverKind,
+    /// HiGHS threads.
+    pub threads: u32,
+    /// HiGHS's own log on the console (a diagnostic; refused over HTTP).
+    pub solver_log: bool,
+    /// Time budget of one controller call (s).
+    pub time_limit_s: f64,
+    /// HiGHS relative MIP gap.
+    pub mip_rel_gap: f64,
+}
+
+impl Default for PolSettings {
+    fn default() -> Self {
+        let common = MilpSettings::default();
+        Self {
+            horizon: 5,
+            n_pol: 8,
+            proximity_radius_m: common.proximity_radius_m,
+            solver: common.solver,
+            threads: common.threads,
+            solver_log: false,
+            time_limit_s: common.time_limit_s,
+            mip_rel_gap: common.mip_rel_gap,
+        }
+    }
+}
+
+impl PolSettings {
+    /// The MILP settings of the published method: one mode per step where m^N sequences fit
+    /// (3^5 = 243 with the `paper` modes), else as few equal blocks as fit
+    /// ([`PolSettings::move_blocks`]); the polygons, the facet binaries for robot pairs, no
+    /// margin, no cost-to-go, no tie-break, every feasible sequence kept.
+    pub fn milp(&self, modes: usize) -> MilpSettings {
+        MilpSettings {
+            horizon: self.horizon,
+            n_pol: self.n_pol,
+            proximity_radius_m: self.proximity_radius_m,
+            margin_m: Some(0.0),
+            move_blocks: self.move_blocks(modes),
+            terminal_distance_scale: Some(0.0),
+            terminal_heading_scale: 0.0,
+            solver: self.solver,
+            threads: self.threads,
+            solver_log: self.solver_log,
+            time_limit_s: self.time_limit_s,
+            mip_rel_gap: self.mip_rel_gap,
+            formulation: Formulation::Enumerated(EnumeratedSettings {
+                candidates_per_robot: MAX_SEQUENCES,
+                bound_shortcut: true,
+                pair_rows: PairRows::Facets,
+                one_switch_sequences: false,
+                exact_circles: false,
+                tie_break: false,
+            }),
+            ..MilpSettings::default()
+        }
+    }
+
+    /// One mode per step when `modes`^N sequences fit in [`MAX_SEQUENCES`]; else the
+    /// largest number of blocks that fits, the steps shared out as evenly as they go (the
+    /// longer blocks last).
+    pub fn move_blocks(&self, modes: usize) -> Vec<usize> {
+        let n = self.horizon.max(1);
+        let blocks = (1..=n)
+            .rev()
+            .find(|&b| super::settings::sequence_count(modes, b).is_some())
+            .unwrap_or(1);
+        (0..blocks)
+            .map(|b| n / blocks + usize::from(b >= blocks - n % blocks))
+            .collect()
+    }
+
+    /// Checks every field (through the MILP settings it gives).
+    pub fn validate(&self) -> Result<()> {
+        self.milp(3).validate()
+    }
+}

@@ -1,0 +1,225 @@
+//! `smpc compare`: every path with every method (and every solver) on the same scenario,
+//! in the layout of the paper's Table I (or Table II for the experiment profile), with its
+//! figures, the paper's own values printed beside ours.
+
+mod paper;
+pub mod pool;
+pub mod table;
+
+pub use paper::{eta_pct, paper_tables, PaperRow, PaperTable, PaperTables, PAPER_TABLES_JSON};
+pub use table::{CompareResult, Eta, PathResult};
+
+use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Method};
+use crate::error::{Error, Result};
+use crate::output::{write_json, write_run};
+use crate::paths::PathKind;
+use crate::plant::Profile;
+use crate::plot;
+use crate::scenario::{GeneratorSettings, Scenario};
+use crate::sim::SimOutput;
+use clap::Args;
+use pool::{Job, RunSettings};
+use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::solve::SolverKind;
+use std::path::{Path, PathBuf};
+
+/// `smpc compare` options.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Output folder.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// Paths to run.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "ellipse,cardioid,drop,star"
+    )]
+    pub paths: Vec<PathKind>,
+    /// Controllers to run: eta compares pol with dvz (Table I) and milp with pol, any other
+    /// with the first.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "dvz,pol,milp"
+    )]
+    pub controllers: Vec<ControllerKind>,
+    /// Departures from the paper's method for the `pol` and `dvz` columns (`all`: every one).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub departures: Vec<Departure>,
+    /// MILP backends; every MILP controller runs once with each.
+    #[arg(long, value_delimiter = ',', default_value = "highs")]
+    pub solvers: Vec<SolverKind>,
+    /// Scenario seed (the same obstacles and starts for every controller of a path).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Simulated time per run (s).
+    #[arg(long, default_value_t = 200.0)]
+    pub duration_s: f64,
+    /// Simulation (Table I) or the Robotarium-like experiment profile (Table II).
+    #[arg(long, value_enum, default_value = "simulation")]
+    pub profile: Profile,
+    /// Runs at once (default: one per core, each pinned to its own core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+/// The one-line definition of a column.
+pub fn definition(kind: ControllerKind, method: &Method, departures: &Departures) -> String {
+    let with = if departures.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " with the departures {}",
+            departures.label("").trim_start_matches('+')
+        )
+    };
+    let what = match kind {
+        ControllerKind::Pol => format!("the paper's method as published{with}: the exact model (7) rolled per sequence, the `paper` modes (stop, spin on the spot, pivot arc), one mode per step over N = 5 (243 sequences per robot), the 8-gons (12) with the \"outside at least one facet\" condition (13)-(14) for obstacles and proximal robots (15), cost (10) alone, no margin, no stall rule"),
+        ControllerKind::Dvz => format!("the paper's DVZ baseline: cost (10) plus V_dvz (16 beams, r_vz 0.15 m), exact prediction, no constraints, on the same candidate sequences, modes and reference logic as `pol`{with}; the joint choice by best-response rounds from every robot's own best until no robot improves (at most 10 rounds, the same 8 ms budget)"),
+        ControllerKind::Milp => "our method: `pol` with every departure (true circles, the `extended` modes, move blocks [1, 1, N - 2] with one-switch sequences and a 16-candidate shortlist, conflict rows, the terminal cost-to-go and tie-break, the stall rule, a margin T v_max)".to_string(),
+        ControllerKind::FixedFacet => "our method with the paper's one facet per robot pair (13b)/(14b)".to_string(),
+        ControllerKind::Greedy => "a one-step look-ahead baseline (not in the paper)".to_string(),
+    };
+    format!("`{}`: {what}", method.label)
+}
+
+fn methods_of(args: &CompareArgs) -> Result<Vec<(ControllerKind, Method, String)>> {
+    let departures = Departures::of(&args.departures);
+    let mut out = Vec::new();
+    for &kind in &args.controllers {
+        let solvers: &[SolverKind] = if kind.is_milp() {
+            &args.solvers
+        } else {
+            &[SolverKind::Highs]
+        };
+        for &solver in solvers {
+            let milp = MilpSettings {
+                solver,
+                ..MilpSettings::default()
+            };
+            let own = if matches!(kind, ControllerKind::Pol | ControllerKind::Dvz) {
+                departures.clone()
+            } else {
+                Departures::default()
+            };
+            let mut method = Method::new(kind, &own, &pol_settings(&milp), &milp)?;
+            if kind.is_milp() && args.solvers.len() > 1 {
+                method.label = format!("{} ({})", method.label, solver.as_str());
+            }
+            let def = definition(kind, &method, &own);
+            out.push((kind, method, def));
+        }
+    }
+    Ok(out)
+}
+
+fn slug(label: &str) -> String {
+    label
+        .replace([' ', '(', ')', '+'], "_")
+        .replace("__", "_")
+        .trim_matches('_')
+        .to_string()
+}
+
+fn check_args(args: &CompareArgs) -> Result<()> {
+    crate::console::check_duration(args.duration_s)?;
+    if args.paths.is_empty() || args.controllers.is_empty() || args.solvers.is_empty() {
+        return Err(Error::invalid(
+            "paths/controllers/solvers",
+            "each needs at least one entry",
+        ));
+    }
+    for s in &args.solvers {
+        if !s.is_available() {
+            return Err(Error::invalid(
+                "solvers",
+                format!(
+                    "`{}` is not in this build (build with --features {})",
+                    s.as_str(),
+                    s.as_str()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The scenario of every path, for `seed`.
+pub fn scenarios(paths: &[PathKind], seed: u64) -> Result<Vec<(PathKind, Scenario)>> {
+    paths
+        .iter()
+        .map(|&p| Scenario::generate(p, seed, &GeneratorSettings::default()).map(|s| (p, s)))
+        .collect()
+}
+
+/// Writes every run of `path` with its figures under `out/path`.
+pub fn write_path(out: &Path, path: PathKind, runs: &[&SimOutput]) -> Result<()> {
+    let dir = out.join(path.as_str());
+    for run in runs {
+        write_run(&dir.join(slug(&run.metrics.controller)), run)?;
+    }
+    plot::write_trajectories(&dir, "trajectories", runs)?;
+    plot::write_costs(&dir, "cost", runs)
+}
+
+/// Runs the comparison and writes its files; returns the table as Markdown.
+pub fn run(args: &CompareArgs) -> Result<String> {
+    check_args(args)?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| Error::io(format!("creating {}", args.out.display()), e))?;
+    let scenarios = scenarios(&args.paths, args.seed)?;
+    let methods = methods_of(args)?;
+    let jobs: Vec<Job> = args
+        .paths
+        .iter()
+        .flat_map(|&path| {
+            methods.iter().map(move |(_, method, _)| Job {
+                path,
+                method: method.clone(),
+            })
+        })
+        .collect();
+    let settings = RunSettings {
+        profile: args.profile,
+        duration_s: args.duration_s,
+        workers: args.jobs,
+    };
+    let (outputs, placement) = pool::run_all(&jobs, &scenarios, &settings)?;
+    let paper = paper_tables()?;
+    let paper_table = match args.profile {
+        Profile::Simulation => paper.table_1.clone(),
+        Profile::Experiment => paper.table_2.clone(),
+    };
+    let kinds: Vec<ControllerKind> = methods.iter().map(|(k, _, _)| *k).collect();
+    let mut results = Vec::new();
+    for (p, &path) in args.paths.iter().enumerate() {
+        let runs: Vec<&SimOutput> = outputs[p * methods.len()..(p + 1) * methods.len()]
+            .iter()
+            .collect();
+        write_path(&args.out, path, &runs)?;
+        let metrics = runs.iter().map(|r| r.metrics.clone()).collect();
+        results.push(table::path_result(path.as_str(), &kinds, metrics));
+    }
+    let result = CompareResult {
+        profile: args.profile.as_str().to_string(),
+        seed: args.seed,
+        duration_s: args.duration_s,
+        placement,
+        definitions: methods.iter().map(|(_, _, d)| d.clone()).collect(),
+        paths: results,
+        paper: paper_table,
+    };
+    write_json(&args.out.join("table.json"), &result)?;
+    let md = table::markdown(&result, &paper.source);
+    std::fs::write(args.out.join("table.md"), &md).map_err(|e| Error::io("writing table.md", e))?;
+    Ok(md)
+}
+
+/// Where the figures of a path are.
+pub fn figures_of(out: &Path, path: PathKind) -> [PathBuf; 2] {
+    let d = out.join(path.as_str());
+    [d.join("trajectories.png"), d.join("cost.png")]
+}
