@@ -262,6 +262,7 @@ components:
             kind: {const: linearised}
             n_cost: {type: integer, minimum: 3, default: 16}
             relinearisations: {type: integer, minimum: 0, maximum: 10, default: 3}
+            exact_products: {type: boolean, default: true, description: "The speed-heading product exactly (product columns, big-M rows)"}
     FleetSpec:
       type: object
       required: [path, robots]

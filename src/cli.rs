@@ -123,6 +123,12 @@ pub struct MilpArgs {
     /// Show HiGHS's own log for every solve (a diagnostic).
     #[arg(long)]
     pub solver_log: bool,
+    /// Run HiGHS's presolve (default off).
+    #[arg(long)]
+    pub presolve: Option<bool>,
+    /// HiGHS's relative MIP gap (default 0.02).
+    #[arg(long)]
+    pub mip_rel_gap: Option<f64>,
 }
 
 impl MilpArgs {
@@ -142,6 +148,8 @@ impl MilpArgs {
             move_blocks: self.move_blocks.clone().unwrap_or_default(),
             formulation: self.formulation()?,
             solver_log: self.solver_log,
+            presolve: self.presolve.unwrap_or(d.presolve),
+            mip_rel_gap: self.mip_rel_gap.unwrap_or(d.mip_rel_gap),
             ..d
         };
         s.validate()?;

@@ -32,6 +32,8 @@ pub enum RowKind {
     Disjunction,
     /// An arena wall.
     Arena,
+    /// A product of a mode binary and the heading's deviation (four big-M rows each).
+    Product,
 }
 
 /// One row: lower <= sum coef * x <= upper.

@@ -36,12 +36,37 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
             assert!((py.eval(&x) - pose.y_m).abs() < 1e-12, "robot {i} step {t}");
         }
     }
-    // and close, but not equal, for other modes: first-order error only
-    let other = vec![vec![3, 3, 3, 3, 3], vec![1, 1, 1, 1, 1]];
-    let x = model.assignment(&other);
-    let exact = rollout_fleet(&sc, &poses, &other);
-    let err = (model.positions[0][4][0].eval(&x) - exact[0][4].x_m).abs();
-    assert!(err < 5e-3, "linearisation error {err}");
+    // and close, but not equal, for other modes: the speed-heading product is exact, so
+    // what is left is the trigonometric remainder, T v_max M_t^2 / 2 per step, with
+    // M_t = t T (omega_max - omega_min) the bound on the heading's deviation
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    let w = |f: fn(f64, f64) -> f64, init: f64| speeds.iter().map(|u| u.omega_radps).fold(init, f);
+    let (w_spread, v_max) = (w(f64::max, f64::MIN) - w(f64::min, f64::MAX), 0.2);
+    let dt = sc.sample_time_s;
+    let remainder = |t: usize| -> f64 {
+        (0..=t)
+            .map(|tau| dt * v_max * (tau as f64 * dt * w_spread).powi(2) / 2.0)
+            .sum()
+    };
+    for other in [
+        vec![vec![3, 3, 3, 3, 3], vec![1, 1, 1, 1, 1]],
+        vec![vec![1, 1, 3, 3, 3], vec![2, 2, 4, 4, 4]],
+        vec![vec![2, 4, 5, 3, 1], vec![1, 3, 2, 5, 4]],
+    ] {
+        let x = model.assignment(&other);
+        let exact = rollout_fleet(&sc, &poses, &other);
+        for (i, robot) in exact.iter().enumerate() {
+            for (t, pose) in robot.iter().enumerate() {
+                let [px, py] = &model.positions[i][t];
+                let err = (px.eval(&x) - pose.x_m).hypot(py.eval(&x) - pose.y_m);
+                assert!(
+                    err <= remainder(t) * std::f64::consts::SQRT_2 + 1e-12,
+                    "{other:?}: robot {i} step {t}: error {err} > {}",
+                    remainder(t)
+                );
+            }
+        }
+    }
     // with move blocking (the default [1, 1, N - 2]) the same holds for block-wise sequences
     let blocked = vec![vec![3, 4, 1, 1, 1], vec![2, 0, 5, 5, 5]];
     let model = build_linearised(&problem, &blocked, &linearised(), disjunctive).expect("model");

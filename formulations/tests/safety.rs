@@ -76,24 +76,34 @@ fn enumerated_plans_pass_the_exact_check_where_it_binds() {
 
 #[test]
 fn linearised_plans_pass_the_exact_check_where_it_binds() {
-    let statuses = crossing_statuses(
-        MilpSettings {
-            horizon: 8,
-            proximity_radius_m: 0.7,
-            time_limit_s: 0.5,
-            ..linearised()
-        },
-        FacetStrategy::Disjunctive,
-        60,
-    );
-    assert!(
-        statuses.contains(&SolveStatus::Relinearised),
-        "never re-linearised: {statuses:?}"
-    );
-    assert!(
-        statuses.iter().any(is_fallback),
-        "the exact check never rejected a plan: {statuses:?}"
-    );
+    // every plan is checked by `closed_loop`; the first-order model (no product columns) is
+    // wrong often enough here to be re-linearised, the exact-product model is not
+    for exact_products in [false, true] {
+        let statuses = crossing_statuses(
+            MilpSettings {
+                horizon: 8,
+                proximity_radius_m: 0.7,
+                time_limit_s: 0.5,
+                formulation: Formulation::Linearised(LinearisedSettings {
+                    exact_products,
+                    ..Default::default()
+                }),
+                ..Default::default()
+            },
+            FacetStrategy::Disjunctive,
+            60,
+        );
+        if !exact_products {
+            assert!(
+                statuses.contains(&SolveStatus::Relinearised),
+                "never re-linearised: {statuses:?}"
+            );
+        }
+        assert!(
+            statuses.iter().any(is_fallback),
+            "exact products {exact_products}: the exact check never rejected a plan: {statuses:?}"
+        );
+    }
 }
 
 /// A robot 2 cm in front of an obstacle, facing it.

@@ -65,7 +65,13 @@ pub(crate) fn solve_enumerated(
         report.solver_status = Some("call_budget_spent".into());
         return Ok(fallback(problem, previous, &now, horizon));
     }
-    let outcome = run_solver(prepared, &model.lp, &model.start, left_s, true, tb, report)?;
+    let solve = SolveCall {
+        left_s,
+        reserve_s: SOLVER_OVERRUN_RESERVE_S,
+        lean: true,
+        built_from: tb,
+    };
+    let outcome = run_solver(prepared, &model.lp, &model.start, &solve, report)?;
     report.gap = outcome.gap;
     if let Some(values) = outcome.values.as_ref() {
         let sequences = model.sequences(values);
@@ -81,8 +87,9 @@ pub(crate) fn solve_enumerated(
 }
 
 /// Solves the linearised model group by group (robots farther apart than r_prx share no row:
-/// the MILP is block-diagonal), each group by its share of what is left of `budget`. Returns
-/// the fleet's plan and the number of groups.
+/// the MILP is block-diagonal), each group by its share of what is left of `budget`, the
+/// solver's overrun reserve taken once from the whole budget (not from every group's share).
+/// Returns the fleet's plan and the number of groups.
 pub(crate) fn solve_linearised(
     prepared: &Prepared,
     problem: &Problem<'_>,
@@ -100,7 +107,8 @@ pub(crate) fn solve_linearised(
         SolveStatus::Optimal,
         Some(0.0),
     );
-    let deadline_s = budget.at.saturating_duration_since(t0).as_secs_f64();
+    let deadline_s =
+        budget.at.saturating_duration_since(t0).as_secs_f64() - SOLVER_OVERRUN_RESERVE_S;
     for (g, members) in groups.iter().enumerate() {
         let poses: Vec<Pose> = members.iter().map(|&i| problem.poses[i]).collect();
         let refs: Vec<Point> = members.iter().map(|&i| problem.references[i]).collect();
@@ -174,7 +182,13 @@ fn solve_group(
             break;
         };
         add_size(report, &model.lp, model.mode_binaries());
-        let outcome = run_solver(prepared, &model.lp, &model.start, left_s, false, tb, report)?;
+        let solve = SolveCall {
+            left_s,
+            reserve_s: 0.0,
+            lean: false,
+            built_from: tb,
+        };
+        let outcome = run_solver(prepared, &model.lp, &model.start, &solve, report)?;
         let Some(values) = outcome.values.as_ref() else {
             break;
         };
@@ -196,29 +210,39 @@ fn solve_group(
     Ok(fallback(problem, previous, &now, prepared.horizon()))
 }
 
-/// Hands a built model to the solver with `left_s` of the budget; books the build time
-/// (since `built_from`, the solve excluded), the solve time and the solver's word.
+/// One hand-over to the solver.
+struct SolveCall {
+    /// What is left of the budget (s).
+    left_s: f64,
+    /// What the solver's time limit keeps back of it (s).
+    reserve_s: f64,
+    /// Symmetry detection and primal heuristics off.
+    lean: bool,
+    /// When the build started.
+    built_from: Instant,
+}
+
+/// Hands a built model to the solver; books the build time (since the build started, the
+/// solve excluded), the solve time and the solver's word.
 fn run_solver(
     prepared: &Prepared,
     lp: &LinearModel,
     start: &[f64],
-    left_s: f64,
-    lean: bool,
-    built_from: Instant,
+    call: &SolveCall,
     report: &mut SolveReport,
 ) -> Result<LpOutcome> {
     let settings = prepared.settings();
     let options = SolverOptions {
         threads: settings.threads,
-        time_limit_s: (left_s - SOLVER_OVERRUN_RESERVE_S).max(MIN_SOLVE_S),
+        time_limit_s: (call.left_s - call.reserve_s).max(MIN_SOLVE_S),
         mip_rel_gap: settings.mip_rel_gap,
         presolve: settings.presolve,
-        lean,
+        lean: call.lean,
         log: settings.solver_log,
     };
     let start = settings.mip_start.then_some(start);
     let outcome = solve(settings.solver, lp, &options, start)?;
-    report.build_time_s += built_from.elapsed().as_secs_f64() - outcome.solve_time_s;
+    report.build_time_s += call.built_from.elapsed().as_secs_f64() - outcome.solve_time_s;
     report.solve_time_s += outcome.solve_time_s;
     report.solves += 1;
     report.solver_status = Some(outcome.status.as_str().to_string());

@@ -75,6 +75,10 @@ pub struct LinearisedSettings {
     pub n_cost: usize,
     /// Re-linearise and solve again at most this many times when the exact check fails.
     pub relinearisations: u32,
+    /// Model the product of the chosen mode's speed and the heading's deviation exactly
+    /// (product columns and big-M rows; `docs/formulation.md`, section 6); `false` drops
+    /// it, as a first-order expansion about the last trajectory does.
+    pub exact_products: bool,
 }
 
 impl Default for LinearisedSettings {
@@ -82,6 +86,7 @@ impl Default for LinearisedSettings {
         Self {
             n_cost: 16,
             relinearisations: 3,
+            exact_products: true,
         }
     }
 }

@@ -11,7 +11,7 @@ mod nominal;
 mod prediction;
 mod rows;
 
-pub use model::{Affine, Agent, LinearisedModel, PrunedFacet};
+pub use model::{Affine, Agent, LinearisedModel, Product, PrunedFacet};
 pub(crate) use nominal::turn_then_drive;
 
 use crate::deadline::Deadline;
@@ -43,12 +43,12 @@ pub fn build_until(
     prepared: &Prepared,
     stop_at: Option<&Deadline>,
 ) -> Result<Option<LinearisedModel>> {
-    if !matches!(prepared.settings().formulation, Formulation::Linearised(_)) {
+    let Formulation::Linearised(own) = &prepared.settings().formulation else {
         return Err(Error::invalid(
             "settings.formulation",
             "prepared for the enumerated formulation, not the linearised one",
         ));
-    }
+    };
     problem.validate()?;
     let horizon = prepared.horizon();
     problem.check_plan("last_trajectory", Some(nominal), horizon)?;
@@ -57,7 +57,7 @@ pub fn build_until(
     let blocks = block_of_step.last().map_or(0, |b| b + 1);
     let nominal = blocked_nominal(nominal, block_of_step);
     let preds: Vec<Prediction> = (0..n)
-        .map(|i| predict(problem, i, &nominal[i], horizon))
+        .map(|i| predict(problem, i, &nominal[i], horizon, own.exact_products))
         .collect();
     let mut b = Builder {
         lp: LinearModel::default(),
@@ -68,8 +68,10 @@ pub fn build_until(
         modes: m,
         block_of_step,
         robot_columns: blocks * m,
+        products: Vec::new(),
     };
     mode_columns(&mut b, &nominal, blocks);
+    let products = product_columns(&mut b, &preds);
     let end_distance: Vec<f64> = (0..n)
         .map(|i| preds[i].nominal[horizon - 1].distance(&problem.references[i]))
         .collect();
@@ -94,6 +96,7 @@ pub fn build_until(
         start: b.start,
         margin_m: prepared.margin_m,
         block_of_step: block_of_step.clone(),
+        products,
     }))
 }
 
@@ -139,6 +142,63 @@ fn mode_columns(b: &mut Builder<'_>, nominal: &[Vec<usize>], blocks: usize) {
             b.lp.add_row(RowKind::ModeChoice, terms, 1.0, 1.0);
         }
     }
+}
+
+/// The product columns u_{t,k} = delta_{t,k} dtheta_t of every robot, each bounded by
+/// |dtheta_t| <= M and tied to its binary and to dtheta_t by four big-M rows:
+/// -M delta <= u <= M delta and dtheta - M (1 - delta) <= u <= dtheta + M (1 - delta).
+fn product_columns(b: &mut Builder<'_>, preds: &[Prediction]) -> Vec<Product> {
+    let m = b.modes;
+    let mut out = Vec::new();
+    for (i, pred) in preds.iter().enumerate() {
+        let width = pred.product.len();
+        let mut columns = vec![None; width];
+        for (t, (&big_m, (c, a))) in pred.dtheta_max.iter().zip(&pred.dtheta).enumerate() {
+            for k in (0..m).filter(|&k| pred.product[t * m + k]) {
+                let u = b.lp.add_column(-big_m, big_m, false, 0.0);
+                b.start.push(0.0);
+                columns[t * m + k] = Some(u);
+                let mut dtheta_terms = Vec::new();
+                b.global(i, a, 1.0, &mut dtheta_terms);
+                out.push(Product {
+                    column: u,
+                    robot: i,
+                    step: t,
+                    mode: k,
+                    dtheta: Affine {
+                        constant: *c,
+                        terms: dtheta_terms,
+                    },
+                });
+                let delta = |coef: f64| {
+                    let mut dense = vec![0.0; width];
+                    dense[t * m + k] = coef;
+                    dense
+                };
+                let with = |b: &Builder<'_>, dense: &[f64]| {
+                    let mut terms = vec![(u, 1.0)];
+                    b.global(i, dense, 1.0, &mut terms);
+                    terms
+                };
+                let minus_dtheta = |coef: f64| -> Vec<f64> {
+                    let mut dense: Vec<f64> = a.iter().map(|x| -x).collect();
+                    dense[t * m + k] += coef;
+                    dense
+                };
+                let rows = [
+                    (with(b, &delta(-big_m)), f64::NEG_INFINITY, 0.0),
+                    (with(b, &delta(big_m)), 0.0, f64::INFINITY),
+                    (with(b, &minus_dtheta(-big_m)), c - big_m, f64::INFINITY),
+                    (with(b, &minus_dtheta(big_m)), f64::NEG_INFINITY, c + big_m),
+                ];
+                for (terms, lower, upper) in rows {
+                    b.lp.add_row(RowKind::Product, terms, lower, upper);
+                }
+            }
+        }
+        b.products.push(columns);
+    }
+    out
 }
 
 /// The polygonal 2-norm cost epigraph of every robot and step, the last step weighted by the

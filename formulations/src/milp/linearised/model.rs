@@ -65,6 +65,23 @@ pub struct LinearisedModel {
     pub margin_m: f64,
     /// The move block of every step.
     pub block_of_step: Vec<usize>,
+    /// The product columns u = delta_{robot, step, mode} dtheta_step.
+    pub products: Vec<Product>,
+}
+
+/// A product column of the linearised model (`docs/formulation.md`, section 6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Product {
+    /// Its column.
+    pub column: usize,
+    /// Robot i.
+    pub robot: usize,
+    /// Step t (0-based).
+    pub step: usize,
+    /// Mode k.
+    pub mode: usize,
+    /// dtheta_t as an affine function of the mode columns.
+    pub dtheta: Affine,
 }
 
 impl LinearisedModel {
@@ -104,6 +121,11 @@ impl LinearisedModel {
             for (t, &s) in seq.iter().enumerate() {
                 x[self.mode_column(i, t, s)] = 1.0;
             }
+        }
+        // the products u = delta dtheta, from the binaries just set
+        for p in &self.products {
+            let delta = x[self.mode_column(p.robot, p.step, p.mode)];
+            x[p.column] = delta * p.dtheta.eval(&x);
         }
         x
     }

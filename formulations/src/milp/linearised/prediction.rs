@@ -1,14 +1,26 @@
 //! The linear prediction of one robot's positions around its last trajectory
-//! (`docs/formulation.md`, section 6): heading exact, position first order in mode and heading.
+//! (`docs/formulation.md`, section 6): heading exact; position first order in the heading,
+//! with the product of the chosen mode's speed and the heading's deviation exact (through
+//! product columns u_{t,k} = delta_{t,k} dtheta_t).
 
 use crate::model::Point;
 use crate::problem::Problem;
 
-/// Linear prediction of one robot, dense over its own N*m mode columns.
+/// Linear prediction of one robot, dense over its own N*m mode columns (index t m + k)
+/// followed by its N*m product columns (index N m + t m + k).
 pub(crate) struct Prediction {
     /// Per step t = 1..N: (constant, coefficients) of x and y.
     pub x: Vec<(f64, Vec<f64>)>,
     pub y: Vec<(f64, Vec<f64>)>,
+    /// Per step t = 0..N-1: the heading's deviation from the last trajectory when step t
+    /// moves the robot, (constant, coefficients on the mode columns).
+    pub dtheta: Vec<(f64, Vec<f64>)>,
+    /// Per step t = 0..N-1: the bound on |dtheta_t| (rad); the product columns of step t are
+    /// needed where it is positive.
+    pub dtheta_max: Vec<f64>,
+    /// Per step t = 0..N-1 and mode k: whether v_k differs from the last trajectory's speed
+    /// (the product column u_{t,k} has a coefficient).
+    pub product: Vec<bool>,
     /// Nominal (exact) positions after each step.
     pub nominal: Vec<Point>,
     /// Bound on |linearised - exact| for any mode choice, per step (m).
@@ -22,6 +34,7 @@ pub(crate) fn predict(
     i: usize,
     nominal: &[usize],
     horizon: usize,
+    exact_products: bool,
 ) -> Prediction {
     let scene = problem.scene;
     let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
@@ -44,11 +57,14 @@ pub(crate) fn predict(
     let mut dth_c = 0.0;
     let mut dth = vec![0.0; width];
     let (mut xc, mut yc) = (pose.x_m, pose.y_m);
-    let (mut xa, mut ya) = (vec![0.0; width], vec![0.0; width]);
+    let (mut xa, mut ya) = (vec![0.0; 2 * width], vec![0.0; 2 * width]);
     let mut nominal_p = Point::new(pose.x_m, pose.y_m);
     let mut out = Prediction {
         x: Vec::with_capacity(horizon),
         y: Vec::with_capacity(horizon),
+        dtheta: Vec::with_capacity(horizon),
+        dtheta_max: Vec::with_capacity(horizon),
+        product: vec![false; width],
         nominal: Vec::with_capacity(horizon),
         slack: Vec::with_capacity(horizon),
         reach: Vec::with_capacity(horizon),
@@ -73,8 +89,28 @@ pub(crate) fn predict(
                 }
             }
         }
-        // |dth_t| <= t T (w_max - w_min)
-        slack += dt * v_bar.abs() * (t as f64) * dt * (w_max - w_min);
+        // |dth_t| <= t T (w_max - w_min); the product (v - v_bar) dth_t exactly, through
+        // u_{t,k} = delta_{t,k} dth_t
+        let dth_max = (t as f64) * dt * (w_max - w_min);
+        if exact_products && dth_max > 0.0 {
+            for (k, u) in speeds.iter().enumerate() {
+                let dv = u.v_mps - v_bar;
+                if dv != 0.0 {
+                    xa[width + t * m + k] += -dt * dv * s;
+                    ya[width + t * m + k] += dt * dv * c;
+                    out.product[t * m + k] = true;
+                }
+            }
+        }
+        out.dtheta.push((dth_c, dth.clone()));
+        out.dtheta_max.push(dth_max);
+        // with the products what is left is second order in the heading, |v| dth^2 / 2 per
+        // step; without them the allowance of the first-order expansion, |v_bar| dth
+        slack += if exact_products {
+            dt * v_max * dth_max * dth_max / 2.0
+        } else {
+            dt * v_bar.abs() * dth_max
+        };
         nominal_p = Point::new(
             nominal_p.x_m + dt * v_bar * c,
             nominal_p.y_m + dt * v_bar * s,

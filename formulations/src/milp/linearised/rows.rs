@@ -21,6 +21,8 @@ pub(crate) struct Builder<'p> {
     pub block_of_step: &'p [usize],
     /// Mode columns per robot (blocks x modes).
     pub robot_columns: usize,
+    /// Per robot, the column of each product u_{t,k} (index t m + k), where there is one.
+    pub products: Vec<Vec<Option<usize>>>,
 }
 
 /// One separation requirement h . d >= R for at least one facet, d = p_i,t - q.
@@ -45,10 +47,12 @@ pub(crate) struct Separation {
 impl Builder<'_> {
     /// Maps a robot's dense step-by-mode coefficients onto its mode columns (summing the
     /// steps of a move block), appending (column, sign * coef) in column order.
+    /// Dense entries past the N m mode columns are the robot's product columns.
     pub fn global(&self, robot: usize, dense: &[f64], sign: f64, out: &mut Vec<(usize, f64)>) {
         let base = robot * self.robot_columns;
+        let width = self.block_of_step.len() * self.modes;
         let mut acc = vec![0.0; self.robot_columns];
-        for (k, a) in dense.iter().enumerate() {
+        for (k, a) in dense.iter().enumerate().take(width) {
             if *a != 0.0 {
                 acc[self.block_of_step[k / self.modes] * self.modes + k % self.modes] += a;
             }
@@ -59,10 +63,17 @@ impl Builder<'_> {
                 .filter(|(_, a)| **a != 0.0)
                 .map(|(k, a)| (base + k, sign * a)),
         );
+        let products = self.products.get(robot).map_or(&[][..], Vec::as_slice);
+        for (k, a) in dense.iter().enumerate().skip(width) {
+            if let (true, Some(Some(col))) = (*a != 0.0, products.get(k - width)) {
+                out.push((*col, sign * a));
+            }
+        }
     }
 
     fn merged(x: &[(usize, f64)], y: &[(usize, f64)], hx: f64, hy: f64) -> Vec<(usize, f64)> {
-        // both lists hold the same columns in the same order (built from the same dense vectors)
+        // both lists are built from dense vectors of the same layout; a column that appears
+        // twice in the result (product columns follow another robot's mode columns) adds up
         let mut out: Vec<(usize, f64)> = Vec::with_capacity(x.len().max(y.len()));
         let (mut a, mut b) = (0, 0);
         while a < x.len() || b < y.len() {
