@@ -280,6 +280,7 @@ components:
         reference: {$ref: "#/components/schemas/ReferenceSettings"}
         controller: {$ref: "#/components/schemas/ControllerSpec"}
         robots: {type: array, minItems: 1, maxItems: 50, items: {$ref: "#/components/schemas/RobotPose"}}
+        ref_indices: {type: array, items: {type: integer, minimum: 0}, description: "Reference indices to start from instead of the nearest point (9), one per robot: a fleet created again after its replica was lost goes on where it was"}
     Effective:
       type: object
       required: [robot, modes, sample_time_s, arena, reference, controller, path_points_kept, robots]

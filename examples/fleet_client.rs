@@ -10,10 +10,11 @@
 //! Without `--server` it starts a server in process on a free loopback port.
 
 use clap::ValueEnum;
-use smpc::client::{spawn_local_server, RemoteController};
+use smpc::client::spawn_local_server;
 use smpc::controllers::{controller_spec, ControllerKind};
 use smpc::paths::PathKind;
 use smpc::plant::Profile;
+use smpc::remote::RemoteController;
 use smpc::scenario::{GeneratorSettings, Scenario};
 use smpc::sim::{simulate, SimOptions};
 use smpc_formulations::milp::MilpSettings;

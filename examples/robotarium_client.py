@@ -32,7 +32,56 @@ def request(conn, method, path, body=None):
     conn.request(method, path, body=payload, headers={"Content-Type": "application/json"})
     resp = conn.getresponse()
     data = resp.read()
-    return resp.status, (json.loads(data) if data else None)
+    try:
+        return resp.status, (json.loads(data) if data else None)
+    except ValueError:  # a balancer's own page
+        return resp.status, None
+
+
+class Fleet:
+    """The fleet's session, created again (where it was: the reference indices of the last
+    reply) when the replica that held it is lost: a lost connection, 404, or a balancer's
+    502-504. Meanwhile every robot is told to stop."""
+
+    def __init__(self, url, spec):
+        self.url, self.spec = url, spec
+        self.conn, self.id, self.ref_indices = None, None, None
+        self.recreated = self.stopped = 0
+
+    def connect(self):
+        self.conn = http.client.HTTPConnection(self.url.hostname, self.url.port, timeout=0.25)
+
+    def create(self, poses):
+        spec = dict(self.spec, robots=poses)
+        if self.ref_indices is not None:
+            spec["ref_indices"] = self.ref_indices
+        status, created = request(self.conn, "POST", "/v1/fleets", spec)
+        if status != 201:
+            raise ConnectionError(f"creating the fleet: {status} {created}")
+        self.id = created["id"]
+
+    def step(self, k, poses):
+        """(status, reply), or (None, None) when no replica answers: stop."""
+        for attempt in range(2):
+            try:
+                if self.conn is None:
+                    self.connect()
+                if self.id is None:
+                    self.create(poses)
+                    self.recreated += attempt > 0 or k > 0
+                status, reply = request(self.conn, "POST", f"/v1/fleets/{self.id}/step",
+                                        {"sample": k, "robots": poses})
+                busy = status == 503 and isinstance(reply, dict) \
+                    and reply.get("error", {}).get("code") == "saturated"
+                if status in (404, 502, 503, 504) and not busy:
+                    raise ConnectionError(f"{status}")
+                if status == 200:
+                    self.ref_indices = [c["ref_index"] for c in reply["robots"]]
+                return status, reply
+            except (OSError, ConnectionError, http.client.HTTPException):
+                self.conn, self.id = None, None
+        self.stopped += 1
+        return None, None
 
 
 def main():
@@ -47,7 +96,6 @@ def main():
         sc = json.load(f)
     n = len(sc["starts"])
     url = urllib.parse.urlparse(args.server)
-    conn = http.client.HTTPConnection(url.hostname, url.port, timeout=10)
 
     ids = [f"r{i}" for i in range(n)]
     spec = {
@@ -64,11 +112,13 @@ def main():
             for i, p in enumerate(sc["starts"])
         ],
     }
-    status, created = request(conn, "POST", "/v1/fleets", spec)
-    if status != 201:
-        print(f"creating the fleet failed: {status} {created}", file=sys.stderr)
+    fleet = Fleet(url, spec)
+    try:
+        fleet.connect()
+        fleet.create(spec["robots"])
+    except (OSError, ConnectionError, http.client.HTTPException) as e:
+        print(f"creating the fleet failed: {e}", file=sys.stderr)
         return 2
-    fleet = created["id"]
 
     initial = np.array([[p["x_m"] for p in sc["starts"]],
                         [p["y_m"] for p in sc["starts"]],
@@ -90,13 +140,16 @@ def main():
                 c = math.hypot(x[0, i] - o["x_m"], x[1, i] - o["y_m"]) - radius - o["radius_m"]
                 min_obstacle = min(min_obstacle, c)
                 obstacle_contacts += c < 0
-        body = {"sample": k, "robots": [
+        poses = [
             {"id": ids[i], "x_m": float(x[0, i]), "y_m": float(x[1, i]), "theta_rad": float(x[2, i])}
-            for i in range(n)]}
+            for i in range(n)]
         t0 = time.perf_counter()
-        status, reply = request(conn, "POST", f"/v1/fleets/{fleet}/step", body)
+        status, reply = fleet.step(k, poses)
         round_trips.append(time.perf_counter() - t0)
-        if status == 503:
+        if status is None:
+            # no replica answers: the safe command is stop, and the fleet is made again later
+            v = np.zeros((2, n))
+        elif status == 503:
             # the service is busy: the safe command is stop
             refused += 1
             v = np.zeros((2, n))
@@ -113,7 +166,8 @@ def main():
         r.step()
         if k % 600 == 0:
             print(f"t = {k * sc['sample_time_s']:6.1f} s  J_k = {cost / max(answered, 1):.3f} (mean so far)", flush=True)
-    request(conn, "DELETE", f"/v1/fleets/{fleet}")
+    if fleet.conn is not None and fleet.id is not None:
+        request(fleet.conn, "DELETE", f"/v1/fleets/{fleet.id}")
     r.call_at_scripts_end()
     errors = {k: v for k, v in r._errors.items() if not k.endswith("_string")}
     rt = sorted(round_trips)
@@ -121,6 +175,8 @@ def main():
         "samples": samples,
         "mean_cost": cost / max(answered, 1),
         "refused_503": refused,
+        "fleet_created_again": fleet.recreated,
+        "stopped_no_replica": fleet.stopped,
         "deadline_missed": missed,
         "simulator_errors": errors,
         "obstacle_contact_samples": obstacle_contacts,

@@ -6,6 +6,8 @@
 #                                libclang-N.so.1) and needs clang's own headers (stddef.h)
 #   fonts-dejavu-core            the TrueType font of the PNG figures
 #   python3, python3-venv        the Robotarium client runs in a Python venv
+#   haproxy                      the load balancer in front of replicas (deploy/haproxy.cfg;
+#                                the replica tests and smpc bench-replicas start it)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -36,6 +38,7 @@ if ! has_libclang || ! has_clang_headers; then missing+=(libclang-dev); fi
 [ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] || missing+=(fonts-dejavu-core)
 command -v python3 >/dev/null 2>&1 || missing+=(python3)
 python3 -c "import ensurepip, venv" >/dev/null 2>&1 || missing+=(python3-venv)
+command -v haproxy >/dev/null 2>&1 || [ -x /usr/sbin/haproxy ] || missing+=(haproxy)
 
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}" >&2
@@ -46,6 +49,7 @@ fi
 has_libclang || { echo "setup: libclang-dev was installed but no libclang.so is found" >&2; exit 1; }
 has_clang_headers || { echo "setup: clang's headers (stddef.h) are still missing" >&2; exit 1; }
 command -v cargo >/dev/null 2>&1 || { echo "setup: cargo is not installed (install Rust with rustup)" >&2; exit 1; }
+command -v haproxy >/dev/null 2>&1 || [ -x /usr/sbin/haproxy ] || { echo "setup: haproxy was installed but is not found" >&2; exit 1; }
 
 if ! ls target/release/build/highs-sys-*/out/lib*/libhighs.a >/dev/null 2>&1; then
   echo "setup: the first build compiles HiGHS from source: about 5 to 7 minutes on 2 cores" >&2

@@ -39,6 +39,8 @@ pub enum Command {
     Serve(ServeArgs),
     /// Benchmark the HTTP service: round trip vs solve, and many fleets at 30 Hz.
     BenchHttp(crate::bench_http::BenchHttpArgs),
+    /// Benchmark replicas behind HAProxy: fleets served at p99 <= 33 ms per replica core.
+    BenchReplicas(crate::bench_replicas::BenchReplicasArgs),
 }
 
 /// Which scenario: generated from a path and seed, or loaded from a file.
@@ -294,6 +296,10 @@ pub struct ServeArgs {
     /// A step is light when robots x horizon x (obstacles + robots) is at most this.
     #[arg(long)]
     pub light_work_max: Option<usize>,
+    /// This replica's name, put before every session id (`r1-f...`) so that a load
+    /// balancer can route a fleet to the replica that holds it (`deploy/haproxy.cfg`).
+    #[arg(long)]
+    pub replica_tag: Option<String>,
 }
 
 impl ServeArgs {
@@ -322,6 +328,7 @@ impl ServeArgs {
                 .reserved_light_solves
                 .unwrap_or(d.reserved_light_solves),
             light_work_max: self.light_work_max.unwrap_or(d.light_work_max),
+            replica_tag: self.replica_tag.clone().unwrap_or(d.replica_tag),
         }
     }
 
@@ -411,23 +418,32 @@ pub fn run(cli: Cli) -> Result<()> {
             check_duration(a.duration_s)?;
             let (method, scenario) = a.method()?;
             let spec = method.spec.clone();
-            let mut controller: Box<dyn smpc_formulations::controller::Controller> = match &a.server
-            {
+            let mut remote = match &a.server {
                 Some(url) => {
                     let mut http = crate::client::Http::connect(url)?;
                     if let Some(file) = &a.api_key_file {
                         http = http.with_api_key(&read_api_key(file)?);
                     }
-                    Box::new(crate::client::RemoteController::over(
+                    Some(crate::remote::RemoteController::over(
                         http, &scenario, &spec,
                     )?)
                 }
-                None => spec.build()?,
+                None => None,
             };
+            let mut local = match remote {
+                Some(_) => None,
+                None => Some(spec.build()?),
+            };
+            let controller: &mut dyn smpc_formulations::controller::Controller =
+                match (remote.as_mut(), local.as_mut()) {
+                    (Some(r), _) => r,
+                    (None, Some(l)) => l.as_mut(),
+                    (None, None) => return Err(Error::invalid("controller", "none was made")),
+                };
             let pb = progress_bar(&format!("{} {}", scenario.path, method.label));
             let mut run = simulate(
                 &scenario,
-                controller.as_mut(),
+                controller,
                 &SimOptions::new(a.profile, a.duration_s),
                 Some(&pb),
             )?;
@@ -446,6 +462,13 @@ pub fn run(cli: Cli) -> Result<()> {
                 m.reached_per_min, m.reached_per_min_min, m.travelled_m, m.longest_stall_s
             ))?;
             say(&format!("statuses {:?}", m.status_counts))?;
+            if let Some(r) = &remote {
+                let o = r.outages();
+                say(&format!(
+                    "service: fleet created again {} times, {} samples answered stop while no replica answered",
+                    o.recreated, o.stopped
+                ))?;
+            }
             say(&format!("wrote {}", a.out.display()))?;
             Ok(())
         }
@@ -459,6 +482,7 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             None => crate::bench_http::run(&a),
         },
+        Command::BenchReplicas(a) => crate::bench_replicas::run(&a),
         Command::Ablation(a) => {
             say(&crate::ablation::run(&a)?)?;
             say(&format!(

@@ -1,17 +1,13 @@
-//! A fleet client of the HTTP service: a [`Controller`] whose plans come from
-//! `POST /v1/fleets/{id}/step`, so that the closed-loop simulator can drive a remote
-//! optimiser (`smpc simulate --server URL`, `examples/fleet_client.rs`). It speaks plain
-//! HTTP/1.1 with keep-alive over one TCP connection.
+//! The HTTP client side of the service: one keep-alive HTTP/1.1 connection ([`Http`]), the
+//! wire format of a scenario, and an in-process server for tests and benches. The fleet
+//! client that plans through the service is [`crate::remote`].
 
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
 use serde::Serialize;
 use serde_json::Value;
-use smpc_api::types::{FleetSpec, ModesSpec, RobotPose, StepRequest, StepResponse};
-use smpc_formulations::controller::Controller;
+use smpc_api::types::{FleetSpec, ModesSpec, RobotPose};
 use smpc_formulations::model::Pose;
-use smpc_formulations::problem::Problem;
-use smpc_formulations::report::Plan;
 use smpc_formulations::spec::ControllerSpec;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -41,6 +37,9 @@ impl Http {
         stream
             .set_nodelay(true)
             .map_err(net("setting TCP_NODELAY"))?;
+        stream
+            .set_read_timeout(Some(crate::remote::STEP_TIMEOUT))
+            .map_err(net("setting the read timeout"))?;
         let writer = stream.try_clone().map_err(net("cloning the socket"))?;
         Ok(Self {
             host,
@@ -48,6 +47,13 @@ impl Http {
             writer,
             authorization: String::new(),
         })
+    }
+
+    /// A new connection to the same server with the same key.
+    pub fn reconnect(&self) -> Result<Self> {
+        let mut fresh = Self::connect(&format!("http://{}", self.host))?;
+        fresh.authorization = self.authorization.clone();
+        Ok(fresh)
     }
 
     /// Sends `Authorization: Bearer KEY` with every request.
@@ -173,98 +179,11 @@ pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> FleetSpec
         reference: scenario.reference,
         controller: controller.clone(),
         robots: robot_poses(&scenario.starts),
+        ref_indices: None,
     }
 }
 
 /// The reply of the service as `T`, or what went wrong in the words of `context`.
-fn parse<T: serde::de::DeserializeOwned>(context: &str, body: Value) -> Result<T> {
+pub(crate) fn parse<T: serde::de::DeserializeOwned>(context: &str, body: Value) -> Result<T> {
     serde_json::from_value(body).map_err(|e| Error::invalid("server", format!("{context}: {e}")))
-}
-
-/// A controller that asks the service.
-#[derive(Debug)]
-pub struct RemoteController {
-    http: Http,
-    id: String,
-    name: String,
-    sample: u64,
-}
-
-impl RemoteController {
-    /// Creates a session for `scenario` on the server at `url`.
-    pub fn new(url: &str, scenario: &Scenario, controller: &ControllerSpec) -> Result<Self> {
-        Self::over(Http::connect(url)?, scenario, controller)
-    }
-
-    /// Creates a session for `scenario` over `http` (e.g. one with an API key).
-    pub fn over(mut http: Http, scenario: &Scenario, controller: &ControllerSpec) -> Result<Self> {
-        let (status, body) = http.request(
-            "POST",
-            "/v1/fleets",
-            Some(&fleet_spec(scenario, controller)),
-        )?;
-        if status != 201 {
-            return Err(Error::invalid(
-                "server",
-                format!("creating the fleet: {status} {body}"),
-            ));
-        }
-        // only the id is needed (`FleetCreated` has it beside the effective settings)
-        let id = body["id"]
-            .as_str()
-            .ok_or_else(|| Error::invalid("server", "no id in the reply"))?
-            .to_string();
-        Ok(Self {
-            http,
-            id,
-            name: format!("{} (http)", controller.name()),
-            sample: 0,
-        })
-    }
-
-    /// Ends the session.
-    pub fn close(mut self) -> Result<()> {
-        let path = format!("/v1/fleets/{}", self.id);
-        self.http.call("DELETE", &path).map(|_| ())
-    }
-}
-
-impl Controller for RemoteController {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn plan(&mut self, problem: &Problem<'_>) -> smpc_formulations::Result<Plan> {
-        let body = StepRequest {
-            sample: self.sample,
-            robots: robot_poses(problem.poses),
-        };
-        let path = format!("/v1/fleets/{}/step", self.id);
-        self.sample += 1;
-        let unavailable = |problem: String| smpc_formulations::Error::Unavailable(problem);
-        let t0 = std::time::Instant::now();
-        let (status, reply) = self
-            .http
-            .request("POST", &path, Some(&body))
-            .map_err(|e| unavailable(e.to_string()))?;
-        if status == 503 {
-            // the service is busy: the safe command is stop, and the report says so
-            return Ok(Plan::all_stop(problem.poses, t0.elapsed().as_secs_f64()));
-        }
-        if status != 200 {
-            return Err(unavailable(format!("the server answered {status} {reply}")));
-        }
-        let reply: StepResponse =
-            parse("the step's reply", reply).map_err(|e| unavailable(e.to_string()))?;
-        let (sequences, predicted) = reply
-            .robots
-            .into_iter()
-            .map(|c| (vec![c.mode], c.predicted))
-            .unzip();
-        Ok(Plan {
-            sequences,
-            predicted,
-            report: reply.report,
-        })
-    }
 }

@@ -9,6 +9,7 @@ pub mod ablation;
 pub mod bench;
 pub mod bench_abuse;
 pub mod bench_http;
+pub mod bench_replicas;
 pub mod cli;
 pub mod client;
 pub mod compare;
@@ -20,6 +21,8 @@ pub mod output;
 pub mod paths;
 pub mod plant;
 pub mod plot;
+pub mod remote;
+pub mod replicas;
 pub mod scenario;
 pub mod sim;
 

@@ -1,9 +1,10 @@
 //! A real server on a free loopback port, driven by the fleet client in closed loop.
 
-use smpc::client::{spawn_local_server, Http, RemoteController};
+use smpc::client::{spawn_local_server, Http};
 use smpc::controllers::{controller_spec, ControllerKind};
 use smpc::paths::PathKind;
 use smpc::plant::Profile;
+use smpc::remote::RemoteController;
 use smpc::scenario::{GeneratorSettings, Scenario};
 use smpc::sim::{simulate, SimOptions};
 use smpc_formulations::milp::MilpSettings;

@@ -100,6 +100,11 @@ impl AppState {
             total: settings.max_sessions,
             per_owner,
             idle: Duration::from_secs_f64(settings.session_idle_s),
+            id_prefix: if settings.replica_tag.is_empty() {
+                String::new()
+            } else {
+                format!("{}-", settings.replica_tag)
+            },
         };
         Ok(Self(Arc::new(Inner {
             solves: SolverSlots::new(&settings),

@@ -234,23 +234,8 @@ fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
     let mut session = Session::new(&req.fleet, &state.request_limits())?;
     let n = session.fleet.ids.len();
     if let Some(idx) = &req.ref_indices {
-        if idx.len() != n {
-            return Err(ApiError::Invalid {
-                field: "ref_indices".into(),
-                problem: format!("has {} entries for {n} robots", idx.len()),
-            });
-        }
-        for (i, &k) in idx.iter().enumerate() {
-            if k >= session.fleet.path.len() {
-                return Err(ApiError::Invalid {
-                    field: format!("ref_indices[{i}]"),
-                    problem: format!(
-                        "{k} is past the {} kept reference points",
-                        session.fleet.path.len()
-                    ),
-                });
-            }
-        }
+        let kept = session.fleet.path.len();
+        crate::session::check_ref_indices("ref_indices", idx, n, kept)?;
         // indices handed back: this is not the first sample, so the epsilon update applies
         session.trackers = FleetTracker::at(idx);
     }

@@ -48,7 +48,13 @@ impl Session {
         let poses = fleet.poses(&spec.robots)?;
         let controller = fleet.controller.build()?;
         let starts: Vec<Point> = poses.iter().map(|p| p.point()).collect();
-        let trackers = FleetTracker::new(&fleet.path, &starts);
+        let trackers = match &spec.ref_indices {
+            Some(idx) => {
+                check_ref_indices("ref_indices", idx, fleet.ids.len(), fleet.path.len())?;
+                FleetTracker::at(idx)
+            }
+            None => FleetTracker::new(&fleet.path, &starts),
+        };
         let refs = trackers
             .indices()
             .into_iter()
@@ -224,7 +230,7 @@ impl Handle {
 }
 
 /// How many sessions may live at once, and for how long unused.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SessionLimits {
     /// In all.
     pub total: usize,
@@ -232,6 +238,8 @@ pub struct SessionLimits {
     pub per_owner: usize,
     /// A session unused for longer is gone.
     pub idle: Duration,
+    /// Put before every id (the replica's tag and a dash, or nothing).
+    pub id_prefix: String,
 }
 
 /// All live sessions.
@@ -249,17 +257,42 @@ impl std::fmt::Debug for SessionStore {
     }
 }
 
-/// A new session id: `f` and 128 bits from the operating system's random source, in hex.
-fn new_id() -> Result<String> {
+/// A new session id: `prefix`, `f` and 128 bits from the operating system's random source,
+/// in hex.
+fn new_id(prefix: &str) -> Result<String> {
     let mut bytes = [0u8; 16];
     getrandom::fill(&mut bytes)
         .map_err(|e| ApiError::Internal(format!("the random source failed: {e}")))?;
-    let mut id = String::with_capacity(33);
+    let mut id = String::with_capacity(prefix.len() + 33);
+    id.push_str(prefix);
     id.push('f');
     for b in bytes {
         id.push_str(&format!("{b:02x}"));
     }
     Ok(id)
+}
+
+/// Checks reference indices handed in (`field`): one per robot, each below the number of
+/// kept reference points.
+pub(crate) fn check_ref_indices(
+    field: &str,
+    idx: &[usize],
+    robots: usize,
+    kept: usize,
+) -> Result<()> {
+    if idx.len() != robots {
+        return Err(ApiError::Invalid {
+            field: field.into(),
+            problem: format!("has {} entries for {robots} robots", idx.len()),
+        });
+    }
+    match idx.iter().position(|&k| k >= kept) {
+        Some(i) => Err(ApiError::Invalid {
+            field: format!("{field}[{i}]"),
+            problem: format!("{} is past the {kept} kept reference points", idx[i]),
+        }),
+        None => Ok(()),
+    }
 }
 
 fn poisoned() -> ApiError {
@@ -277,7 +310,7 @@ impl SessionStore {
 
     /// Stores a session for `owner` and returns its new id; `429` past the limits.
     pub fn insert(&self, session: Session, owner: Owner) -> Result<String> {
-        let id = new_id()?;
+        let id = new_id(&self.limits.id_prefix)?;
         let mut map = self.sessions.lock().map_err(|_| poisoned())?;
         if map.len() >= self.limits.total {
             map.retain(|_, e| !e.expired(self.limits.idle));

@@ -43,6 +43,10 @@ pub struct ServiceSettings {
     pub reserved_light_solves: usize,
     /// A step is light when robots x horizon x (obstacles + robots) is at most this.
     pub light_work_max: usize,
+    /// This replica's name, put before every session id it makes (`r1-f...`), so that a
+    /// load balancer can send a fleet's requests to the replica that holds it; empty for a
+    /// single server. At most 16 lower-case letters and digits.
+    pub replica_tag: String,
 }
 
 /// Which thread runs a solve. Either way the async runtime keeps serving other requests
@@ -84,6 +88,7 @@ impl Default for ServiceSettings {
             max_mode_name_chars: 32,
             reserved_light_solves: 1,
             light_work_max: 3_000,
+            replica_tag: String::new(),
         }
     }
 }
@@ -140,6 +145,17 @@ impl ServiceSettings {
         check_count("max_mode_name_chars", self.max_mode_name_chars, 1, 4096)?;
         check_count("reserved_light_solves", self.reserved_light_solves, 0, 1024)?;
         check_count("light_work_max", self.light_work_max, 1, usize::MAX)?;
+        let tag_ok = self.replica_tag.len() <= 16
+            && self
+                .replica_tag
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit());
+        if !tag_ok {
+            return Err(bad(
+                "replica_tag",
+                "at most 16 lower-case letters and digits",
+            ));
+        }
         Ok(())
     }
 }

@@ -116,6 +116,10 @@ pub struct FleetSpec {
     pub controller: ControllerSpec,
     /// The robots, with their poses now (for the initial reference index (9)).
     pub robots: Vec<RobotPose>,
+    /// Reference indices to start from instead of (9), one per robot: a fleet created again
+    /// (after the replica that held it was lost) goes on where it was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ref_indices: Option<Vec<usize>>,
 }
 
 fn default_sample_time() -> f64 {

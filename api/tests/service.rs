@@ -488,3 +488,35 @@ async fn the_openapi_document_is_true() {
         }
     }
 }
+
+#[tokio::test]
+async fn a_replica_tags_its_ids_and_a_fleet_made_again_goes_on_where_it_was() {
+    let r = router(ServiceSettings {
+        replica_tag: "r2".into(),
+        ..ServiceSettings::default()
+    });
+    let id = create(&r, fleet(2, json!({"kind": "greedy"}))).await;
+    assert!(id.starts_with("r2-f") && id.len() == 3 + 33, "{id}");
+    // created again with the reference indices of the lost session
+    let mut spec = fleet(2, json!({"kind": "greedy"}));
+    spec["ref_indices"] = json!([7, 12]);
+    let id = create(&r, spec.clone()).await;
+    let (_, status, _) = call(&r, Method::GET, &format!("/v1/fleets/{id}"), None).await;
+    assert_eq!(status["ref_indices"], json!([7, 12]));
+    for (bad, field) in [
+        (json!([7]), "ref_indices"),
+        (json!([7, 40]), "ref_indices[1]"),
+    ] {
+        spec["ref_indices"] = bad;
+        let (s, v, _) = call(&r, Method::POST, "/v1/fleets", Some(spec.to_string())).await;
+        assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{v}");
+        assert_eq!(v["error"]["field"], field, "{v}");
+    }
+    for tag in ["R1", "r-1", "a-very-long-replica-tag"] {
+        let bad = ServiceSettings {
+            replica_tag: tag.into(),
+            ..ServiceSettings::default()
+        };
+        assert!(AppState::new(bad).is_err(), "{tag}");
+    }
+}
