@@ -12,6 +12,9 @@ use smpc_formulations::spec::ControllerSpec;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 
+/// The longest a reply is waited for: a fleet is not kept waiting past it.
+pub const STEP_TIMEOUT: std::time::Duration = std::time::Duration::from_millis(250);
+
 /// One keep-alive HTTP/1.1 connection.
 #[derive(Debug)]
 pub struct Http {
@@ -38,7 +41,7 @@ impl Http {
             .set_nodelay(true)
             .map_err(net("setting TCP_NODELAY"))?;
         stream
-            .set_read_timeout(Some(crate::remote::STEP_TIMEOUT))
+            .set_read_timeout(Some(STEP_TIMEOUT))
             .map_err(net("setting the read timeout"))?;
         let writer = stream.try_clone().map_err(net("cloning the socket"))?;
         Ok(Self {

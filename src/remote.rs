@@ -7,7 +7,7 @@
 //! fleet again from the spec, the robots' poses now and the reference indices of the last
 //! reply, and steps on. Until that works every robot is told to stop, and the report says
 //! `server_unavailable`; [`RemoteController::outages`] counts both. A reply that takes longer
-//! than [`STEP_TIMEOUT`] counts as lost too: a fleet is not kept waiting.
+//! than [`crate::client::STEP_TIMEOUT`] counts as lost too: a fleet is not kept waiting.
 
 use crate::client::{fleet_spec, parse, robot_poses, Http};
 use crate::error::{Error, Result};
@@ -17,9 +17,6 @@ use smpc_formulations::controller::Controller;
 use smpc_formulations::problem::Problem;
 use smpc_formulations::report::Plan;
 use smpc_formulations::spec::ControllerSpec;
-
-/// The longest a step's reply is waited for.
-pub const STEP_TIMEOUT: std::time::Duration = std::time::Duration::from_millis(250);
 
 /// What the client went through while the service was away.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

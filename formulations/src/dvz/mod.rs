@@ -83,19 +83,7 @@ impl DvzSettings {
         )?;
         check_range("settings.max_rounds", self.max_rounds as usize, 1, 1000)?;
         check_positive("settings.time_limit_s", self.time_limit_s)?;
-        if !self.move_blocks.is_empty()
-            && (self.move_blocks.contains(&0)
-                || self.move_blocks.iter().sum::<usize>() != self.horizon)
-        {
-            return Err(Error::invalid(
-                "settings.move_blocks",
-                format!(
-                    "block lengths must be >= 1 and add up to the horizon {}, got {:?}",
-                    self.horizon, self.move_blocks
-                ),
-            ));
-        }
-        Ok(())
+        crate::milp::settings::check_move_blocks(&self.move_blocks, self.horizon)
     }
 
     /// The move block of every step.

@@ -194,6 +194,20 @@ impl Default for MilpSettings {
     }
 }
 
+/// Checks move blocks (`settings.move_blocks`): empty, or lengths of at least 1 that add up
+/// to the horizon.
+pub(crate) fn check_move_blocks(blocks: &[usize], horizon: usize) -> Result<()> {
+    if !blocks.is_empty() && (blocks.contains(&0) || blocks.iter().sum::<usize>() != horizon) {
+        return Err(Error::invalid(
+            "settings.move_blocks",
+            format!(
+                "block lengths must be >= 1 and add up to the horizon {horizon}, got {blocks:?}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Largest horizon accepted.
 pub const MAX_HORIZON: usize = 50;
 
@@ -247,19 +261,7 @@ impl MilpSettings {
     }
 
     fn validate_blocks(&self) -> Result<()> {
-        if !self.move_blocks.is_empty()
-            && (self.move_blocks.contains(&0)
-                || self.move_blocks.iter().sum::<usize>() != self.horizon)
-        {
-            return Err(Error::invalid(
-                "settings.move_blocks",
-                format!(
-                    "block lengths must be >= 1 and add up to the horizon {}, got {:?}",
-                    self.horizon, self.move_blocks
-                ),
-            ));
-        }
-        Ok(())
+        check_move_blocks(&self.move_blocks, self.horizon)
     }
 
     fn validate_formulation(&self) -> Result<()> {
