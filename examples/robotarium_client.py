@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""Drive the Robotarium Python simulator (robotarium-python-simulator) from `smpc serve`.
+"""Drive the Robotarium Python simulator (version 2.1.0, or the 2019 snapshot on PyPI) from
+`smpc serve`.
 
 Every sample: get_poses() -> POST /v1/fleets/{id}/step -> set_velocities(v, omega) -> step().
-At the end it prints the simulator's own violation counts (boundary, collision, actuator)
-and the obstacle clearances it measured, and exits 1 when the simulator counted a collision
-or a boundary violation. Headless: no figure, sim_in_real_time=False.
+At the end it prints every count the simulator keeps (2.1.0: robots_too_close,
+robots_outside_boundaries, exceeded_actuator_limits; the snapshot: collision, boundary,
+actuator) and the obstacle clearances it measured, and exits 1 when any of them is not 0.
+When the fleet's replica is lost it creates the fleet again (see `Fleet`). Headless: no
+figure, sim_in_real_time=False.
 
     python3 examples/robotarium_client.py --server http://127.0.0.1:8080 \
         --scenario ellipse.json --duration-s 200
@@ -25,6 +28,18 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import numpy as np  # noqa: E402
 import rps.robotarium as robotarium  # noqa: E402
+
+
+# the error counts of simulator 2.1.0 and of the 2019 snapshot
+ERROR_KEYS = ("robots_too_close", "robots_outside_boundaries", "exceeded_actuator_limits",
+              "collision", "boundary", "actuator")
+
+
+def simulator_version():
+    # 2.1.0 has debug() and the collision footprint constants; the snapshot has neither
+    if hasattr(robotarium.Robotarium, "debug"):
+        return "2.1.0"
+    return "snapshot (2019)"
 
 
 def request(conn, method, path, body=None):
@@ -168,8 +183,13 @@ def main():
             print(f"t = {k * sc['sample_time_s']:6.1f} s  J_k = {cost / max(answered, 1):.3f} (mean so far)", flush=True)
     if fleet.conn is not None and fleet.id is not None:
         request(fleet.conn, "DELETE", f"/v1/fleets/{fleet.id}")
-    r.call_at_scripts_end()
-    errors = {k: v for k, v in r._errors.items() if not k.endswith("_string")}
+    # simulator 2.1.0 reports with debug(); the 2019 snapshot with call_at_scripts_end()
+    report = getattr(r, "debug", None) or getattr(r, "call_at_scripts_end")
+    report()
+    counts = {k: v for k, v in r._errors.items() if not k.endswith("_string")}
+    # every count both versions know, 0 when not reported
+    errors = {k: int(counts.get(k, 0)) for k in ERROR_KEYS}
+    errors.update({k: int(v) for k, v in counts.items() if k not in errors})
     rt = sorted(round_trips)
     summary = {
         "samples": samples,
@@ -178,6 +198,7 @@ def main():
         "fleet_created_again": fleet.recreated,
         "stopped_no_replica": fleet.stopped,
         "deadline_missed": missed,
+        "simulator": simulator_version(),
         "simulator_errors": errors,
         "obstacle_contact_samples": obstacle_contacts,
         "min_obstacle_clearance_m": min_obstacle,
@@ -186,7 +207,11 @@ def main():
         "wall_s": time.time() - t_start,
     }
     print(json.dumps(summary))
-    bad = errors.get("collision", 0) + errors.get("boundary", 0) + obstacle_contacts
+    # any error the simulator counts (2.1.0: pairs too close, robots outside, wheels over
+    # their limit; the snapshot: collision, boundary, actuator), and any obstacle contact
+    bad = sum(errors.values()) + obstacle_contacts
+    if bad:
+        print(f"errors: {errors}, obstacle contact samples {obstacle_contacts}", file=sys.stderr)
     return 1 if bad else 0
 
 

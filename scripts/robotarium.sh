@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
 # Runs examples/robotarium_client.py against a local `smpc serve`: sets up a venv with the
-# Robotarium Python simulator (target/robotarium-venv), builds smpc, starts the server on a
-# free loopback port, writes the scenario, runs the client, stops the server.
-#   bash scripts/robotarium.sh [--path ellipse] [--seed 1] [--duration-s 200] [--controller milp]
+# Robotarium Python simulator, builds smpc, starts the server on a free loopback port,
+# writes the scenario, runs the client, stops the server. The client exits non-zero when the
+# simulator counts any error, and so does this script.
+#   bash scripts/robotarium.sh [--simulator 2.1|snapshot] [--path ellipse] [--seed 1]
+#                              [--duration-s 200] [--controller milp]
+# Simulator 2.1.0 (the Robotarium's current one) comes from ../shared/vendor when that copy is
+# there, else from its upstream repository at the release commit (SMPC_ROBOTARIUM_COMMIT),
+# else, with a warning, the 2019 snapshot on PyPI. The scenario's robot is the simulator's:
+# `robotarium-2.1` (wheel base 0.11 m) for 2.1.0, `snapshot` (0.105 m) for the snapshot.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-path=ellipse; seed=1; duration=200; controller=milp
+simulator=2.1; path=ellipse; seed=1; duration=200; controller=milp
 while [ $# -gt 0 ]; do
   case "$1" in
+    --simulator) simulator=$2; shift 2;;
     --path) path=$2; shift 2;;
     --seed) seed=$2; shift 2;;
     --duration-s) duration=$2; shift 2;;
@@ -15,10 +22,30 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1" >&2; exit 2;;
   esac
 done
-venv=target/robotarium-venv
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import rps" 2>/dev/null; then
-  python3 -m venv "$venv"
-  "$venv/bin/pip" install -q robotarium-python-simulator
+vendor=../shared/vendor/robotarium_python_simulator-2.1.0
+upstream="git+https://github.com/robotarium/robotarium_python_simulator@${SMPC_ROBOTARIUM_COMMIT:-v2.1.0}"
+if [ "$simulator" = 2.1 ]; then
+  venv=target/robotarium-2.1-venv
+  if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import rps.robotarium as r; r.Robotarium.debug" 2>/dev/null; then
+    python3 -m venv "$venv"
+    if [ -d "$vendor" ]; then
+      # a writable copy under target/ (the vendor copy is read-only; nothing is committed)
+      rm -rf target/robotarium-2.1-src && cp -r "$vendor" target/robotarium-2.1-src
+      "$venv/bin/pip" install -q target/robotarium-2.1-src
+    elif ! "$venv/bin/pip" install -q "$upstream" 2>/dev/null; then
+      echo "robotarium.sh: WARNING: simulator 2.1.0 is not available ($vendor missing, $upstream not reachable); using the 2019 PyPI snapshot" >&2
+      "$venv/bin/pip" install -q robotarium-python-simulator
+      simulator=snapshot
+    fi
+  fi
+  robot=robotarium-2.1
+else
+  venv=target/robotarium-venv
+  if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import rps" 2>/dev/null; then
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install -q robotarium-python-simulator
+  fi
+  robot=snapshot
 fi
 cargo build --release -q
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
@@ -30,6 +57,6 @@ for _ in $(seq 1 50); do
   sleep 0.1
 done
 scenario=target/robotarium-scenario.json
-./target/release/smpc scenario --path "$path" --seed "$seed" > "$scenario"
+./target/release/smpc scenario --path "$path" --seed "$seed" --robot "$robot" > "$scenario"
 "$venv/bin/python" examples/robotarium_client.py --server "http://127.0.0.1:$port" \
   --scenario "$scenario" --duration-s "$duration" --controller "$controller"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test command: formatting, lints, a short run of the real Robotarium Python simulator
-# against a local `smpc serve`, and every test, all in the release profile (the same profile
+# The test command: formatting, lints, short runs of the real Robotarium Python simulator
+# (2.1.0 and the 2019 snapshot) against a local `smpc serve`, and every test, all in the release profile (the same profile
 # as the main job, so HiGHS is built once), with the optional microlp backend on so that the
 # solver comparison is tested too.
 set -euo pipefail
@@ -9,5 +9,6 @@ bash scripts/setup.sh
 features="smpc/microlp,smpc-formulations/microlp"
 cargo fmt --all -- --check
 cargo clippy --release --workspace --all-targets --features "$features" -- -D warnings
-bash scripts/robotarium.sh --duration-s 3
+bash scripts/robotarium.sh --simulator 2.1 --duration-s 3
+bash scripts/robotarium.sh --simulator snapshot --duration-s 3
 cargo test --release --workspace --features "$features"

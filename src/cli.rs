@@ -10,6 +10,7 @@ use crate::scenario::{GeneratorSettings, Scenario};
 use crate::sim::{simulate, SimOptions};
 use clap::{Args, Parser, Subcommand};
 use smpc_formulations::milp::{EnumeratedSettings, Formulation, MilpSettings};
+use smpc_formulations::model::RobotPreset;
 use smpc_formulations::modes::{ModeLibrary, ModePreset};
 use std::path::PathBuf;
 
@@ -58,6 +59,10 @@ pub struct ScenarioSource {
     /// Replace the scenario's mode library with a preset.
     #[arg(long)]
     pub modes: Option<ModePreset>,
+    /// Replace the scenario's robot (`robotarium-2.1`: the Robotarium's simulator 2.1.0,
+    /// wheel base 0.11 m) and rebuild its modes for it.
+    #[arg(long)]
+    pub robot: Option<RobotPreset>,
     /// Replace the scenario's reference epsilon (m).
     #[arg(long)]
     pub epsilon_m: Option<f64>,
@@ -70,6 +75,9 @@ impl ScenarioSource {
             Some(file) => Scenario::load(file)?,
             None => Scenario::generate(self.path, self.seed, &GeneratorSettings::default())?,
         };
+        if let Some(robot) = self.robot {
+            s = s.with_robot(robot, self.modes);
+        }
         if let Some(preset) = self.modes {
             s.modes = ModeLibrary::preset(preset, &s.robot);
         }
@@ -231,7 +239,12 @@ impl SimulateArgs {
                 "pol and dvz take their modes from --departures (extended-modes)",
             ));
         }
-        let scenario = method.scenario(&self.source.load()?);
+        let mut base = self.source.load()?;
+        if self.source.robot.is_none() && self.source.scenario.is_none() {
+            // generated scenarios take the profile's robot
+            base = base.with_robot(self.profile.robot(), self.source.modes);
+        }
+        let scenario = method.scenario(&base);
         Ok((method, scenario))
     }
 }

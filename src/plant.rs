@@ -21,6 +21,15 @@ pub enum Profile {
 }
 
 impl Profile {
+    /// The robot a profile runs by default: the Robotarium's current one (simulator 2.1.0)
+    /// for the experiment profile, the snapshot's for the simulation profile.
+    pub fn robot(&self) -> smpc_formulations::model::RobotPreset {
+        match self {
+            Profile::Simulation => smpc_formulations::model::RobotPreset::Snapshot,
+            Profile::Experiment => smpc_formulations::model::RobotPreset::Robotarium21,
+        }
+    }
+
     /// The lower-case name.
     pub fn as_str(&self) -> &'static str {
         match self {

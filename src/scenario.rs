@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use smpc_formulations::geometry::{Arena, Circle};
-use smpc_formulations::model::{Point, Pose, RobotParams};
+use smpc_formulations::model::{Point, Pose, RobotParams, RobotPreset};
 use smpc_formulations::modes::{ModeLibrary, ModePreset};
 use smpc_formulations::problem::Scene;
 use smpc_formulations::reference::{ReferencePath, ReferenceSettings};
@@ -83,6 +83,14 @@ pub struct Scenario {
 pub const MAX_ROBOTS: usize = 100;
 
 impl Scenario {
+    /// The scenario with robot `preset`, its modes rebuilt for that robot (the `extended`
+    /// preset, or `modes`).
+    pub fn with_robot(mut self, preset: RobotPreset, modes: Option<ModePreset>) -> Self {
+        self.robot = RobotParams::preset(preset);
+        self.modes = ModeLibrary::preset(modes.unwrap_or_default(), &self.robot);
+        self
+    }
+
     /// Generates the scenario for `path` and `seed`.
     pub fn generate(path: PathKind, seed: u64, settings: &GeneratorSettings) -> Result<Self> {
         let robot = RobotParams::default();

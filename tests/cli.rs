@@ -142,3 +142,42 @@ fn bad_arguments_are_reported_not_panicked() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("settings.horizon"));
 }
+
+#[test]
+fn the_robotarium_21_robot_is_a_profile_and_the_experiments_default() {
+    // by name: wheel base 0.11 m, and no mode's wheel at or past 0.2 m/s
+    let out = smpc()
+        .args(["scenario", "--path", "star", "--robot", "robotarium-2.1"])
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(sc["robot"]["inter_wheel_m"], 0.11);
+    for m in sc["modes"]["modes"].as_array().expect("modes") {
+        for w in ["right_mps", "left_mps"] {
+            let v = m["wheels"][w].as_f64().expect("wheel").abs();
+            assert!(v < 0.2, "{m}");
+        }
+    }
+    // the experiment profile runs it unless told otherwise; the simulation profile does not
+    let tmp = tempfile::tempdir().expect("tmp");
+    for (profile, base) in [("experiment", 0.11), ("simulation", 0.105)] {
+        let dir = tmp.path().join(profile);
+        let status = smpc()
+            .args(["simulate", "--controller", "greedy", "--duration-s", "0.1"])
+            .args(["--profile", profile, "--out"])
+            .arg(&dir)
+            .status()
+            .expect("run");
+        assert!(status.success());
+        let sc: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("scenario.json")).expect("scenario.json"),
+        )
+        .expect("json");
+        assert_eq!(sc["robot"]["inter_wheel_m"], base, "{profile}");
+    }
+}

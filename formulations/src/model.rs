@@ -29,7 +29,49 @@ impl Default for RobotParams {
     }
 }
 
+/// The robots the Robotarium has had.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RobotPreset {
+    /// The robot of the 2019 simulator snapshot on PyPI: wheel base 0.105 m (the default).
+    #[default]
+    Snapshot,
+    /// The robot of the Robotarium's simulator 2.1.0: wheel base 0.11 m, body diameter
+    /// 0.11 m, wheels capped at 0.2 m/s.
+    #[serde(rename = "robotarium-2.1")]
+    Robotarium21,
+}
+
+impl std::str::FromStr for RobotPreset {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "snapshot" => Ok(Self::Snapshot),
+            "robotarium-2.1" => Ok(Self::Robotarium21),
+            other => Err(Error::invalid(
+                "robot",
+                format!("unknown robot `{other}` (expected snapshot or robotarium-2.1)"),
+            )),
+        }
+    }
+}
+
 impl RobotParams {
+    /// A preset robot. The 2.1 robot's wheel limit is 0.2 m/s less 1 mm/s: the simulator turns
+    /// (v, omega) back into wheel speeds on its own, and a mode at the limit itself can round
+    /// past it there.
+    pub fn preset(preset: RobotPreset) -> Self {
+        match preset {
+            RobotPreset::Snapshot => Self::default(),
+            RobotPreset::Robotarium21 => Self {
+                radius_m: 0.055,
+                inter_wheel_m: 0.11,
+                wheel_speed_max_mps: 0.199,
+                wheel_radius_m: 0.016,
+            },
+        }
+    }
+
     /// Checks every field; `prefix` is prepended to field names in errors.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         check_positive(&format!("{prefix}radius_m"), self.radius_m)?;

@@ -170,7 +170,10 @@ pub fn run(args: &CompareArgs) -> Result<String> {
     check_args(args)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Error::io(format!("creating {}", args.out.display()), e))?;
-    let scenarios = scenarios(&args.paths, args.seed)?;
+    let scenarios: Vec<(PathKind, Scenario)> = scenarios(&args.paths, args.seed)?
+        .into_iter()
+        .map(|(p, s)| (p, s.with_robot(args.profile.robot(), None)))
+        .collect();
     let methods = methods_of(args)?;
     let jobs: Vec<Job> = args
         .paths
