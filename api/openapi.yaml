@@ -192,6 +192,14 @@ components:
         inter_wheel_m: {type: number, default: 0.105}
         wheel_speed_max_mps: {type: number, default: 0.2}
         wheel_radius_m: {type: number, default: 0.016}
+        pair_footprint:
+          type: object
+          description: "The disc two robots keep apart when it is not the body: the Robotarium 2.1.0's is {offset_m: 0.025, radius_m: 0.0675}"
+          required: [offset_m, radius_m]
+          additionalProperties: false
+          properties:
+            offset_m: {type: number}
+            radius_m: {type: number, exclusiveMinimum: 0}
     Arena:
       type: object
       required: [x_min_m, x_max_m, y_min_m, y_max_m]

@@ -52,6 +52,10 @@ pub struct Metrics {
     pub min_robot_clearance_m: f64,
     /// Smallest robot-wall clearance over the run (m).
     pub min_wall_clearance_m: f64,
+    /// Robot pairs and samples where the pair discs of a robot with a footprint overlap or
+    /// touch, as the Robotarium's simulator 2.1.0 counts `robots_too_close`; 0 without one.
+    #[serde(default)]
+    pub pairs_too_close: u64,
     /// Reference points reached within epsilon, total over robots.
     pub references_reached: u64,
     /// Reference points reached, per robot.
@@ -141,6 +145,8 @@ pub struct Recorder {
     min_rob: f64,
     min_wall: f64,
     travelled: Vec<f64>,
+    pair_footprint: Option<smpc_formulations::model::Footprint>,
+    pairs_too_close: u64,
     progress: Vec<Progress>,
     longest_wait: usize,
     longest_stall: usize,
@@ -168,6 +174,8 @@ impl Recorder {
             min_rob: f64::INFINITY,
             min_wall: f64::INFINITY,
             travelled: vec![0.0; robots],
+            pair_footprint: None,
+            pairs_too_close: 0,
             progress: vec![
                 Progress {
                     reference: None,
@@ -179,6 +187,34 @@ impl Recorder {
             ],
             longest_wait: 0,
             longest_stall: 0,
+        }
+    }
+
+    /// The recorder that also counts the pairs whose `footprint` discs meet.
+    pub fn with_pair_footprint(
+        mut self,
+        footprint: Option<smpc_formulations::model::Footprint>,
+    ) -> Self {
+        self.pair_footprint = footprint;
+        self
+    }
+
+    /// Counts the robot pairs whose pair discs meet at these poses (one sample).
+    pub fn pair_discs(&mut self, poses: &[smpc_formulations::model::Pose]) {
+        let Some(f) = self.pair_footprint else {
+            return;
+        };
+        let robot = smpc_formulations::model::RobotParams {
+            pair_footprint: Some(f),
+            ..Default::default()
+        };
+        let centres: Vec<Point> = poses.iter().map(|p| robot.pair_centre(p)).collect();
+        for i in 0..centres.len() {
+            for j in (i + 1)..centres.len() {
+                if centres[i].distance(&centres[j]) <= 2.0 * f.radius_m {
+                    self.pairs_too_close += 1;
+                }
+            }
         }
     }
 
@@ -306,6 +342,7 @@ impl Recorder {
             min_obstacle_clearance_m: self.min_obs,
             min_robot_clearance_m: self.min_rob,
             min_wall_clearance_m: self.min_wall,
+            pairs_too_close: self.pairs_too_close,
             references_reached: reached.iter().sum(),
             references_reached_per_robot: reached,
             references_skipped_per_robot: skipped,
@@ -423,6 +460,33 @@ mod tests {
         assert!(close(m.longest_wait_s, 0.8), "{}", m.longest_wait_s);
         assert!(close(m.reached_per_min, 6.0) && close(m.reached_per_min_min, 6.0));
         assert!(close(m.travelled_m, 0.5), "{}", m.travelled_m);
+    }
+
+    #[test]
+    fn pair_discs_are_counted_as_the_robotarium_counts_them() {
+        use smpc_formulations::model::{Footprint, Pose};
+        let footprint = Footprint {
+            offset_m: 0.025,
+            radius_m: 0.0675,
+        };
+        let mut rec =
+            Recorder::new(2, 0.055, &[], Arena::default()).with_pair_footprint(Some(footprint));
+        let facing = |gap: f64| {
+            [
+                Pose::new(-gap / 2.0, 0.0, 0.0),
+                Pose::new(gap / 2.0, 0.0, std::f64::consts::PI),
+            ]
+        };
+        rec.pair_discs(&facing(0.19)); // discs 0.14 m apart: clear
+        rec.pair_discs(&facing(0.18)); // 0.13 m: too close
+        rec.pair_discs(&facing(0.184)); // 0.134 m: too close
+                                        // back to back the discs point away: 0.13 m between centres is 0.18 m between discs
+        rec.pair_discs(&[
+            Pose::new(-0.065, 0.0, std::f64::consts::PI),
+            Pose::new(0.065, 0.0, 0.0),
+        ]);
+        let m = rec.finish(&info(0, 0.0), vec![0, 0], vec![0, 0]);
+        assert_eq!(m.pairs_too_close, 2);
     }
 
     fn info(seed: u64, duration_s: f64) -> RunInfo<'static> {

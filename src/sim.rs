@@ -116,7 +116,8 @@ pub fn simulate(
         scenario.robot.radius_m,
         &scenario.obstacles,
         scenario.arena,
-    );
+    )
+    .with_pair_footprint(scenario.robot.pair_footprint);
     let mut rows = Vec::with_capacity(samples * n);
     controller.reset();
     if let Some(pb) = progress {
@@ -132,6 +133,7 @@ pub fn simulate(
         let truth: Vec<Point> = plant.poses.iter().map(Pose::point).collect();
         rec.cost(&truth, &references);
         rec.progress(k, &truth, &references, &reached);
+        rec.pair_discs(&plant.poses);
         let problem = Problem {
             scene: &scene,
             poses: &measured,

@@ -16,6 +16,21 @@ pub struct RobotParams {
     pub wheel_speed_max_mps: f64,
     /// Wheel radius (m), used for wheel angular speeds. Robotarium default 0.016.
     pub wheel_radius_m: f64,
+    /// The disc two robots must keep apart, when it is not the body (the Robotarium 2.1.0's
+    /// collision disc ahead of the centre); `None`: the body circle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pair_footprint: Option<Footprint>,
+}
+
+/// A robot's collision disc for robot pairs: radius `radius_m`, centred `offset_m` ahead of
+/// the robot's centre along its heading.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Footprint {
+    /// How far ahead of the centre the disc's centre is (m).
+    pub offset_m: f64,
+    /// The disc's radius (m).
+    pub radius_m: f64,
 }
 
 impl Default for RobotParams {
@@ -25,6 +40,7 @@ impl Default for RobotParams {
             inter_wheel_m: 0.105,
             wheel_speed_max_mps: 0.2,
             wheel_radius_m: 0.016,
+            pair_footprint: None,
         }
     }
 }
@@ -59,7 +75,8 @@ impl std::str::FromStr for RobotPreset {
 impl RobotParams {
     /// A preset robot. The 2.1 robot's wheel limit is 0.2 m/s less 1 mm/s: the simulator turns
     /// (v, omega) back into wheel speeds on its own, and a mode at the limit itself can round
-    /// past it there.
+    /// past it there. Its pair footprint is the simulator's collision disc: diameter 0.135 m,
+    /// 0.025 m ahead of the centre.
     pub fn preset(preset: RobotPreset) -> Self {
         match preset {
             RobotPreset::Snapshot => Self::default(),
@@ -68,12 +85,36 @@ impl RobotParams {
                 inter_wheel_m: 0.11,
                 wheel_speed_max_mps: 0.199,
                 wheel_radius_m: 0.016,
+                pair_footprint: Some(Footprint {
+                    offset_m: 0.025,
+                    radius_m: 0.0675,
+                }),
             },
         }
     }
 
+    /// Where the disc two robots keep apart is centred for a robot at `pose`.
+    pub fn pair_centre(&self, pose: &Pose) -> Point {
+        match self.pair_footprint {
+            Some(f) => Point::new(
+                pose.x_m + f.offset_m * pose.theta_rad.cos(),
+                pose.y_m + f.offset_m * pose.theta_rad.sin(),
+            ),
+            None => pose.point(),
+        }
+    }
+
+    /// The radius of the disc two robots keep apart (m).
+    pub fn pair_radius_m(&self) -> f64 {
+        self.pair_footprint.map_or(self.radius_m, |f| f.radius_m)
+    }
+
     /// Checks every field; `prefix` is prepended to field names in errors.
     pub fn validate(&self, prefix: &str) -> Result<()> {
+        if let Some(f) = self.pair_footprint {
+            check_coordinate(&format!("{prefix}pair_footprint.offset_m"), f.offset_m)?;
+            check_positive(&format!("{prefix}pair_footprint.radius_m"), f.radius_m)?;
+        }
         check_positive(&format!("{prefix}radius_m"), self.radius_m)?;
         check_positive(&format!("{prefix}inter_wheel_m"), self.inter_wheel_m)?;
         check_positive(

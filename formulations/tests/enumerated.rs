@@ -418,3 +418,45 @@ fn fixed_facet_obstacles_are_circles_by_default_and_one_facet_without() {
         round.removed
     );
 }
+
+#[test]
+fn robots_with_a_footprint_keep_their_discs_apart_not_only_their_bodies() {
+    // the Robotarium 2.1.0 robot: pairs keep discs of radius 0.0675 m centred 0.025 m
+    // ahead apart; two robots head on, their discs 0.14 m apart, bodies 0.19 m apart, each
+    // bound for a point just past the other's centre line: they press towards each other
+    let robot = RobotParams::preset(smpc_formulations::model::RobotPreset::Robotarium21);
+    let sc = Scene {
+        robot,
+        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+        ..scene(vec![])
+    };
+    let mut poses = [
+        Pose::new(-0.095, 0.0, 0.0),
+        Pose::new(0.095, 0.0, std::f64::consts::PI),
+    ];
+    let refs = [Point::new(0.05, 0.0), Point::new(-0.05, 0.0)];
+    let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
+    let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
+    let disc = |p: &Pose| robot.pair_centre(p);
+    let start = disc(&poses[0]).distance(&disc(&poses[1]));
+    let mut closest = start;
+    for _ in 0..150 {
+        let plan = mpc
+            .plan(&Problem {
+                scene: &sc,
+                poses: &poses,
+                references: &refs,
+            })
+            .expect("plan");
+        for (i, p) in poses.iter_mut().enumerate() {
+            *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
+        }
+        closest = closest.min(disc(&poses[0]).distance(&disc(&poses[1])));
+    }
+    // never closer than they started (the radius is floored at what they keep now)
+    assert!(
+        closest >= start - 1e-9,
+        "discs {closest} m apart, started {start} m"
+    );
+    assert!(closest > 0.135, "{closest}");
+}

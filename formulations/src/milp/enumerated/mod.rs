@@ -120,6 +120,7 @@ pub fn build_until(
         bound_attained: false,
         margin_m: prepared.margin_m,
         n_pol: prepared.settings().n_pol,
+        pair_footprint: problem.scene.robot.pair_footprint,
     };
     if out_of_time() {
         return Ok(None);

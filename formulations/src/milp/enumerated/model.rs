@@ -87,9 +87,20 @@ pub struct SequenceModel {
     pub margin_m: f64,
     /// Facets of the polygons, n_pol.
     pub n_pol: usize,
+    /// The robots' pair disc, when it is not the body.
+    pub pair_footprint: Option<crate::model::Footprint>,
 }
 
 impl SequenceModel {
+    /// Where a robot at `pose` has its pair disc's centre.
+    fn pair_centre(&self, pose: &Pose) -> crate::model::Point {
+        let robot = crate::model::RobotParams {
+            pair_footprint: self.pair_footprint,
+            ..Default::default()
+        };
+        robot.pair_centre(pose)
+    }
+
     /// Number of sequence binaries.
     pub fn sequence_binaries(&self) -> usize {
         self.columns.iter().map(Vec::len).sum()
@@ -124,7 +135,7 @@ impl SequenceModel {
             x[self.columns[i][c]] = 1.0;
             if let Some(cols) = &self.position_columns[i] {
                 for (t, xy) in cols.iter().enumerate() {
-                    let p = self.candidates[i][c].poses[t];
+                    let p = self.pair_centre(&self.candidates[i][c].poses[t]);
                     x[xy[0]] = p.x_m;
                     x[xy[1]] = p.y_m;
                 }
@@ -133,9 +144,9 @@ impl SequenceModel {
         let normals = facet_normals(self.n_pol);
         for ps in &self.pair_steps {
             let (i, j) = ps.robots;
-            let pi = self.candidates[i][chosen[i]].poses[ps.step - 1];
-            let pj = self.candidates[j][chosen[j]].poses[ps.step - 1];
-            let d = pi.point() - pj.point();
+            let pi = self.pair_centre(&self.candidates[i][chosen[i]].poses[ps.step - 1]);
+            let pj = self.pair_centre(&self.candidates[j][chosen[j]].poses[ps.step - 1]);
+            let d = pi - pj;
             let best = ps
                 .facets
                 .iter()

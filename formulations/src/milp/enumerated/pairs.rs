@@ -20,8 +20,8 @@ pub(crate) fn pair_keeps(sample: &Sample<'_>) -> Vec<Keep> {
                 sample.horizon(),
                 &sample.prepared.normals,
                 sample.pair_radius_m,
-                sample.now[i] - sample.now[j],
-                |t| sample.nominal(i, t) - sample.nominal(j, t),
+                sample.now_pair[i] - sample.now_pair[j],
+                |t| sample.nominal_pair(i, t) - sample.nominal_pair(j, t),
             )
         })
         .collect()
@@ -36,6 +36,7 @@ pub(crate) fn clashes(
     out_of_time: &dyn Fn() -> bool,
 ) -> Option<Vec<PairClashes>> {
     let normals = &sample.prepared.normals;
+    let robot = &sample.problem.scene.robot;
     let mut out = Vec::with_capacity(sample.pairs.len());
     for (&(i, j), keep) in sample.pairs.iter().zip(keeps) {
         if out_of_time() {
@@ -46,7 +47,9 @@ pub(crate) fn clashes(
                 .iter()
                 .zip(&cb.poses)
                 .enumerate()
-                .any(|(t, (pa, pb))| !keep.holds(normals, t, pa.point() - pb.point()))
+                .any(|(t, (pa, pb))| {
+                    !keep.holds(normals, t, robot.pair_centre(pa) - robot.pair_centre(pb))
+                })
         };
         let mut of_first: Vec<Vec<usize>> = Vec::with_capacity(candidates[i].len());
         for (a, ca) in candidates[i].iter().enumerate() {
@@ -82,8 +85,8 @@ pub(crate) fn conflict_rows(lp: &mut LinearModel, clashes: &[PairClashes], colum
     }
 }
 
-/// Position columns of the paired robots, p_{i,t} - sum_s lambda_{i,s} p_{i,s,t} = 0, per
-/// robot and step (x, y); `None` for robots in no pair.
+/// Position columns of the paired robots (their pair discs' centres), p_{i,t} - sum_s
+/// lambda_{i,s} p_{i,s,t} = 0, per robot and step (x, y); `None` for robots in no pair.
 pub(crate) fn position_columns(
     lp: &mut LinearModel,
     sample: &Sample<'_>,
@@ -91,16 +94,18 @@ pub(crate) fn position_columns(
     columns: &[Vec<usize>],
 ) -> Vec<Option<Vec<[usize; 2]>>> {
     let n = sample.problem.robots();
+    let robot = &sample.problem.scene.robot;
     let mut out: Vec<Option<Vec<[usize; 2]>>> = vec![None; n];
     for i in (0..n).filter(|&i| sample.paired[i]) {
         let cols = (0..sample.horizon())
             .map(|t| {
                 [0, 1].map(|axis| {
                     let coord = |c: &Candidate| {
+                        let q = robot.pair_centre(&c.poses[t]);
                         if axis == 0 {
-                            c.poses[t].x_m
+                            q.x_m
                         } else {
-                            c.poses[t].y_m
+                            q.y_m
                         }
                     };
                     let (lo, hi) = extremes(candidates[i].iter().map(coord));
@@ -133,6 +138,7 @@ pub(crate) fn facet_rows(
     positions: &[Option<Vec<[usize; 2]>>],
 ) -> Vec<PairStep> {
     let mut pair_steps = Vec::new();
+    let robot = &sample.problem.scene.robot;
     for (&(i, j), keep) in sample.pairs.iter().zip(keeps) {
         let (Some(ci), Some(cj)) = (&positions[i], &positions[j]) else {
             continue;
@@ -140,7 +146,10 @@ pub(crate) fn facet_rows(
         for t in 0..sample.horizon() {
             // extreme values of h . (p_i - p_j) over the candidates
             let range = |h: &Vector2<f64>| {
-                let proj = |c: &Candidate| h.x * c.poses[t].x_m + h.y * c.poses[t].y_m;
+                let proj = |c: &Candidate| {
+                    let q = robot.pair_centre(&c.poses[t]);
+                    h.x * q.x_m + h.y * q.y_m
+                };
                 let (ilo, ihi) = extremes(candidates[i].iter().map(proj));
                 let (jlo, jhi) = extremes(candidates[j].iter().map(proj));
                 (ilo - jhi, ihi - jlo)
@@ -180,7 +189,7 @@ fn step_facets(
     let normals = &sample.prepared.normals;
     match sample.prepared.facets() {
         FacetStrategy::Disjunctive => {
-            let best_now = polygon_value(normals, &(sample.now[i] - sample.now[j]));
+            let best_now = polygon_value(normals, &(sample.now_pair[i] - sample.now_pair[j]));
             let r_eff = sample.pair_radius_m.min(best_now);
             if normals.iter().any(|h| range(h).0 >= r_eff) {
                 return None;

@@ -16,6 +16,9 @@ pub(crate) struct Sample<'a> {
     pub settings: &'a EnumeratedSettings,
     /// Positions as they stand.
     pub now: Vec<Point>,
+    /// The centres of the robots' pair discs as they stand (the positions, without a
+    /// footprint).
+    pub now_pair: Vec<Point>,
     /// The last trajectory's rollout per robot, when there is one.
     pub nominal_rollouts: Option<Vec<Vec<Pose>>>,
     /// Robot pairs i < j closer than r_prx.
@@ -24,7 +27,7 @@ pub(crate) struct Sample<'a> {
     pub paired: Vec<bool>,
     /// The terminal cost-to-go.
     pub cost_to_go: CostToGo,
-    /// 2r + margin (m).
+    /// Twice the pair disc's radius (r without a footprint) plus the margin (m).
     pub pair_radius_m: f64,
     pub obstacle_rule: KeepRule,
     pub pair_rule: KeepRule,
@@ -73,7 +76,12 @@ impl<'a> Sample<'a> {
             w_max_radps: scene.modes.max_turn_radps(iw),
             sample_time_s: dt,
         };
-        let pair_radius_m = 2.0 * r + margin;
+        let pair_radius_m = 2.0 * scene.robot.pair_radius_m() + margin;
+        let now_pair = problem
+            .poses
+            .iter()
+            .map(|p| scene.robot.pair_centre(p))
+            .collect();
         let pair_rule = KeepRule::pairs(settings, prepared.facets());
         let pair_way_round_m = match pair_rule {
             KeepRule::Circle => pair_radius_m,
@@ -84,6 +92,7 @@ impl<'a> Sample<'a> {
             prepared,
             settings,
             now,
+            now_pair,
             nominal_rollouts,
             pairs,
             paired,
@@ -101,6 +110,16 @@ impl<'a> Sample<'a> {
         self.nominal_rollouts
             .as_ref()
             .map_or(self.now[i], |r| r[i][t].point())
+    }
+
+    /// Robot `i`'s pair disc centre at step `t` (0-based) of the last trajectory; as it
+    /// stands without one.
+    pub fn nominal_pair(&self, i: usize, t: usize) -> Point {
+        self.nominal_rollouts
+            .as_ref()
+            .map_or(self.now_pair[i], |r| {
+                self.problem.scene.robot.pair_centre(&r[i][t])
+            })
     }
 
     /// Horizon N.
