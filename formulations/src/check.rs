@@ -31,14 +31,21 @@ pub fn predicted_cost(rollouts: &[Vec<Pose>], references: &[Point]) -> f64 {
         .sum()
 }
 
-/// The fleet's clearances as it stands: what the exact check must not make worse.
+/// The fleet's clearances as it stands, the robot pairs' footprint discs included: what the
+/// exact check must not make worse.
 pub fn standing_clearance(problem: &Problem<'_>) -> Clearance {
     let positions: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
-    fleet_clearance(problem.scene, &positions)
+    let mut now = fleet_clearance(problem.scene, &positions);
+    now.robot_m = now.robot_m.min(crate::problem::footprint_clearance(
+        problem.scene,
+        problem.poses,
+    ));
+    now
 }
 
 /// The exact check: the sequences rolled through (7) keep [`CHECK_TOLERANCE_M`] on the true
-/// circles and walls along the segments between steps (or get no closer than `now`).
+/// circles and walls along the segments between steps, and between the robot pairs'
+/// footprint discs at every step (or get no closer than `now`).
 pub fn passes_exact_check(
     problem: &Problem<'_>,
     sequences: &[Vec<usize>],

@@ -216,12 +216,34 @@ pub fn rollout_clearance(scene: &Scene, start: &[Pose], rollouts: &[Vec<Pose>]) 
     let steps = rollouts.iter().map(Vec::len).min().unwrap_or(0);
     let mut prev: Vec<Point> = start.iter().map(Pose::point).collect();
     let mut worst = fleet_clearance(scene, &prev);
+    worst.robot_m = worst.robot_m.min(footprint_clearance(scene, start));
     for t in 0..steps {
-        let next: Vec<Point> = rollouts.iter().map(|r| r[t].point()).collect();
+        let poses: Vec<Pose> = rollouts.iter().map(|r| r[t]).collect();
+        let next: Vec<Point> = poses.iter().map(Pose::point).collect();
         worst = worst.min(swept_clearance(scene, &prev, &next));
+        worst.robot_m = worst.robot_m.min(footprint_clearance(scene, &poses));
         prev = next;
     }
     worst
+}
+
+/// The smallest clearance between the robots' pair discs at these poses (m): +inf when the
+/// robots have no pair footprint (their bodies are what `fleet_clearance` tests) or there is
+/// one robot.
+pub fn footprint_clearance(scene: &Scene, poses: &[Pose]) -> f64 {
+    let robot = &scene.robot;
+    if robot.pair_footprint.is_none() {
+        return f64::INFINITY;
+    }
+    let centres: Vec<Point> = poses.iter().map(|p| robot.pair_centre(p)).collect();
+    let reach = 2.0 * robot.pair_radius_m();
+    let mut smallest = f64::INFINITY;
+    for i in 0..centres.len() {
+        for j in (i + 1)..centres.len() {
+            smallest = smallest.min(centres[i].distance(&centres[j]) - reach);
+        }
+    }
+    smallest
 }
 
 #[cfg(test)]

@@ -274,3 +274,39 @@ fn a_build_past_its_deadline_gives_up() {
     let unbounded = lin::build_until(&problem, &nominal, &prepared, None).expect("valid");
     assert!(unbounded.is_some());
 }
+
+#[test]
+fn the_exact_check_keeps_the_footprint_discs_apart() {
+    use smpc_formulations::check::{passes_exact_check, standing_clearance};
+    use smpc_formulations::model::RobotPreset;
+    // head on, bodies 0.19 m apart, discs 0.14 m: three straight steps each leave the bodies
+    // clear (0.15 m) and the discs 0.10 m apart, past the 0.135 m the Robotarium 2.1.0 counts
+    let poses = [
+        Pose::new(-0.095, 0.0, 0.0),
+        Pose::new(0.095, 0.0, std::f64::consts::PI),
+    ];
+    let refs = [Point::new(0.5, 0.0), Point::new(-0.5, 0.0)];
+    let plan = vec![vec![STRAIGHT, STRAIGHT, STRAIGHT, STOP, STOP]; 2];
+    for (preset, passes) in [
+        (RobotPreset::Snapshot, true),
+        (RobotPreset::Robotarium21, false),
+    ] {
+        let robot = RobotParams::preset(preset);
+        let sc = Scene {
+            robot,
+            modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+            ..scene(vec![])
+        };
+        let problem = Problem {
+            scene: &sc,
+            poses: &poses,
+            references: &refs,
+        };
+        let now = standing_clearance(&problem);
+        assert_eq!(
+            passes_exact_check(&problem, &plan, &now),
+            passes,
+            "{preset:?}"
+        );
+    }
+}
