@@ -148,6 +148,34 @@ pub(crate) fn drive(
     Ok(stats)
 }
 
+/// `fleets` fleets, each on a thread of its own, driven at once by [`drive`]; their figures
+/// together.
+pub(crate) fn drive_fleets(
+    url: &str,
+    scenario: &Scenario,
+    spec: &FleetSpec,
+    fleets: usize,
+    duration_s: f64,
+) -> Result<FleetStats> {
+    let results: Vec<Result<FleetStats>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..fleets)
+            .map(|_| s.spawn(|| drive(url, scenario, spec, duration_s)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Error::invalid("bench", "a client thread panicked")))
+            })
+            .collect()
+    });
+    let mut all = FleetStats::default();
+    for r in results {
+        all.absorb(r?);
+    }
+    Ok(all)
+}
+
 /// Runs the benchmark and prints its table.
 pub fn run(args: &BenchHttpArgs) -> Result<()> {
     crate::console::check_duration(args.duration_s)?;
@@ -205,24 +233,8 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
     let mut single = None;
     for &f in &args.fleets {
         let t0 = Instant::now();
-        let results: Vec<Result<FleetStats>> = std::thread::scope(|s| {
-            let handles: Vec<_> = (0..f)
-                .map(|_| s.spawn(|| drive(&url, &scenario, &spec, args.duration_s)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join().unwrap_or_else(|_| {
-                        Err(Error::invalid("bench", "a client thread panicked"))
-                    })
-                })
-                .collect()
-        });
+        let all = drive_fleets(&url, &scenario, &spec, f, args.duration_s)?;
         let wall = t0.elapsed().as_secs_f64();
-        let mut all = FleetStats::default();
-        for r in results {
-            all.absorb(r?);
-        }
         let ms = |v: &[f64], q: f64| percentile(&v.iter().map(|x| x * 1e3).collect::<Vec<_>>(), q);
         let overhead: Vec<f64> = all
             .round_trip_s

@@ -3,7 +3,7 @@
 //! each R serves with the round trip's p99 at most one sample (33 ms) and at most 1 % of the
 //! steps refused, and that per core. A command that prints figures, not a test.
 
-use crate::bench_http::{drive, FleetStats};
+use crate::bench_http::{drive_fleets, FleetStats};
 use crate::client::fleet_spec;
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
@@ -28,29 +28,13 @@ pub struct BenchReplicasArgs {
     pub duration_s: f64,
 }
 
-/// The figures of one load.
+/// The figures of one load: `fleets` milp fleets of `scenario` for `duration_s`.
 fn load(url: &str, scenario: &Scenario, fleets: usize, duration_s: f64) -> Result<FleetStats> {
     let spec = fleet_spec(
         scenario,
         &controller_spec(ControllerKind::Milp, &MilpSettings::default()),
     );
-    let results: Vec<Result<FleetStats>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..fleets)
-            .map(|_| s.spawn(|| drive(url, scenario, &spec, duration_s)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(Error::invalid("bench", "a client thread panicked")))
-            })
-            .collect()
-    });
-    let mut all = FleetStats::default();
-    for r in results {
-        all.absorb(r?);
-    }
-    Ok(all)
+    drive_fleets(url, scenario, &spec, fleets, duration_s)
 }
 
 /// Runs the benchmark and prints its table.

@@ -204,11 +204,7 @@ impl Recorder {
         let Some(f) = self.pair_footprint else {
             return;
         };
-        let robot = smpc_formulations::model::RobotParams {
-            pair_footprint: Some(f),
-            ..Default::default()
-        };
-        let centres: Vec<Point> = poses.iter().map(|p| robot.pair_centre(p)).collect();
+        let centres: Vec<Point> = poses.iter().map(|p| f.centre(p)).collect();
         for i in 0..centres.len() {
             for j in (i + 1)..centres.len() {
                 if centres[i].distance(&centres[j]) <= 2.0 * f.radius_m {

@@ -7,11 +7,12 @@ use smpc::plant::Profile;
 use smpc::remote::{Outages, RemoteController};
 use smpc::replicas::{haproxy_config, Cluster, Replica};
 use smpc::scenario::{GeneratorSettings, Scenario};
-use smpc::sim::{simulate, SimOptions};
+use smpc::sim::{simulate, SimOptions, SimOutput};
 use smpc_formulations::controller::Controller;
 use smpc_formulations::milp::MilpSettings;
 use smpc_formulations::problem::Problem;
 use smpc_formulations::report::Plan;
+use smpc_formulations::spec::ControllerSpec;
 use std::time::{Duration, Instant};
 
 /// A remote controller paced like a fleet on the wire, that remembers the longest time
@@ -47,6 +48,25 @@ impl Controller for Paced {
     }
 }
 
+/// One fleet through `url` for 10 s of simulated time, paced at 5 ms a sample: its run, what
+/// its client went through, and its longest outage.
+fn run_paced(
+    url: &str,
+    scenario: &Scenario,
+    spec: &ControllerSpec,
+) -> (SimOutput, Outages, Duration) {
+    let remote = RemoteController::new(url, scenario, spec).expect("fleet");
+    let mut paced = Paced {
+        remote,
+        pause: Duration::from_millis(5),
+        stopped_since: None,
+        longest_outage: Duration::ZERO,
+    };
+    let options = SimOptions::new(Profile::Simulation, 10.0);
+    let run = simulate(scenario, &mut paced, &options, None).expect("run");
+    (run, paced.remote.outages(), paced.longest_outage)
+}
+
 #[test]
 fn the_shipped_balancer_configuration_is_the_tested_one() {
     let shipped =
@@ -73,18 +93,7 @@ fn fleets_go_on_when_a_replica_is_killed_and_started_again() {
         let handles: Vec<_> = (0..fleets)
             .map(|_| {
                 let (url, scenario, spec) = (url.clone(), &scenario, &spec);
-                s.spawn(move || {
-                    let remote = RemoteController::new(&url, scenario, spec).expect("fleet");
-                    let mut paced = Paced {
-                        remote,
-                        pause: Duration::from_millis(5),
-                        stopped_since: None,
-                        longest_outage: Duration::ZERO,
-                    };
-                    let options = SimOptions::new(Profile::Simulation, 10.0);
-                    let run = simulate(scenario, &mut paced, &options, None).expect("run");
-                    (run, paced.remote.outages(), paced.longest_outage)
-                })
+                s.spawn(move || run_paced(&url, scenario, spec))
             })
             .collect();
         std::thread::sleep(Duration::from_millis(500));
@@ -138,18 +147,7 @@ fn a_fleet_stops_while_its_only_replica_is_down_and_goes_on_after() {
     let url = cluster.url.clone();
     let down = Duration::from_millis(500);
     let (run, outages, longest) = std::thread::scope(|s| {
-        let h = s.spawn(|| {
-            let remote = RemoteController::new(&url, &scenario, &spec).expect("fleet");
-            let mut paced = Paced {
-                remote,
-                pause: Duration::from_millis(5),
-                stopped_since: None,
-                longest_outage: Duration::ZERO,
-            };
-            let options = SimOptions::new(Profile::Simulation, 10.0);
-            let run = simulate(&scenario, &mut paced, &options, None).expect("run");
-            (run, paced.remote.outages(), paced.longest_outage)
-        });
+        let h = s.spawn(|| run_paced(&url, &scenario, &spec));
         std::thread::sleep(Duration::from_millis(400));
         cluster.kill_replica(0).expect("kill");
         std::thread::sleep(down);

@@ -33,6 +33,16 @@ pub struct Footprint {
     pub radius_m: f64,
 }
 
+impl Footprint {
+    /// Where the disc is centred for a robot at `pose`.
+    pub fn centre(&self, pose: &Pose) -> Point {
+        Point::new(
+            pose.x_m + self.offset_m * pose.theta_rad.cos(),
+            pose.y_m + self.offset_m * pose.theta_rad.sin(),
+        )
+    }
+}
+
 impl Default for RobotParams {
     fn default() -> Self {
         Self {
@@ -95,13 +105,8 @@ impl RobotParams {
 
     /// Where the disc two robots keep apart is centred for a robot at `pose`.
     pub fn pair_centre(&self, pose: &Pose) -> Point {
-        match self.pair_footprint {
-            Some(f) => Point::new(
-                pose.x_m + f.offset_m * pose.theta_rad.cos(),
-                pose.y_m + f.offset_m * pose.theta_rad.sin(),
-            ),
-            None => pose.point(),
-        }
+        self.pair_footprint
+            .map_or_else(|| pose.point(), |f| f.centre(pose))
     }
 
     /// The radius of the disc two robots keep apart (m).

@@ -88,12 +88,7 @@ impl DvzSettings {
 
     /// The move block of every step.
     pub fn block_of_step(&self) -> Vec<usize> {
-        crate::milp::MilpSettings {
-            horizon: self.horizon,
-            move_blocks: self.move_blocks.clone(),
-            ..Default::default()
-        }
-        .block_of_step()
+        crate::milp::settings::block_of_step(self.horizon, &self.move_blocks)
     }
 
     /// Checks the settings against a scene: the number of sequences per robot.

@@ -8,7 +8,7 @@ use super::DvzSettings;
 use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::geometry::Circle;
-use crate::milp::sequences::{add_one_switch_sequences, blocked_sequences, rollout, ModeStep};
+use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::model::{Point, Pose};
 use crate::problem::{Problem, Scene};
 use crate::way_around::CostToGo;
@@ -28,10 +28,7 @@ impl Candidates {
         settings.validate_for(scene)?;
         let block_of_step = settings.block_of_step();
         let m = scene.modes.len();
-        let mut sequences = blocked_sequences(m, &block_of_step);
-        if settings.one_switch_sequences {
-            add_one_switch_sequences(&mut sequences, m, &block_of_step);
-        }
+        let sequences = candidate_sequences(m, &block_of_step, settings.one_switch_sequences);
         Ok(Self {
             scene: scene.clone(),
             sequences,

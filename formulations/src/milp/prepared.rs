@@ -4,7 +4,7 @@
 
 use crate::error::Result;
 use crate::geometry::facet_normals;
-use crate::milp::sequences::{add_one_switch_sequences, blocked_sequences, ModeStep};
+use crate::milp::sequences::{candidate_sequences, ModeStep};
 use crate::milp::settings::{FacetStrategy, Formulation, MilpSettings};
 use crate::problem::Scene;
 use nalgebra::Vector2;
@@ -39,11 +39,7 @@ impl Prepared {
         let m = scene.modes.len();
         let sequences = match &settings.formulation {
             Formulation::Enumerated(e) => {
-                let mut all = blocked_sequences(m, &block_of_step);
-                if e.one_switch_sequences {
-                    add_one_switch_sequences(&mut all, m, &block_of_step);
-                }
-                all
+                candidate_sequences(m, &block_of_step, e.one_switch_sequences)
             }
             Formulation::Linearised(_) => Vec::new(),
         };

@@ -41,6 +41,19 @@ pub fn add_one_switch_sequences(
     }
 }
 
+/// The candidate sequences: every blocked one, and with `one_switch` the one-switch ones.
+pub fn candidate_sequences(
+    modes: usize,
+    block_of_step: &[usize],
+    one_switch: bool,
+) -> Vec<Vec<usize>> {
+    let mut all = blocked_sequences(modes, block_of_step);
+    if one_switch {
+        add_one_switch_sequences(&mut all, modes, block_of_step);
+    }
+    all
+}
+
 /// Cost of waiting one step at step t, times N - t (m): far below any distance the modes
 /// make in a sample, it only breaks ties.
 pub const IDLE_COST_M: f64 = 1e-4;

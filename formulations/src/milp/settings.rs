@@ -208,6 +208,18 @@ pub(crate) fn check_move_blocks(blocks: &[usize], horizon: usize) -> Result<()> 
     Ok(())
 }
 
+/// The move block of every step of a horizon cut into `move_blocks` (empty: `[1, 1, N - 2]`).
+pub(crate) fn block_of_step(horizon: usize, move_blocks: &[usize]) -> Vec<usize> {
+    if move_blocks.is_empty() {
+        return (0..horizon).map(|t| t.min(2)).collect();
+    }
+    move_blocks
+        .iter()
+        .enumerate()
+        .flat_map(|(b, &len)| std::iter::repeat_n(b, len))
+        .collect()
+}
+
 /// Largest horizon accepted.
 pub const MAX_HORIZON: usize = 50;
 
@@ -341,14 +353,7 @@ impl MilpSettings {
 
     /// The move block of every step (each step its own block without blocking).
     pub fn block_of_step(&self) -> Vec<usize> {
-        if self.move_blocks.is_empty() {
-            return (0..self.horizon).map(|t| t.min(2)).collect();
-        }
-        self.move_blocks
-            .iter()
-            .enumerate()
-            .flat_map(|(b, &len)| std::iter::repeat_n(b, len))
-            .collect()
+        block_of_step(self.horizon, &self.move_blocks)
     }
 
     /// Number of move blocks.

@@ -94,11 +94,8 @@ pub struct SequenceModel {
 impl SequenceModel {
     /// Where a robot at `pose` has its pair disc's centre.
     fn pair_centre(&self, pose: &Pose) -> crate::model::Point {
-        let robot = crate::model::RobotParams {
-            pair_footprint: self.pair_footprint,
-            ..Default::default()
-        };
-        robot.pair_centre(pose)
+        self.pair_footprint
+            .map_or_else(|| pose.point(), |f| f.centre(pose))
     }
 
     /// Number of sequence binaries.
