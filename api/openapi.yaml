@@ -238,10 +238,11 @@ components:
       required: [kind]
       description: The controller and any of its settings (the rest take their defaults).
       properties:
-        kind: {type: string, enum: [pol, milp, fixed-facet, dvz, greedy], description: "pol: the paper's method as published (its settings: horizon, n_pol, proximity_radius_m, solver, threads, time_limit_s, mip_rel_gap; use modes `paper` for the published modes); milp: ours"}
+        kind: {type: string, enum: [pol, milp, fixed-facet, dvz, greedy], description: "pol: the paper's method as published (its settings: horizon, n_pol, proximity_radius_m, solver, threads, group_threads, time_limit_s, mip_rel_gap; use modes `paper` for the published modes); milp: ours"}
         horizon: {type: integer, minimum: 1, maximum: 30}
         time_limit_s: {type: number, description: "At most the server's request deadline (default 0.03 s)."}
         solver_log: {type: boolean, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
+        group_threads: {type: integer, minimum: 0, maximum: 1, description: "The service solves every call on one thread; more is refused (422)."}
         n_pol: {type: integer, minimum: 3}
         margin_m: {type: [number, "null"], minimum: 0, description: "null: T v_max"}
         move_blocks: {type: array, items: {type: integer, minimum: 1}, description: "Block lengths adding up to the horizon; empty: [1, 1, N - 2]"}
@@ -283,11 +284,11 @@ components:
             - {$ref: "#/components/schemas/ModeLibrary"}
         sample_time_s: {type: number, default: 0.033}
         arena: {$ref: "#/components/schemas/Arena"}
-        obstacles: {type: array, maxItems: 200, items: {$ref: "#/components/schemas/Circle"}}
+        obstacles: {type: array, maxItems: 240, items: {$ref: "#/components/schemas/Circle"}}
         path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}}
         reference: {$ref: "#/components/schemas/ReferenceSettings"}
         controller: {$ref: "#/components/schemas/ControllerSpec"}
-        robots: {type: array, minItems: 1, maxItems: 50, items: {$ref: "#/components/schemas/RobotPose"}}
+        robots: {type: array, minItems: 1, maxItems: 200, items: {$ref: "#/components/schemas/RobotPose"}}
         ref_indices: {type: array, items: {type: integer, minimum: 0}, description: "Reference indices to start from instead of the nearest point (9), one per robot: a fleet created again after its replica was lost goes on where it was"}
     Effective:
       type: object

@@ -11,9 +11,7 @@ use crate::scenario::{GeneratorSettings, Scenario};
 use crate::sim::{simulate, SimOptions};
 use clap::Args;
 use serde::Serialize;
-use smpc_formulations::geometry::Arena;
 use smpc_formulations::milp::MilpSettings;
-use smpc_formulations::model::RobotParams;
 use std::path::PathBuf;
 
 /// `smpc bench` options.
@@ -31,9 +29,12 @@ pub struct BenchArgs {
     /// Horizons for the growth table.
     #[arg(long, value_delimiter = ',', default_value = "5,10,15")]
     pub horizons: Vec<usize>,
-    /// Fleet sizes for the growth table (the arena grows with the fleet).
-    #[arg(long, value_delimiter = ',', default_value = "5,10,20")]
+    /// Fleet sizes for the growth table: tiles of the paper's scene, five robots each.
+    #[arg(long, value_delimiter = ',', default_value = "5,10,20,50,100,200,500")]
     pub robots: Vec<usize>,
+    /// Threads a call solves its proximity groups on (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub group_threads: usize,
     /// Also write the figures as JSON here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -119,7 +120,7 @@ pub struct BenchRow {
 fn row_line(r: &BenchRow) -> String {
     let m = &r.metrics;
     format!(
-        "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1}% | {:.1}% | {} |",
+        "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1}% | {:.1}% | {} | {:.1} | {:.1} |",
         r.case,
         r.robots,
         r.horizon,
@@ -133,21 +134,25 @@ fn row_line(r: &BenchRow) -> String {
         100.0 * m.optimal_share,
         100.0 * m.solved_share,
         m.collisions_obstacle + m.collisions_robot + m.boundary_violations,
+        m.reached_per_min,
+        m.reached_per_min_min,
     )
 }
 
-const HEADER: &str = "| case | robots | N | samples | build ms (mean) | solve ms (mean) | call p50 ms | call p99 ms | call p99.9 ms | call max ms | optimal | solved | violations |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|";
+const HEADER: &str = "| case | robots | N | samples | build ms (mean) | solve ms (mean) | call p50 ms | call p99 ms | call p99.9 ms | call max ms | optimal | solved | violations | reached /robot/min | slowest robot /min |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|";
 
 fn run_one(
     case: String,
     scenario: &Scenario,
-    kind: ControllerKind,
+    args: &BenchArgs,
     horizon: usize,
-    duration_s: f64,
+    time_limit_s: f64,
 ) -> Result<BenchRow> {
     // longer horizons reach farther: r_prx grows with them (said in the table's caption)
     let base = MilpSettings {
         horizon,
+        group_threads: args.group_threads,
+        time_limit_s,
         ..MilpSettings::default()
     };
     let settings = MilpSettings {
@@ -156,12 +161,12 @@ fn run_one(
             .max(base.proximity_needed_m(&scenario.scene())),
         ..base
     };
-    let mut controller = make_controller(kind, &settings)?;
+    let mut controller = make_controller(args.controller, &settings)?;
     let pb = crate::console::progress_bar(&case);
     let run = simulate(
         scenario,
         controller.as_mut(),
-        &SimOptions::new(Profile::Simulation, duration_s),
+        &SimOptions::new(Profile::Simulation, args.duration_s),
         Some(&pb),
     )?;
     pb.finish_and_clear();
@@ -179,8 +184,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let g = GeneratorSettings::default();
     let d = MilpSettings::default();
     crate::console::say(&format!(
-        "{} on {} thread(s), time limit {} ms per call, {} s closed loop per row\n",
+        "{} on {} group thread(s) of {} HiGHS thread each, time limit {} ms per call, {} s closed loop per row\n",
         args.controller.as_str(),
+        MilpSettings { group_threads: args.group_threads, ..d.clone() }.group_workers(),
         d.threads,
         d.time_limit_s * 1e3,
         args.duration_s
@@ -191,7 +197,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     ))?;
     for path in PathKind::ALL {
         let s = Scenario::generate(path, args.seed, &g)?;
-        let r = run_one(path.to_string(), &s, args.controller, 5, args.duration_s)?;
+        let r = run_one(path.to_string(), &s, args, 5, d.time_limit_s)?;
         crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
@@ -200,45 +206,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     ))?;
     let ellipse = Scenario::generate(PathKind::Ellipse, args.seed, &g)?;
     for &n in &args.horizons {
-        let r = run_one(
-            format!("N={n}"),
-            &ellipse,
-            args.controller,
-            n,
-            args.duration_s,
-        )?;
+        let r = run_one(format!("N={n}"), &ellipse, args, n, d.time_limit_s)?;
         crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
-    crate::console::say(&format!("\nGrowth with the fleet (ellipse, N = 5, arena and obstacles scaled with the fleet):\n{HEADER}"))?;
+    crate::console::say(&format!("\nGrowth with the fleet (tiles of the paper's ellipse scene, seeds 1, 2, ..., five robots and six obstacles each, a copy of the path of its own, joined wall to wall; N = 5; a call's budget is one sample, T):\n{HEADER}"))?;
     for &n in &args.robots {
-        let scale = (n as f64 / 5.0).sqrt();
-        let a = Arena::default();
-        let arena = Arena {
-            x_min_m: a.x_min_m * scale,
-            x_max_m: a.x_max_m * scale,
-            y_min_m: a.y_min_m * scale,
-            y_max_m: a.y_max_m * scale,
-        };
-        let settings = GeneratorSettings {
-            robots: n,
-            obstacles: (6 * n).div_ceil(5),
-            ..g.clone()
-        };
-        let s = Scenario::generate_in(
-            PathKind::Ellipse,
-            args.seed,
-            &settings,
-            RobotParams::default(),
-            arena,
-        )?;
-        let r = run_one(
-            format!("robots={n}"),
-            &s,
-            args.controller,
-            5,
-            args.duration_s,
-        )?;
+        let s = Scenario::tiled(PathKind::Ellipse, args.seed, n, &g)?;
+        let r = run_one(format!("robots={n}"), &s, args, 5, s.sample_time_s)?;
         crate::console::say(&row_line(&r))?;
         rows.push(r);
     }

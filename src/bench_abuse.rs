@@ -76,8 +76,8 @@ impl Drop for ServerProcess {
     }
 }
 
-/// The largest problem the service accepts: 50 robots 0.14 m apart in a block, 200
-/// obstacles, a 10 000-point path, horizon 30, the widest proximity radius that horizon
+/// The largest problem the service accepts: its most robots, 0.12 m apart in a block of
+/// 25 x 8 (below 0.42 m), its most obstacles (above 0.55 m), its longest path, horizon 30, the widest proximity radius that horizon
 /// needs, and the time limit the deadline allows.
 pub fn largest_problem() -> Value {
     let n_path = smpc_api::types::MAX_PATH_POINTS;
@@ -91,13 +91,16 @@ pub fn largest_problem() -> Value {
         .map(|j| {
             let side = if j % 2 == 0 { -1.0 } else { 1.0 };
             let x = -1.5 + 3.0 * ((j * 37) % 100) as f64 / 100.0;
-            let y = side * (0.3 + 0.65 * ((j * 61) % 97) as f64 / 97.0);
+            let y = side * (0.55 + 0.4 * ((j * 61) % 97) as f64 / 97.0);
             json!({"x_m": x, "y_m": y, "radius_m": 0.005})
         })
         .collect();
     let robots: Vec<Value> = (0..smpc_api::types::MAX_ROBOTS)
         .map(|i| {
-            let (x, y) = (-1.4 + 0.14 * (i % 20) as f64, -0.2 + 0.14 * (i / 20) as f64);
+            let (x, y) = (
+                -1.44 + 0.12 * (i % 25) as f64,
+                -0.42 + 0.12 * (i / 25) as f64,
+            );
             json!({"id": format!("r{i}"), "x_m": x, "y_m": y, "theta_rad": 0.0})
         })
         .collect();

@@ -320,6 +320,7 @@ pub fn pol_settings(milp: &MilpSettings) -> PolSettings {
         proximity_radius_m: milp.proximity_radius_m,
         solver: milp.solver,
         threads: milp.threads,
+        group_threads: milp.group_threads,
         solver_log: milp.solver_log,
         time_limit_s: milp.time_limit_s,
         mip_rel_gap: milp.mip_rel_gap,

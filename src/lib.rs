@@ -25,5 +25,6 @@ pub mod remote;
 pub mod replicas;
 pub mod scenario;
 pub mod sim;
+pub mod tracks;
 
 pub use error::{Error, Result};

@@ -103,20 +103,23 @@ fn draw_trajectories<DB: DrawingBackend>(
         .y_desc("y (m)")
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
-    // reference path: all points (dashed look via small dots), kept points joined
-    let kept = &run.path.points;
-    let mut ring: Vec<(f64, f64)> = kept.iter().map(|p| (p.x_m, p.y_m)).collect();
-    if let Some(&first) = ring.first() {
-        ring.push(first);
+    // reference paths: all points (dashed look via small dots), kept points joined
+    for path in std::iter::once(&run.path).chain(&run.other_paths) {
+        let mut ring: Vec<(f64, f64)> = path.points.iter().map(|p| (p.x_m, p.y_m)).collect();
+        if let Some(&first) = ring.first() {
+            ring.push(first);
+        }
+        chart.draw_series(std::iter::once(PathElement::new(
+            ring,
+            RGBColor(160, 160, 160).stroke_width(1),
+        )))?;
     }
-    chart.draw_series(std::iter::once(PathElement::new(
-        ring,
-        RGBColor(160, 160, 160).stroke_width(1),
-    )))?;
+    let all_points = s
+        .path_points
+        .iter()
+        .chain(s.tracks.iter().flat_map(|t| &t.path_points));
     chart.draw_series(
-        s.path_points
-            .iter()
-            .map(|p| Circle::new((p.x_m, p.y_m), 2, RGBColor(120, 120, 120).filled())),
+        all_points.map(|p| Circle::new((p.x_m, p.y_m), 2, RGBColor(120, 120, 120).filled())),
     )?;
     for o in &s.obstacles {
         chart.draw_series(std::iter::once(Polygon::new(

@@ -77,10 +77,27 @@ pub struct Scenario {
     pub path_points: Vec<Point>,
     /// Reference logic (epsilon, stall rule).
     pub reference: ReferenceSettings,
+    /// Further reference paths, each followed by the robots it names (a tiled fleet); the
+    /// robots no track names follow `path_points`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tracks: Vec<Track>,
+}
+
+/// A reference path of its own and the robots that follow it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Track {
+    /// The path before preprocessing, closed, counter-clockwise.
+    pub path_points: Vec<Point>,
+    /// The robots (indices into `starts`) that follow it.
+    pub robots: Vec<usize>,
 }
 
 /// Largest number of robots a scenario may hold.
-pub const MAX_ROBOTS: usize = 100;
+pub const MAX_ROBOTS: usize = 1000;
+
+/// Robots per tile of a tiled scenario (the paper's scene).
+pub const ROBOTS_PER_TILE: usize = 5;
 
 impl Scenario {
     /// The scenario with robot `preset`, its modes rebuilt for that robot (the `extended`
@@ -199,7 +216,74 @@ impl Scenario {
             starts,
             path_points,
             reference: ReferenceSettings::default(),
+            tracks: Vec::new(),
         };
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// A fleet of `robots` in tiles of the paper's scene side by side: tile k is the scene
+    /// of `path` and seed `seed + k` in an arena of the default size, with its own copy of
+    /// the path, its obstacles and five robots (the last tile the rest), the tiles joined
+    /// wall to wall in a near-square grid so that robots of neighbouring tiles meet at the
+    /// seams.
+    pub fn tiled(
+        path: PathKind,
+        seed: u64,
+        robots: usize,
+        settings: &GeneratorSettings,
+    ) -> Result<Self> {
+        if robots == 0 || robots > MAX_ROBOTS {
+            return Err(Error::invalid(
+                "robots",
+                format!("1 to {MAX_ROBOTS} robots"),
+            ));
+        }
+        let tiles = robots.div_ceil(ROBOTS_PER_TILE);
+        let columns = (tiles as f64).sqrt().ceil() as usize;
+        let a = Arena::default();
+        let (w, h) = (a.x_max_m - a.x_min_m, a.y_max_m - a.y_min_m);
+        let mut whole: Option<Scenario> = None;
+        for k in 0..tiles {
+            let (c, r) = ((k % columns) as f64, (k / columns) as f64);
+            let arena = Arena {
+                x_min_m: a.x_min_m + c * w,
+                x_max_m: a.x_max_m + c * w,
+                y_min_m: a.y_min_m + r * h,
+                y_max_m: a.y_max_m + r * h,
+            };
+            let tile_settings = GeneratorSettings {
+                robots: ROBOTS_PER_TILE.min(robots - k * ROBOTS_PER_TILE),
+                ..settings.clone()
+            };
+            let tile = Self::generate_in(
+                path,
+                seed + k as u64,
+                &tile_settings,
+                RobotParams::default(),
+                arena,
+            )?;
+            whole = Some(match whole {
+                None => tile,
+                Some(mut all) => {
+                    let first = all.starts.len();
+                    all.tracks.push(Track {
+                        path_points: tile.path_points,
+                        robots: (first..first + tile.starts.len()).collect(),
+                    });
+                    all.starts.extend(tile.starts);
+                    all.obstacles.extend(tile.obstacles);
+                    all.arena = Arena {
+                        x_min_m: all.arena.x_min_m.min(arena.x_min_m),
+                        x_max_m: all.arena.x_max_m.max(arena.x_max_m),
+                        y_min_m: all.arena.y_min_m.min(arena.y_min_m),
+                        y_max_m: all.arena.y_max_m.max(arena.y_max_m),
+                    };
+                    all
+                }
+            });
+        }
+        let scenario = whole.ok_or_else(|| Error::invalid("robots", "at least one robot"))?;
         scenario.validate()?;
         Ok(scenario)
     }
@@ -306,6 +390,40 @@ impl Scenario {
             ));
         }
         self.reference_path(r)?;
+        self.validate_tracks()
+    }
+
+    /// Checks the tracks: each path a valid reference path, each robot named at most once.
+    fn validate_tracks(&self) -> Result<()> {
+        let mut named = vec![false; self.starts.len()];
+        for (t, track) in self.tracks.iter().enumerate() {
+            if track.path_points.len() < 2 {
+                return Err(Error::invalid(
+                    format!("tracks[{t}].path_points"),
+                    "at least 2 points are needed",
+                ));
+            }
+            for (k, p) in track.path_points.iter().enumerate() {
+                p.validate(&format!("tracks[{t}].path_points[{k}]."))?;
+            }
+            ReferencePath::preprocess(
+                &track.path_points,
+                &self.obstacles,
+                self.robot.radius_m,
+                self.reference.inflation_m,
+            )
+            .map_err(|e| Error::invalid(format!("tracks[{t}].path_points"), e.to_string()))?;
+            for (k, &i) in track.robots.iter().enumerate() {
+                let field = format!("tracks[{t}].robots[{k}]");
+                match named.get_mut(i) {
+                    None => return Err(Error::invalid(field, format!("no robot {i}"))),
+                    Some(true) => {
+                        return Err(Error::invalid(field, format!("robot {i} is on two tracks")))
+                    }
+                    Some(seen) => *seen = true,
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -344,6 +462,44 @@ mod tests {
             format!("{:.9} {:.9} {:.9}", p.x_m, p.y_m, p.theta_rad),
             "-0.077254048 -0.752719090 3.068082693"
         );
+    }
+
+    #[test]
+    fn a_tiled_fleet_has_a_path_per_tile_and_keeps_the_paper_density() {
+        let g = GeneratorSettings::default();
+        let s = Scenario::tiled(PathKind::Drop, 1, 23, &g).expect("tiled");
+        assert_eq!(s.starts.len(), 23);
+        // five tiles: the first on `path_points`, four more tracks, the last with 3 robots
+        assert_eq!(s.tracks.len(), 4);
+        assert_eq!(s.tracks[3].robots, vec![20, 21, 22]);
+        assert_eq!(s.obstacles.len(), 5 * 6);
+        let a = Arena::default();
+        let tile_area = (a.x_max_m - a.x_min_m) * (a.y_max_m - a.y_min_m);
+        let area = (s.arena.x_max_m - s.arena.x_min_m) * (s.arena.y_max_m - s.arena.y_min_m);
+        assert!(
+            (area / tile_area - 6.0).abs() < 1e-9,
+            "3 x 2 tiles, one empty"
+        );
+        // the same tile as the paper's scene where it is one
+        let one = Scenario::tiled(PathKind::Ellipse, 1, 5, &g).expect("one tile");
+        assert_eq!(
+            one,
+            Scenario::generate(PathKind::Ellipse, 1, &g).expect("scene")
+        );
+        // a robot on two tracks, or on none that exists, is named
+        let mut bad = s.clone();
+        bad.tracks[1].robots.push(20);
+        let e = bad.validate().expect_err("robot 20 twice").to_string();
+        assert!(
+            e.contains("tracks[3].robots[0]") && e.contains("two tracks"),
+            "{e}"
+        );
+        bad.tracks[1].robots[5] = 99;
+        assert!(bad
+            .validate()
+            .expect_err("no robot 99")
+            .to_string()
+            .contains("no robot 99"));
     }
 
     #[test]

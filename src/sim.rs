@@ -5,12 +5,13 @@ use crate::error::Result;
 use crate::metrics::{Metrics, Recorder, RunInfo};
 use crate::plant::{Plant, PlantSettings, Profile};
 use crate::scenario::Scenario;
+use crate::tracks::Tracks;
 use indicatif::ProgressBar;
 use smpc_formulations::controller::Controller;
 use smpc_formulations::model::{Point, Pose, WheelSpeeds};
 use smpc_formulations::modes::ModeLibrary;
 use smpc_formulations::problem::{Problem, Scene};
-use smpc_formulations::reference::{Advance, FleetTracker, ReferencePath};
+use smpc_formulations::reference::{Advance, ReferencePath};
 use std::time::Instant;
 
 /// Options of one run.
@@ -61,8 +62,10 @@ pub struct SimOutput {
     pub rows: Vec<TrajectoryRow>,
     /// J_k per sample.
     pub costs: Vec<f64>,
-    /// The preprocessed path used.
+    /// The preprocessed path used (the scenario's `path_points`).
     pub path: ReferencePath,
+    /// The tracks' paths, preprocessed (a tiled fleet's other tiles).
+    pub other_paths: Vec<ReferencePath>,
     /// The scenario run.
     pub scenario: Scenario,
 }
@@ -99,7 +102,7 @@ pub fn simulate(
     scenario.validate()?;
     let scene = controller_scene(scenario, options.profile);
     scene.validate()?;
-    let path = scenario.reference_path(scene.robot.radius_m)?;
+    let mut tracks = Tracks::new(scenario, scene.robot.radius_m)?;
     let n = scenario.starts.len();
     let dt = scenario.sample_time_s;
     let samples = (options.duration_s / dt).round().max(0.0) as usize;
@@ -109,8 +112,6 @@ pub fn simulate(
         options.plant,
         scenario.seed,
     );
-    let starts: Vec<Point> = scenario.starts.iter().map(Pose::point).collect();
-    let mut trackers = FleetTracker::new(&path, &starts);
     let mut rec = Recorder::new(
         n,
         scenario.robot.radius_m,
@@ -127,9 +128,9 @@ pub fn simulate(
     for k in 0..samples {
         let measured = plant.measure();
         let positions: Vec<Point> = measured.iter().map(Pose::point).collect();
-        let moved = trackers.update(&path, &positions, &scenario.reference);
+        let moved = tracks.update(&positions, &scenario.reference);
         let reached: Vec<bool> = moved.iter().map(|a| *a == Advance::Reached).collect();
-        let references = trackers.references(&path);
+        let references = tracks.references();
         let truth: Vec<Point> = plant.poses.iter().map(Pose::point).collect();
         rec.cost(&truth, &references);
         rec.progress(k, &truth, &references, &reached);
@@ -146,13 +147,13 @@ pub fn simulate(
         let commands: Vec<WheelSpeeds> = (0..n)
             .map(|i| scene.modes.modes[plan.mode(i)].wheels)
             .collect();
-        for (i, (tracker, reference)) in trackers.robots.iter().zip(&references).enumerate() {
+        for (i, reference) in references.iter().enumerate() {
             rows.push(TrajectoryRow {
                 t_s: k as f64 * dt,
                 robot: i,
                 pose: plant.poses[i],
                 mode: scene.modes.modes[plan.mode(i)].name.clone(),
-                ref_index: tracker.index,
+                ref_index: tracks.index(i),
                 reference: *reference,
             });
         }
@@ -175,16 +176,14 @@ pub fn simulate(
         duration_s: samples as f64 * dt,
         sample_time_s: dt,
     };
-    let metrics = rec.finish(
-        &run,
-        trackers.robots.iter().map(|t| t.reached).collect(),
-        trackers.robots.iter().map(|t| t.skipped).collect(),
-    );
+    let (reached, skipped) = tracks.counts();
+    let metrics = rec.finish(&run, reached, skipped);
     Ok(SimOutput {
         metrics,
         costs: rec.costs().to_vec(),
         rows,
-        path,
+        path: tracks.main_path().clone(),
+        other_paths: tracks.other_paths().to_vec(),
         scenario: scenario.clone(),
     })
 }

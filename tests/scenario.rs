@@ -67,3 +67,40 @@ fn obstacles_remove_the_path_points_they_cover() {
         assert_eq!(covered, !path.source_index.contains(&k), "point {k}");
     }
 }
+
+#[test]
+fn every_robot_of_a_tiled_fleet_follows_the_path_of_its_own_tile() {
+    use smpc::controllers::{make_controller, ControllerKind};
+    use smpc::plant::Profile;
+    use smpc::sim::{simulate, SimOptions};
+    use smpc_formulations::milp::MilpSettings;
+    let s =
+        Scenario::tiled(PathKind::Ellipse, 3, 20, &GeneratorSettings::default()).expect("tiles");
+    let mut mpc = make_controller(ControllerKind::Milp, &MilpSettings::default()).expect("milp");
+    let run = simulate(
+        &s,
+        mpc.as_mut(),
+        &SimOptions::new(Profile::Simulation, 3.0),
+        None,
+    )
+    .expect("run");
+    assert_eq!(run.other_paths.len(), 3);
+    let tile_of =
+        |x: f64, y: f64| ((x + 1.6) / 3.2).floor() as i64 + 2 * ((y + 1.0) / 2.0).floor() as i64;
+    for row in &run.rows {
+        let (p, r) = (row.pose.point(), row.reference);
+        assert_eq!(
+            tile_of(p.x_m, p.y_m),
+            tile_of(r.x_m, r.y_m),
+            "robot {} at {:?} tracks {:?} in another tile",
+            row.robot,
+            p,
+            r
+        );
+    }
+    assert_eq!(
+        run.metrics.collisions_obstacle + run.metrics.collisions_robot,
+        0
+    );
+    assert!(run.metrics.references_reached > 0);
+}

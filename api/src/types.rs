@@ -10,10 +10,11 @@ use smpc_formulations::reference::{ReferencePath, ReferenceSettings};
 use smpc_formulations::report::SolveReport;
 use smpc_formulations::spec::ControllerSpec;
 
-/// Most robots a fleet may hold (the Robotarium simulator's limit).
-pub const MAX_ROBOTS: usize = 50;
-/// Most obstacles.
-pub const MAX_OBSTACLES: usize = 200;
+/// Most robots a fleet may hold: what one call on one thread answers within the request
+/// deadline at p99 (`docs/decisions.md`, "The service's robot limit").
+pub const MAX_ROBOTS: usize = 200;
+/// Most obstacles (six for every five robots, as in the paper's scene).
+pub const MAX_OBSTACLES: usize = 240;
 /// Most reference points (README "Security model": with `max_sessions` sessions it bounds
 /// the memory sessions can take).
 pub const MAX_PATH_POINTS: usize = 2_000;
@@ -260,6 +261,12 @@ impl FleetSpec {
                     "the solver's log goes to the server's console and is not available over HTTP",
                 ));
             }
+            if m.group_threads > 1 {
+                return Err(invalid(
+                    "controller.group_threads",
+                    "the service solves every call on one thread (0 or 1)",
+                ));
+            }
         }
         if let Some(t) = time_limit_of(&self.controller) {
             if t > limits.time_limit_max_s {
@@ -298,7 +305,7 @@ impl FleetSpec {
             path,
             reference: self.reference,
             ids,
-            controller: self.controller.clone(),
+            controller: self.controller.on_one_thread(),
         })
     }
 }

@@ -41,6 +41,7 @@ pub mod problem;
 pub mod reference;
 pub mod report;
 pub mod solve;
+pub mod spatial;
 pub mod spec;
 pub(crate) mod way_around;
 

@@ -58,6 +58,18 @@ impl ControllerSpec {
         }
     }
 
+    /// The same controller solving every call on one thread (`group_threads` 1), as a
+    /// service whose cores are shared by fleets runs it.
+    pub fn on_one_thread(&self) -> Self {
+        let mut spec = self.clone();
+        match &mut spec {
+            ControllerSpec::Pol(s) => s.group_threads = 1,
+            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => s.group_threads = 1,
+            ControllerSpec::Dvz(_) | ControllerSpec::Greedy(_) => {}
+        }
+        spec
+    }
+
     /// Builds the controller.
     pub fn build(&self) -> Result<Box<dyn Controller>> {
         use crate::milp::{FacetStrategy, MilpController};

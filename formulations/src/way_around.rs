@@ -47,30 +47,82 @@ pub fn way_around(
     inflate_m: f64,
     n_pol: usize,
 ) -> (f64, f64) {
+    let rounding = Rounding { inflate_m, n_pol };
+    let blockers: Vec<Blocker> = obstacles
+        .iter()
+        .map(|o| rounding.blocker(o, false))
+        .chain(keep_right.iter().map(|o| rounding.blocker(o, true)))
+        .collect();
+    way_round(from, to, &blockers)
+}
+
+/// How circles are grown for the way round: by `inflate_m`, then circumscribed by their
+/// `n_pol`-gon (so that the way clears the polygon's corners, which the MILP's rows see).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rounding {
+    /// Added to every radius (m): the robot's radius and a margin.
+    pub inflate_m: f64,
+    /// Facets of the polygons whose corners the way clears.
+    pub n_pol: usize,
+}
+
+impl Rounding {
+    /// The circle `o` as the way round sees it.
+    pub fn blocker(&self, o: &crate::geometry::Circle, keep_right: bool) -> Blocker {
+        Blocker {
+            centre: o.centre(),
+            radius_m: crate::geometry::circumradius(o.radius_m + self.inflate_m, self.n_pol),
+            keep_right,
+        }
+    }
+}
+
+/// A circle that the way to a reference goes round, already grown ([`Rounding`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blocker {
+    /// Centre.
+    pub centre: Point,
+    /// Grown radius (m).
+    pub radius_m: f64,
+    /// Passed on the right (another robot) rather than on the shorter side (an obstacle).
+    pub keep_right: bool,
+}
+
+impl Blocker {
+    /// True when this circle can be in the way from any point within `reach_m` of `from`
+    /// to `to`: only then can [`way_round`] go round it (the way's closest approach to the
+    /// centre is then within the radius, and a start moved by `reach_m` moves the segment
+    /// by at most that much).
+    pub fn may_block(&self, from: &Point, to: &Point, reach_m: f64) -> bool {
+        crate::geometry::segment_point_distance(from, to, &self.centre) < self.radius_m + reach_m
+    }
+}
+
+/// The shortest way from `from` to `to` round the first of `blockers` in the way: its length
+/// (m) and the bearing of its first leg (rad); see [`way_around`].
+pub fn way_round(from: &Point, to: &Point, blockers: &[Blocker]) -> (f64, f64) {
     let len = from.distance(to);
     let (cos_d, sin_d) = if len > 0.0 {
         ((to.x_m - from.x_m) / len, (to.y_m - from.y_m) / len)
     } else {
         (1.0, 0.0)
     };
-    let blocking = obstacles
-        .iter()
-        .map(|o| (o, false))
-        .chain(keep_right.iter().map(|o| (o, true)))
-        .filter_map(|(o, right)| {
-            let c = o.centre();
-            let radius = crate::geometry::circumradius(o.radius_m + inflate_m, n_pol);
-            let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
-            if ahead <= 0.0 || ahead - radius > len {
-                return None;
-            }
-            // distance along the segment to the closest approach
-            let along = ahead.clamp(0.0, len);
-            let closest = Point::new(from.x_m + along * cos_d, from.y_m + along * sin_d);
-            (ahead > 0.0 && closest.distance(&c) < radius && to.distance(&c) > radius)
-                .then_some((along, c, radius, right))
-        })
-        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let blocking =
+        blockers
+            .iter()
+            .filter_map(|b| {
+                let (c, radius) = (b.centre, b.radius_m);
+                let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
+                if ahead <= 0.0 || ahead - radius > len {
+                    return None;
+                }
+                // distance along the segment to the closest approach
+                let along = ahead.clamp(0.0, len);
+                let closest = Point::new(from.x_m + along * cos_d, from.y_m + along * sin_d);
+                (ahead > 0.0 && closest.distance(&c) < radius && to.distance(&c) > radius)
+                    .then_some((along, c, radius, b.keep_right))
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
     let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
     let Some((_, c, rho, right)) = blocking else {
         return (len, direct);
@@ -148,28 +200,22 @@ pub struct CostToGo {
 }
 
 impl CostToGo {
-    /// The cost-to-go of a robot ending at `end`, heading for `reference`, round `obstacles`
-    /// (shorter side) and `keep_right` (other robots, passed on the right).
-    pub fn eval(
-        &self,
-        obstacles: &[crate::geometry::Circle],
-        keep_right: &[crate::geometry::Circle],
-        end: &crate::model::Pose,
-        reference: &Point,
-    ) -> f64 {
+    /// How this cost-to-go grows circles for the way round.
+    pub fn rounding(&self) -> Rounding {
+        Rounding {
+            inflate_m: self.inflate_m,
+            n_pol: self.n_pol,
+        }
+    }
+
+    /// The cost-to-go of a robot ending at `end`, heading for `reference`, round `blockers`
+    /// (obstacles on the shorter side, other robots on the right).
+    pub fn eval(&self, blockers: &[Blocker], end: &crate::model::Pose, reference: &Point) -> f64 {
         let (a, b) = (self.distance_scale, self.heading_scale);
         if a <= 0.0 && b <= 0.0 {
             return 0.0;
         }
-        let p = end.point();
-        let (length, bearing) = way_around(
-            &p,
-            reference,
-            obstacles,
-            keep_right,
-            self.inflate_m,
-            self.n_pol,
-        );
+        let (length, bearing) = way_round(&end.point(), reference, blockers);
         let turn = crate::model::wrap_angle(bearing - end.theta_rad).abs();
         let heading =
             heading_cost_to_go_weight(b, length, self.w_max_radps, self.sample_time_s) * turn;
@@ -197,6 +243,27 @@ pub fn bearing_around_obstacles(
 mod tests {
     use super::*;
     use crate::geometry::Circle;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn the_circles_that_may_block_give_the_same_way_as_all_of_them(
+            (fx, fy, tx, ty) in (-2.0f64..2.0, -2.0f64..2.0, -2.0f64..2.0, -2.0f64..2.0),
+            (reach, angle, along) in (0.0f64..0.4, -3.2f64..3.2, 0.0f64..1.0),
+            circles in proptest::collection::vec((-2.5f64..2.5, -2.5f64..2.5, 0.02f64..0.4, any::<bool>()), 0..12),
+        ) {
+            let (from, to) = (Point::new(fx, fy), Point::new(tx, ty));
+            // an end anywhere within `reach` of `from`
+            let end = Point::new(fx + reach * along * angle.cos(), fy + reach * along * angle.sin());
+            let rounding = Rounding { inflate_m: 0.06, n_pol: 8 };
+            let all: Vec<Blocker> = circles
+                .iter()
+                .map(|&(x, y, r, right)| rounding.blocker(&Circle::new(x, y, r), right))
+                .collect();
+            let kept: Vec<Blocker> = all.iter().copied().filter(|b| b.may_block(&from, &to, reach)).collect();
+            prop_assert_eq!(way_round(&end, &to, &kept), way_round(&end, &to, &all));
+        }
+    }
 
     #[test]
     fn bearing_goes_round_a_blocking_obstacle() {

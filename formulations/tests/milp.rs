@@ -236,12 +236,18 @@ fn two_robots_head_on_pass_or_wait_without_collision() {
 #[test]
 fn a_start_in_collision_is_a_status_and_the_robot_backs_off() {
     let sc = scene(vec![Circle::new(0.0, 0.0, 0.1)]);
-    // robot 0 overlaps the obstacle, facing it; robot 1 is fine
+    // robot 0 overlaps the obstacle, facing it; robot 1 is fine and near it (its proximity
+    // group); robot 2 is fine and far away (a group of its own)
     let mut poses = [
         Pose::new(0.14, 0.0, std::f64::consts::PI),
-        Pose::new(-0.8, 0.5, 0.0),
+        Pose::new(0.14, 0.35, 0.0),
+        Pose::new(-0.8, 0.7, 0.0),
     ];
-    let refs = [Point::new(-0.5, 0.0), Point::new(-0.4, 0.5)];
+    let refs = [
+        Point::new(-0.5, 0.0),
+        Point::new(0.5, 0.35),
+        Point::new(-0.4, 0.7),
+    ];
     let mut mpc = MilpController::new(MilpSettings::default()).expect("controller");
     let speeds = sc.modes.unicycles(sc.robot.inter_wheel_m);
     let start = fleet_clearance(&sc, &[poses[0].point()]).obstacle_m;
@@ -261,7 +267,11 @@ fn a_start_in_collision_is_a_status_and_the_robot_backs_off() {
             assert_eq!(
                 plan.sequences[1],
                 vec![0; 5],
-                "the robot not in contact stops"
+                "the robot not in contact, in its group, stops"
+            );
+            assert_ne!(
+                plan.sequences[2][0], 0,
+                "the robot of another group goes on towards its reference"
             );
         }
         for (p, i) in poses.iter_mut().zip(0..) {

@@ -11,7 +11,7 @@ use crate::geometry::Circle;
 use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::model::{Point, Pose};
 use crate::problem::{Problem, Scene};
-use crate::way_around::CostToGo;
+use crate::way_around::{Blocker, CostToGo};
 
 /// The candidate sequences for one scene, prepared once.
 #[derive(Debug, Clone, PartialEq)]
@@ -223,9 +223,16 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
         .map(|i| {
             let start = problem.poses[i];
             let rf = problem.references[i];
-            let around: Vec<Circle> = (0..n)
+            let rounding = ctg.rounding();
+            let robots = (0..n)
                 .filter(|&j| j != i)
-                .map(|j| Circle::new(problem.poses[j].x_m, problem.poses[j].y_m, r))
+                .map(|j| Circle::new(problem.poses[j].x_m, problem.poses[j].y_m, r));
+            let blockers: Vec<Blocker> = scene
+                .obstacles
+                .iter()
+                .map(|o| rounding.blocker(o, false))
+                .chain(robots.map(|c| rounding.blocker(&c, true)))
+                .filter(|b| b.may_block(&start.point(), &rf, reach))
                 .collect();
             let rollouts: Vec<Vec<Pose>> = candidates
                 .sequences
@@ -241,7 +248,7 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
                 .map(|roll| {
                     let distance: f64 = roll.iter().map(|q| q.point().distance(&rf)).sum();
                     let end = roll.last().copied().unwrap_or(start);
-                    distance + ctg.eval(&scene.obstacles, &around, &end, &rf)
+                    distance + ctg.eval(&blockers, &end, &rf)
                 })
                 .collect();
             let readings = static_readings(

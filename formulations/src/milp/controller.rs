@@ -1,18 +1,17 @@
 //! The MILP switching MPC in closed loop: prepare once per settings and scene, then per
 //! sample solve, check exactly, fall back; the last plan is the warm start.
 
-use super::engine::{solve_enumerated, solve_linearised};
-use super::fallback::{escape_plan, shift, Settled};
+use super::engine::{empty_report, solve_groups};
+use super::fallback::{shift, Settled};
 use super::paper::PolSettings;
 use super::prepared::Prepared;
-use super::settings::{FacetStrategy, Formulation, MilpSettings};
+use super::settings::{FacetStrategy, MilpSettings};
 use crate::check::{predicted_cost, rollout_fleet};
 use crate::controller::Controller;
 use crate::deadline::Deadline;
 use crate::error::Result;
-use crate::model::{Point, Pose};
-use crate::problem::{fleet_clearance, Problem};
-use crate::report::{ModelSize, Plan, SolveReport, SolveStatus};
+use crate::problem::Problem;
+use crate::report::{Plan, SolveReport};
 use std::time::{Duration, Instant};
 
 /// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the
@@ -107,51 +106,17 @@ impl MilpController {
         let prepared = self.prepared_for(problem.scene)?;
         let horizon = self.settings.horizon;
         let mut report = empty_report();
-        let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
-        if !fleet_clearance(problem.scene, &now).is_safe() {
-            let escape = Settled {
-                sequences: escape_plan(problem, horizon),
-                status: SolveStatus::InfeasibleStart,
-                objective: None,
-            };
-            self.prepared = Some(prepared);
-            return Ok(self.finish(problem, escape, report, t0));
-        }
         let n = problem.robots();
         let shifted = self
             .last
             .as_ref()
             .filter(|l| l.len() == n && l.iter().all(|s| s.len() == horizon))
             .map(|l| shift(l));
-        let solved = match self.settings.formulation {
-            Formulation::Enumerated(_) => {
-                solve_enumerated(&prepared, problem, shifted, &budget, &mut report).map(|s| (s, 1))
-            }
-            Formulation::Linearised(_) => {
-                solve_linearised(&prepared, problem, shifted, &budget, &mut report)
-            }
-        };
+        let solved = solve_groups(&prepared, problem, shifted, &budget, &mut report);
         self.prepared = Some(prepared);
         let (settled, groups) = solved?;
         report.groups = groups;
         Ok(self.finish(problem, settled, report, t0))
-    }
-}
-
-/// A report before any solve: nothing built, nothing solved.
-fn empty_report() -> SolveReport {
-    SolveReport {
-        status: SolveStatus::FallbackStop,
-        solver_status: None,
-        objective: None,
-        gap: None,
-        predicted_cost: 0.0,
-        build_time_s: 0.0,
-        solve_time_s: 0.0,
-        total_time_s: 0.0,
-        solves: 0,
-        size: ModelSize::default(),
-        groups: 0,
     }
 }
 

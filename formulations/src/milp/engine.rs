@@ -1,10 +1,12 @@
-//! One controller call's solves: the enumerated model once, or the linearised model per
-//! proximity group with re-linearisation; every accepted plan passes the exact check, and
-//! what does not falls back.
+//! One controller call's solves: the fleet cut into proximity groups, each solved on its own
+//! (on as many threads as the settings give), the enumerated model once or the linearised
+//! model with re-linearisation; every accepted plan passes the exact check, and what does not
+//! falls back, group by group (`docs/formulation.md`, section 11).
 
-use super::fallback::{fallback, Settled};
-use super::groups::proximity_groups;
+use super::fallback::{escape_plan, fallback, Settled};
+use super::groups::{split, Group};
 use super::linearised::turn_then_drive;
+use super::parallel::run_parallel;
 use super::prepared::Prepared;
 use super::{enumerated, linearised};
 use crate::check::{passes_exact_check, standing_clearance};
@@ -14,10 +16,14 @@ use crate::lp::LinearModel;
 use crate::milp::settings::Formulation;
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
-use crate::problem::Problem;
-use crate::report::{SolveReport, SolveStatus};
+use crate::problem::{fleet_clearance, Problem};
+use crate::report::{ModelSize, SolveReport, SolveStatus};
 use crate::solve::{solve, LpOutcome, LpStatus, SolverOptions};
 use std::time::{Duration, Instant};
+
+/// A call starts one more group thread for every this many robots: below it, starting a
+/// thread costs more than it saves (`docs/decisions.md`, "Groups in parallel").
+const ROBOTS_PER_THREAD: usize = 16;
 
 /// A solve is not started with less than this left of the call's budget (s).
 pub(crate) const MIN_SOLVE_S: f64 = 2e-4;
@@ -29,9 +35,10 @@ pub(crate) const SOLVER_OVERRUN_RESERVE_S: f64 = 1e-3;
 /// Solves the enumerated model once: its positions are exact, so there is nothing to
 /// re-linearise; a plan that fails the exact check (only robot pairs can, between samples)
 /// falls back.
-pub(crate) fn solve_enumerated(
+fn solve_enumerated(
     prepared: &Prepared,
     problem: &Problem<'_>,
+    others: &[Point],
     previous: Option<Vec<Vec<usize>>>,
     budget: &Deadline,
     report: &mut SolveReport,
@@ -39,7 +46,13 @@ pub(crate) fn solve_enumerated(
     let horizon = prepared.horizon();
     let now = standing_clearance(problem);
     let tb = Instant::now();
-    let built = enumerated::build_until(problem, previous.as_deref(), prepared, Some(budget))?;
+    let built = enumerated::build_group_until(
+        problem,
+        previous.as_deref(),
+        prepared,
+        Some(budget),
+        others,
+    )?;
     let Some(model) = built else {
         report.build_time_s += tb.elapsed().as_secs_f64();
         report.solver_status = Some("build_budget_spent".into());
@@ -67,7 +80,6 @@ pub(crate) fn solve_enumerated(
     }
     let solve = SolveCall {
         left_s,
-        reserve_s: SOLVER_OVERRUN_RESERVE_S,
         lean: true,
         built_from: tb,
     };
@@ -86,11 +98,15 @@ pub(crate) fn solve_enumerated(
     Ok(fallback(problem, previous, &now, horizon))
 }
 
-/// Solves the linearised model group by group (robots farther apart than r_prx share no row:
-/// the MILP is block-diagonal), each group by its share of what is left of `budget`, the
-/// solver's overrun reserve taken once from the whole budget (not from every group's share).
-/// Returns the fleet's plan and the number of groups.
-pub(crate) fn solve_linearised(
+/// Solves the fleet group by group (robots farther apart than r_prx share no row: the MILP
+/// is block-diagonal) on the settings' group threads. The groups that need no solver time
+/// go first (under the enumerated formulation a robot alone: its cheapest feasible sequence
+/// is its optimum), then the others, largest first, each by its share of what is left of
+/// `budget` when it starts, in proportion to its robots among those still to be solved by
+/// every thread (the solver's overrun reserve taken once from the whole budget). A group that
+/// finds no safe plan falls back on its own. Returns the fleet's plan and the number of
+/// groups.
+pub(crate) fn solve_groups(
     prepared: &Prepared,
     problem: &Problem<'_>,
     shifted: Option<Vec<Vec<usize>>>,
@@ -98,41 +114,138 @@ pub(crate) fn solve_linearised(
     report: &mut SolveReport,
 ) -> Result<(Settled, usize)> {
     let t0 = Instant::now();
-    let n = problem.robots();
-    let horizon = prepared.horizon();
-    let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
-    let groups = proximity_groups(&now, prepared.settings().proximity_radius_m);
+    let robot_way_round_m = match &prepared.settings().formulation {
+        Formulation::Enumerated(e) => {
+            Some(enumerated::robot_way_round_m(problem.scene, prepared, e))
+        }
+        Formulation::Linearised(_) => None,
+    };
+    let mut groups = split(problem, prepared, robot_way_round_m);
+    let shares_needed = |g: &Group| match prepared.settings().formulation {
+        Formulation::Enumerated(_) => g.members.len() > 1,
+        Formulation::Linearised(_) => true,
+    };
+    groups.sort_by_key(|g| (shares_needed(g), std::cmp::Reverse(g.members.len())));
+    // robots in the sharing groups from each group on: the share is by robots
+    let mut robots_from: Vec<usize> = groups
+        .iter()
+        .map(|g| if shares_needed(g) { g.members.len() } else { 0 })
+        .collect();
+    for k in (0..robots_from.len().saturating_sub(1)).rev() {
+        robots_from[k] += robots_from[k + 1];
+    }
+    let end = budget
+        .at
+        .checked_sub(Duration::from_secs_f64(SOLVER_OVERRUN_RESERVE_S));
+    let fleet_budget = budget.sooner(end.unwrap_or(t0).max(t0));
+    let workers = prepared
+        .settings()
+        .group_workers()
+        .min(problem.robots().div_ceil(ROBOTS_PER_THREAD))
+        .min(groups.len())
+        .max(1);
+    let solved = run_parallel(groups.len(), workers, |k| {
+        let group = &groups[k];
+        let fraction = if shares_needed(group) {
+            (group.members.len() * workers) as f64 / robots_from[k] as f64
+        } else {
+            1.0
+        };
+        let share = share_of(&fleet_budget, fraction.min(1.0));
+        let previous = shifted
+            .as_ref()
+            .map(|l| group.members.iter().map(|&i| l[i].clone()).collect());
+        let mut part = empty_report();
+        let settled = solve_group(prepared, group, previous, &share, &mut part);
+        settled.map(|s| (s, part))
+    });
     let mut plan = accepted(
-        vec![vec![STOP; horizon]; n],
+        vec![vec![STOP; prepared.horizon()]; problem.robots()],
         SolveStatus::Optimal,
         Some(0.0),
     );
-    let deadline_s =
-        budget.at.saturating_duration_since(t0).as_secs_f64() - SOLVER_OVERRUN_RESERVE_S;
-    for (g, members) in groups.iter().enumerate() {
-        let poses: Vec<Pose> = members.iter().map(|&i| problem.poses[i]).collect();
-        let refs: Vec<Point> = members.iter().map(|&i| problem.references[i]).collect();
-        let sub = Problem {
-            scene: problem.scene,
-            poses: &poses,
-            references: &refs,
-        };
-        let prev: Option<Vec<Vec<usize>>> = shifted
-            .as_ref()
-            .map(|l| members.iter().map(|&i| l[i].clone()).collect());
-        let nominal = nominal_of(prepared, &sub, prev.as_deref());
-        let left_s = deadline_s - t0.elapsed().as_secs_f64();
-        let share_end_s = t0.elapsed().as_secs_f64() + left_s / (groups.len() - g) as f64;
-        let share = budget.sooner(t0 + Duration::from_secs_f64(share_end_s.max(0.0)));
-        let group = solve_group(prepared, &sub, nominal, prev, &share, report)?;
-        for (k, &i) in members.iter().enumerate() {
-            plan.sequences[i] = group.sequences[k].clone();
+    for (group, outcome) in groups.iter().zip(solved) {
+        let (settled, part) = outcome?;
+        for (k, &i) in group.members.iter().enumerate() {
+            plan.sequences[i] = settled.sequences[k].clone();
         }
-        plan.status = plan.status.max(group.status);
-        plan.objective = plan.objective.zip(group.objective).map(|(a, b)| a + b);
+        plan.status = plan.status.max(settled.status);
+        plan.objective = plan.objective.zip(settled.objective).map(|(a, b)| a + b);
+        merge_report(report, &part);
     }
     plan.objective = plan.objective.filter(|_| plan.status.is_solved());
     Ok((plan, groups.len()))
+}
+
+/// The part of `budget` one group may use: `fraction` of what is left.
+fn share_of(budget: &Deadline, fraction: f64) -> Deadline {
+    let now = Instant::now();
+    let left_s = budget.at.saturating_duration_since(now).as_secs_f64();
+    budget.sooner(now + Duration::from_secs_f64(left_s * fraction))
+}
+
+/// One group's plan: the escape when its start is in contact, else its formulation's solve.
+fn solve_group(
+    prepared: &Prepared,
+    group: &Group,
+    previous: Option<Vec<Vec<usize>>>,
+    share: &Deadline,
+    report: &mut SolveReport,
+) -> Result<Settled> {
+    let problem = group.problem();
+    let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
+    if !fleet_clearance(problem.scene, &now).is_safe() {
+        return Ok(Settled {
+            sequences: escape_plan(&problem, prepared.horizon()),
+            status: SolveStatus::InfeasibleStart,
+            objective: None,
+        });
+    }
+    match prepared.settings().formulation {
+        Formulation::Enumerated(_) => {
+            solve_enumerated(prepared, &problem, &group.others, previous, share, report)
+        }
+        Formulation::Linearised(_) => {
+            let nominal = nominal_of(prepared, &problem, previous.as_deref());
+            solve_linearised(prepared, &problem, nominal, previous, share, report)
+        }
+    }
+}
+
+/// Adds one group's report to the call's: times, solves and sizes summed, the largest gap,
+/// the last solver word.
+fn merge_report(into: &mut SolveReport, part: &SolveReport) {
+    into.build_time_s += part.build_time_s;
+    into.solve_time_s += part.solve_time_s;
+    into.solves += part.solves;
+    into.size.binaries += part.size.binaries;
+    into.size.facet_binaries += part.size.facet_binaries;
+    into.size.continuous += part.size.continuous;
+    into.size.rows += part.size.rows;
+    into.gap = match (into.gap, part.gap) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    };
+    if part.solver_status.is_some() {
+        into.solver_status.clone_from(&part.solver_status);
+    }
+}
+
+/// A report before any solve: nothing built, nothing solved.
+pub(crate) fn empty_report() -> SolveReport {
+    SolveReport {
+        status: SolveStatus::FallbackStop,
+        solver_status: None,
+        objective: None,
+        gap: None,
+        predicted_cost: 0.0,
+        build_time_s: 0.0,
+        solve_time_s: 0.0,
+        total_time_s: 0.0,
+        solves: 0,
+        size: ModelSize::default(),
+        groups: 0,
+    }
 }
 
 /// The linearisation point of every robot of a group: its last trajectory when that moves,
@@ -154,9 +267,10 @@ fn nominal_of(
         .collect()
 }
 
-/// Solves one group of robots by `share`: solve, exact check, re-linearise while it fails and
-/// time is left, then fall back to the previous plan or to all-stop.
-fn solve_group(
+/// Solves one group of robots on the linearised model by `share`: solve, exact check,
+/// re-linearise while it fails and time is left, then fall back to the previous plan or to
+/// all-stop.
+fn solve_linearised(
     prepared: &Prepared,
     problem: &Problem<'_>,
     mut nominal: Vec<Vec<usize>>,
@@ -184,7 +298,6 @@ fn solve_group(
         add_size(report, &model.lp, model.mode_binaries());
         let solve = SolveCall {
             left_s,
-            reserve_s: 0.0,
             lean: false,
             built_from: tb,
         };
@@ -214,8 +327,6 @@ fn solve_group(
 struct SolveCall {
     /// What is left of the budget (s).
     left_s: f64,
-    /// What the solver's time limit keeps back of it (s).
-    reserve_s: f64,
     /// Symmetry detection and primal heuristics off.
     lean: bool,
     /// When the build started.
@@ -234,7 +345,7 @@ fn run_solver(
     let settings = prepared.settings();
     let options = SolverOptions {
         threads: settings.threads,
-        time_limit_s: (call.left_s - call.reserve_s).max(MIN_SOLVE_S),
+        time_limit_s: call.left_s.max(MIN_SOLVE_S),
         mip_rel_gap: settings.mip_rel_gap,
         presolve: settings.presolve,
         lean: call.lean,

@@ -9,6 +9,7 @@ mod fallback;
 mod groups;
 pub mod linearised;
 mod paper;
+mod parallel;
 mod prepared;
 pub(crate) mod sequences;
 pub mod settings;

@@ -21,8 +21,10 @@ pub struct PolSettings {
     pub proximity_radius_m: f64,
     /// The MILP backend.
     pub solver: SolverKind,
-    /// HiGHS threads.
+    /// HiGHS threads per solve.
     pub threads: u32,
+    /// Threads solving proximity groups side by side; 0: one per core.
+    pub group_threads: usize,
     /// HiGHS's own log on the console (a diagnostic; refused over HTTP).
     pub solver_log: bool,
     /// Time budget of one controller call (s).
@@ -40,6 +42,7 @@ impl Default for PolSettings {
             proximity_radius_m: common.proximity_radius_m,
             solver: common.solver,
             threads: common.threads,
+            group_threads: common.group_threads,
             solver_log: false,
             time_limit_s: common.time_limit_s,
             mip_rel_gap: common.mip_rel_gap,
@@ -63,6 +66,7 @@ impl PolSettings {
             terminal_heading_scale: 0.0,
             solver: self.solver,
             threads: self.threads,
+            group_threads: self.group_threads,
             solver_log: self.solver_log,
             time_limit_s: self.time_limit_s,
             mip_rel_gap: self.mip_rel_gap,

@@ -4,9 +4,11 @@
 
 use crate::error::Result;
 use crate::geometry::facet_normals;
-use crate::milp::sequences::{candidate_sequences, ModeStep};
+use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::milp::settings::{FacetStrategy, Formulation, MilpSettings};
+use crate::model::{Point, Pose};
 use crate::problem::Scene;
+use crate::spatial::Grid;
 use nalgebra::Vector2;
 
 /// The per-settings cache of a MILP formulation, made for one scene (the modes, the robot and
@@ -26,6 +28,15 @@ pub struct Prepared {
     pub(crate) sequences: Vec<Vec<usize>>,
     /// Per mode, its step of (7) in the robot's frame.
     pub(crate) steps: Vec<ModeStep>,
+    /// Every candidate sequence rolled out by (7) from the origin, heading 0: a robot's
+    /// rollout is this one moved by its pose (the model is invariant to rigid motions).
+    pub(crate) origin_rollouts: Vec<Vec<Pose>>,
+    /// The farthest any sequence takes a robot from where it starts, over the horizon (m).
+    pub(crate) reach_m: f64,
+    /// The scene's obstacle centres, bucketed by r_prx.
+    pub(crate) obstacle_grid: Grid,
+    /// The largest obstacle radius of the scene (m; 0 without obstacles).
+    pub(crate) widest_obstacle_m: f64,
     /// The margin in force (m).
     pub(crate) margin_m: f64,
 }
@@ -49,6 +60,9 @@ impl Prepared {
         };
         let iw = scene.robot.inter_wheel_m;
         let v_max = scene.modes.max_speed_mps(iw);
+        let steps = ModeStep::of_modes(scene);
+        let origin_rollouts = origin_rollouts(&sequences, &steps);
+        let centres: Vec<Point> = scene.obstacles.iter().map(|o| o.centre()).collect();
         Ok(Self {
             settings: settings.clone(),
             facets,
@@ -57,7 +71,20 @@ impl Prepared {
             cost_directions,
             block_of_step,
             sequences,
-            steps: ModeStep::of_modes(scene),
+            steps,
+            reach_m: reach_of(
+                &origin_rollouts,
+                settings.horizon,
+                v_max,
+                scene.sample_time_s,
+            ),
+            origin_rollouts,
+            obstacle_grid: Grid::new(&centres, settings.proximity_radius_m),
+            widest_obstacle_m: scene
+                .obstacles
+                .iter()
+                .map(|o| o.radius_m)
+                .fold(0.0, f64::max),
             margin_m: settings.margin_for(scene.sample_time_s, v_max),
         })
     }
@@ -80,5 +107,83 @@ impl Prepared {
     /// Horizon N.
     pub fn horizon(&self) -> usize {
         self.settings.horizon
+    }
+}
+
+/// Every sequence rolled out from the origin, heading 0.
+fn origin_rollouts(sequences: &[Vec<usize>], steps: &[ModeStep]) -> Vec<Vec<Pose>> {
+    let origin = Pose::new(0.0, 0.0, 0.0);
+    sequences
+        .iter()
+        .map(|seq| {
+            let mut out = Vec::with_capacity(seq.len());
+            rollout(&origin, seq, steps, &mut out);
+            out
+        })
+        .collect()
+}
+
+/// How far from its start a robot can get within the horizon (m): the farthest point of the
+/// enumerated rollouts, or N T v_max without them (the linearised formulation).
+fn reach_of(rollouts: &[Vec<Pose>], horizon: usize, v_max_mps: f64, sample_time_s: f64) -> f64 {
+    if rollouts.is_empty() {
+        return horizon as f64 * sample_time_s * v_max_mps;
+    }
+    rollouts
+        .iter()
+        .flatten()
+        .map(|p| p.x_m.hypot(p.y_m))
+        .fold(0.0, f64::max)
+}
+
+/// Robot pose `start` moved along the origin rollout `origin`: rotated by its heading and
+/// shifted to its position, into `out`.
+pub(crate) fn place(start: &Pose, origin: &[Pose], out: &mut Vec<Pose>) {
+    let (s, c) = start.theta_rad.sin_cos();
+    out.clear();
+    out.extend(origin.iter().map(|q| {
+        Pose::new(
+            start.x_m + c * q.x_m - s * q.y_m,
+            start.y_m + s * q.x_m + c * q.y_m,
+            start.theta_rad + q.theta_rad,
+        )
+    }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Arena, Circle};
+    use crate::model::RobotParams;
+    use crate::modes::{ModeLibrary, ModePreset};
+
+    #[test]
+    fn a_placed_origin_rollout_is_the_rollout_from_the_pose() {
+        let robot = RobotParams::default();
+        let scene = Scene {
+            robot,
+            modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+            sample_time_s: 0.033,
+            arena: Arena::default(),
+            obstacles: vec![Circle::new(0.3, 0.2, 0.1)],
+        };
+        let p = Prepared::new(&MilpSettings::default(), FacetStrategy::Disjunctive, &scene)
+            .expect("prepared");
+        assert_eq!(p.origin_rollouts.len(), p.sequences.len());
+        let mut placed = Vec::new();
+        let mut direct = Vec::new();
+        let mut farthest = 0.0f64;
+        for start in [Pose::new(0.4, -0.7, 2.9), Pose::new(-1.1, 0.3, -0.4)] {
+            for (seq, origin) in p.sequences.iter().zip(&p.origin_rollouts) {
+                place(&start, origin, &mut placed);
+                rollout(&start, seq, &p.steps, &mut direct);
+                for (a, b) in placed.iter().zip(&direct) {
+                    assert!(a.point().distance(&b.point()) < 1e-12, "{a:?} vs {b:?}");
+                    assert!((a.theta_rad - b.theta_rad).abs() < 1e-12);
+                    farthest = farthest.max(a.point().distance(&start.point()));
+                }
+            }
+        }
+        assert!(farthest <= p.reach_m + 1e-12 && farthest > 0.99 * p.reach_m);
     }
 }

@@ -156,8 +156,11 @@ pub struct MilpSettings {
     pub terminal_heading_scale: f64,
     /// The MILP backend.
     pub solver: SolverKind,
-    /// HiGHS threads.
+    /// HiGHS threads per solve.
     pub threads: u32,
+    /// Threads solving proximity groups side by side, each solve on `threads` HiGHS
+    /// threads; 0: one per core of the machine (the service runs every call on one).
+    pub group_threads: usize,
     /// HiGHS's own log on the console (a diagnostic; refused over HTTP).
     pub solver_log: bool,
     /// Time budget of one controller call, all solves together (s).
@@ -184,6 +187,7 @@ impl Default for MilpSettings {
             terminal_heading_scale: 1.0,
             solver: SolverKind::Highs,
             threads: 1,
+            group_threads: 0,
             solver_log: false,
             time_limit_s: 0.008,
             presolve: false,
@@ -219,6 +223,9 @@ pub(crate) fn block_of_step(horizon: usize, move_blocks: &[usize]) -> Vec<usize>
         .flat_map(|(b, &len)| std::iter::repeat_n(b, len))
         .collect()
 }
+
+/// Most threads a call may solve groups on.
+pub const MAX_GROUP_THREADS: usize = 256;
 
 /// Largest horizon accepted.
 pub const MAX_HORIZON: usize = 50;
@@ -264,6 +271,12 @@ impl MilpSettings {
             ));
         }
         check_range("settings.threads", self.threads as usize, 1, 64)?;
+        check_range(
+            "settings.group_threads",
+            self.group_threads,
+            0,
+            MAX_GROUP_THREADS,
+        )?;
         check_positive("settings.time_limit_s", self.time_limit_s)?;
         check_non_negative("settings.mip_rel_gap", self.mip_rel_gap)?;
         if self.mip_rel_gap >= 1.0 {
@@ -335,6 +348,14 @@ impl MilpSettings {
             ));
         }
         Ok(())
+    }
+
+    /// The threads a call solves its groups on: `group_threads`, or one per core.
+    pub fn group_workers(&self) -> usize {
+        match self.group_threads {
+            0 => std::thread::available_parallelism().map_or(1, usize::from),
+            k => k,
+        }
     }
 
     /// The distance scale of the cost-to-go in force (see `terminal_distance_scale`).

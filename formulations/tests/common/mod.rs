@@ -87,6 +87,7 @@ pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
 /// Runs the MILP with `settings` and `facets` in closed loop on model (7) for at most `samples` samples,
 /// asserting [`assert_plan_is_safe`] for every plan and the exact clearance along every
 /// applied step, and stops early once `done(poses)`; returns the statuses of the calls made.
+#[allow(dead_code)]
 pub fn closed_loop(
     sc: &Scene,
     poses: &mut [Pose],

@@ -7,10 +7,12 @@ use super::sample::Sample;
 use super::start::shortlist;
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
-use crate::milp::sequences::{rollout, tie_break};
+use crate::milp::prepared::place;
+use crate::milp::sequences::tie_break;
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{robot_clearance, Clearance, Problem};
+use crate::way_around::Blocker;
 
 /// The candidates of every robot after the shortlist, with the counts of the sequences
 /// removed (obstacles, walls, fixed facets) and dropped (dominated or off the shortlist).
@@ -84,6 +86,31 @@ fn obstacle_keeps(sample: &Sample<'_>, i: usize) -> Vec<(Point, Keep)> {
         .collect()
 }
 
+/// What robot `i`'s cost-to-go goes round on the way to its reference from any end of its
+/// sequences: the obstacles (shorter side), then the other robots as they stand, of this
+/// problem and outside it (on the right); only those that can be in the way.
+fn blockers_of(sample: &Sample<'_>, i: usize) -> Vec<Blocker> {
+    let problem = &sample.problem;
+    let rounding = sample.cost_to_go.rounding();
+    let (from, to) = (sample.now[i], problem.references[i]);
+    let reach = sample.prepared.reach_m;
+    let robot = |p: &Point| Circle::new(p.x_m, p.y_m, sample.pair_way_round_m);
+    let obstacles = problem
+        .scene
+        .obstacles
+        .iter()
+        .map(|o| rounding.blocker(o, false));
+    let robots = (0..problem.robots())
+        .filter(|&j| j != i)
+        .map(|j| &sample.now[j])
+        .chain(sample.others)
+        .map(|p| rounding.blocker(&robot(p), true));
+    obstacles
+        .chain(robots)
+        .filter(|b| b.may_block(&from, &to, reach))
+        .collect()
+}
+
 /// Robot `i`'s feasible candidates (only the cheapest for a robot in no pair: the others are
 /// dominated), with how many were removed and dominated; `None` out of time.
 fn robot_candidates(
@@ -97,17 +124,7 @@ fn robot_candidates(
     let (pose, rf) = (problem.poses[i], problem.references[i]);
     let standing = robot_clearance(scene, &sample.now, i);
     let keeps = obstacle_keeps(sample, i);
-    // the way to the reference goes round the obstacles and the other robots as they stand
-    let around: Vec<Circle> = (0..problem.robots())
-        .filter(|&j| j != i)
-        .map(|j| {
-            Circle::new(
-                sample.now[j].x_m,
-                sample.now[j].y_m,
-                sample.pair_way_round_m,
-            )
-        })
-        .collect();
+    let blockers = blockers_of(sample, i);
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
     let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());
@@ -115,7 +132,7 @@ fn robot_candidates(
         if k % 16 == 15 && out_of_time() {
             return None;
         }
-        rollout(&pose, seq, &prepared.steps, &mut poses);
+        place(&pose, &prepared.origin_rollouts[k], &mut poses);
         let clear = keeps.iter().all(|(c, keep)| {
             poses
                 .iter()
@@ -127,21 +144,22 @@ fn robot_candidates(
             continue;
         }
         let stage_cost: f64 = poses.iter().map(|p| p.point().distance(&rf)).sum();
-        let end = poses.last().copied().unwrap_or(pose);
-        let cost_to_go = sample.cost_to_go.eval(&scene.obstacles, &around, &end, &rf);
         let tie_break = if sample.settings.tie_break {
             tie_break(seq)
         } else {
             0.0
         };
         feasible += 1;
-        // a robot in no pair keeps its cheapest candidate alone: only an improvement is copied
+        // a robot in no pair keeps its cheapest candidate alone: only an improvement is
+        // copied, and a cost-to-go (never negative) cannot make a dearer one cheaper
         let paired = sample.paired[i];
-        if !paired
-            && kept
-                .first()
-                .is_some_and(|b| b.cost() <= stage_cost + cost_to_go + tie_break)
-        {
+        let beaten = |cost: f64| !paired && kept.first().is_some_and(|b| b.cost() <= cost);
+        if beaten(stage_cost + tie_break) {
+            continue;
+        }
+        let end = poses.last().copied().unwrap_or(pose);
+        let cost_to_go = sample.cost_to_go.eval(&blockers, &end, &rf);
+        if beaten(stage_cost + cost_to_go + tie_break) {
             continue;
         }
         let candidate = Candidate {

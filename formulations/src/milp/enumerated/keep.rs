@@ -9,8 +9,9 @@ use nalgebra::Vector2;
 /// A condition on d = p - c (obstacle centre c) or d = p_i - p_j (robot pair).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Keep {
-    /// |d| >= this radius (the true circle, `exact_circles`).
-    Circle(f64),
+    /// |d|^2 >= this squared radius (the true circle, `exact_circles`; squares spare a
+    /// square root per test).
+    CircleSquared(f64),
     /// h . d >= this radius for at least one facet of the polygon (12)-(14).
     AnyFacet(f64),
     /// Per step, h_k . d >= radius for the one facet k of (13b)/(14b) (`fixed-facet`).
@@ -62,7 +63,9 @@ impl Keep {
         nominal_d: impl Fn(usize) -> Vector2<f64>,
     ) -> Self {
         match rule {
-            KeepRule::Circle => Keep::Circle(radius_m.min(now_d.x.hypot(now_d.y))),
+            KeepRule::Circle => {
+                Keep::CircleSquared((radius_m * radius_m).min(now_d.norm_squared()))
+            }
             KeepRule::Polygon => Keep::AnyFacet(radius_m.min(polygon_value(normals, &now_d))),
             KeepRule::FixedFacet => Keep::Facet(
                 (0..horizon)
@@ -80,14 +83,14 @@ impl Keep {
     pub(crate) fn fixed_facet(&self, t: usize) -> Option<(usize, f64)> {
         match self {
             Keep::Facet(per_step) => per_step.get(t).copied(),
-            Keep::Circle(_) | Keep::AnyFacet(_) => None,
+            Keep::CircleSquared(_) | Keep::AnyFacet(_) => None,
         }
     }
 
     /// True when `d` at step `t` (0-based) meets the condition.
     pub(crate) fn holds(&self, normals: &[Vector2<f64>], t: usize, d: Vector2<f64>) -> bool {
         match self {
-            Keep::Circle(radius) => d.x.hypot(d.y) >= *radius,
+            Keep::CircleSquared(squared) => d.norm_squared() >= *squared,
             Keep::AnyFacet(radius) => normals.iter().any(|h| h.dot(&d) >= *radius),
             Keep::Facet(per_step) => per_step
                 .get(t)

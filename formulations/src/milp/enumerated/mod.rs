@@ -34,6 +34,8 @@ mod pairs;
 mod sample;
 mod start;
 
+pub(crate) use sample::robot_way_round_m;
+
 pub use crate::milp::sequences::{tie_break, IDLE_COST_M, MOTION_COST_M};
 pub use model::{Candidate, PairClashes, PairStep, SequenceModel};
 
@@ -64,6 +66,18 @@ pub fn build_until(
     prepared: &Prepared,
     stop_at: Option<&Deadline>,
 ) -> Result<Option<SequenceModel>> {
+    build_group_until(problem, previous, prepared, stop_at, &[])
+}
+
+/// [`build_until`] for one proximity group, whose cost-to-go also goes round `others`
+/// (robots of other groups).
+pub(crate) fn build_group_until(
+    problem: &Problem<'_>,
+    previous: Option<&[Vec<usize>]>,
+    prepared: &Prepared,
+    stop_at: Option<&Deadline>,
+    others: &[crate::model::Point],
+) -> Result<Option<SequenceModel>> {
     let Formulation::Enumerated(settings) = &prepared.settings().formulation else {
         return Err(Error::invalid(
             "settings.formulation",
@@ -73,7 +87,7 @@ pub fn build_until(
     problem.validate()?;
     problem.check_plan("last_trajectory", previous, prepared.horizon())?;
     let out_of_time = || stop_at.is_some_and(Deadline::passed);
-    let sample = Sample::new(*problem, previous, prepared, settings);
+    let sample = Sample::new(*problem, previous, prepared, settings, others);
     let Some(generated) = candidates::generate(&sample, previous, &out_of_time) else {
         return Ok(None);
     };

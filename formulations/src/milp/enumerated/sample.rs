@@ -6,7 +6,7 @@ use crate::geometry::circumradius;
 use crate::milp::prepared::Prepared;
 use crate::milp::settings::EnumeratedSettings;
 use crate::model::{Point, Pose};
-use crate::problem::Problem;
+use crate::problem::{Problem, Scene};
 use crate::way_around::CostToGo;
 
 /// One sample's shared data.
@@ -34,6 +34,31 @@ pub(crate) struct Sample<'a> {
     /// The radius of the way round another robot, before `way_around` grows it by r + margin
     /// (`docs/decisions.md`, "The berth round another robot").
     pub pair_way_round_m: f64,
+    /// Robots outside this problem that the cost-to-go also goes round (other proximity
+    /// groups' robots in some robot's way).
+    pub others: &'a [Point],
+}
+
+/// Twice the pair disc's radius (r without a footprint) plus the margin (m).
+fn pair_radius_m(scene: &Scene, prepared: &Prepared) -> f64 {
+    2.0 * scene.robot.pair_radius_m() + prepared.margin_m
+}
+
+/// The radius of the way round another robot, before the cost-to-go grows it by r + margin:
+/// the pair's circle, or its polygon's circumcircle (m).
+pub(crate) fn robot_way_round_m(
+    scene: &Scene,
+    prepared: &Prepared,
+    settings: &EnumeratedSettings,
+) -> f64 {
+    let pair_radius = pair_radius_m(scene, prepared);
+    let grown = match KeepRule::pairs(settings, prepared.facets()) {
+        KeepRule::Circle => pair_radius,
+        KeepRule::Polygon | KeepRule::FixedFacet => {
+            circumradius(pair_radius, prepared.settings().n_pol)
+        }
+    };
+    grown - scene.robot.radius_m - prepared.margin_m
 }
 
 impl<'a> Sample<'a> {
@@ -43,6 +68,7 @@ impl<'a> Sample<'a> {
         previous: Option<&[Vec<usize>]>,
         prepared: &'a Prepared,
         settings: &'a EnumeratedSettings,
+        others: &'a [Point],
     ) -> Self {
         let scene = problem.scene;
         let n = problem.robots();
@@ -76,17 +102,14 @@ impl<'a> Sample<'a> {
             w_max_radps: scene.modes.max_turn_radps(iw),
             sample_time_s: dt,
         };
-        let pair_radius_m = 2.0 * scene.robot.pair_radius_m() + margin;
+        let pair_radius_m = pair_radius_m(problem.scene, prepared);
         let now_pair = problem
             .poses
             .iter()
             .map(|p| scene.robot.pair_centre(p))
             .collect();
         let pair_rule = KeepRule::pairs(settings, prepared.facets());
-        let pair_way_round_m = match pair_rule {
-            KeepRule::Circle => pair_radius_m,
-            KeepRule::Polygon | KeepRule::FixedFacet => circumradius(pair_radius_m, s.n_pol),
-        } - inflate;
+        let pair_way_round_m = robot_way_round_m(problem.scene, prepared, settings);
         Self {
             problem,
             prepared,
@@ -101,6 +124,7 @@ impl<'a> Sample<'a> {
             obstacle_rule: KeepRule::obstacles(settings, prepared.facets()),
             pair_rule,
             pair_way_round_m,
+            others,
         }
     }
 
