@@ -3,12 +3,11 @@
 //! optimality, as a table and a figure.
 
 use crate::compare::pool::{self, Job, RunSettings};
-use crate::compare::{scenarios, write_path};
+use crate::compare::{scenarios, write_path, RunsArgs};
 use crate::controllers::{pol_settings, ControllerKind, Departures, Method};
 use crate::error::{Error, Result};
 use crate::metrics::Metrics;
 use crate::output::write_json;
-use crate::paths::PathKind;
 use crate::plant::Profile;
 use crate::plot::{write_steps, Series};
 use clap::Args;
@@ -23,23 +22,9 @@ pub struct AblationArgs {
     /// Output folder.
     #[arg(long, default_value = "out/ablation")]
     pub out: PathBuf,
-    /// Paths to run.
-    #[arg(
-        long,
-        value_enum,
-        value_delimiter = ',',
-        default_value = "ellipse,cardioid,drop,star"
-    )]
-    pub paths: Vec<PathKind>,
-    /// Scenario seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Simulated time per run (s).
-    #[arg(long, default_value_t = 200.0)]
-    pub duration_s: f64,
-    /// Runs at once (default: one per core).
-    #[arg(long)]
-    pub jobs: Option<usize>,
+    /// The paths, seed, duration and parallel runs.
+    #[command(flatten)]
+    pub runs: RunsArgs,
 }
 
 /// `ablation.json`: per step (its label) and path, the run's metrics.
@@ -73,15 +58,16 @@ pub fn steps() -> Result<Vec<Method>> {
 
 /// Runs the ablation and writes its files; returns the table as Markdown.
 pub fn run(args: &AblationArgs) -> Result<String> {
-    crate::console::check_duration(args.duration_s)?;
-    if args.paths.is_empty() {
+    crate::console::check_duration(args.runs.duration_s)?;
+    if args.runs.paths.is_empty() {
         return Err(Error::invalid("paths", "needs at least one entry"));
     }
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Error::io(format!("creating {}", args.out.display()), e))?;
     let methods = steps()?;
-    let scenarios = scenarios(&args.paths, args.seed)?;
+    let scenarios = scenarios(&args.runs.paths, args.runs.seed)?;
     let jobs: Vec<Job> = args
+        .runs
         .paths
         .iter()
         .flat_map(|&path| {
@@ -93,12 +79,12 @@ pub fn run(args: &AblationArgs) -> Result<String> {
         .collect();
     let settings = RunSettings {
         profile: Profile::Simulation,
-        duration_s: args.duration_s,
-        workers: args.jobs,
+        duration_s: args.runs.duration_s,
+        workers: args.runs.jobs,
     };
     let (outputs, placement) = pool::run_all(&jobs, &scenarios, &settings)?;
     let mut paths = Vec::new();
-    for (p, &path) in args.paths.iter().enumerate() {
+    for (p, &path) in args.runs.paths.iter().enumerate() {
         let runs: Vec<_> = outputs[p * methods.len()..(p + 1) * methods.len()]
             .iter()
             .collect();
@@ -109,8 +95,8 @@ pub fn run(args: &AblationArgs) -> Result<String> {
         ));
     }
     let result = AblationResult {
-        seed: args.seed,
-        duration_s: args.duration_s,
+        seed: args.runs.seed,
+        duration_s: args.runs.duration_s,
         steps: methods.iter().map(|m| m.label.clone()).collect(),
         paths,
     };

@@ -508,7 +508,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Compare(a) => {
             let md = crate::compare::run(&a)?;
             say(&md)?;
-            for p in &a.paths {
+            for p in &a.runs.paths {
                 let [t, c] = crate::compare::figures_of(&a.out, *p);
                 say(&format!("figures: {} {}", t.display(), c.display()))?;
             }

@@ -327,8 +327,14 @@ impl Scenario {
 
     /// The preprocessed path (8), obstacles inflated by the radius plus `inflation_m`.
     pub fn reference_path(&self, robot_radius_m: f64) -> Result<ReferencePath> {
+        self.preprocess(&self.path_points, robot_radius_m)
+    }
+
+    /// The path `points` preprocessed by (8) in this scenario: the points inside the
+    /// obstacles, inflated by the radius plus `inflation_m`, dropped.
+    pub fn preprocess(&self, points: &[Point], robot_radius_m: f64) -> Result<ReferencePath> {
         Ok(ReferencePath::preprocess(
-            &self.path_points,
+            points,
             &self.obstacles,
             robot_radius_m,
             self.reference.inflation_m,
@@ -406,13 +412,8 @@ impl Scenario {
             for (k, p) in track.path_points.iter().enumerate() {
                 p.validate(&format!("tracks[{t}].path_points[{k}]."))?;
             }
-            ReferencePath::preprocess(
-                &track.path_points,
-                &self.obstacles,
-                self.robot.radius_m,
-                self.reference.inflation_m,
-            )
-            .map_err(|e| Error::invalid(format!("tracks[{t}].path_points"), e.to_string()))?;
+            self.preprocess(&track.path_points, self.robot.radius_m)
+                .map_err(|e| Error::invalid(format!("tracks[{t}].path_points"), e.to_string()))?;
             for (k, &i) in track.robots.iter().enumerate() {
                 let field = format!("tracks[{t}].robots[{k}]");
                 match named.get_mut(i) {

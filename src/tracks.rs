@@ -26,12 +26,7 @@ impl Tracks {
         let mut paths = vec![scenario.reference_path(robot_radius_m)?];
         let mut path_of = vec![0usize; n];
         for (t, track) in scenario.tracks.iter().enumerate() {
-            paths.push(ReferencePath::preprocess(
-                &track.path_points,
-                &scenario.obstacles,
-                robot_radius_m,
-                scenario.reference.inflation_m,
-            )?);
+            paths.push(scenario.preprocess(&track.path_points, robot_radius_m)?);
             for &i in &track.robots {
                 path_of[i] = t + 1;
             }

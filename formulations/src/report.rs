@@ -74,6 +74,16 @@ pub struct ModelSize {
     pub rows: usize,
 }
 
+impl std::ops::AddAssign for ModelSize {
+    /// Adds another model's sizes (models of several groups or solves).
+    fn add_assign(&mut self, other: Self) {
+        self.binaries += other.binaries;
+        self.facet_binaries += other.facet_binaries;
+        self.continuous += other.continuous;
+        self.rows += other.rows;
+    }
+}
+
 /// The report of one controller call.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolveReport {

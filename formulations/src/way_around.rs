@@ -48,11 +48,7 @@ pub fn way_around(
     n_pol: usize,
 ) -> (f64, f64) {
     let rounding = Rounding { inflate_m, n_pol };
-    let blockers: Vec<Blocker> = obstacles
-        .iter()
-        .map(|o| rounding.blocker(o, false))
-        .chain(keep_right.iter().map(|o| rounding.blocker(o, true)))
-        .collect();
+    let blockers = rounding.in_the_way(from, to, 0.0, obstacles, keep_right.iter().copied());
     way_round(from, to, &blockers)
 }
 
@@ -67,6 +63,26 @@ pub struct Rounding {
 }
 
 impl Rounding {
+    /// `obstacles` (passed on the shorter side), then `robots` (passed on the right), grown,
+    /// keeping only those that may be in the way from any point within `reach_m` of `from` to
+    /// `to` ([`Blocker::may_block`]): [`way_round`] from there gives the same way with these
+    /// as with all of them.
+    pub fn in_the_way(
+        &self,
+        from: &Point,
+        to: &Point,
+        reach_m: f64,
+        obstacles: &[crate::geometry::Circle],
+        robots: impl IntoIterator<Item = crate::geometry::Circle>,
+    ) -> Vec<Blocker> {
+        obstacles
+            .iter()
+            .map(|o| self.blocker(o, false))
+            .chain(robots.into_iter().map(|c| self.blocker(&c, true)))
+            .filter(|b| b.may_block(from, to, reach_m))
+            .collect()
+    }
+
     /// The circle `o` as the way round sees it.
     pub fn blocker(&self, o: &crate::geometry::Circle, keep_right: bool) -> Blocker {
         Blocker {
@@ -256,11 +272,20 @@ mod tests {
             // an end anywhere within `reach` of `from`
             let end = Point::new(fx + reach * along * angle.cos(), fy + reach * along * angle.sin());
             let rounding = Rounding { inflate_m: 0.06, n_pol: 8 };
-            let all: Vec<Blocker> = circles
+            let of_kind = |right: bool| -> Vec<Circle> {
+                circles
+                    .iter()
+                    .filter(|c| c.3 == right)
+                    .map(|&(x, y, r, _)| Circle::new(x, y, r))
+                    .collect()
+            };
+            let (obstacles, robots) = (of_kind(false), of_kind(true));
+            let all: Vec<Blocker> = obstacles
                 .iter()
-                .map(|&(x, y, r, right)| rounding.blocker(&Circle::new(x, y, r), right))
+                .map(|o| rounding.blocker(o, false))
+                .chain(robots.iter().map(|o| rounding.blocker(o, true)))
                 .collect();
-            let kept: Vec<Blocker> = all.iter().copied().filter(|b| b.may_block(&from, &to, reach)).collect();
+            let kept = rounding.in_the_way(&from, &to, reach, &obstacles, robots.iter().copied());
             prop_assert_eq!(way_round(&end, &to, &kept), way_round(&end, &to, &all));
         }
     }

@@ -29,14 +29,9 @@ pub struct CompareArgs {
     /// Output folder.
     #[arg(long, default_value = "out/compare")]
     pub out: PathBuf,
-    /// Paths to run.
-    #[arg(
-        long,
-        value_enum,
-        value_delimiter = ',',
-        default_value = "ellipse,cardioid,drop,star"
-    )]
-    pub paths: Vec<PathKind>,
+    /// The paths, seed, duration and parallel runs.
+    #[command(flatten)]
+    pub runs: RunsArgs,
     /// Controllers to run: eta compares pol with dvz (Table I) and milp with pol, any other
     /// with the first.
     #[arg(
@@ -52,15 +47,29 @@ pub struct CompareArgs {
     /// MILP backends; every MILP controller runs once with each.
     #[arg(long, value_delimiter = ',', default_value = "highs")]
     pub solvers: Vec<SolverKind>,
+    /// Simulation (Table I) or the Robotarium-like experiment profile (Table II).
+    #[arg(long, value_enum, default_value = "simulation")]
+    pub profile: Profile,
+}
+
+/// The runs of `smpc compare` and `smpc ablation`: which paths, on which scenario seed, for
+/// how long, how many at once.
+#[derive(Debug, Args)]
+pub struct RunsArgs {
+    /// Paths to run.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "ellipse,cardioid,drop,star"
+    )]
+    pub paths: Vec<PathKind>,
     /// Scenario seed (the same obstacles and starts for every controller of a path).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Simulated time per run (s).
     #[arg(long, default_value_t = 200.0)]
     pub duration_s: f64,
-    /// Simulation (Table I) or the Robotarium-like experiment profile (Table II).
-    #[arg(long, value_enum, default_value = "simulation")]
-    pub profile: Profile,
     /// Runs at once (default: one per core, each pinned to its own core).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -125,8 +134,8 @@ fn slug(label: &str) -> String {
 }
 
 fn check_args(args: &CompareArgs) -> Result<()> {
-    crate::console::check_duration(args.duration_s)?;
-    if args.paths.is_empty() || args.controllers.is_empty() || args.solvers.is_empty() {
+    crate::console::check_duration(args.runs.duration_s)?;
+    if args.runs.paths.is_empty() || args.controllers.is_empty() || args.solvers.is_empty() {
         return Err(Error::invalid(
             "paths/controllers/solvers",
             "each needs at least one entry",
@@ -170,12 +179,13 @@ pub fn run(args: &CompareArgs) -> Result<String> {
     check_args(args)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Error::io(format!("creating {}", args.out.display()), e))?;
-    let scenarios: Vec<(PathKind, Scenario)> = scenarios(&args.paths, args.seed)?
+    let scenarios: Vec<(PathKind, Scenario)> = scenarios(&args.runs.paths, args.runs.seed)?
         .into_iter()
         .map(|(p, s)| (p, s.with_robot(args.profile.robot(), None)))
         .collect();
     let methods = methods_of(args)?;
     let jobs: Vec<Job> = args
+        .runs
         .paths
         .iter()
         .flat_map(|&path| {
@@ -187,8 +197,8 @@ pub fn run(args: &CompareArgs) -> Result<String> {
         .collect();
     let settings = RunSettings {
         profile: args.profile,
-        duration_s: args.duration_s,
-        workers: args.jobs,
+        duration_s: args.runs.duration_s,
+        workers: args.runs.jobs,
     };
     let (outputs, placement) = pool::run_all(&jobs, &scenarios, &settings)?;
     let paper = paper_tables()?;
@@ -198,7 +208,7 @@ pub fn run(args: &CompareArgs) -> Result<String> {
     };
     let kinds: Vec<ControllerKind> = methods.iter().map(|(k, _, _)| *k).collect();
     let mut results = Vec::new();
-    for (p, &path) in args.paths.iter().enumerate() {
+    for (p, &path) in args.runs.paths.iter().enumerate() {
         let runs: Vec<&SimOutput> = outputs[p * methods.len()..(p + 1) * methods.len()]
             .iter()
             .collect();
@@ -208,8 +218,8 @@ pub fn run(args: &CompareArgs) -> Result<String> {
     }
     let result = CompareResult {
         profile: args.profile.as_str().to_string(),
-        seed: args.seed,
-        duration_s: args.duration_s,
+        seed: args.runs.seed,
+        duration_s: args.runs.duration_s,
         placement,
         definitions: methods.iter().map(|(_, _, d)| d.clone()).collect(),
         paths: results,

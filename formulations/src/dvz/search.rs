@@ -11,7 +11,7 @@ use crate::geometry::Circle;
 use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::model::{Point, Pose};
 use crate::problem::{Problem, Scene};
-use crate::way_around::{Blocker, CostToGo};
+use crate::way_around::CostToGo;
 
 /// The candidate sequences for one scene, prepared once.
 #[derive(Debug, Clone, PartialEq)]
@@ -223,17 +223,12 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
         .map(|i| {
             let start = problem.poses[i];
             let rf = problem.references[i];
-            let rounding = ctg.rounding();
             let robots = (0..n)
                 .filter(|&j| j != i)
                 .map(|j| Circle::new(problem.poses[j].x_m, problem.poses[j].y_m, r));
-            let blockers: Vec<Blocker> = scene
-                .obstacles
-                .iter()
-                .map(|o| rounding.blocker(o, false))
-                .chain(robots.map(|c| rounding.blocker(&c, true)))
-                .filter(|b| b.may_block(&start.point(), &rf, reach))
-                .collect();
+            let blockers =
+                ctg.rounding()
+                    .in_the_way(&start.point(), &rf, reach, &scene.obstacles, robots);
             let rollouts: Vec<Vec<Pose>> = candidates
                 .sequences
                 .iter()

@@ -218,16 +218,18 @@ fn merge_report(into: &mut SolveReport, part: &SolveReport) {
     into.build_time_s += part.build_time_s;
     into.solve_time_s += part.solve_time_s;
     into.solves += part.solves;
-    into.size.binaries += part.size.binaries;
-    into.size.facet_binaries += part.size.facet_binaries;
-    into.size.continuous += part.size.continuous;
-    into.size.rows += part.size.rows;
-    into.gap = match (into.gap, part.gap) {
-        (Some(a), Some(b)) => Some(a.max(b)),
-        (a, b) => a.or(b),
-    };
+    into.size += part.size;
+    into.gap = wider_gap(into.gap, part.gap);
     if part.solver_status.is_some() {
         into.solver_status.clone_from(&part.solver_status);
+    }
+}
+
+/// The larger of two gaps, either when only one is known.
+fn wider_gap(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
     }
 }
 
@@ -312,10 +314,7 @@ fn solve_linearised(
                 (0, _) => SolveStatus::TimeLimited,
                 _ => SolveStatus::Relinearised,
             };
-            report.gap = match (report.gap, outcome.gap) {
-                (Some(a), Some(b)) => Some(a.max(b)),
-                (a, b) => a.or(b),
-            };
+            report.gap = wider_gap(report.gap, outcome.gap);
             return Ok(accepted(sequences, status, outcome.objective));
         }
         nominal = sequences;
@@ -380,8 +379,10 @@ fn accepted(sequences: Vec<Vec<usize>>, status: SolveStatus, objective: Option<f
 /// Adds a built model's sizes to the report.
 fn add_size(report: &mut SolveReport, lp: &LinearModel, choice_binaries: usize) {
     let binaries = lp.integers();
-    report.size.binaries += binaries;
-    report.size.facet_binaries += binaries - choice_binaries;
-    report.size.continuous += lp.columns.len() - binaries;
-    report.size.rows += lp.rows.len();
+    report.size += ModelSize {
+        binaries,
+        facet_binaries: binaries - choice_binaries,
+        continuous: lp.columns.len() - binaries,
+        rows: lp.rows.len(),
+    };
 }

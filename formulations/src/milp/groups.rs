@@ -6,13 +6,12 @@ use super::prepared::Prepared;
 use crate::model::{Point, Pose};
 use crate::problem::{Problem, Scene};
 use crate::spatial::Grid;
-use crate::way_around::Rounding;
 
 /// Groups of robots linked, directly or through others, by being closer than `radius_m`;
 /// each group's members ascending, the groups in the order of their first member.
-pub(crate) fn proximity_groups(positions: &[Point], radius_m: f64) -> Vec<Vec<usize>> {
+/// `grid` buckets `positions`.
+pub(crate) fn proximity_groups(positions: &[Point], grid: &Grid, radius_m: f64) -> Vec<Vec<usize>> {
     let n = positions.len();
-    let grid = Grid::new(positions, radius_m);
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
@@ -80,7 +79,7 @@ pub(crate) fn split(
     let r_prx = prepared.settings().proximity_radius_m;
     let robots = Grid::new(&now, r_prx);
     let mut group_of = vec![0usize; now.len()];
-    let groups = proximity_groups(&now, r_prx);
+    let groups = proximity_groups(&now, &robots, r_prx);
     for (g, members) in groups.iter().enumerate() {
         for &i in members {
             group_of[i] = g;
@@ -113,17 +112,6 @@ pub(crate) fn split(
         .collect()
 }
 
-/// How the cost-to-go grows circles (the robot's radius and the margin, then the polygon's
-/// corners), and how far a robot's ends lie from where it stands: what decides which
-/// circles can be in its way.
-fn rounding_and_reach(problem: &Problem<'_>, prepared: &Prepared) -> (Rounding, f64) {
-    let rounding = Rounding {
-        inflate_m: problem.scene.robot.radius_m + prepared.margin_m,
-        n_pol: prepared.settings().n_pol,
-    };
-    (rounding, prepared.reach_m)
-}
-
 /// The indices (ascending) of the obstacles within r_prx of a member, or that may be in a
 /// member's way to its reference.
 fn local_obstacles(
@@ -134,15 +122,15 @@ fn local_obstacles(
 ) -> Vec<usize> {
     let obstacles = &problem.scene.obstacles;
     let r_prx = prepared.settings().proximity_radius_m;
-    let (rounding, reach) = rounding_and_reach(problem, prepared);
+    let (rounding, reach) = (prepared.rounding(problem.scene), prepared.reach_m);
     let widest = rounding.blocker(
         &crate::geometry::Circle::new(0.0, 0.0, prepared.widest_obstacle_m),
         false,
     );
+    let pad = (widest.radius_m + reach).max(r_prx + prepared.widest_obstacle_m);
     let mut kept: Vec<usize> = Vec::new();
     for &i in members {
         let (p, rf) = (now[i], problem.references[i]);
-        let pad = (widest.radius_m + reach).max(r_prx + prepared.widest_obstacle_m);
         kept.extend(
             prepared
                 .obstacle_grid
@@ -169,9 +157,11 @@ fn robots_in_the_way(
     way_round_m: f64,
     outside: impl Fn(usize) -> bool,
 ) -> Vec<usize> {
-    let (rounding, reach) = rounding_and_reach(problem, prepared);
+    let (rounding, reach) = (prepared.rounding(problem.scene), prepared.reach_m);
     let circle = |p: &Pose| crate::geometry::Circle::new(p.x_m, p.y_m, way_round_m);
-    let radius = rounding.blocker(&circle(&problem.poses[0]), true).radius_m;
+    let radius = rounding
+        .blocker(&crate::geometry::Circle::new(0.0, 0.0, way_round_m), true)
+        .radius_m;
     let mut kept: Vec<usize> = Vec::new();
     for &i in members {
         let (p, rf) = (problem.poses[i].point(), problem.references[i]);
@@ -202,10 +192,8 @@ mod tests {
             Point::new(5.0, 5.3),
             Point::new(-4.0, 2.0),
         ];
-        assert_eq!(
-            proximity_groups(&pts, 0.5),
-            vec![vec![0, 1, 2], vec![3, 4], vec![5]]
-        );
-        assert_eq!(proximity_groups(&pts, 0.29).len(), 6);
+        let groups = |radius_m: f64| proximity_groups(&pts, &Grid::new(&pts, radius_m), radius_m);
+        assert_eq!(groups(0.5), vec![vec![0, 1, 2], vec![3, 4], vec![5]]);
+        assert_eq!(groups(0.29).len(), 6);
     }
 }

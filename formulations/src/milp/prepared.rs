@@ -9,6 +9,7 @@ use crate::milp::settings::{FacetStrategy, Formulation, MilpSettings};
 use crate::model::{Point, Pose};
 use crate::problem::Scene;
 use crate::spatial::Grid;
+use crate::way_around::Rounding;
 use nalgebra::Vector2;
 
 /// The per-settings cache of a MILP formulation, made for one scene (the modes, the robot and
@@ -107,6 +108,15 @@ impl Prepared {
     /// Horizon N.
     pub fn horizon(&self) -> usize {
         self.settings.horizon
+    }
+
+    /// How the cost-to-go grows circles in `scene` for the way round: by the robot's radius
+    /// and the margin, then to the n_pol-gon's corners.
+    pub(crate) fn rounding(&self, scene: &Scene) -> Rounding {
+        Rounding {
+            inflate_m: scene.robot.radius_m + self.margin_m,
+            n_pol: self.settings.n_pol,
+        }
     }
 }
 

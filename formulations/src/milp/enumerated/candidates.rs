@@ -91,24 +91,18 @@ fn obstacle_keeps(sample: &Sample<'_>, i: usize) -> Vec<(Point, Keep)> {
 /// problem and outside it (on the right); only those that can be in the way.
 fn blockers_of(sample: &Sample<'_>, i: usize) -> Vec<Blocker> {
     let problem = &sample.problem;
-    let rounding = sample.cost_to_go.rounding();
-    let (from, to) = (sample.now[i], problem.references[i]);
-    let reach = sample.prepared.reach_m;
-    let robot = |p: &Point| Circle::new(p.x_m, p.y_m, sample.pair_way_round_m);
-    let obstacles = problem
-        .scene
-        .obstacles
-        .iter()
-        .map(|o| rounding.blocker(o, false));
     let robots = (0..problem.robots())
         .filter(|&j| j != i)
         .map(|j| &sample.now[j])
         .chain(sample.others)
-        .map(|p| rounding.blocker(&robot(p), true));
-    obstacles
-        .chain(robots)
-        .filter(|b| b.may_block(&from, &to, reach))
-        .collect()
+        .map(|p| Circle::new(p.x_m, p.y_m, sample.pair_way_round_m));
+    sample.cost_to_go.rounding().in_the_way(
+        &sample.now[i],
+        &problem.references[i],
+        sample.prepared.reach_m,
+        &problem.scene.obstacles,
+        robots,
+    )
 }
 
 /// Robot `i`'s feasible candidates (only the cheapest for a robot in no pair: the others are

@@ -58,7 +58,7 @@ pub(crate) fn robot_way_round_m(
             circumradius(pair_radius, prepared.settings().n_pol)
         }
     };
-    grown - scene.robot.radius_m - prepared.margin_m
+    grown - prepared.rounding(scene).inflate_m
 }
 
 impl<'a> Sample<'a> {
@@ -73,9 +73,7 @@ impl<'a> Sample<'a> {
         let scene = problem.scene;
         let n = problem.robots();
         let s = prepared.settings();
-        let r = scene.robot.radius_m;
         let (dt, iw) = (scene.sample_time_s, scene.robot.inter_wheel_m);
-        let margin = prepared.margin_m;
         let now: Vec<Point> = problem.poses.iter().map(Pose::point).collect();
         let nominal_rollouts = previous.map(|prev| {
             prev.iter()
@@ -92,12 +90,12 @@ impl<'a> Sample<'a> {
             paired[i] = true;
             paired[j] = true;
         }
-        let inflate = r + margin;
+        let rounding = prepared.rounding(scene);
         let cost_to_go = CostToGo {
             distance_scale: s.distance_scale(),
             heading_scale: s.terminal_heading_scale,
-            inflate_m: inflate,
-            n_pol: s.n_pol,
+            inflate_m: rounding.inflate_m,
+            n_pol: rounding.n_pol,
             v_max_mps: scene.modes.max_speed_mps(iw),
             w_max_radps: scene.modes.max_turn_radps(iw),
             sample_time_s: dt,
