@@ -47,7 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => spawn_local_server()?,
     };
     let scenario = Scenario::generate(path, seed, &GeneratorSettings::default())?;
-    let spec = controller_spec(kind, &MilpSettings::default());
+    let spec = controller_spec(kind, &MilpSettings::default())?;
     let mut remote = RemoteController::new(&url, &scenario, &spec)?;
     let pb = smpc::console::progress_bar(&format!("{path} via {url}"));
     let run = simulate(

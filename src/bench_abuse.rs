@@ -168,7 +168,7 @@ fn churn(url: &str, count: usize) -> Result<(f64, f64)> {
     let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;
     let spec = fleet_spec(
         &scenario,
-        &controller_spec(ControllerKind::Greedy, &MilpSettings::default()),
+        &controller_spec(ControllerKind::Greedy, &MilpSettings::default())?,
     );
     let mut http = Http::connect(url)?;
     for _ in 0..count {
@@ -221,7 +221,7 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
     let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;
     let spec = fleet_spec(
         &scenario,
-        &controller_spec(ControllerKind::Milp, &MilpSettings::default()),
+        &controller_spec(ControllerKind::Milp, &MilpSettings::default())?,
     );
     let big = largest_problem();
     crate::console::say(&format!(

@@ -190,7 +190,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
     let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;
     let spec = fleet_spec(
         &scenario,
-        &controller_spec(args.controller, &MilpSettings::default()),
+        &controller_spec(args.controller, &MilpSettings::default())?,
     );
     crate::console::say(&format!(
         "{} fleets of 5 robots at 30 Hz on {url}, {} s each; {}\n",

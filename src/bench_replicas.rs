@@ -32,7 +32,7 @@ pub struct BenchReplicasArgs {
 fn load(url: &str, scenario: &Scenario, fleets: usize, duration_s: f64) -> Result<FleetStats> {
     let spec = fleet_spec(
         scenario,
-        &controller_spec(ControllerKind::Milp, &MilpSettings::default()),
+        &controller_spec(ControllerKind::Milp, &MilpSettings::default())?,
     );
     drive_fleets(url, scenario, &spec, fleets, duration_s)
 }

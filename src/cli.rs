@@ -430,22 +430,22 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => {
             check_duration(a.duration_s)?;
             let (method, scenario) = a.method()?;
-            let spec = method.spec.clone();
             let mut remote = match &a.server {
                 Some(url) => {
+                    let spec = method.controller.spec()?;
                     let mut http = crate::client::Http::connect(url)?;
                     if let Some(file) = &a.api_key_file {
                         http = http.with_api_key(&read_api_key(file)?);
                     }
                     Some(crate::remote::RemoteController::over(
-                        http, &scenario, &spec,
+                        http, &scenario, spec,
                     )?)
                 }
                 None => None,
             };
             let mut local = match remote {
                 Some(_) => None,
-                None => Some(spec.build()?),
+                None => Some(method.controller.build()?),
             };
             let controller: &mut dyn smpc_formulations::controller::Controller =
                 match (remote.as_mut(), local.as_mut()) {

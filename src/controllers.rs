@@ -3,6 +3,7 @@
 //! (`milp`) is the paper's (`pol`) with seven departures ([`Departures`]), each a switch.
 
 use crate::error::{Error, Result};
+use crate::peers::{CbfSettings, OrcaSettings, PeerSpec};
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use smpc_formulations::controller::Controller;
@@ -31,6 +32,11 @@ pub enum ControllerKind {
     Milp,
     /// Our method with the paper's one facet per robot pair (13b)/(14b).
     FixedFacet,
+    /// Peer: the Robotarium's go-to-point controller with its barrier certificate (a QP per
+    /// sample, Clarabel).
+    Cbf,
+    /// Peer: ORCA velocity obstacles (`dodgy_2d`).
+    Orca,
 }
 
 impl ControllerKind {
@@ -42,7 +48,14 @@ impl ControllerKind {
             ControllerKind::Pol => "pol",
             ControllerKind::Milp => "milp",
             ControllerKind::FixedFacet => "fixed-facet",
+            ControllerKind::Cbf => "cbf",
+            ControllerKind::Orca => "orca",
         }
+    }
+
+    /// True for the peers, which command wheel speeds and run only locally.
+    pub fn is_peer(&self) -> bool {
+        matches!(self, ControllerKind::Cbf | ControllerKind::Orca)
     }
 
     /// True for the controllers that solve a MILP (and so take a solver).
@@ -61,7 +74,7 @@ impl std::str::FromStr for ControllerKind {
             Error::invalid(
                 "controller",
                 format!(
-                    "unknown controller `{s}` (expected dvz, greedy, pol, milp or fixed-facet)"
+                    "unknown controller `{s}` (expected dvz, greedy, pol, milp, fixed-facet, cbf or orca)"
                 ),
             )
         })
@@ -238,6 +251,40 @@ impl Departures {
     }
 }
 
+/// What a method runs: a controller of the formulation crate by its spec, or a peer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Runs {
+    /// A controller of `smpc-formulations` (our method, the paper's, its baselines).
+    Spec(ControllerSpec),
+    /// A peer of the comparison (local only).
+    Peer(PeerSpec),
+}
+
+impl Runs {
+    /// The controller's spec, for what takes one (the service): a peer has none.
+    pub fn spec(&self) -> Result<&ControllerSpec> {
+        match self {
+            Runs::Spec(s) => Ok(s),
+            Runs::Peer(p) => Err(peer_is_local(p.name())),
+        }
+    }
+
+    /// Builds the controller.
+    pub fn build(&self) -> Result<Box<dyn Controller>> {
+        match self {
+            Runs::Spec(s) => Ok(s.build()?),
+            Runs::Peer(p) => p.build(),
+        }
+    }
+}
+
+fn peer_is_local(name: &str) -> Error {
+    Error::invalid(
+        "controller",
+        format!("`{name}` is a peer of the comparisons: it runs in this process only (simulate, compare, bench), not through the service"),
+    )
+}
+
 /// What one column of a table runs: a controller, the mode library and the stall rule it
 /// runs with, and its label.
 #[derive(Debug, Clone, PartialEq)]
@@ -245,7 +292,7 @@ pub struct Method {
     /// The column's label.
     pub label: String,
     /// The controller.
-    pub spec: ControllerSpec,
+    pub controller: Runs,
     /// The mode library, or `None` for the scenario's own.
     pub modes: Option<ModePreset>,
     /// The stall rule (samples; 0: none), or `None` for the scenario's own.
@@ -265,13 +312,13 @@ impl Method {
         let m = ModeLibrary::preset(modes, &Default::default()).len();
         let paper_like = |label: String, spec: ControllerSpec| Method {
             label,
-            spec,
+            controller: Runs::Spec(spec),
             modes: Some(modes),
             stall_samples: Some(departures.stall_samples()),
         };
-        let ours = |spec: ControllerSpec| Method {
+        let ours = |controller: Runs| Method {
             label: kind.as_str().to_string(),
-            spec,
+            controller,
             modes: None,
             stall_samples: None,
         };
@@ -294,7 +341,7 @@ impl Method {
                 ControllerSpec::Dvz(departures.dvz_settings(pol, m)),
             ),
             _ if !departures.is_empty() => return refuse(),
-            other => ours(controller_spec(other, milp)),
+            other => ours(runs(other, milp)),
         })
     }
 
@@ -327,10 +374,13 @@ pub fn pol_settings(milp: &MilpSettings) -> PolSettings {
     }
 }
 
-/// The controller spec of a kind with the product's defaults elsewhere; `milp` settings
-/// apply to `milp` and `fixed-facet`, their common knobs to `pol`, their horizon to `dvz`.
-pub fn controller_spec(kind: ControllerKind, milp: &MilpSettings) -> ControllerSpec {
-    match kind {
+/// What a kind runs with the product's defaults elsewhere; `milp` settings apply to `milp`
+/// and `fixed-facet`, their common knobs to `pol`, their horizon to `dvz`; the peers run
+/// with their own defaults.
+pub fn runs(kind: ControllerKind, milp: &MilpSettings) -> Runs {
+    let spec = match kind {
+        ControllerKind::Cbf => return Runs::Peer(PeerSpec::Cbf(CbfSettings::default())),
+        ControllerKind::Orca => return Runs::Peer(PeerSpec::Orca(OrcaSettings::default())),
         ControllerKind::Dvz => ControllerSpec::Dvz(DvzSettings {
             horizon: milp.horizon,
             ..DvzSettings::default()
@@ -339,12 +389,19 @@ pub fn controller_spec(kind: ControllerKind, milp: &MilpSettings) -> ControllerS
         ControllerKind::Pol => ControllerSpec::Pol(pol_settings(milp)),
         ControllerKind::Milp => ControllerSpec::Milp(milp.clone()),
         ControllerKind::FixedFacet => ControllerSpec::FixedFacet(milp.clone()),
-    }
+    };
+    Runs::Spec(spec)
 }
 
-/// Builds a controller (see [`controller_spec`]).
+/// The controller spec of a kind (see [`runs`]); a peer has none (an error naming
+/// `controller`).
+pub fn controller_spec(kind: ControllerKind, milp: &MilpSettings) -> Result<ControllerSpec> {
+    runs(kind, milp).spec().cloned()
+}
+
+/// Builds a controller (see [`runs`]).
 pub fn make_controller(kind: ControllerKind, milp: &MilpSettings) -> Result<Box<dyn Controller>> {
-    Ok(controller_spec(kind, milp).build()?)
+    runs(kind, milp).build()
 }
 
 #[cfg(test)]
@@ -376,6 +433,6 @@ mod tests {
         .expect("pol");
         assert_eq!(pol_method.modes, Some(ModePreset::Paper));
         assert_eq!(pol_method.stall_samples, Some(0));
-        assert_eq!(pol_method.spec.name(), "pol");
+        assert_eq!(pol_method.controller.spec().expect("a spec").name(), "pol");
     }
 }

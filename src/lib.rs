@@ -19,6 +19,7 @@ pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod paths;
+pub mod peers;
 pub mod plant;
 pub mod plot;
 pub mod remote;

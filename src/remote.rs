@@ -161,6 +161,7 @@ impl RemoteController {
             sequences,
             predicted,
             report: reply.report,
+            wheels: None,
         })
     }
 

@@ -144,15 +144,22 @@ pub fn simulate(
         let plan = controller.plan(&problem)?;
         let wall = t0.elapsed().as_secs_f64();
         rec.call(wall, &plan.report);
-        let commands: Vec<WheelSpeeds> = (0..n)
-            .map(|i| scene.modes.modes[plan.mode(i)].wheels)
-            .collect();
+        if plan.wheels.as_ref().is_some_and(|w| w.len() != n) {
+            return Err(crate::error::Error::invalid(
+                "plan.wheels",
+                format!(
+                    "{} gave wheel speeds for other than {n} robots",
+                    controller.name()
+                ),
+            ));
+        }
+        let commands: Vec<WheelSpeeds> = (0..n).map(|i| plan.wheels_of(i, &scene.modes)).collect();
         for (i, reference) in references.iter().enumerate() {
             rows.push(TrajectoryRow {
                 t_s: k as f64 * dt,
                 robot: i,
                 pose: plant.poses[i],
-                mode: scene.modes.modes[plan.mode(i)].name.clone(),
+                mode: plan.command_name(i, &scene.modes).to_string(),
                 ref_index: tracks.index(i),
                 reference: *reference,
             });

@@ -82,7 +82,7 @@ fn spec_with(controller: Value) -> Value {
     // an abuser's controller need not parse as ours: the spec is raw JSON here
     let mut spec = serde_json::to_value(fleet_spec(
         &scenario(),
-        &controller_spec(ControllerKind::Milp, &MilpSettings::default()),
+        &controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec"),
     ))
     .expect("a spec is JSON");
     spec["controller"] = controller;

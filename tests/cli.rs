@@ -141,6 +141,25 @@ fn bad_arguments_are_reported_not_panicked() {
         .expect("run");
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("settings.horizon"));
+    // a peer runs in this process only: the service is never asked for one
+    let out = smpc()
+        .args([
+            "simulate",
+            "--controller",
+            "cbf",
+            "--server",
+            "http://127.0.0.1:9",
+            "--out",
+            "/tmp/never",
+        ])
+        .output()
+        .expect("run");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("`controller`") && err.contains("peer"),
+        "{err}"
+    );
 }
 
 #[test]

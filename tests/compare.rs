@@ -226,3 +226,38 @@ fn the_same_formulation_runs_on_two_backends() {
         assert_eq!(r["collisions_robot"], 0);
     }
 }
+
+#[test]
+fn the_peers_sit_beside_ours_compared_with_milp() {
+    let (md, json, tmp) = compare(&[
+        "--duration-s",
+        "2",
+        "--paths",
+        "ellipse",
+        "--controllers",
+        "milp,cbf,orca",
+    ]);
+    for col in [
+        "J~ cbf",
+        "J~ orca",
+        "eta_J cbf/milp (%)",
+        "eta_t orca/milp (%)",
+        "| ellipse | cbf |",
+        "| ellipse | orca |",
+        "`cbf`: peer (not in the paper)",
+        "`orca`: peer (not in the paper)",
+    ] {
+        assert!(md.contains(col), "table.md lacks {col}:\n{md}");
+    }
+    let runs = json["paths"][0]["runs"].as_array().expect("runs");
+    assert_eq!(runs.len(), 3);
+    for r in runs {
+        assert_eq!(r["collisions_robot"], 0, "{r}");
+        assert!(r["mean_solve_ms"].as_f64().expect("t") > 0.0, "{r}");
+    }
+    let csv = std::fs::read_to_string(tmp.path().join("ellipse/orca/trajectory.csv")).expect("csv");
+    assert!(
+        csv.lines().nth(1).is_some_and(|l| l.contains(",direct,")),
+        "{csv}"
+    );
+}

@@ -19,7 +19,7 @@ fn the_fleet_client_runs_a_closed_loop_over_http() {
     let scenario =
         Scenario::generate(PathKind::Star, 1, &GeneratorSettings::default()).expect("scenario");
     for kind in [ControllerKind::Milp, ControllerKind::Dvz] {
-        let spec = controller_spec(kind, &MilpSettings::default());
+        let spec = controller_spec(kind, &MilpSettings::default()).expect("spec");
         let mut remote = RemoteController::new(&url, &scenario, &spec).expect("session");
         let run = simulate(
             &scenario,
@@ -133,7 +133,7 @@ fn a_busy_service_makes_the_client_stop() {
     use smpc_formulations::problem::Problem;
     let scenario =
         Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
-    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
     let mut remote = RemoteController::new(&busy_server(), &scenario, &spec).expect("session");
     let scene = scenario.scene();
     let refs: Vec<Point> = scenario.starts.iter().map(|p| p.point()).collect();
@@ -158,7 +158,7 @@ fn step_in_order(
     scenario: &Scenario,
     order: &[usize],
 ) -> std::collections::BTreeMap<String, serde_json::Value> {
-    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
     let body = smpc::client::fleet_spec(scenario, &spec);
     let (status, created) = http
         .request("POST", "/v1/fleets", Some(&body))
@@ -212,7 +212,7 @@ fn a_repeated_robot_id_at_step_is_a_422_naming_it() {
     let mut http = smpc::client::Http::connect(&url).expect("connect");
     let scenario =
         Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
-    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
     let (_, created) = http
         .request(
             "POST",

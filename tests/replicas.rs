@@ -86,7 +86,7 @@ fn fleets_go_on_when_a_replica_is_killed_and_started_again() {
         Cluster::start(env!("CARGO_BIN_EXE_smpc").as_ref(), 2, tmp.path()).expect("cluster");
     let scenario =
         Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
-    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
     let url = cluster.url.clone();
     let fleets = 4;
     let results: Vec<_> = std::thread::scope(|s| {
@@ -143,7 +143,7 @@ fn a_fleet_stops_while_its_only_replica_is_down_and_goes_on_after() {
         Cluster::start(env!("CARGO_BIN_EXE_smpc").as_ref(), 1, tmp.path()).expect("cluster");
     let scenario =
         Scenario::generate(PathKind::Star, 1, &GeneratorSettings::default()).expect("scenario");
-    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
     let url = cluster.url.clone();
     let down = Duration::from_millis(500);
     let (run, outages, longest) = std::thread::scope(|s| {

@@ -145,7 +145,7 @@ fn mean_cost_is_the_mean_of_the_recorded_costs() {
 fn a_short_ellipse_run_tracks_and_reports_its_own_costs() {
     let scenario =
         Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
-    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default());
+    let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
     let mut controller = spec.build().expect("controller");
     let run = simulate(
         &scenario,

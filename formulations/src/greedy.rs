@@ -131,6 +131,7 @@ impl Controller for GreedyController {
             sequences,
             predicted,
             report: SolveReport::searched(status, t0.elapsed().as_secs_f64(), cost),
+            wheels: None,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! How a controller call ended: status, times, sizes. A status, never an error.
 
-use crate::model::Pose;
+use crate::model::{Pose, WheelSpeeds};
+use crate::modes::ModeLibrary;
 use serde::{Deserialize, Serialize};
 
 /// How one controller call ended.
@@ -140,6 +141,10 @@ pub struct Plan {
     pub predicted: Vec<Vec<Pose>>,
     /// How the call ended.
     pub report: SolveReport,
+    /// Per robot, the wheel speeds applied now, for a controller that commands them
+    /// directly instead of by a mode (the peers of a comparison); `None`: the modes' own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheels: Option<Vec<WheelSpeeds>>,
 }
 
 impl Plan {
@@ -150,6 +155,7 @@ impl Plan {
             sequences: vec![vec![crate::modes::STOP]; poses.len()],
             predicted: poses.iter().map(|p| vec![*p]).collect(),
             report: SolveReport::searched(SolveStatus::FallbackStop, elapsed_s, 0.0),
+            wheels: None,
         }
     }
 
@@ -159,5 +165,22 @@ impl Plan {
             .first()
             .copied()
             .unwrap_or(crate::modes::STOP)
+    }
+
+    /// The wheel speeds robot `i` applies now: its own when the plan commands wheels
+    /// directly, else those of its mode in `modes`.
+    pub fn wheels_of(&self, i: usize, modes: &ModeLibrary) -> WheelSpeeds {
+        match &self.wheels {
+            Some(w) => w[i],
+            None => modes.modes[self.mode(i)].wheels,
+        }
+    }
+
+    /// What robot `i` applies now, by name: its mode's, or `direct` for wheel speeds.
+    pub fn command_name<'m>(&self, i: usize, modes: &'m ModeLibrary) -> &'m str {
+        match &self.wheels {
+            Some(_) => "direct",
+            None => &modes.modes[self.mode(i)].name,
+        }
     }
 }

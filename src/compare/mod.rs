@@ -91,6 +91,8 @@ pub fn definition(kind: ControllerKind, method: &Method, departures: &Departures
         ControllerKind::Milp => "our method: `pol` with every departure (true circles, the `extended` modes, move blocks [1, 1, N - 2] with one-switch sequences and a 16-candidate shortlist, conflict rows, the terminal cost-to-go and tie-break, the stall rule, a margin T v_max)".to_string(),
         ControllerKind::FixedFacet => "our method with the paper's one facet per robot pair (13b)/(14b)".to_string(),
         ControllerKind::Greedy => "a one-step look-ahead baseline (not in the paper)".to_string(),
+        ControllerKind::Cbf => "peer (not in the paper): the Robotarium's go-to-point controller (gain 0.8, 0.15 m/s) with its unicycle barrier certificate (simulator 2.1.0's defaults: safety radius 0.12 m, gain 150, projection 0.03 m) for robot pairs, the circular obstacles and the walls as one QP per sample (Clarabel), wheel speeds scaled to their limit, our reference logic".to_string(),
+        ControllerKind::Orca => "peer (not in the paper): ORCA (`dodgy_2d`) for the point 0.03 m ahead of each robot, preferred velocity toward its reference at the largest speed the wheels follow in every direction, obstacles as 16-gons round their circles and the arena as a polygon, horizons 2 s (robots) and 1 s (obstacles), our reference logic".to_string(),
     };
     format!("`{}`: {what}", method.label)
 }

@@ -38,7 +38,7 @@ fn run_job(
     pb: &indicatif::ProgressBar,
 ) -> Result<SimOutput> {
     let scenario = job.method.scenario(base);
-    let mut controller = job.method.spec.build()?;
+    let mut controller = job.method.controller.build()?;
     let options = SimOptions::new(settings.profile, settings.duration_s);
     let mut run = simulate(&scenario, controller.as_mut(), &options, Some(pb))?;
     run.metrics.controller = job.method.label.clone();

@@ -58,12 +58,14 @@ pub struct CompareResult {
 }
 
 /// The column each column is compared with: `pol` with `dvz` (the paper's Table I), `milp`
-/// with `pol` (what our departures buy), anything else with the first column.
+/// with `pol` (what our departures buy), a peer with `milp`, anything else with the first
+/// column.
 pub fn reference_of(kinds: &[ControllerKind], k: usize) -> Option<usize> {
     let find = |want: ControllerKind| kinds.iter().position(|&c| c == want);
     let wanted = match kinds[k] {
         ControllerKind::Pol => find(ControllerKind::Dvz),
         ControllerKind::Milp | ControllerKind::FixedFacet => find(ControllerKind::Pol),
+        ControllerKind::Cbf | ControllerKind::Orca => find(ControllerKind::Milp),
         _ => None,
     };
     wanted.or(Some(0)).filter(|&r| r != k)

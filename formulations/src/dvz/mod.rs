@@ -160,6 +160,7 @@ impl DvzController {
             sequences: outcome.sequences,
             predicted: outcome.predicted,
             report,
+            wheels: None,
         })
     }
 }

@@ -94,6 +94,7 @@ impl MilpController {
             sequences,
             predicted,
             report,
+            wheels: None,
         }
     }
 
