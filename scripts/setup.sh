@@ -8,8 +8,18 @@
 #   python3, python3-venv        the Robotarium client runs in a Python venv
 #   haproxy                      the load balancer in front of replicas (deploy/haproxy.cfg;
 #                                the replica tests and smpc bench-replicas start it)
+#   coinor-libcbc-dev            with --with-cbc only: CBC for the `cbc` cargo feature (the
+#                                third backend of `smpc solvers`; the tests build it)
+#   bash scripts/setup.sh [--with-cbc]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+with_cbc=false
+for arg in "$@"; do
+  case "$arg" in
+    --with-cbc) with_cbc=true;;
+    *) echo "setup: unknown argument $arg" >&2; exit 2;;
+  esac
+done
 
 # The shared library bindgen (clang-sys) loads: libclang.so (libclang-dev) or libclang-N.so.1
 # (libclang1-N); libclang-cpp.so.N is a different library and does not count.
@@ -39,6 +49,9 @@ if ! has_libclang || ! has_clang_headers; then missing+=(libclang-dev); fi
 command -v python3 >/dev/null 2>&1 || missing+=(python3)
 python3 -c "import ensurepip, venv" >/dev/null 2>&1 || missing+=(python3-venv)
 command -v haproxy >/dev/null 2>&1 || [ -x /usr/sbin/haproxy ] || missing+=(haproxy)
+# the library coin_cbc links (libCbcSolver.so, the -dev package's link)
+has_cbc() { ls /usr/lib/*-linux-gnu/libCbcSolver.so /usr/lib/libCbcSolver.so >/dev/null 2>&1; }
+if $with_cbc && ! has_cbc; then missing+=(coinor-libcbc-dev); fi
 
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}" >&2
@@ -50,6 +63,7 @@ has_libclang || { echo "setup: libclang-dev was installed but no libclang.so is 
 has_clang_headers || { echo "setup: clang's headers (stddef.h) are still missing" >&2; exit 1; }
 command -v cargo >/dev/null 2>&1 || { echo "setup: cargo is not installed (install Rust with rustup)" >&2; exit 1; }
 command -v haproxy >/dev/null 2>&1 || [ -x /usr/sbin/haproxy ] || { echo "setup: haproxy was installed but is not found" >&2; exit 1; }
+if $with_cbc && ! has_cbc; then echo "setup: coinor-libcbc-dev was installed but libCbcSolver.so is not found" >&2; exit 1; fi
 
 if ! ls target/release/build/highs-sys-*/out/lib*/libhighs.a >/dev/null 2>&1; then
   echo "setup: the first build compiles HiGHS from source: about 5 to 7 minutes on 2 cores" >&2

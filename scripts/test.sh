@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # The test command: formatting, lints, short runs of the real Robotarium Python simulator
-# (2.1.0 and the 2019 snapshot) against a local `smpc serve`, and every test, all in the release profile (the same profile
-# as the main job, so HiGHS is built once), with the optional microlp backend on so that the
-# solver comparison is tested too.
+# (2.1.0 and the 2019 snapshot) against a local `smpc serve`, HiGHS's own MPS reader on the
+# models a short run records, and every test, all in the release profile (the same profile
+# as the main job, so HiGHS is built once), with the optional microlp and CBC backends on so
+# that the solver comparisons are tested too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-features="smpc/microlp,smpc-formulations/microlp"
+bash scripts/setup.sh --with-cbc
+features="smpc/microlp,smpc-formulations/microlp,smpc/cbc,smpc-formulations/cbc"
 cargo fmt --all -- --check
 cargo clippy --release --workspace --all-targets --features "$features" -- -D warnings
 bash scripts/robotarium.sh --simulator 2.1 --duration-s 3
 bash scripts/robotarium.sh --simulator snapshot --duration-s 3
+bash scripts/mps_check.sh
 cargo test --release --workspace --features "$features"

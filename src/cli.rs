@@ -8,11 +8,14 @@ use crate::paths::PathKind;
 use crate::plant::Profile;
 use crate::scenario::{GeneratorSettings, Scenario};
 use crate::sim::{simulate, SimOptions};
+use crate::solvers::record::ModelRecorder;
 use clap::{Args, Parser, Subcommand};
+use smpc_formulations::controller::Controller;
 use smpc_formulations::milp::{EnumeratedSettings, Formulation, MilpSettings};
 use smpc_formulations::model::RobotPreset;
 use smpc_formulations::modes::{ModeLibrary, ModePreset};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// smpc: switching MPC for collision-free path tracking of differential-drive robot teams.
 #[derive(Debug, Parser)]
@@ -42,6 +45,8 @@ pub enum Command {
     BenchHttp(crate::bench_http::BenchHttpArgs),
     /// Benchmark replicas behind HAProxy: fleets served at p99 <= 33 ms per replica core.
     BenchReplicas(crate::bench_replicas::BenchReplicasArgs),
+    /// Solve the models a run recorded (`simulate --record-models`) again with every backend.
+    Solvers(crate::solvers::SolversArgs),
 }
 
 /// Which scenario: generated from a path and seed, or loaded from a file.
@@ -225,6 +230,10 @@ pub struct SimulateArgs {
     /// MILP options.
     #[command(flatten)]
     pub milp: MilpArgs,
+    /// Write every model the MILP solver is given into this folder, as MPS files with an
+    /// index of what the solver made of each (replay them with `smpc solvers`).
+    #[arg(long)]
+    pub record_models: Option<PathBuf>,
 }
 
 impl SimulateArgs {
@@ -424,67 +433,111 @@ fn read_api_key(path: &std::path::Path) -> Result<String> {
         .ok_or_else(|| Error::invalid("api_key_file", format!("{} holds no key", path.display())))
 }
 
+/// The remote controller `--server` asks for, when it is given.
+fn remote_of(
+    a: &SimulateArgs,
+    method: &Method,
+    scenario: &Scenario,
+) -> Result<Option<crate::remote::RemoteController>> {
+    let Some(url) = &a.server else {
+        return Ok(None);
+    };
+    if a.record_models.is_some() {
+        return Err(Error::invalid(
+            "record_models",
+            "with --server the service solves the models: record them locally",
+        ));
+    }
+    let spec = method.controller.spec()?;
+    let mut http = crate::client::Http::connect(url)?;
+    if let Some(file) = &a.api_key_file {
+        http = http.with_api_key(&read_api_key(file)?);
+    }
+    Ok(Some(crate::remote::RemoteController::over(
+        http, scenario, spec,
+    )?))
+}
+
+/// `--record-models`: a recorder handed to `controller`, when asked for.
+fn recorder_for(
+    a: &SimulateArgs,
+    controller: &mut dyn Controller,
+) -> Result<Option<Arc<ModelRecorder>>> {
+    let Some(dir) = &a.record_models else {
+        return Ok(None);
+    };
+    let recorder = Arc::new(ModelRecorder::create(dir)?);
+    if !controller.record_models(recorder.clone()) {
+        return Err(Error::invalid(
+            "record_models",
+            format!("`{}` solves no MILP to record", controller.name()),
+        ));
+    }
+    Ok(Some(recorder))
+}
+
+/// `smpc simulate`.
+fn run_simulate(a: &SimulateArgs) -> Result<()> {
+    check_duration(a.duration_s)?;
+    let (method, scenario) = a.method()?;
+    let mut remote = remote_of(a, &method, &scenario)?;
+    let mut local = match remote {
+        Some(_) => None,
+        None => Some(method.controller.build()?),
+    };
+    let controller: &mut dyn Controller = match (remote.as_mut(), local.as_mut()) {
+        (Some(r), _) => r,
+        (None, Some(l)) => l.as_mut(),
+        (None, None) => return Err(Error::invalid("controller", "none was made")),
+    };
+    let recorder = recorder_for(a, controller)?;
+    let pb = progress_bar(&format!("{} {}", scenario.path, method.label));
+    let mut run = simulate(
+        &scenario,
+        controller,
+        &SimOptions::new(a.profile, a.duration_s),
+        Some(&pb),
+    )?;
+    pb.finish_and_clear();
+    run.metrics.controller = match &a.server {
+        Some(_) => format!("{} (http)", method.label),
+        None => method.label.clone(),
+    };
+    write_run(&a.out, &run)?;
+    say_run(&run.metrics)?;
+    if let Some(r) = &remote {
+        let o = r.outages();
+        say(&format!(
+            "service: fleet created again {} times, {} samples answered stop while no replica answered",
+            o.recreated, o.stopped
+        ))?;
+    }
+    if let (Some(r), Some(dir)) = (recorder, &a.record_models) {
+        say(&format!(
+            "recorded {} models in {}",
+            r.finish()?,
+            dir.display()
+        ))?;
+    }
+    say(&format!("wrote {}", a.out.display()))
+}
+
+/// The one-line summary of a run and its statuses.
+fn say_run(m: &crate::metrics::Metrics) -> Result<()> {
+    say(&format!(
+        "{} {} seed {}: {} samples, J~ = {:.3} m, call p50 {:.3} ms p99 {:.3} ms max {:.3} ms, collisions obstacle {} robot {}, boundary {}, min clearance obstacle {:.4} m robot {:.4} m, references reached {} {:?}, {:.1} per robot per minute (slowest {:.1}), travelled {:.2} m per robot, longest stall {:.1} s",
+        m.path, m.controller, m.seed, m.samples, m.mean_cost, m.p50_solve_ms, m.p99_solve_ms, m.max_solve_ms,
+        m.collisions_obstacle, m.collisions_robot, m.boundary_violations, m.min_obstacle_clearance_m,
+        m.min_robot_clearance_m, m.references_reached, m.references_reached_per_robot,
+        m.reached_per_min, m.reached_per_min_min, m.travelled_m, m.longest_stall_s
+    ))?;
+    say(&format!("statuses {:?}", m.status_counts))
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Simulate(a) => {
-            check_duration(a.duration_s)?;
-            let (method, scenario) = a.method()?;
-            let mut remote = match &a.server {
-                Some(url) => {
-                    let spec = method.controller.spec()?;
-                    let mut http = crate::client::Http::connect(url)?;
-                    if let Some(file) = &a.api_key_file {
-                        http = http.with_api_key(&read_api_key(file)?);
-                    }
-                    Some(crate::remote::RemoteController::over(
-                        http, &scenario, spec,
-                    )?)
-                }
-                None => None,
-            };
-            let mut local = match remote {
-                Some(_) => None,
-                None => Some(method.controller.build()?),
-            };
-            let controller: &mut dyn smpc_formulations::controller::Controller =
-                match (remote.as_mut(), local.as_mut()) {
-                    (Some(r), _) => r,
-                    (None, Some(l)) => l.as_mut(),
-                    (None, None) => return Err(Error::invalid("controller", "none was made")),
-                };
-            let pb = progress_bar(&format!("{} {}", scenario.path, method.label));
-            let mut run = simulate(
-                &scenario,
-                controller,
-                &SimOptions::new(a.profile, a.duration_s),
-                Some(&pb),
-            )?;
-            pb.finish_and_clear();
-            run.metrics.controller = match &a.server {
-                Some(_) => format!("{} (http)", method.label),
-                None => method.label.clone(),
-            };
-            write_run(&a.out, &run)?;
-            let m = &run.metrics;
-            say(&format!(
-                "{} {} seed {}: {} samples, J~ = {:.3} m, call p50 {:.3} ms p99 {:.3} ms max {:.3} ms, collisions obstacle {} robot {}, boundary {}, min clearance obstacle {:.4} m robot {:.4} m, references reached {} {:?}, {:.1} per robot per minute (slowest {:.1}), travelled {:.2} m per robot, longest stall {:.1} s",
-                m.path, m.controller, m.seed, m.samples, m.mean_cost, m.p50_solve_ms, m.p99_solve_ms, m.max_solve_ms,
-                m.collisions_obstacle, m.collisions_robot, m.boundary_violations, m.min_obstacle_clearance_m,
-                m.min_robot_clearance_m, m.references_reached, m.references_reached_per_robot,
-                m.reached_per_min, m.reached_per_min_min, m.travelled_m, m.longest_stall_s
-            ))?;
-            say(&format!("statuses {:?}", m.status_counts))?;
-            if let Some(r) = &remote {
-                let o = r.outages();
-                say(&format!(
-                    "service: fleet created again {} times, {} samples answered stop while no replica answered",
-                    o.recreated, o.stopped
-                ))?;
-            }
-            say(&format!("wrote {}", a.out.display()))?;
-            Ok(())
-        }
+        Command::Simulate(a) => run_simulate(&a),
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
         Command::Serve(a) => serve(&a),
@@ -496,6 +549,7 @@ pub fn run(cli: Cli) -> Result<()> {
             None => crate::bench_http::run(&a),
         },
         Command::BenchReplicas(a) => crate::bench_replicas::run(&a),
+        Command::Solvers(a) => crate::solvers::run(&a),
         Command::Ablation(a) => {
             say(&crate::ablation::run(&a)?)?;
             say(&format!(

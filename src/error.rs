@@ -55,6 +55,13 @@ impl Error {
             source,
         }
     }
+    /// Wraps a JSON error with context.
+    pub fn json(context: impl Into<String>, source: serde_json::Error) -> Self {
+        Error::Json {
+            context: context.into(),
+            source,
+        }
+    }
 }
 
 /// The application's result type.

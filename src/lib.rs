@@ -26,6 +26,7 @@ pub mod remote;
 pub mod replicas;
 pub mod scenario;
 pub mod sim;
+pub mod solvers;
 pub mod tracks;
 
 pub use error::{Error, Result};

@@ -4,6 +4,8 @@ use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::problem::Problem;
 use crate::report::Plan;
+use crate::solve::record::ModelSink;
+use std::sync::Arc;
 
 /// A controller: one sample's problem in, one mode per robot (with its horizon plan and a
 /// report) out. Implementations keep their warm-start state between calls.
@@ -27,4 +29,10 @@ pub trait Controller: Send {
     }
     /// Restores warm-start state handed back by a stateless client.
     fn set_warm_state(&mut self, _state: Option<Vec<Vec<usize>>>) {}
+    /// From now on hands every model this controller gives its solver, with the outcome,
+    /// to `sink`; false for a controller that solves no model.
+    fn record_models(&mut self, sink: Arc<dyn ModelSink>) -> bool {
+        let _ = sink;
+        false
+    }
 }

@@ -2,7 +2,7 @@
 //! certificate (robot pairs, circular obstacles, the arena's walls) as one QP per sample,
 //! solved with Clarabel (docs/peers.md, section 2).
 
-use super::unicycle::{within_wheel_limits, Projection, Vec2};
+use super::unicycle::{direct_plan, Projection, Vec2};
 use crate::error::Result;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -11,7 +11,7 @@ use clarabel::solver::{
 use serde::{Deserialize, Serialize};
 use smpc_formulations::controller::Controller;
 use smpc_formulations::error::check_positive;
-use smpc_formulations::model::{euler_step, Point, Pose};
+use smpc_formulations::model::{Point, Pose};
 use smpc_formulations::problem::{Problem, Scene};
 use smpc_formulations::report::{ModelSize, Plan, SolveReport, SolveStatus};
 use std::time::Instant;
@@ -249,43 +249,24 @@ impl Controller for CbfController {
             plan.report.solver_status = Some(format!("{status:?}"));
             return Ok(plan);
         };
-        let projection = self.projection();
-        let mut wheels = Vec::with_capacity(velocities.len());
-        let mut predicted = Vec::with_capacity(velocities.len());
-        for (pose, dp) in problem.poses.iter().zip(&velocities) {
-            let w = within_wheel_limits(&projection.unicycle(pose, dp), &scene.robot);
-            let next = euler_step(
-                pose,
-                &w.to_unicycle(scene.robot.inter_wheel_m),
-                scene.sample_time_s,
-            );
-            wheels.push(w);
-            predicted.push(vec![next]);
-        }
-        let cost = predicted
-            .iter()
-            .zip(problem.references)
-            .map(|(p, r)| p[0].point().distance(r))
-            .sum();
         let total_s = t0.elapsed().as_secs_f64();
-        let report = SolveReport {
-            solver_status: Some(format!("{status:?}")),
-            build_time_s: built_s,
-            solve_time_s: total_s - built_s,
-            solves: 1,
-            size: ModelSize {
-                continuous: 2 * velocities.len(),
-                rows: qp.bounds.len(),
-                ..ModelSize::default()
+        Ok(direct_plan(
+            problem,
+            &self.projection(),
+            &velocities,
+            |cost| SolveReport {
+                solver_status: Some(format!("{status:?}")),
+                build_time_s: built_s,
+                solve_time_s: total_s - built_s,
+                solves: 1,
+                size: ModelSize {
+                    continuous: 2 * velocities.len(),
+                    rows: qp.bounds.len(),
+                    ..ModelSize::default()
+                },
+                groups: 1,
+                ..SolveReport::searched(SolveStatus::Optimal, total_s, cost)
             },
-            groups: 1,
-            ..SolveReport::searched(SolveStatus::Optimal, total_s, cost)
-        };
-        Ok(Plan {
-            sequences: vec![Vec::new(); velocities.len()],
-            predicted,
-            report,
-            wheels: Some(wheels),
-        })
+        ))
     }
 }

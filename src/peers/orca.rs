@@ -3,14 +3,14 @@
 //! obstacles as polygons round their circles and the arena as a polygon that keeps the
 //! robots in (docs/peers.md, section 3).
 
-use super::unicycle::{within_wheel_limits, Projection, Vec2};
+use super::unicycle::{direct_plan, Projection, Vec2};
 use crate::error::Result;
 use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use serde::{Deserialize, Serialize};
 use smpc_formulations::controller::Controller;
 use smpc_formulations::error::{check_non_negative, check_positive, check_range};
 use smpc_formulations::geometry::{circumradius, Arena, Circle};
-use smpc_formulations::model::{euler_step, Pose, Unicycle};
+use smpc_formulations::model::Unicycle;
 use smpc_formulations::problem::{Problem, Scene};
 use smpc_formulations::report::{Plan, SolveReport, SolveStatus};
 use std::borrow::Cow;
@@ -189,33 +189,22 @@ impl Controller for OrcaController {
         }
         let obstacles = scene_obstacles(scene, self.settings.obstacle_sides);
         let velocities = self.velocities(problem, &obstacles);
-        let projection = self.projection();
-        let mut wheels = Vec::with_capacity(velocities.len());
-        let mut predicted = Vec::with_capacity(velocities.len());
-        for (i, (pose, dp)) in problem.poses.iter().zip(&velocities).enumerate() {
-            let w = within_wheel_limits(&projection.unicycle(pose, dp), &scene.robot);
-            let u = w.to_unicycle(scene.robot.inter_wheel_m);
-            self.last[i] = u;
-            wheels.push(w);
-            predicted.push(vec![euler_step(pose, &u, scene.sample_time_s)]);
-        }
-        let cost = predicted
-            .iter()
-            .zip(problem.references)
-            .map(|(p, r): (&Vec<Pose>, _)| p[0].point().distance(r))
-            .sum();
         let total_s = t0.elapsed().as_secs_f64();
-        let report = SolveReport {
-            solver_status: Some("orca".to_string()),
-            groups: 1,
-            ..SolveReport::searched(SolveStatus::Optimal, total_s, cost)
-        };
-        Ok(Plan {
-            sequences: vec![Vec::new(); velocities.len()],
-            predicted,
-            report,
-            wheels: Some(wheels),
-        })
+        let plan = direct_plan(problem, &self.projection(), &velocities, |cost| {
+            SolveReport {
+                solver_status: Some("orca".to_string()),
+                groups: 1,
+                ..SolveReport::searched(SolveStatus::Optimal, total_s, cost)
+            }
+        });
+        let iw = scene.robot.inter_wheel_m;
+        self.last = plan
+            .wheels
+            .iter()
+            .flatten()
+            .map(|w| w.to_unicycle(iw))
+            .collect();
+        Ok(plan)
     }
 
     fn reset(&mut self) {

@@ -1,7 +1,9 @@
 //! A unicycle seen as a single integrator: the point a fixed distance ahead of its centre
 //! moves with any velocity the robot is given, through v and omega (docs/peers.md, section 1).
 
-use smpc_formulations::model::{Pose, RobotParams, Unicycle, WheelSpeeds};
+use smpc_formulations::model::{euler_step, Pose, RobotParams, Unicycle, WheelSpeeds};
+use smpc_formulations::problem::Problem;
+use smpc_formulations::report::{Plan, SolveReport};
 
 /// A 2-vector (m or m/s).
 pub type Vec2 = nalgebra::Vector2<f64>;
@@ -58,6 +60,38 @@ pub fn within_wheel_limits(u: &Unicycle, robot: &RobotParams) -> WheelSpeeds {
     }
 }
 
+/// A peer's plan: every robot's point velocity as wheel speeds within their limit, the pose
+/// one sample on, and the report `report` makes of the plan's cost (the distance of every
+/// predicted position to its reference).
+pub fn direct_plan(
+    problem: &Problem<'_>,
+    projection: &Projection,
+    velocities: &[Vec2],
+    report: impl FnOnce(f64) -> SolveReport,
+) -> Plan {
+    let robot = &problem.scene.robot;
+    let mut wheels = Vec::with_capacity(velocities.len());
+    let mut predicted = Vec::with_capacity(velocities.len());
+    let mut cost = 0.0;
+    for ((pose, dp), r) in problem.poses.iter().zip(velocities).zip(problem.references) {
+        let w = within_wheel_limits(&projection.unicycle(pose, dp), robot);
+        let next = euler_step(
+            pose,
+            &w.to_unicycle(robot.inter_wheel_m),
+            problem.scene.sample_time_s,
+        );
+        cost += next.point().distance(r);
+        wheels.push(w);
+        predicted.push(vec![next]);
+    }
+    Plan {
+        sequences: vec![Vec::new(); velocities.len()],
+        predicted,
+        report: report(cost),
+        wheels: Some(wheels),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,10 +111,12 @@ mod tests {
             assert!(w.right_mps.abs().max(w.left_mps.abs()) <= robot.wheel_speed_max_mps + 1e-12);
             assert_eq!(within_wheel_limits(&u, &robot), w);
         }
-        // a point velocity straight sideways needs the full lever: at the top speed one wheel
-        // is at its limit
-        let side = p.unicycle(&pose, &(Vec2::new(-0.7f64.sin(), 0.7f64.cos()) * top));
-        let w = side.to_wheels(robot.inter_wheel_m);
+        // the direction atan(d_iw / 2d) off the heading is the hardest: there, at the top
+        // speed, one wheel is at its limit
+        let lever = 0.5 * robot.inter_wheel_m / p.distance_m;
+        let hardest = 0.7 + lever.atan();
+        let dp = Vec2::new(hardest.cos(), hardest.sin()) * top;
+        let w = p.unicycle(&pose, &dp).to_wheels(robot.inter_wheel_m);
         assert!((w.right_mps.abs().max(w.left_mps.abs()) - 0.2).abs() < 1e-9);
         let fast = p.unicycle(&pose, &(Vec2::new(0.0, 1.0)));
         let w = within_wheel_limits(&fast, &robot);

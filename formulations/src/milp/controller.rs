@@ -12,6 +12,8 @@ use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::problem::Problem;
 use crate::report::{Plan, SolveReport};
+use crate::solve::record::{ModelSink, SinkRef};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the
@@ -25,6 +27,8 @@ pub struct MilpController {
     pol: Option<PolSettings>,
     prepared: Option<Prepared>,
     last: Option<Vec<Vec<usize>>>,
+    /// Where every solve is recorded, when it is.
+    sink: Option<SinkRef>,
 }
 
 impl MilpController {
@@ -42,6 +46,7 @@ impl MilpController {
             pol: None,
             prepared: None,
             last: None,
+            sink: None,
         })
     }
 
@@ -54,6 +59,7 @@ impl MilpController {
             pol: Some(settings),
             prepared: None,
             last: None,
+            sink: None,
         })
     }
 
@@ -70,7 +76,9 @@ impl MilpController {
                 if let Some(pol) = &self.pol {
                     self.settings = pol.milp(scene.modes.len());
                 }
-                Prepared::new(&self.settings, self.facets, scene)
+                let mut prepared = Prepared::new(&self.settings, self.facets, scene)?;
+                prepared.sink = self.sink.clone();
+                Ok(prepared)
             }
         }
     }
@@ -148,5 +156,13 @@ impl Controller for MilpController {
 
     fn plan_until(&mut self, problem: &Problem<'_>, deadline: &Deadline) -> Result<Plan> {
         self.plan_within(problem, Some(deadline))
+    }
+
+    fn record_models(&mut self, sink: Arc<dyn ModelSink>) -> bool {
+        self.sink = Some(SinkRef(sink));
+        if let Some(p) = &mut self.prepared {
+            p.sink = self.sink.clone();
+        }
+        true
     }
 }

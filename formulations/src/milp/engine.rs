@@ -18,6 +18,7 @@ use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, Problem};
 use crate::report::{ModelSize, SolveReport, SolveStatus};
+use crate::solve::record::RecordedSolve;
 use crate::solve::{solve, LpOutcome, LpStatus, SolverOptions};
 use std::time::{Duration, Instant};
 
@@ -352,6 +353,14 @@ fn run_solver(
     };
     let start = settings.mip_start.then_some(start);
     let outcome = solve(settings.solver, lp, &options, start)?;
+    if let Some(sink) = &prepared.sink {
+        sink.0.record(&RecordedSolve {
+            lp,
+            solver: settings.solver,
+            options: &options,
+            outcome: &outcome,
+        });
+    }
     report.build_time_s += call.built_from.elapsed().as_secs_f64() - outcome.solve_time_s;
     report.solve_time_s += outcome.solve_time_s;
     report.solves += 1;

@@ -8,6 +8,7 @@ use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::milp::settings::{FacetStrategy, Formulation, MilpSettings};
 use crate::model::{Point, Pose};
 use crate::problem::Scene;
+use crate::solve::record::SinkRef;
 use crate::spatial::Grid;
 use crate::way_around::Rounding;
 use nalgebra::Vector2;
@@ -40,6 +41,8 @@ pub struct Prepared {
     pub(crate) widest_obstacle_m: f64,
     /// The margin in force (m).
     pub(crate) margin_m: f64,
+    /// Where every solve is recorded, when it is.
+    pub(crate) sink: Option<SinkRef>,
 }
 
 impl Prepared {
@@ -87,6 +90,7 @@ impl Prepared {
                 .map(|o| o.radius_m)
                 .fold(0.0, f64::max),
             margin_m: settings.margin_for(scene.sample_time_s, v_max),
+            sink: None,
         })
     }
 

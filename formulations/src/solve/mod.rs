@@ -1,10 +1,13 @@
 //! Solving a [`LinearModel`]: the solver-neutral options and outcome, the backends behind
-//! [`solve`] (one file each: [`highs`], `microlp` with its cargo feature), and the hand-over
+//! [`solve`] (one file each: [`highs`], `microlp` and `cbc` with their cargo features), and the hand-over
 //! of a model to good_lp that they share.
 
+#[cfg(feature = "cbc")]
+pub mod cbc;
 pub mod highs;
 #[cfg(feature = "microlp")]
 pub mod microlp;
+pub mod record;
 
 pub use self::highs::solve_highs;
 #[cfg(feature = "microlp")]
@@ -88,6 +91,8 @@ pub enum SolverKind {
     Highs,
     /// microlp, pure Rust, through good_lp (cargo feature `microlp`).
     Microlp,
+    /// CBC (COIN-OR), through good_lp (cargo feature `cbc`).
+    Cbc,
 }
 
 impl SolverKind {
@@ -96,6 +101,7 @@ impl SolverKind {
         match self {
             SolverKind::Highs => "highs",
             SolverKind::Microlp => "microlp",
+            SolverKind::Cbc => "cbc",
         }
     }
     /// True when this build can use it.
@@ -103,6 +109,7 @@ impl SolverKind {
         match self {
             SolverKind::Highs => true,
             SolverKind::Microlp => cfg!(feature = "microlp"),
+            SolverKind::Cbc => cfg!(feature = "cbc"),
         }
     }
 }
@@ -113,9 +120,10 @@ impl std::str::FromStr for SolverKind {
         match s {
             "highs" => Ok(Self::Highs),
             "microlp" => Ok(Self::Microlp),
+            "cbc" => Ok(Self::Cbc),
             other => Err(Error::invalid(
                 "solver",
-                format!("unknown solver `{other}` (expected highs or microlp)"),
+                format!("unknown solver `{other}` (expected highs, microlp or cbc)"),
             )),
         }
     }
@@ -132,11 +140,79 @@ pub fn solve(
         SolverKind::Highs => highs::solve_highs(lp, options, start),
         #[cfg(feature = "microlp")]
         SolverKind::Microlp => microlp::solve_microlp(lp, options, start),
+        #[cfg(feature = "cbc")]
+        SolverKind::Cbc => cbc::solve_cbc(lp, options, start),
         #[cfg(not(feature = "microlp"))]
-        SolverKind::Microlp => Err(Error::invalid(
-            "settings.solver",
-            "this build has no microlp (cargo feature `microlp`)",
-        )),
+        SolverKind::Microlp => Err(not_built(kind)),
+        #[cfg(not(feature = "cbc"))]
+        SolverKind::Cbc => Err(not_built(kind)),
+    }
+}
+
+/// The error for a backend this build does not have.
+#[cfg(not(all(feature = "microlp", feature = "cbc")))]
+fn not_built(kind: SolverKind) -> Error {
+    Error::invalid(
+        "settings.solver",
+        format!("this build has no {0} (cargo feature `{0}`)", kind.as_str()),
+    )
+}
+
+/// How far a returned point may be outside a row or bound, or off an integer, and still
+/// count as feasible (a backend can hand back a point at its time limit that is none).
+const FEASIBLE: f64 = 1e-6;
+
+/// Solves a model loaded with [`load`] from `start` and reads its answer back, for the
+/// good_lp backends; `t0` is when loading began, `other` the status of a good_lp error that
+/// is neither infeasibility nor unboundedness. A point that is not feasible counts as none.
+#[cfg(any(feature = "microlp", feature = "cbc"))]
+pub(crate) fn run_good_lp<M>(
+    lp: &LinearModel,
+    problem: M,
+    cols: &[Variable],
+    start: Option<&[f64]>,
+    t0: std::time::Instant,
+    other: LpStatus,
+) -> LpOutcome
+where
+    M: SolverModel<Error = good_lp::ResolutionError> + good_lp::WithInitialSolution,
+{
+    use good_lp::solvers::{Solution, SolutionStatus};
+    let problem = match start.filter(|x| x.len() == cols.len()) {
+        Some(x) => problem.with_initial_solution(cols.iter().copied().zip(x.iter().copied())),
+        None => problem,
+    };
+    let load_time_s = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let result = problem.solve();
+    let solve_time_s = t1.elapsed().as_secs_f64();
+    let none = |status| LpOutcome {
+        status,
+        values: None,
+        objective: None,
+        gap: None,
+        load_time_s,
+        solve_time_s,
+    };
+    match result {
+        Ok(sol) => {
+            let values: Vec<f64> = cols.iter().map(|&v| sol.value(v)).collect();
+            if !lp.is_feasible(&values, FEASIBLE) {
+                return none(LpStatus::TimeLimitWithoutIncumbent);
+            }
+            let status = match sol.status() {
+                SolutionStatus::Optimal | SolutionStatus::GapLimit => LpStatus::Optimal,
+                SolutionStatus::TimeLimit => LpStatus::TimeLimitWithIncumbent,
+            };
+            LpOutcome {
+                objective: Some(lp.objective(&values)),
+                values: Some(values),
+                ..none(status)
+            }
+        }
+        Err(good_lp::ResolutionError::Infeasible) => none(LpStatus::Infeasible),
+        Err(good_lp::ResolutionError::Other(_)) => none(other),
+        Err(_) => none(LpStatus::Failed),
     }
 }
 

@@ -1,5 +1,8 @@
 //! A solver-neutral linear model: columns, rows and their bounds. The formulations build
-//! one of these (a pure function, testable without a solver); `solve` hands it to a backend.
+//! one of these (a pure function, testable without a solver); `solve` hands it to a backend,
+//! [`mps`] writes it for any other solver and reads it back.
+
+pub mod mps;
 
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +37,32 @@ pub enum RowKind {
     Arena,
     /// A product of a mode binary and the heading's deviation (four big-M rows each).
     Product,
+}
+
+impl RowKind {
+    /// Every kind.
+    pub const ALL: [RowKind; 7] = [
+        RowKind::ModeChoice,
+        RowKind::CostEpigraph,
+        RowKind::Obstacle,
+        RowKind::RobotPair,
+        RowKind::Disjunction,
+        RowKind::Arena,
+        RowKind::Product,
+    ];
+
+    /// The snake_case name (the prefix of the row's name in an MPS file).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RowKind::ModeChoice => "mode_choice",
+            RowKind::CostEpigraph => "cost_epigraph",
+            RowKind::Obstacle => "obstacle",
+            RowKind::RobotPair => "robot_pair",
+            RowKind::Disjunction => "disjunction",
+            RowKind::Arena => "arena",
+            RowKind::Product => "product",
+        }
+    }
 }
 
 /// One row: lower <= sum coef * x <= upper.
@@ -109,6 +138,16 @@ impl LinearModel {
             .map(|(c, &v)| (c.lower - v).max(v - c.upper).max(0.0))
             .fold(0.0, f64::max);
         rows.max(cols)
+    }
+    /// True when `x` keeps every row and bound within `tolerance` and its integer columns
+    /// are within `tolerance` of an integer.
+    pub fn is_feasible(&self, x: &[f64], tolerance: f64) -> bool {
+        self.max_violation(x) <= tolerance
+            && self
+                .columns
+                .iter()
+                .zip(x)
+                .all(|(c, v)| !c.integer || (v - v.round()).abs() <= tolerance)
     }
     /// Number of integer columns.
     pub fn integers(&self) -> usize {
