@@ -50,7 +50,13 @@ command -v python3 >/dev/null 2>&1 || missing+=(python3)
 python3 -c "import ensurepip, venv" >/dev/null 2>&1 || missing+=(python3-venv)
 command -v haproxy >/dev/null 2>&1 || [ -x /usr/sbin/haproxy ] || missing+=(haproxy)
 # the library coin_cbc links (libCbcSolver.so, the -dev package's link)
-has_cbc() { ls /usr/lib/*-linux-gnu/libCbcSolver.so /usr/lib/libCbcSolver.so >/dev/null 2>&1; }
+has_cbc() {
+  local f
+  for f in /usr/lib/*-linux-gnu/libCbcSolver.so /usr/lib/libCbcSolver.so; do
+    [ -e "$f" ] && return 0
+  done
+  return 1
+}
 if $with_cbc && ! has_cbc; then missing+=(coinor-libcbc-dev); fi
 
 if [ ${#missing[@]} -gt 0 ]; then
