@@ -4,14 +4,15 @@
 # writes the scenario, runs the client, stops the server. The client exits non-zero when the
 # simulator counts any error, and so does this script.
 #   bash scripts/robotarium.sh [--simulator 2.1|snapshot] [--path ellipse] [--seed 1]
-#                              [--duration-s 200] [--controller milp]
+#                              [--duration-s 200] [--controller milp] [--setup-only]
+# --setup-only makes the venv and stops (`smpc compare --plant robotarium` runs its python).
 # Simulator 2.1.0 (the Robotarium's current one) comes from ../shared/vendor when that copy is
 # there, else from its upstream repository at the release commit (SMPC_ROBOTARIUM_COMMIT),
 # else, with a warning, the 2019 snapshot on PyPI. The scenario's robot is the simulator's:
 # `robotarium-2.1` (wheel base 0.11 m) for 2.1.0, `snapshot` (0.105 m) for the snapshot.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-simulator=2.1; path=ellipse; seed=1; duration=200; controller=milp
+simulator=2.1; path=ellipse; seed=1; duration=200; controller=milp; setup_only=false
 while [ $# -gt 0 ]; do
   case "$1" in
     --simulator) simulator=$2; shift 2;;
@@ -19,6 +20,7 @@ while [ $# -gt 0 ]; do
     --seed) seed=$2; shift 2;;
     --duration-s) duration=$2; shift 2;;
     --controller) controller=$2; shift 2;;
+    --setup-only) setup_only=true; shift;;
     *) echo "unknown argument $1" >&2; exit 2;;
   esac
 done
@@ -46,6 +48,10 @@ else
     "$venv/bin/pip" install -q robotarium-python-simulator
   fi
   robot=snapshot
+fi
+if $setup_only; then
+  echo "robotarium.sh: simulator $simulator in $venv ($venv/bin/python)"
+  exit 0
 fi
 cargo build --release -q
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')

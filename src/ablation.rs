@@ -81,6 +81,7 @@ pub fn run(args: &AblationArgs) -> Result<String> {
         profile: Profile::Simulation,
         duration_s: args.runs.duration_s,
         workers: args.runs.jobs,
+        robotarium: None,
     };
     let (outputs, placement) = pool::run_all(&jobs, &scenarios, &settings)?;
     let mut paths = Vec::new();

@@ -24,6 +24,7 @@ pub mod plant;
 pub mod plot;
 pub mod remote;
 pub mod replicas;
+pub mod robotarium;
 pub mod scenario;
 pub mod sim;
 pub mod solvers;

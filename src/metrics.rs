@@ -82,6 +82,10 @@ pub struct Metrics {
     pub solved_share: f64,
     /// Share of calls solved to optimality at the first solve.
     pub optimal_share: f64,
+    /// What the plant counted itself, by its own names (the Robotarium simulator's error
+    /// counts); empty for our own plant.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub plant_errors: BTreeMap<String, u64>,
 }
 
 /// What a run was, for its metrics.
@@ -351,6 +355,7 @@ impl Recorder {
             status_counts: self.statuses.clone(),
             solved_share: (count("optimal") + count("time_limited") + count("relinearised")) / n,
             optimal_share: count("optimal") / n,
+            plant_errors: BTreeMap::new(),
         }
     }
 }

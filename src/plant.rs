@@ -39,6 +39,16 @@ impl Profile {
     }
 }
 
+/// Which plant a table's runs drive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum PlantKind {
+    /// Our own simulated fleet ([`Plant`]).
+    #[default]
+    Ours,
+    /// The Robotarium's Python simulator, the controllers reached through the service.
+    Robotarium,
+}
+
 /// Plant settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -87,6 +97,42 @@ mod rand_distr_lite {
         let u1: f64 = rng.gen_range(f64::EPSILON..1.0);
         let u2: f64 = rng.gen_range(0.0..1.0);
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// What the closed loop drives: measured poses out, wheel speeds in. Our own simulated fleet
+/// ([`Plant`]) or the Robotarium's simulator (`crate::robotarium::RobotariumPlant`).
+pub trait Dynamics {
+    /// The poses as measured now.
+    fn measure(&mut self) -> crate::Result<Vec<Pose>>;
+    /// The true poses now (what the metrics count).
+    fn truth(&self) -> &[Pose];
+    /// Applies one sample of `commands`; the true poses at every sub-step the plant has (the
+    /// last is the new state).
+    fn advance(
+        &mut self,
+        commands: Vec<WheelSpeeds>,
+        sample_time_s: f64,
+    ) -> crate::Result<Vec<Vec<Pose>>>;
+    /// What the plant counted itself over the run (a simulator's error counts), once done.
+    fn finish(&mut self) -> crate::Result<std::collections::BTreeMap<String, u64>> {
+        Ok(Default::default())
+    }
+}
+
+impl Dynamics for Plant {
+    fn measure(&mut self) -> crate::Result<Vec<Pose>> {
+        Ok(Plant::measure(self))
+    }
+    fn truth(&self) -> &[Pose] {
+        &self.poses
+    }
+    fn advance(
+        &mut self,
+        commands: Vec<WheelSpeeds>,
+        sample_time_s: f64,
+    ) -> crate::Result<Vec<Vec<Pose>>> {
+        Ok(Plant::advance(self, commands, sample_time_s).0)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::metrics::{Metrics, Recorder, RunInfo};
-use crate::plant::{Plant, PlantSettings, Profile};
+use crate::plant::{Dynamics, Plant, PlantSettings, Profile};
 use crate::scenario::Scenario;
 use crate::tracks::Tracks;
 use indicatif::ProgressBar;
@@ -92,10 +92,38 @@ pub fn controller_scene(scenario: &Scenario, profile: Profile) -> Scene {
     scene
 }
 
-/// Runs `controller` on `scenario` in closed loop.
+/// `scenario` as the controller sees it under `profile` (its robot and modes those of
+/// [`controller_scene`]): what a fleet of the service is made from.
+pub fn controller_scenario(scenario: &Scenario, profile: Profile) -> Scenario {
+    let scene = controller_scene(scenario, profile);
+    Scenario {
+        robot: scene.robot,
+        modes: scene.modes,
+        ..scenario.clone()
+    }
+}
+
+/// Runs `controller` on `scenario` in closed loop, on our own plant.
 pub fn simulate(
     scenario: &Scenario,
     controller: &mut dyn Controller,
+    options: &SimOptions,
+    progress: Option<&ProgressBar>,
+) -> Result<SimOutput> {
+    let mut plant = Plant::new(
+        &scenario.starts,
+        scenario.robot,
+        options.plant,
+        scenario.seed,
+    );
+    simulate_on(scenario, controller, &mut plant, options, progress)
+}
+
+/// Runs `controller` on `scenario` in closed loop, on `plant` (its `options.plant` unused).
+pub fn simulate_on(
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    plant: &mut dyn Dynamics,
     options: &SimOptions,
     progress: Option<&ProgressBar>,
 ) -> Result<SimOutput> {
@@ -106,12 +134,6 @@ pub fn simulate(
     let n = scenario.starts.len();
     let dt = scenario.sample_time_s;
     let samples = (options.duration_s / dt).round().max(0.0) as usize;
-    let mut plant = Plant::new(
-        &scenario.starts,
-        scenario.robot,
-        options.plant,
-        scenario.seed,
-    );
     let mut rec = Recorder::new(
         n,
         scenario.robot.radius_m,
@@ -126,15 +148,15 @@ pub fn simulate(
         pb.set_position(0);
     }
     for k in 0..samples {
-        let measured = plant.measure();
+        let measured = plant.measure()?;
         let positions: Vec<Point> = measured.iter().map(Pose::point).collect();
         let moved = tracks.update(&positions, &scenario.reference);
         let reached: Vec<bool> = moved.iter().map(|a| *a == Advance::Reached).collect();
         let references = tracks.references();
-        let truth: Vec<Point> = plant.poses.iter().map(Pose::point).collect();
+        let truth: Vec<Point> = plant.truth().iter().map(Pose::point).collect();
         rec.cost(&truth, &references);
         rec.progress(k, &truth, &references, &reached);
-        rec.pair_discs(&plant.poses);
+        rec.pair_discs(plant.truth());
         let problem = Problem {
             scene: &scene,
             poses: &measured,
@@ -158,14 +180,14 @@ pub fn simulate(
             rows.push(TrajectoryRow {
                 t_s: k as f64 * dt,
                 robot: i,
-                pose: plant.poses[i],
+                pose: plant.truth()[i],
                 mode: plan.command_name(i, &scene.modes).to_string(),
                 ref_index: tracks.index(i),
                 reference: *reference,
             });
         }
         let mut prev = truth;
-        let (frames, _) = plant.advance(commands, dt);
+        let frames = plant.advance(commands, dt)?;
         for f in frames {
             let pts: Vec<Point> = f.iter().map(Pose::point).collect();
             rec.motion(&prev, &pts);
@@ -184,7 +206,8 @@ pub fn simulate(
         sample_time_s: dt,
     };
     let (reached, skipped) = tracks.counts();
-    let metrics = rec.finish(&run, reached, skipped);
+    let mut metrics = rec.finish(&run, reached, skipped);
+    metrics.plant_errors = plant.finish()?;
     Ok(SimOutput {
         metrics,
         costs: rec.costs().to_vec(),

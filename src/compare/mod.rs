@@ -13,7 +13,7 @@ use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Me
 use crate::error::{Error, Result};
 use crate::output::{write_json, write_run};
 use crate::paths::PathKind;
-use crate::plant::Profile;
+use crate::plant::{PlantKind, Profile};
 use crate::plot;
 use crate::scenario::{GeneratorSettings, Scenario};
 use crate::sim::SimOutput;
@@ -50,6 +50,14 @@ pub struct CompareArgs {
     /// Simulation (Table I) or the Robotarium-like experiment profile (Table II).
     #[arg(long, value_enum, default_value = "simulation")]
     pub profile: Profile,
+    /// The plant: ours, or the Robotarium's Python simulator with every controller reached
+    /// through a local service (`robotarium`; one run at a time unless `--jobs` says).
+    #[arg(long, value_enum, default_value = "ours")]
+    pub plant: PlantKind,
+    /// With `--plant robotarium`: a python that imports the simulator (`rps`);
+    /// `bash scripts/robotarium.sh --setup-only` makes this one with simulator 2.1.0.
+    #[arg(long, default_value = "target/robotarium-2.1-venv/bin/python")]
+    pub python: PathBuf,
 }
 
 /// The runs of `smpc compare` and `smpc ablation`: which paths, on which scenario seed, for
@@ -158,6 +166,32 @@ fn check_args(args: &CompareArgs) -> Result<()> {
     Ok(())
 }
 
+/// With `--plant robotarium`: the python to run the simulator with (checked to import it)
+/// and a local service; one run at a time unless `--jobs` says.
+fn robotarium_runs(args: &CompareArgs) -> Result<Option<pool::RobotariumRuns>> {
+    if args.plant != PlantKind::Robotarium {
+        return Ok(None);
+    }
+    let imports = std::process::Command::new(&args.python)
+        .args(["-c", "import rps.robotarium"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !imports {
+        return Err(Error::invalid(
+            "python",
+            format!(
+                "{} does not import the Robotarium simulator (`bash scripts/robotarium.sh --setup-only` makes a venv that does)",
+                args.python.display()
+            ),
+        ));
+    }
+    Ok(Some(pool::RobotariumRuns {
+        python: args.python.clone(),
+        url: crate::client::spawn_local_server()?,
+    }))
+}
+
 /// The scenario of every path, for `seed`.
 pub fn scenarios(paths: &[PathKind], seed: u64) -> Result<Vec<(PathKind, Scenario)>> {
     paths
@@ -201,6 +235,7 @@ pub fn run(args: &CompareArgs) -> Result<String> {
         profile: args.profile,
         duration_s: args.runs.duration_s,
         workers: args.runs.jobs,
+        robotarium: robotarium_runs(args)?,
     };
     let (outputs, placement) = pool::run_all(&jobs, &scenarios, &settings)?;
     let paper = paper_tables()?;
@@ -223,6 +258,11 @@ pub fn run(args: &CompareArgs) -> Result<String> {
         seed: args.runs.seed,
         duration_s: args.runs.duration_s,
         placement,
+        plant: match args.plant {
+            PlantKind::Ours => "ours",
+            PlantKind::Robotarium => "robotarium",
+        }
+        .to_string(),
         definitions: methods.iter().map(|(_, _, d)| d.clone()).collect(),
         paths: results,
         paper: paper_table,

@@ -5,10 +5,13 @@ use crate::controllers::Method;
 use crate::error::{Error, Result};
 use crate::paths::PathKind;
 use crate::plant::Profile;
+use crate::remote::RemoteController;
+use crate::robotarium::RobotariumPlant;
 use crate::scenario::Scenario;
-use crate::sim::{simulate, SimOptions, SimOutput};
+use crate::sim::{controller_scenario, simulate, simulate_on, SimOptions, SimOutput};
 use indicatif::MultiProgress;
 use std::collections::VecDeque;
+use std::path::PathBuf;
 use std::sync::{mpsc, Mutex};
 
 /// One run of a table: a path's scenario with one method.
@@ -20,8 +23,18 @@ pub struct Job {
     pub method: Method,
 }
 
-/// How the runs are timed.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The Robotarium's simulator as the plant: the python that runs it and the service the
+/// controllers are reached through.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotariumRuns {
+    /// A python that imports the simulator (`rps`).
+    pub python: PathBuf,
+    /// The local service's address.
+    pub url: String,
+}
+
+/// How the runs are timed, and on what.
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunSettings {
     /// Simulation or experiment profile.
     pub profile: Profile,
@@ -29,6 +42,8 @@ pub struct RunSettings {
     pub duration_s: f64,
     /// Runs at once (default: one per core).
     pub workers: Option<usize>,
+    /// The Robotarium's simulator instead of our plant, when set.
+    pub robotarium: Option<RobotariumRuns>,
 }
 
 fn run_job(
@@ -38,9 +53,22 @@ fn run_job(
     pb: &indicatif::ProgressBar,
 ) -> Result<SimOutput> {
     let scenario = job.method.scenario(base);
-    let mut controller = job.method.controller.build()?;
     let options = SimOptions::new(settings.profile, settings.duration_s);
-    let mut run = simulate(&scenario, controller.as_mut(), &options, Some(pb))?;
+    let mut run = match &settings.robotarium {
+        None => {
+            let mut controller = job.method.controller.build()?;
+            simulate(&scenario, controller.as_mut(), &options, Some(pb))?
+        }
+        Some(r) => {
+            let seen = controller_scenario(&scenario, settings.profile);
+            let spec = job.method.controller.spec()?;
+            let mut remote = RemoteController::new(&r.url, &seen, spec)?;
+            let mut plant = RobotariumPlant::start(&r.python, &scenario.starts, scenario.robot)?;
+            let run = simulate_on(&scenario, &mut remote, &mut plant, &options, Some(pb))?;
+            remote.close()?;
+            run
+        }
+    };
     run.metrics.controller = job.method.label.clone();
     Ok(run)
 }
@@ -52,12 +80,16 @@ pub fn run_all(
     settings: &RunSettings,
 ) -> Result<(Vec<SimOutput>, String)> {
     let cores = core_affinity::get_core_ids().unwrap_or_default();
+    let on_robotarium = settings.robotarium.is_some();
     let workers = settings
         .workers
-        .unwrap_or(cores.len().max(1))
+        .unwrap_or(if on_robotarium { 1 } else { cores.len().max(1) })
         .clamp(1, jobs.len().max(1));
-    let pinned = workers <= cores.len();
-    let placement = if pinned {
+    // a pinned thread's child process would share its core
+    let pinned = workers <= cores.len() && !on_robotarium;
+    let placement = if on_robotarium {
+        format!("{workers} run(s) at once, each the Robotarium simulator in python with the controller behind a local service, not pinned")
+    } else if pinned {
         format!(
             "{workers} run(s) at once, each worker thread pinned to its own core ({} cores)",
             cores.len()

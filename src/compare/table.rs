@@ -49,6 +49,9 @@ pub struct CompareResult {
     pub duration_s: f64,
     /// How the runs were placed on cores.
     pub placement: String,
+    /// What the runs drove: `ours` (our plant) or `robotarium` (the Robotarium's simulator,
+    /// the controllers through a local service, t the round trip).
+    pub plant: String,
     /// One line per column: what it runs.
     pub definitions: Vec<String>,
     /// Per path.
@@ -125,8 +128,16 @@ pub fn markdown(r: &CompareResult, source: &str) -> String {
         .unwrap_or_default();
     let _ = writeln!(
         s,
-        "# smpc compare: {} profile, seed {}, {} s per run\n\nColumns ({}):\n",
-        r.profile, r.seed, r.duration_s, r.placement
+        "# smpc compare: {} profile, seed {}, {} s per run{}\n\nColumns ({}):\n",
+        r.profile,
+        r.seed,
+        r.duration_s,
+        if r.plant == "robotarium" {
+            ", on the Robotarium's simulator (every controller through a local service: t is the round trip)"
+        } else {
+            ""
+        },
+        r.placement
     );
     for d in &r.definitions {
         let _ = writeln!(s, "- {d}");
@@ -175,7 +186,34 @@ pub fn markdown(r: &CompareResult, source: &str) -> String {
         let _ = writeln!(s, "| {} |", row.join(" | "));
     }
     progress_table(&mut s, r);
+    plant_errors_table(&mut s, r);
     s
+}
+
+/// What the plant counted itself (the Robotarium simulator's errors), a row per run, when
+/// any run has such counts.
+fn plant_errors_table(s: &mut String, r: &CompareResult) {
+    let runs: Vec<(&str, &Metrics)> = r
+        .paths
+        .iter()
+        .flat_map(|p| p.runs.iter().map(move |m| (p.path.as_str(), m)))
+        .filter(|(_, m)| !m.plant_errors.is_empty())
+        .collect();
+    if runs.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "\nWhat the simulator counted (its own names; any count above 0 means the Robotarium would not run the script):\n\n| Path | Column | counts |\n|---|---|---|"
+    );
+    for (path, m) in runs {
+        let counts: Vec<String> = m
+            .plant_errors
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect();
+        let _ = writeln!(s, "| {path} | {} | {} |", m.controller, counts.join(", "));
+    }
 }
 
 /// Progress and safety, a row per run: what J~ alone does not show.

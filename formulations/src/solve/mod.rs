@@ -160,6 +160,7 @@ fn not_built(kind: SolverKind) -> Error {
 
 /// How far a returned point may be outside a row or bound, or off an integer, and still
 /// count as feasible (a backend can hand back a point at its time limit that is none).
+#[cfg(any(feature = "microlp", feature = "cbc"))]
 const FEASIBLE: f64 = 1e-6;
 
 /// Solves a model loaded with [`load`] from `start` and reads its answer back, for the

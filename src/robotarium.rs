@@ -1,0 +1,184 @@
+//! The Robotarium's Python simulator as the plant of the closed loop
+//! (`smpc compare --plant robotarium`): a child process speaking JSON lines
+//! (`scripts/robotarium_plant.py`, built into the binary), driven sample by sample.
+
+use crate::error::{Error, Result};
+use crate::plant::Dynamics;
+use serde::Deserialize;
+use smpc_formulations::model::{Pose, RobotParams, WheelSpeeds};
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::time::Duration;
+
+/// The bridge script, run with `python -c`.
+const BRIDGE: &str = include_str!("../scripts/robotarium_plant.py");
+/// How long the simulator may take to drive the robots from its chargers to the starts.
+pub const INIT_TIMEOUT: Duration = Duration::from_secs(120);
+/// How long one step may take.
+pub const STEP_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// A reply of the bridge.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum Reply {
+    Poses {
+        poses: Vec<[f64; 3]>,
+    },
+    Report {
+        simulator: String,
+        errors: BTreeMap<String, u64>,
+    },
+}
+
+/// The Robotarium simulator in a child process.
+#[derive(Debug)]
+pub struct RobotariumPlant {
+    child: Child,
+    stdin: Option<ChildStdin>,
+    lines: Receiver<std::io::Result<String>>,
+    poses: Vec<Pose>,
+    robot: RobotParams,
+    /// The simulator's version, once it has reported.
+    pub simulator: Option<String>,
+}
+
+impl RobotariumPlant {
+    /// Starts the simulator with `python` (one that imports `rps`) and the robots at
+    /// `starts`; waits for it to drive them there. `robot` turns wheel speeds into v, omega.
+    pub fn start(python: &Path, starts: &[Pose], robot: RobotParams) -> Result<Self> {
+        let mut child = Command::new(python)
+            .args(["-c", BRIDGE])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .map_err(|e| Error::io(format!("starting {}", python.display()), e))?;
+        let stdout = child
+            .stdout
+            .take()
+            .ok_or_else(|| Error::invalid("plant", "the simulator has no stdout"))?;
+        let (tx, lines) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        let stdin = child.stdin.take();
+        let mut plant = Self {
+            child,
+            stdin,
+            lines,
+            poses: starts.to_vec(),
+            robot,
+            simulator: None,
+        };
+        let initial: Vec<Vec<f64>> = vec![
+            starts.iter().map(|p| p.x_m).collect(),
+            starts.iter().map(|p| p.y_m).collect(),
+            starts.iter().map(|p| p.theta_rad).collect(),
+        ];
+        plant.send(&serde_json::json!({ "initial": initial }))?;
+        plant.read_poses(INIT_TIMEOUT)?;
+        Ok(plant)
+    }
+
+    fn send(&mut self, msg: &serde_json::Value) -> Result<()> {
+        let stdin = self
+            .stdin
+            .as_mut()
+            .ok_or_else(|| Error::invalid("plant", "the simulator's input is closed"))?;
+        writeln!(stdin, "{msg}")
+            .and_then(|_| stdin.flush())
+            .map_err(|e| Error::io("writing to the simulator", e))
+    }
+
+    fn read(&mut self, timeout: Duration) -> Result<Reply> {
+        let line = match self.lines.recv_timeout(timeout) {
+            Ok(line) => line.map_err(|e| Error::io("reading the simulator", e))?,
+            Err(RecvTimeoutError::Timeout) => {
+                return Err(Error::invalid(
+                    "plant",
+                    format!(
+                        "the Robotarium simulator did not answer within {} s",
+                        timeout.as_secs()
+                    ),
+                ))
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err(Error::invalid(
+                    "plant",
+                    "the Robotarium simulator ended (does the python import rps?)",
+                ))
+            }
+        };
+        serde_json::from_str(&line).map_err(|e| Error::json("the simulator's reply", e))
+    }
+
+    fn read_poses(&mut self, timeout: Duration) -> Result<()> {
+        match self.read(timeout)? {
+            Reply::Poses { poses } if poses.len() == self.poses.len() => {
+                self.poses = poses.iter().map(|p| Pose::new(p[0], p[1], p[2])).collect();
+                Ok(())
+            }
+            other => Err(Error::invalid(
+                "plant",
+                format!("unexpected reply {other:?}"),
+            )),
+        }
+    }
+}
+
+impl Dynamics for RobotariumPlant {
+    fn measure(&mut self) -> Result<Vec<Pose>> {
+        Ok(self.poses.clone())
+    }
+
+    fn truth(&self) -> &[Pose] {
+        &self.poses
+    }
+
+    fn advance(
+        &mut self,
+        commands: Vec<WheelSpeeds>,
+        _sample_time_s: f64,
+    ) -> Result<Vec<Vec<Pose>>> {
+        let u: Vec<_> = commands
+            .iter()
+            .map(|w| w.to_unicycle(self.robot.inter_wheel_m))
+            .collect();
+        let v: Vec<f64> = u.iter().map(|u| u.v_mps).collect();
+        let omega: Vec<f64> = u.iter().map(|u| u.omega_radps).collect();
+        self.send(&serde_json::json!({ "v": v, "omega": omega }))?;
+        self.read_poses(STEP_TIMEOUT)?;
+        Ok(vec![self.poses.clone()])
+    }
+
+    fn finish(&mut self) -> Result<BTreeMap<String, u64>> {
+        self.send(&serde_json::json!({ "end": true }))?;
+        match self.read(STEP_TIMEOUT)? {
+            Reply::Report { simulator, errors } => {
+                self.simulator = Some(simulator);
+                Ok(errors)
+            }
+            other => Err(Error::invalid(
+                "plant",
+                format!("unexpected reply {other:?}"),
+            )),
+        }
+    }
+}
+
+impl Drop for RobotariumPlant {
+    fn drop(&mut self) {
+        drop(self.stdin.take());
+        if !matches!(self.child.try_wait(), Ok(Some(_))) {
+            let _ = self.child.kill();
+        }
+        let _ = self.child.wait();
+    }
+}
