@@ -453,8 +453,10 @@ fn remote_of(
     if let Some(file) = &a.api_key_file {
         http = http.with_api_key(&read_api_key(file)?);
     }
+    // the fleet is made from the scene as the controller sees it under the profile
+    let seen = crate::sim::controller_scenario(scenario, a.profile);
     Ok(Some(crate::remote::RemoteController::over(
-        http, scenario, spec,
+        http, &seen, spec,
     )?))
 }
 

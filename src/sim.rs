@@ -71,11 +71,15 @@ pub struct SimOutput {
 }
 
 /// The scene the controller sees under a profile: in `experiment`, the radius is the
-/// diameter and the wheel speeds are halved (Section IV-C).
+/// diameter and the wheel speeds are halved (Section IV-C); a pair footprint's radius is
+/// doubled too, so that keeping footprints apart still keeps the (doubled) bodies apart.
 pub fn controller_scene(scenario: &Scenario, profile: Profile) -> Scene {
     let mut scene = scenario.scene();
     if profile == Profile::Experiment {
         scene.robot.radius_m *= 2.0;
+        if let Some(f) = &mut scene.robot.pair_footprint {
+            f.radius_m *= 2.0;
+        }
         scene.robot.wheel_speed_max_mps *= 0.5;
         scene.modes = ModeLibrary {
             modes: scene

@@ -9,6 +9,7 @@ use smpc::plant::{Plant, PlantSettings, Profile};
 use smpc::scenario::{GeneratorSettings, Scenario};
 use smpc::sim::{simulate, SimOptions};
 use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::model::RobotPreset;
 use smpc_formulations::prelude::*;
 
 const T: f64 = 0.033;
@@ -287,4 +288,34 @@ fn references_advance_from_the_second_sample_and_waits_are_counted() {
         "longest wait {} s, want {want} s",
         run.metrics.longest_wait_s
     );
+}
+
+#[test]
+fn the_experiment_profile_doubles_the_pair_footprint_with_the_body() {
+    let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())
+        .expect("scenario")
+        .with_robot(RobotPreset::Robotarium21, None);
+    let seen = smpc::sim::controller_scene(&scenario, Profile::Experiment);
+    let f = seen
+        .robot
+        .pair_footprint
+        .expect("the 2.1 robot's footprint");
+    // footprints kept apart keep the doubled bodies apart too
+    assert!(
+        f.radius_m - f.offset_m.abs() >= seen.robot.radius_m - 1e-12,
+        "{f:?}"
+    );
+    // and the MILP, which keeps footprints apart, then passes the exact check, which tests
+    // both: no sample falls back
+    let mut controller =
+        smpc::controllers::make_controller(ControllerKind::Milp, &MilpSettings::default())
+            .expect("milp");
+    let mut options = SimOptions::new(Profile::Experiment, 20.0);
+    options.plant = PlantSettings::default();
+    let run = simulate(&scenario, controller.as_mut(), &options, None).expect("run");
+    let fell_back: u64 = ["fallback_previous", "fallback_stop"]
+        .iter()
+        .filter_map(|k| run.metrics.status_counts.get(*k))
+        .sum();
+    assert_eq!(fell_back, 0, "{:?}", run.metrics.status_counts);
 }

@@ -166,6 +166,14 @@ fn check_args(args: &CompareArgs) -> Result<()> {
     Ok(())
 }
 
+/// The robot of the runs: the profile's, or on the Robotarium's simulator its own (2.1.0's).
+fn robot_of(args: &CompareArgs) -> smpc_formulations::model::RobotPreset {
+    match args.plant {
+        PlantKind::Ours => args.profile.robot(),
+        PlantKind::Robotarium => smpc_formulations::model::RobotPreset::Robotarium21,
+    }
+}
+
 /// With `--plant robotarium`: the python to run the simulator with (checked to import it)
 /// and a local service; one run at a time unless `--jobs` says.
 fn robotarium_runs(args: &CompareArgs) -> Result<Option<pool::RobotariumRuns>> {
@@ -217,7 +225,7 @@ pub fn run(args: &CompareArgs) -> Result<String> {
         .map_err(|e| Error::io(format!("creating {}", args.out.display()), e))?;
     let scenarios: Vec<(PathKind, Scenario)> = scenarios(&args.runs.paths, args.runs.seed)?
         .into_iter()
-        .map(|(p, s)| (p, s.with_robot(args.profile.robot(), None)))
+        .map(|(p, s)| (p, s.with_robot(robot_of(args), None)))
         .collect();
     let methods = methods_of(args)?;
     let jobs: Vec<Job> = args
