@@ -114,6 +114,14 @@ impl RobotParams {
         self.pair_footprint.map_or(self.radius_m, |f| f.radius_m)
     }
 
+    /// The radius of the circle round the centre that holds both the body and the pair
+    /// disc, whatever the heading: the body's radius without a footprint.
+    pub fn enclosing_radius_m(&self) -> f64 {
+        self.pair_footprint.map_or(self.radius_m, |f| {
+            self.radius_m.max(f.radius_m + f.offset_m.abs())
+        })
+    }
+
     /// Checks every field; `prefix` is prepended to field names in errors.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         if let Some(f) = self.pair_footprint {

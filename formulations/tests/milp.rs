@@ -410,3 +410,42 @@ fn a_controller_prepares_again_when_the_scene_changes() {
     let err = smpc_formulations::milp::enumerated::build(&problem, None, &prepared).unwrap_err();
     assert!(err.to_string().contains("settings.formulation"), "{err}");
 }
+
+#[test]
+fn the_linearised_model_keeps_a_footprint_robot_in_the_circle_round_body_and_disc() {
+    let mut sc = scene(vec![]);
+    sc.robot.pair_footprint = Some(smpc_formulations::model::Footprint {
+        offset_m: 0.025,
+        radius_m: 0.0675,
+    });
+    assert!((sc.robot.enclosing_radius_m() - 0.0925).abs() < 1e-12);
+    let poses = [Pose::new(-0.2, 0.0, 0.0), Pose::new(0.2, 0.0, 0.0)];
+    let refs = [Point::new(-0.2, 0.5), Point::new(0.2, 0.5)];
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let settings = linearised();
+    let margin = settings.margin_for(
+        sc.sample_time_s,
+        sc.modes.max_speed_mps(sc.robot.inter_wheel_m),
+    );
+    let model = build_linearised(
+        &problem,
+        &[vec![0; 5], vec![0; 5]],
+        &settings,
+        FacetStrategy::Disjunctive,
+    )
+    .expect("model");
+    let pair: Vec<f64> = model
+        .pruned
+        .iter()
+        .filter(|f| matches!(f.agent, Agent::Robot(_)))
+        .map(|f| f.radius_m)
+        .collect();
+    assert!(!pair.is_empty());
+    for r in pair {
+        assert!((r - (2.0 * 0.0925 + margin)).abs() < 1e-9, "{r}");
+    }
+}

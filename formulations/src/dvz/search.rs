@@ -9,7 +9,7 @@ use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::geometry::Circle;
 use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
-use crate::model::{Point, Pose};
+use crate::model::{Point, Pose, RobotParams};
 use crate::problem::{Problem, Scene};
 use crate::way_around::CostToGo;
 
@@ -91,43 +91,48 @@ struct Sample<'a> {
     settings: &'a DvzSettings,
     candidates: &'a Candidates,
     robots: Vec<Robot>,
-    radius_m: f64,
+    /// The robot: its body (obstacles and walls) and its pair disc (other robots).
+    robot: RobotParams,
     horizon: usize,
 }
 
 impl Sample<'_> {
-    fn saturation(&self) -> f64 {
-        self.radius_m + self.settings.zone_radius_m
+    /// Where robot `j`'s pair disc is at step `t` with candidate `c`.
+    fn pair_centre(&self, j: usize, c: usize, t: usize) -> Point {
+        self.robot.pair_centre(&self.robots[j].rollouts[c][t])
     }
 
-    /// I of robot `i` at step `t` with candidate `a`, the other robots at `others`.
+    /// I of robot `i` at step `t` with candidate `a`, the other robots' pair discs centred at
+    /// `others`. A beam's gap is the nearer of its body's gap to the obstacles and walls and
+    /// its pair disc's gap to the other robots' discs, along the same direction
+    /// (`docs/formulation.md`, section 8).
     fn intrusion(&self, i: usize, a: usize, t: usize, others: &[Point]) -> f64 {
         let beams = &self.candidates.beams;
         let nb = beams.len();
         let robot = &self.robots[i];
-        let p = robot.rollouts[a][t].point();
-        let sat = self.saturation();
+        let (body, pair) = (self.robot.radius_m, self.robot.pair_radius_m());
+        let zone = self.settings.zone_radius_m;
+        let q0 = self.pair_centre(i, a, t);
         let near: Vec<&Point> = others
             .iter()
-            .filter(|q| p.distance(q) - self.radius_m < sat)
+            .filter(|q| q0.distance(q) - 2.0 * pair < zone)
             .collect();
         if robot.readings.is_none() && near.is_empty() {
             return 0.0;
         }
-        let zone = self.settings.zone_radius_m;
         let d_alpha = std::f64::consts::TAU / nb as f64;
         (0..nb)
             .map(|k| {
-                let mut r_s = match &robot.readings {
-                    Some(r) => r[(a * self.horizon + t) * nb + k],
-                    None => sat,
+                let mut gap = match &robot.readings {
+                    Some(r) => r[(a * self.horizon + t) * nb + k] - body,
+                    None => zone,
                 };
                 for q in &near {
-                    if let Some(s) = ray_circle(&p, beams[k], q, self.radius_m) {
-                        r_s = r_s.min(s);
+                    if let Some(s) = ray_circle(&q0, beams[k], q, pair) {
+                        gap = gap.min(s - pair);
                     }
                 }
-                beam_intrusion(r_s, self.radius_m, zone) * d_alpha
+                beam_intrusion(gap.min(zone) + body, body, zone) * d_alpha
             })
             .sum()
     }
@@ -140,7 +145,7 @@ impl Sample<'_> {
         let mut total = robot.own[a];
         let at = |j: usize, t: usize| -> Point {
             let c = if j == i { a } else { choice[j] };
-            self.robots[j].rollouts[c][t].point()
+            self.pair_centre(j, c, t)
         };
         let mut others = Vec::with_capacity(robot.neighbours.len());
         for t in 0..self.horizon {
@@ -219,6 +224,9 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
     };
     let n = problem.robots();
     let reach = settings.horizon as f64 * scene.sample_time_s * v_max;
+    // how far apart two centres can be with one robot's pair disc in the other's zone
+    let offset = scene.robot.pair_footprint.map_or(0.0, |f| f.offset_m.abs());
+    let zone_reach = 2.0 * (scene.robot.pair_radius_m() + offset) + settings.zone_radius_m;
     (0..n)
         .map(|i| {
             let start = problem.poses[i];
@@ -257,7 +265,7 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
                 .filter(|&j| {
                     j != i
                         && start.point().distance(&problem.poses[j].point())
-                            < 2.0 * reach + r + saturation
+                            < 2.0 * reach + zone_reach
                 })
                 .collect();
             Robot {
@@ -284,7 +292,7 @@ pub(crate) fn best_response(
         settings,
         candidates,
         robots: robots(settings, candidates, problem),
-        radius_m: problem.scene.robot.radius_m,
+        robot: problem.scene.robot,
         horizon: settings.horizon,
     };
     let n = problem.robots();
@@ -357,10 +365,73 @@ fn joint_cost(sample: &Sample<'_>, choice: &[usize]) -> f64 {
             let others: Vec<Point> = robot
                 .neighbours
                 .iter()
-                .map(|&j| sample.robots[j].rollouts[choice[j]][t].point())
+                .map(|&j| sample.pair_centre(j, choice[j], t))
                 .collect();
             total += w * sample.intrusion(i, choice[i], t, &others).powi(2);
         }
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Arena;
+    use crate::model::{Footprint, RobotParams};
+    use crate::modes::{ModeLibrary, ModePreset};
+
+    /// Robot 0's intrusion now by robot 1, two robots nose to nose `gap_m` apart (bodies).
+    fn nose_to_nose(robot: RobotParams, gap_m: f64) -> f64 {
+        let scene = Scene {
+            robot,
+            modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+            sample_time_s: 0.033,
+            arena: Arena::default(),
+            obstacles: Vec::new(),
+        };
+        let settings = DvzSettings::default();
+        let candidates = Candidates::new(&settings, &scene).expect("candidates");
+        let x = 2.0 * robot.radius_m + gap_m;
+        let poses = [
+            Pose::new(0.0, 0.0, 0.0),
+            Pose::new(x, 0.0, std::f64::consts::PI),
+        ];
+        let refs = [Point::new(0.0, 0.5), Point::new(x, 0.5)];
+        let problem = Problem {
+            scene: &scene,
+            poses: &poses,
+            references: &refs,
+        };
+        let sample = Sample {
+            settings: &settings,
+            candidates: &candidates,
+            robots: robots(&settings, &candidates, &problem),
+            robot,
+            horizon: settings.horizon,
+        };
+        let stop = candidates
+            .sequences
+            .iter()
+            .position(|s| s.iter().all(|&m| m == crate::modes::STOP))
+            .expect("all-stop");
+        sample.intrusion(0, stop, 0, &[sample.pair_centre(1, stop, 0)])
+    }
+
+    #[test]
+    fn robots_read_each_other_by_their_pair_discs() {
+        let body = RobotParams::default();
+        let disc = RobotParams {
+            pair_footprint: Some(Footprint {
+                offset_m: 0.025,
+                radius_m: 0.0675,
+            }),
+            ..body
+        };
+        // bodies 0.16 m apart, beyond the 0.15 m zone; their discs 0.085 m apart, inside it
+        assert_eq!(nose_to_nose(body, 0.16), 0.0);
+        assert!(nose_to_nose(disc, 0.16) > 0.1);
+        // nearer bodies intrude either way, the discs more
+        let (b, d) = (nose_to_nose(body, 0.05), nose_to_nose(disc, 0.05));
+        assert!(b > 0.0 && d > b, "{b} {d}");
+    }
 }

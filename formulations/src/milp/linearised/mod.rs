@@ -400,7 +400,10 @@ fn collision_rows(
         for j in (i + 1)..n {
             let pj = problem.poses[j].point();
             if pi.distance(&pj) < proximity {
-                pair_rows(b, preds, i, j, pi - pj, 2.0 * r + margin);
+                // the linearised positions are the centres': robots with a pair footprint
+                // keep apart the circles that hold body and disc at any heading
+                let pair = scene.robot.enclosing_radius_m();
+                pair_rows(b, preds, i, j, pi - pj, 2.0 * pair + margin);
             }
         }
     }
