@@ -83,7 +83,16 @@ impl RobotariumPlant {
             starts.iter().map(|p| p.theta_rad).collect(),
         ];
         plant.send(&serde_json::json!({ "initial": initial }))?;
-        plant.read_poses(INIT_TIMEOUT)?;
+        plant.read_poses(INIT_TIMEOUT).map_err(|e| match e {
+            Error::Invalid { problem, .. } => Error::invalid(
+                "plant",
+                format!(
+                    "{problem}: the simulator's own initialisation (its barrier keeps the points 0.05 m ahead of the robots 0.25 m apart) did not bring the robots to the starts, whose closest two are {:.3} m apart; the Robotarium rejects an experiment whose starts it cannot reach",
+                    closest_pair_m(starts)
+                ),
+            ),
+            other => other,
+        })?;
         Ok(plant)
     }
 
@@ -131,6 +140,17 @@ impl RobotariumPlant {
             )),
         }
     }
+}
+
+/// The distance between the two closest starts (m; +inf for one robot).
+fn closest_pair_m(starts: &[Pose]) -> f64 {
+    let mut d = f64::INFINITY;
+    for (i, a) in starts.iter().enumerate() {
+        for b in &starts[i + 1..] {
+            d = d.min(a.point().distance(&b.point()));
+        }
+    }
+    d
 }
 
 impl Dynamics for RobotariumPlant {
