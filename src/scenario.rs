@@ -33,6 +33,10 @@ pub struct GeneratorSettings {
     pub reference_spacing_m: f64,
     /// Clearance of a start from obstacles, walls and other robots (m).
     pub start_clearance_m: f64,
+    /// Smallest distance between two starts' centres (m), when it is more than the robots'
+    /// diameter and the clearance: the Robotarium's own initialisation cannot bring robots
+    /// closer to their starts (its barrier keeps points 0.05 m ahead of them 0.25 m apart).
+    pub start_spacing_m: f64,
     /// Mode preset written into the scenario.
     pub modes: ModePreset,
 }
@@ -48,6 +52,7 @@ impl Default for GeneratorSettings {
             path_margin_m: 0.2,
             reference_spacing_m: 0.2,
             start_clearance_m: 0.1,
+            start_spacing_m: 0.3,
             modes: ModePreset::Extended,
         }
     }
@@ -198,9 +203,10 @@ impl Scenario {
             let ok_obs = obstacles
                 .iter()
                 .all(|o| p.point().distance(&o.centre()) > o.radius_m + robot.radius_m + clear);
+            let spacing = (2.0 * robot.radius_m + clear).max(settings.start_spacing_m);
             let ok_rob = starts
                 .iter()
-                .all(|q| q.point().distance(&p.point()) > 2.0 * robot.radius_m + clear);
+                .all(|q| q.point().distance(&p.point()) > spacing);
             if ok_obs && ok_rob {
                 starts.push(p);
             }

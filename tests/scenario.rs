@@ -104,3 +104,24 @@ fn every_robot_of_a_tiled_fleet_follows_the_path_of_its_own_tile() {
     );
     assert!(run.metrics.references_reached > 0);
 }
+
+#[test]
+fn generated_starts_are_far_enough_apart_for_the_robotariums_initialisation() {
+    let settings = GeneratorSettings::default();
+    for path in [
+        PathKind::Ellipse,
+        PathKind::Cardioid,
+        PathKind::Drop,
+        PathKind::Star,
+    ] {
+        for seed in 1..=10 {
+            let s = Scenario::generate(path, seed, &settings).expect("scenario");
+            for (i, a) in s.starts.iter().enumerate() {
+                for b in &s.starts[i + 1..] {
+                    let d = a.point().distance(&b.point());
+                    assert!(d > settings.start_spacing_m, "{path:?} seed {seed}: {d} m");
+                }
+            }
+        }
+    }
+}
