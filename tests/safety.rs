@@ -307,9 +307,13 @@ fn the_experiment_profile_doubles_the_pair_footprint_with_the_body() {
     );
     // and the MILP, which keeps footprints apart, then passes the exact check, which tests
     // both: no sample falls back
+    // a budget no solve reaches, so that only the exact check can make a sample fall back
+    let settings = MilpSettings {
+        time_limit_s: 1.0,
+        ..MilpSettings::default()
+    };
     let mut controller =
-        smpc::controllers::make_controller(ControllerKind::Milp, &MilpSettings::default())
-            .expect("milp");
+        smpc::controllers::make_controller(ControllerKind::Milp, &settings).expect("milp");
     let mut options = SimOptions::new(Profile::Experiment, 20.0);
     options.plant = PlantSettings::default();
     let run = simulate(&scenario, controller.as_mut(), &options, None).expect("run");
