@@ -4,14 +4,8 @@
 use smpc_formulations::prelude::*;
 
 fn main() -> Result<()> {
-    let robot = RobotParams::default();
-    let scene = Scene {
-        robot,
-        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-        sample_time_s: 0.033,
-        arena: Arena::default(),
-        obstacles: vec![Circle::new(0.0, 0.02, 0.1)],
-    };
+    // the Robotarium's robot, modes, sample time and arena, with one obstacle
+    let scene = Scene::robotarium(RobotParams::default(), vec![Circle::new(0.0, 0.02, 0.1)]);
     let reference = [Point::new(0.5, 0.0)];
     let mut poses = vec![Pose::new(-0.5, 0.0, 1.0)];
     let mut mpc = MilpController::new(MilpSettings::default())?;
@@ -38,7 +32,7 @@ fn main() -> Result<()> {
         }
         poses[0] = smpc_formulations::model::euler_step(
             &poses[0],
-            &mode.wheels.to_unicycle(robot.inter_wheel_m),
+            &mode.wheels.to_unicycle(scene.robot.inter_wheel_m),
             scene.sample_time_s,
         );
     }

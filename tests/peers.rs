@@ -13,14 +13,7 @@ use smpc_formulations::prelude::*;
 const PEERS: [ControllerKind; 2] = [ControllerKind::Cbf, ControllerKind::Orca];
 
 fn scene(obstacles: Vec<Circle>) -> Scene {
-    let robot = RobotParams::default();
-    Scene {
-        robot,
-        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-        sample_time_s: 0.033,
-        arena: Arena::default(),
-        obstacles,
-    }
+    Scene::robotarium(RobotParams::default(), obstacles)
 }
 
 /// Drives `poses` toward fixed `references` with `kind` for `samples`, applying the wheel

@@ -10,14 +10,7 @@
 //!
 //! ```no_run
 //! use smpc_formulations::prelude::*;
-//! let robot = RobotParams::default();
-//! let scene = Scene {
-//!     robot,
-//!     modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-//!     sample_time_s: 0.033,
-//!     arena: Arena::default(),
-//!     obstacles: vec![Circle::new(0.0, 0.0, 0.1)],
-//! };
+//! let scene = Scene::robotarium(RobotParams::default(), vec![Circle::new(0.0, 0.0, 0.1)]);
 //! let poses = [Pose::new(-0.5, 0.0, 0.0)];
 //! let refs = [Point::new(0.5, 0.0)];
 //! let mut mpc = MilpController::new(MilpSettings::default()).unwrap();

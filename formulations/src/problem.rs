@@ -24,6 +24,18 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The Robotarium's setting for `robot`: its `extended` modes, the sample time 0.033 s,
+    /// the 3.2 m x 2 m arena, with `obstacles`.
+    pub fn robotarium(robot: RobotParams, obstacles: Vec<Circle>) -> Self {
+        Self {
+            robot,
+            modes: ModeLibrary::preset(crate::modes::ModePreset::Extended, &robot),
+            sample_time_s: 0.033,
+            arena: Arena::default(),
+            obstacles,
+        }
+    }
+
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
         self.robot.validate("robot.")?;

@@ -376,19 +376,11 @@ fn joint_cost(sample: &Sample<'_>, choice: &[usize]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Arena;
     use crate::model::{Footprint, RobotParams};
-    use crate::modes::{ModeLibrary, ModePreset};
 
     /// Robot 0's intrusion now by robot 1, two robots nose to nose `gap_m` apart (bodies).
     fn nose_to_nose(robot: RobotParams, gap_m: f64) -> f64 {
-        let scene = Scene {
-            robot,
-            modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-            sample_time_s: 0.033,
-            arena: Arena::default(),
-            obstacles: Vec::new(),
-        };
+        let scene = Scene::robotarium(robot, Vec::new());
         let settings = DvzSettings::default();
         let candidates = Candidates::new(&settings, &scene).expect("candidates");
         let x = 2.0 * robot.radius_m + gap_m;

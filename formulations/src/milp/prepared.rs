@@ -167,20 +167,12 @@ pub(crate) fn place(start: &Pose, origin: &[Pose], out: &mut Vec<Pose>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Arena, Circle};
+    use crate::geometry::Circle;
     use crate::model::RobotParams;
-    use crate::modes::{ModeLibrary, ModePreset};
 
     #[test]
     fn a_placed_origin_rollout_is_the_rollout_from_the_pose() {
-        let robot = RobotParams::default();
-        let scene = Scene {
-            robot,
-            modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-            sample_time_s: 0.033,
-            arena: Arena::default(),
-            obstacles: vec![Circle::new(0.3, 0.2, 0.1)],
-        };
+        let scene = Scene::robotarium(RobotParams::default(), vec![Circle::new(0.3, 0.2, 0.1)]);
         let p = Prepared::new(&MilpSettings::default(), FacetStrategy::Disjunctive, &scene)
             .expect("prepared");
         assert_eq!(p.origin_rollouts.len(), p.sequences.len());

@@ -47,14 +47,7 @@ pub fn build_enumerated(
 
 /// The Robotarium robot with the `extended` modes in the default arena, with `obstacles`.
 pub fn scene(obstacles: Vec<Circle>) -> Scene {
-    let robot = RobotParams::default();
-    Scene {
-        robot,
-        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
-        sample_time_s: 0.033,
-        arena: Arena::default(),
-        obstacles,
-    }
+    Scene::robotarium(RobotParams::default(), obstacles)
 }
 
 /// Asserts what every plan a controller returns must satisfy: its whole horizon, rolled
