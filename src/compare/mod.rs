@@ -152,16 +152,7 @@ fn check_args(args: &CompareArgs) -> Result<()> {
         ));
     }
     for s in &args.solvers {
-        if !s.is_available() {
-            return Err(Error::invalid(
-                "solvers",
-                format!(
-                    "`{}` is not in this build (build with --features {})",
-                    s.as_str(),
-                    s.as_str()
-                ),
-            ));
-        }
+        s.check_built("solvers")?;
     }
     Ok(())
 }

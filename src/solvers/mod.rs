@@ -39,16 +39,10 @@ fn check(args: &SolversArgs) -> Result<()> {
     if args.solvers.is_empty() {
         return Err(Error::invalid("solvers", "needs at least one backend"));
     }
-    match args.solvers.iter().find(|s| !s.is_available()) {
-        Some(s) => Err(Error::invalid(
-            "solvers",
-            format!(
-                "`{0}` is not in this build (build with --features {0})",
-                s.as_str()
-            ),
-        )),
-        None => Ok(()),
+    for s in &args.solvers {
+        s.check_built("solvers")?;
     }
+    Ok(())
 }
 
 /// Runs `smpc solvers`: prints the table, writes it and its JSON.

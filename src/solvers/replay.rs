@@ -7,11 +7,9 @@ use crate::metrics::percentile;
 use serde::Serialize;
 use smpc_formulations::lp::mps::from_mps;
 use smpc_formulations::lp::LinearModel;
-use smpc_formulations::solve::{solve, LpStatus, SolverKind, SolverOptions};
+use smpc_formulations::solve::{solve, LpStatus, SolverKind, SolverOptions, FEASIBLE};
 use std::path::Path;
 
-/// How a point may miss a row or bound and still count as feasible.
-pub const FEASIBLE: f64 = 1e-6;
 /// The absolute slack of every gap check (HiGHS's default absolute MIP gap).
 pub const ABS_GAP: f64 = 1e-6;
 

@@ -261,15 +261,7 @@ impl MilpSettings {
     }
 
     fn validate_solver(&self) -> Result<()> {
-        if !self.solver.is_available() {
-            return Err(Error::invalid(
-                "settings.solver",
-                format!(
-                    "`{}` is not in this build (enable its cargo feature)",
-                    self.solver.as_str()
-                ),
-            ));
-        }
+        self.solver.check_built("settings.solver")?;
         check_range("settings.threads", self.threads as usize, 1, 64)?;
         check_range(
             "settings.group_threads",

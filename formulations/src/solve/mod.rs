@@ -112,6 +112,14 @@ impl SolverKind {
             SolverKind::Cbc => cfg!(feature = "cbc"),
         }
     }
+    /// Ok when this build has the backend; otherwise an error naming `field`.
+    pub fn check_built(&self, field: &str) -> Result<()> {
+        if self.is_available() {
+            Ok(())
+        } else {
+            Err(unbuilt(*self, field))
+        }
+    }
 }
 
 impl std::str::FromStr for SolverKind {
@@ -143,25 +151,26 @@ pub fn solve(
         #[cfg(feature = "cbc")]
         SolverKind::Cbc => cbc::solve_cbc(lp, options, start),
         #[cfg(not(feature = "microlp"))]
-        SolverKind::Microlp => Err(not_built(kind)),
+        SolverKind::Microlp => Err(unbuilt(kind, "settings.solver")),
         #[cfg(not(feature = "cbc"))]
-        SolverKind::Cbc => Err(not_built(kind)),
+        SolverKind::Cbc => Err(unbuilt(kind, "settings.solver")),
     }
 }
 
-/// The error for a backend this build does not have.
-#[cfg(not(all(feature = "microlp", feature = "cbc")))]
-fn not_built(kind: SolverKind) -> Error {
+/// The error for a backend this build does not have, naming `field`.
+fn unbuilt(kind: SolverKind, field: &str) -> Error {
     Error::invalid(
-        "settings.solver",
-        format!("this build has no {0} (cargo feature `{0}`)", kind.as_str()),
+        field,
+        format!(
+            "`{0}` is not in this build (cargo feature `{0}`)",
+            kind.as_str()
+        ),
     )
 }
 
 /// How far a returned point may be outside a row or bound, or off an integer, and still
 /// count as feasible (a backend can hand back a point at its time limit that is none).
-#[cfg(any(feature = "microlp", feature = "cbc"))]
-const FEASIBLE: f64 = 1e-6;
+pub const FEASIBLE: f64 = 1e-6;
 
 /// Solves a model loaded with [`load`] from `start` and reads its answer back, for the
 /// good_lp backends; `t0` is when loading began, `other` the status of a good_lp error that
