@@ -24,13 +24,8 @@ pub const STEP_TIMEOUT: Duration = Duration::from_secs(10);
 #[derive(Debug, Deserialize)]
 #[serde(untagged)]
 enum Reply {
-    Poses {
-        poses: Vec<[f64; 3]>,
-    },
-    Report {
-        simulator: String,
-        errors: BTreeMap<String, u64>,
-    },
+    Poses { poses: Vec<[f64; 3]> },
+    Report { errors: BTreeMap<String, u64> },
 }
 
 /// The Robotarium simulator in a child process.
@@ -41,8 +36,6 @@ pub struct RobotariumPlant {
     lines: Receiver<std::io::Result<String>>,
     poses: Vec<Pose>,
     robot: RobotParams,
-    /// The simulator's version, once it has reported.
-    pub simulator: Option<String>,
 }
 
 impl RobotariumPlant {
@@ -75,7 +68,6 @@ impl RobotariumPlant {
             lines,
             poses: starts.to_vec(),
             robot,
-            simulator: None,
         };
         let initial: Vec<Vec<f64>> = vec![
             starts.iter().map(|p| p.x_m).collect(),
@@ -181,10 +173,7 @@ impl Dynamics for RobotariumPlant {
     fn finish(&mut self) -> Result<BTreeMap<String, u64>> {
         self.send(&serde_json::json!({ "end": true }))?;
         match self.read(STEP_TIMEOUT)? {
-            Reply::Report { simulator, errors } => {
-                self.simulator = Some(simulator);
-                Ok(errors)
-            }
+            Reply::Report { errors } => Ok(errors),
             other => Err(Error::invalid(
                 "plant",
                 format!("unexpected reply {other:?}"),

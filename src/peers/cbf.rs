@@ -97,19 +97,6 @@ impl BarrierQp {
         }
         self.bounds.push(bound);
     }
-
-    /// Its rows `a u <= b` at `u`: the largest excess (0 when every row holds).
-    pub fn excess(&self, u: &[Vec2]) -> f64 {
-        let mut lhs = vec![0.0; self.bounds.len()];
-        for k in 0..self.values.len() {
-            let c = self.columns[k];
-            lhs[self.rows[k]] += self.values[k] * u[c / 2][c % 2];
-        }
-        lhs.iter()
-            .zip(&self.bounds)
-            .map(|(l, b)| l - b)
-            .fold(0.0, f64::max)
-    }
 }
 
 /// The `cbf` peer.
