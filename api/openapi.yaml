@@ -272,6 +272,7 @@ components:
             n_cost: {type: integer, minimum: 3, default: 16}
             relinearisations: {type: integer, minimum: 0, maximum: 10, default: 3}
             exact_products: {type: boolean, default: true, description: "The speed-heading product exactly (product columns, big-M rows)"}
+            max_assignments: {type: integer, minimum: 0, maximum: 4096, default: 4096, description: "Search a model's assignments (exactly) before HiGHS when a robot has at most this many (modes^blocks); 0: HiGHS alone"}
     FleetSpec:
       type: object
       required: [path, robots]

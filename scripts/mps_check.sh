@@ -12,10 +12,13 @@ fi
 cargo build --release -q
 # both formulations: the enumerated one (binaries only; the star's robots meet within 10 s)
 # and the linearised one (continuous columns, products, every sample solved)
+# (the linearised one with HiGHS alone: its assignment search settles most models first)
 for formulation in enumerated linearised; do
   dir=target/mps-check-$formulation
   rm -rf "$dir"
+  extra=()
+  [ "$formulation" = linearised ] && extra=(--max-assignments 0)
   ./target/release/smpc simulate --path star --duration-s 10 --formulation "$formulation" \
-    --mip-rel-gap 0 --time-limit-s 1 --record-models "$dir" --out "$dir-run" > /dev/null
+    --mip-rel-gap 0 --time-limit-s 1 "${extra[@]}" --record-models "$dir" --out "$dir-run" > /dev/null
   "$venv/bin/python" scripts/mps_check.py "$dir"
 done

@@ -11,7 +11,7 @@ use crate::sim::{simulate, SimOptions};
 use crate::solvers::record::ModelRecorder;
 use clap::{Args, Parser, Subcommand};
 use smpc_formulations::controller::Controller;
-use smpc_formulations::milp::{EnumeratedSettings, Formulation, MilpSettings};
+use smpc_formulations::milp::{EnumeratedSettings, Formulation, LinearisedSettings, MilpSettings};
 use smpc_formulations::model::RobotPreset;
 use smpc_formulations::modes::{ModeLibrary, ModePreset};
 use std::path::PathBuf;
@@ -135,6 +135,10 @@ pub struct MilpArgs {
     /// Enumerated formulation: add the sequences that switch mode once (default `true`).
     #[arg(long)]
     pub one_switch_sequences: Option<bool>,
+    /// Linearised formulation: search a model's assignments first when a robot has at most
+    /// this many (default 4096; 0: HiGHS alone).
+    #[arg(long)]
+    pub max_assignments: Option<usize>,
     /// Show HiGHS's own log for every solve (a diagnostic).
     #[arg(long)]
     pub solver_log: bool,
@@ -174,13 +178,24 @@ impl MilpArgs {
     /// The formulation these options give; its own flags refused for the other one.
     fn formulation(&self) -> Result<Formulation> {
         match self.formulation.clone().unwrap_or_default() {
-            Formulation::Enumerated(d) => Ok(Formulation::Enumerated(EnumeratedSettings {
-                candidates_per_robot: self.candidates_per_robot.unwrap_or(d.candidates_per_robot),
-                exact_circles: self.exact_circles.unwrap_or(d.exact_circles),
-                one_switch_sequences: self.one_switch_sequences.unwrap_or(d.one_switch_sequences),
-                ..d
-            })),
-            linearised => {
+            Formulation::Enumerated(d) => match self.max_assignments {
+                Some(_) => Err(smpc_formulations::Error::invalid(
+                    "max_assignments",
+                    "applies to the linearised formulation only",
+                )
+                .into()),
+                None => Ok(Formulation::Enumerated(EnumeratedSettings {
+                    candidates_per_robot: self
+                        .candidates_per_robot
+                        .unwrap_or(d.candidates_per_robot),
+                    exact_circles: self.exact_circles.unwrap_or(d.exact_circles),
+                    one_switch_sequences: self
+                        .one_switch_sequences
+                        .unwrap_or(d.one_switch_sequences),
+                    ..d
+                })),
+            },
+            Formulation::Linearised(d) => {
                 let given = [
                     ("candidates_per_robot", self.candidates_per_robot.is_some()),
                     ("exact_circles", self.exact_circles.is_some()),
@@ -192,7 +207,10 @@ impl MilpArgs {
                         "applies to the enumerated formulation only",
                     )
                     .into()),
-                    None => Ok(linearised),
+                    None => Ok(Formulation::Linearised(LinearisedSettings {
+                        max_assignments: self.max_assignments.unwrap_or(d.max_assignments),
+                        ..d
+                    })),
                 }
             }
         }

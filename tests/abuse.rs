@@ -178,7 +178,7 @@ fn no_request_can_ask_for_more_work_than_its_deadline() {
 fn an_abandoned_solve_frees_its_slot() {
     let server = Server::start(&["--max-concurrent-solves", "1", "--queue-wait-s", "0"]);
     // a client sends the slowest solve it may ask for and hangs up at once
-    let slow = json!({"fleet": spec_with(json!({"kind": "milp", "formulation": {"kind": "linearised"}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}))});
+    let slow = json!({"fleet": spec_with(json!({"kind": "milp", "formulation": {"kind": "linearised", "max_assignments": 0}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}))});
     for _ in 0..3 {
         let mut s = TcpStream::connect(&server.addr).expect("connect");
         let _ = s.write_all(post("/v1/solve", "application/json", &slow.to_string()).as_bytes());
@@ -443,7 +443,7 @@ fn concurrent_steps_to_one_fleet_answer_busy_not_late() {
     ]);
     let mut http = server.http();
     let slow = spec_with(
-        json!({"kind": "milp", "formulation": {"kind": "linearised"}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}),
+        json!({"kind": "milp", "formulation": {"kind": "linearised", "max_assignments": 0}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.03}),
     );
     let (status, created) = create(&mut http, &slow);
     assert_eq!(status, 201, "{created}");
@@ -492,7 +492,7 @@ fn a_plan_held_up_past_its_deadline_is_answered_stop() {
     let server = Server::start(&["--request-deadline-s", "0.5"]);
     let mut http = server.http();
     let slow = spec_with(
-        json!({"kind": "milp", "formulation": {"kind": "linearised"}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.4}),
+        json!({"kind": "milp", "formulation": {"kind": "linearised", "max_assignments": 0}, "horizon": 20, "proximity_radius_m": 1.0, "time_limit_s": 0.4}),
     );
     let (status, created) = create(&mut http, &slow);
     assert_eq!(status, 201, "{created}");

@@ -5,7 +5,6 @@ use common::{build_linearised, closed_loop, linearised, scene};
 
 use proptest::prelude::*;
 use smpc_formulations::check::rollout_fleet;
-use smpc_formulations::geometry::facet_normals;
 use smpc_formulations::milp::linearised::Agent;
 use smpc_formulations::prelude::*;
 use smpc_formulations::problem::fleet_clearance;
@@ -193,14 +192,13 @@ proptest! {
         let refs = [Point::new(0.9, 0.0)];
         let problem = Problem { scene: &sc, poses: &poses, references: &refs };
         let model = build_linearised(&problem, &[nominal], &linearised(), FacetStrategy::Disjunctive).expect("model");
-        let normals = facet_normals(8);
         for seq in &seqs {
             let roll = sc.modes.rollout(&poses[0], seq, sc.robot.inter_wheel_m, sc.sample_time_s);
             for f in &model.pruned {
                 prop_assert_eq!(f.agent, Agent::Obstacle(0));
                 let p = roll[f.step - 1];
-                let h = normals[f.facet];
-                let rho = h.x * (p.x_m - obstacle.x_m) + h.y * (p.y_m - obstacle.y_m);
+                let h = f.normal;
+                let rho = h[0] * (p.x_m - obstacle.x_m) + h[1] * (p.y_m - obstacle.y_m);
                 prop_assert!(rho >= f.radius_m - 1e-12, "facet {} step {}: {} < {}", f.facet, f.step, rho, f.radius_m);
             }
         }

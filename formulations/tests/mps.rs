@@ -90,7 +90,10 @@ fn recorded_models_read_back_to_the_same_optimum() {
             bound_shortcut: false,
             ..EnumeratedSettings::default()
         }),
-        Formulation::Linearised(LinearisedSettings::default()),
+        Formulation::Linearised(LinearisedSettings {
+            max_assignments: 0,
+            ..LinearisedSettings::default()
+        }),
     ] {
         let settings = MilpSettings {
             formulation: formulation.clone(),

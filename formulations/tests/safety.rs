@@ -77,7 +77,9 @@ fn enumerated_plans_pass_the_exact_check_where_it_binds() {
 #[test]
 fn linearised_plans_pass_the_exact_check_where_it_binds() {
     // every plan is checked by `closed_loop`; the first-order model (no product columns) is
-    // wrong often enough here to be re-linearised, the exact-product model is not
+    // wrong often enough here to be re-linearised, the exact-product model is not. The
+    // solver alone (no assignment search, whose checked points would stand in for a
+    // rejected plan) so that a rejection shows as a fallback
     for exact_products in [false, true] {
         let statuses = crossing_statuses(
             MilpSettings {
@@ -86,6 +88,7 @@ fn linearised_plans_pass_the_exact_check_where_it_binds() {
                 time_limit_s: 0.5,
                 formulation: Formulation::Linearised(LinearisedSettings {
                     exact_products,
+                    max_assignments: 0,
                     ..Default::default()
                 }),
                 ..Default::default()

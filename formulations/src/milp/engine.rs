@@ -104,9 +104,10 @@ fn solve_enumerated(
 /// go first (under the enumerated formulation a robot alone: its cheapest feasible sequence
 /// is its optimum), then the others, largest first, each by its share of what is left of
 /// `budget` when it starts, in proportion to its robots among those still to be solved by
-/// every thread (the solver's overrun reserve taken once from the whole budget). A group that
-/// finds no safe plan falls back on its own. Returns the fleet's plan and the number of
-/// groups.
+/// every thread (the solver's overrun reserve taken once from the whole budget). Under the
+/// linearised formulation every group's assignments are searched first, and only the groups
+/// the search did not settle share the solver's time. A group that finds no safe plan falls
+/// back on its own. Returns the fleet's plan and the number of groups.
 pub(crate) fn solve_groups(
     prepared: &Prepared,
     problem: &Problem<'_>,
@@ -122,44 +123,46 @@ pub(crate) fn solve_groups(
         Formulation::Linearised(_) => None,
     };
     let mut groups = split(problem, prepared, robot_way_round_m);
-    let shares_needed = |g: &Group| match prepared.settings().formulation {
-        Formulation::Enumerated(_) => g.members.len() > 1,
-        Formulation::Linearised(_) => true,
-    };
+    let searched_first = searches_first(prepared, problem);
+    let shares_needed = |g: &Group| g.members.len() > 1 || !searched_first && !lone_free(prepared);
     groups.sort_by_key(|g| (shares_needed(g), std::cmp::Reverse(g.members.len())));
-    // robots in the sharing groups from each group on: the share is by robots
-    let mut robots_from: Vec<usize> = groups
-        .iter()
-        .map(|g| if shares_needed(g) { g.members.len() } else { 0 })
-        .collect();
-    for k in (0..robots_from.len().saturating_sub(1)).rev() {
-        robots_from[k] += robots_from[k + 1];
-    }
     let end = budget
         .at
         .checked_sub(Duration::from_secs_f64(SOLVER_OVERRUN_RESERVE_S));
-    let fleet_budget = budget.sooner(end.unwrap_or(t0).max(t0));
-    let workers = prepared
-        .settings()
-        .group_workers()
-        .min(problem.robots().div_ceil(ROBOTS_PER_THREAD))
-        .min(groups.len())
-        .max(1);
-    let solved = run_parallel(groups.len(), workers, |k| {
-        let group = &groups[k];
-        let fraction = if shares_needed(group) {
-            (group.members.len() * workers) as f64 / robots_from[k] as f64
-        } else {
-            1.0
-        };
-        let share = share_of(&fleet_budget, fraction.min(1.0));
-        let previous = shifted
-            .as_ref()
-            .map(|l| group.members.iter().map(|&i| l[i].clone()).collect());
-        let mut part = empty_report();
-        let settled = solve_group(prepared, group, previous, &share, &mut part);
-        settled.map(|s| (s, part))
-    });
+    let round = Round {
+        prepared,
+        groups: &groups,
+        shifted: shifted.as_ref(),
+        budget: budget.sooner(end.unwrap_or(t0).max(t0)),
+        workers: prepared
+            .settings()
+            .group_workers()
+            .min(problem.robots().div_ceil(ROBOTS_PER_THREAD))
+            .min(groups.len())
+            .max(1),
+    };
+    let all: Vec<usize> = (0..groups.len()).collect();
+    let solved = if searched_first {
+        let first = round.run(&all, |_| false, false);
+        let unsettled: Vec<usize> = all
+            .into_iter()
+            .filter(|&k| matches!(&first[k], Ok((s, _)) if s.status != SolveStatus::Optimal))
+            .collect();
+        let mut second: Vec<Option<GroupOutcome>> = (0..groups.len()).map(|_| None).collect();
+        for (k, outcome) in unsettled.iter().zip(round.run(&unsettled, |_| true, true)) {
+            second[*k] = Some(outcome);
+        }
+        first
+            .into_iter()
+            .zip(second)
+            .map(|(a, b)| match b {
+                Some(b) => better_of(a, b),
+                None => a,
+            })
+            .collect()
+    } else {
+        round.run(&all, shares_needed, true)
+    };
     let mut plan = accepted(
         vec![vec![STOP; prepared.horizon()]; problem.robots()],
         SolveStatus::Optimal,
@@ -178,6 +181,102 @@ pub(crate) fn solve_groups(
     Ok((plan, groups.len()))
 }
 
+/// One group's plan and its report.
+type GroupOutcome = Result<(Settled, SolveReport)>;
+
+/// Of a group's first (searched) and second (solved) outcome, the second unless it ended
+/// worse; both reports added up.
+fn better_of(first: GroupOutcome, second: GroupOutcome) -> GroupOutcome {
+    let (first, mut first_report) = first?;
+    let (second, second_report) = second?;
+    merge_report(&mut first_report, &second_report);
+    let settled = if second.status <= first.status {
+        second
+    } else {
+        first
+    };
+    Ok((settled, first_report))
+}
+
+/// True when the linearised formulation searches assignments before the solver.
+fn searches_first(prepared: &Prepared, problem: &Problem<'_>) -> bool {
+    match &prepared.settings().formulation {
+        Formulation::Enumerated(_) => false,
+        Formulation::Linearised(l) => lone_assignments(prepared, problem) <= l.max_assignments,
+    }
+}
+
+/// A robot alone needs no solver time: under the enumerated formulation its cheapest
+/// feasible sequence is its optimum.
+fn lone_free(prepared: &Prepared) -> bool {
+    matches!(prepared.settings().formulation, Formulation::Enumerated(_))
+}
+
+/// Assignments of one robot's mode binaries (modes^blocks), saturating.
+fn lone_assignments(prepared: &Prepared, problem: &Problem<'_>) -> usize {
+    let blocks = prepared.block_of_step.last().map_or(0, |b| b + 1);
+    problem
+        .scene
+        .modes
+        .len()
+        .saturating_pow(u32::try_from(blocks).unwrap_or(u32::MAX))
+}
+
+/// What one round of group solves shares.
+struct Round<'a> {
+    prepared: &'a Prepared,
+    groups: &'a [Group],
+    shifted: Option<&'a Vec<Vec<usize>>>,
+    /// The fleet's budget, the overrun reserve taken.
+    budget: Deadline,
+    workers: usize,
+}
+
+impl Round<'_> {
+    /// Solves the groups `indices` (in that order) on the round's threads, those that
+    /// `shares_needed` each by its share of what is left, the others by the whole; with
+    /// `use_solver` false the linearised formulation only searches assignments.
+    fn run(
+        &self,
+        indices: &[usize],
+        shares_needed: impl Fn(&Group) -> bool + Sync,
+        use_solver: bool,
+    ) -> Vec<GroupOutcome> {
+        // robots in the sharing groups from each group on: the share is by robots
+        let mut robots_from: Vec<usize> = indices
+            .iter()
+            .map(|&k| &self.groups[k])
+            .map(|g| if shares_needed(g) { g.members.len() } else { 0 })
+            .collect();
+        for k in (0..robots_from.len().saturating_sub(1)).rev() {
+            robots_from[k] += robots_from[k + 1];
+        }
+        let workers = self.workers.min(indices.len()).max(1);
+        run_parallel(indices.len(), workers, |n| {
+            let group = &self.groups[indices[n]];
+            let fraction = if shares_needed(group) {
+                (group.members.len() * workers) as f64 / robots_from[n] as f64
+            } else {
+                1.0
+            };
+            let share = share_of(&self.budget, fraction.min(1.0));
+            let previous = self
+                .shifted
+                .map(|l| group.members.iter().map(|&i| l[i].clone()).collect());
+            let mut part = empty_report();
+            let settled = solve_group(
+                self.prepared,
+                group,
+                previous,
+                &share,
+                use_solver,
+                &mut part,
+            );
+            settled.map(|s| (s, part))
+        })
+    }
+}
+
 /// The part of `budget` one group may use: `fraction` of what is left.
 fn share_of(budget: &Deadline, fraction: f64) -> Deadline {
     let now = Instant::now();
@@ -191,6 +290,7 @@ fn solve_group(
     group: &Group,
     previous: Option<Vec<Vec<usize>>>,
     share: &Deadline,
+    use_solver: bool,
     report: &mut SolveReport,
 ) -> Result<Settled> {
     let problem = group.problem();
@@ -208,7 +308,8 @@ fn solve_group(
         }
         Formulation::Linearised(_) => {
             let nominal = nominal_of(prepared, &problem, previous.as_deref());
-            solve_linearised(prepared, &problem, nominal, previous, share, report)
+            let solve = LinearisedSolve { share, use_solver };
+            solve_linearised(prepared, &problem, nominal, previous, &solve, report)
         }
     }
 }
@@ -278,12 +379,13 @@ fn solve_linearised(
     problem: &Problem<'_>,
     mut nominal: Vec<Vec<usize>>,
     previous: Option<Vec<Vec<usize>>>,
-    share: &Deadline,
+    solve: &LinearisedSolve<'_>,
     report: &mut SolveReport,
 ) -> Result<Settled> {
-    let relinearisations = match &prepared.settings().formulation {
-        Formulation::Linearised(l) => l.relinearisations,
-        Formulation::Enumerated(_) => 0,
+    let share = solve.share;
+    let (relinearisations, max_assignments) = match &prepared.settings().formulation {
+        Formulation::Linearised(l) => (l.relinearisations, l.max_assignments),
+        Formulation::Enumerated(_) => (0, 0),
     };
     let now = standing_clearance(problem);
     for iteration in 0..=relinearisations {
@@ -299,12 +401,16 @@ fn solve_linearised(
             break;
         };
         add_size(report, &model.lp, model.mode_binaries());
-        let solve = SolveCall {
+        let call = SolveCall {
             left_s,
             lean: false,
             built_from: tb,
         };
-        let outcome = run_solver(prepared, &model.lp, &model.start, &solve, report)?;
+        let outcome = if solve.use_solver {
+            search_then_solve(prepared, &model, max_assignments, &call, share, report)?
+        } else {
+            search_only(&model, max_assignments, &call, share, report)
+        };
         let Some(values) = outcome.values.as_ref() else {
             break;
         };
@@ -324,6 +430,7 @@ fn solve_linearised(
 }
 
 /// One hand-over to the solver.
+#[derive(Clone, Copy)]
 struct SolveCall {
     /// What is left of the budget (s).
     left_s: f64,
@@ -366,6 +473,105 @@ fn run_solver(
     report.solves += 1;
     report.solver_status = Some(outcome.status.as_str().to_string());
     Ok(outcome)
+}
+
+/// How one group's linearised solve may spend its time.
+struct LinearisedSolve<'a> {
+    /// The group's share of the call's budget.
+    share: &'a Deadline,
+    /// False: search the assignments only, no MILP solver.
+    use_solver: bool,
+}
+
+/// The point a search of a built linearised model's assignments finds, as an outcome
+/// (`optimal` when it attains the bound; no point when the search finds none).
+fn search_only(
+    model: &linearised::LinearisedModel,
+    max_assignments: usize,
+    call: &SolveCall,
+    deadline: &Deadline,
+    report: &mut SolveReport,
+) -> LpOutcome {
+    let ts = Instant::now();
+    let searched = linearised::search(model, max_assignments, Some(deadline));
+    let search_s = ts.elapsed().as_secs_f64();
+    report.build_time_s += call.built_from.elapsed().as_secs_f64() - search_s;
+    report.solve_time_s += search_s;
+    report.solves += 1;
+    let status = match &searched {
+        Some(s) if s.optimal => LpStatus::Optimal,
+        Some(_) => LpStatus::TimeLimitWithIncumbent,
+        None => LpStatus::TimeLimitWithoutIncumbent,
+    };
+    report.solver_status = Some(search_word(searched.as_ref()).into());
+    LpOutcome {
+        status,
+        objective: searched.as_ref().map(|s| s.objective),
+        gap: searched.as_ref().filter(|s| s.optimal).map(|_| 0.0),
+        values: searched.map(|s| s.values),
+        load_time_s: 0.0,
+        solve_time_s: search_s,
+    }
+}
+
+/// The report's word for what a search found.
+fn search_word(searched: Option<&linearised::Searched>) -> &'static str {
+    match searched.map(|s| s.by) {
+        Some(linearised::FoundBy::OwnOptima) => "assignments_own_optima",
+        Some(linearised::FoundBy::Scan { .. }) => "assignments_scanned",
+        Some(linearised::FoundBy::InTurn) => "assignments_in_turn",
+        None => "assignments_none",
+    }
+}
+
+/// Searches a built linearised model's assignments robot by robot; an attained bound is
+/// the optimum (`assignments_bound_attained`, no solver), else the solver starts from the
+/// point found (or from the model's own start when the search found none) and, should it
+/// return nothing, that point is the answer.
+fn search_then_solve(
+    prepared: &Prepared,
+    model: &linearised::LinearisedModel,
+    max_assignments: usize,
+    call: &SolveCall,
+    deadline: &Deadline,
+    report: &mut SolveReport,
+) -> Result<LpOutcome> {
+    let ts = Instant::now();
+    let searched = linearised::search(model, max_assignments, Some(deadline));
+    let search_s = ts.elapsed().as_secs_f64();
+    if let Some(found) = searched.as_ref().filter(|s| s.optimal) {
+        report.build_time_s += call.built_from.elapsed().as_secs_f64() - search_s;
+        report.solve_time_s += search_s;
+        report.solves += 1;
+        report.solver_status = Some(search_word(Some(found)).into());
+        return Ok(LpOutcome {
+            status: LpStatus::Optimal,
+            values: Some(found.values.clone()),
+            objective: Some(found.objective),
+            gap: Some(0.0),
+            load_time_s: 0.0,
+            solve_time_s: 0.0,
+        });
+    }
+    let call = SolveCall {
+        left_s: call.left_s - search_s,
+        ..*call
+    };
+    let start = searched
+        .as_ref()
+        .map_or(&model.start[..], |s| &s.values[..]);
+    let outcome = run_solver(prepared, &model.lp, start, &call, report)?;
+    report.build_time_s -= search_s;
+    report.solve_time_s += search_s;
+    match (&outcome.values, searched) {
+        (None, Some(found)) => Ok(LpOutcome {
+            status: LpStatus::TimeLimitWithIncumbent,
+            values: Some(found.values),
+            objective: Some(found.objective),
+            ..outcome
+        }),
+        _ => Ok(outcome),
+    }
 }
 
 /// What is left of `budget` (s).

@@ -79,6 +79,10 @@ pub struct LinearisedSettings {
     /// (product columns and big-M rows; `docs/formulation.md`, section 6); `false` drops
     /// it, as a first-order expansion about the last trajectory does.
     pub exact_products: bool,
+    /// A model with at most this many assignments of its mode binaries (modes^(robots x
+    /// blocks)) is solved by evaluating it at every one (exact; a robot alone has 216 under
+    /// the default modes and blocks); 0 sends every model to the MILP solver.
+    pub max_assignments: usize,
 }
 
 impl Default for LinearisedSettings {
@@ -87,6 +91,7 @@ impl Default for LinearisedSettings {
             n_cost: 16,
             relinearisations: 3,
             exact_products: true,
+            max_assignments: crate::milp::linearised::MAX_ASSIGNMENTS,
         }
     }
 }
@@ -291,6 +296,12 @@ impl MilpSettings {
             ),
             Formulation::Linearised(l) => {
                 check_range("settings.formulation.n_cost", l.n_cost, 3, 64)?;
+                check_range(
+                    "settings.formulation.max_assignments",
+                    l.max_assignments,
+                    0,
+                    crate::milp::linearised::MAX_ASSIGNMENTS,
+                )?;
                 if l.relinearisations > 10 {
                     return Err(Error::invalid(
                         "settings.formulation.relinearisations",

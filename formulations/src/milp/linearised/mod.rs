@@ -6,11 +6,14 @@
 //! [`build`] is a pure function from a [`Problem`] and the nominal (last) trajectory to a
 //! [`LinearisedModel`]; solving is [`crate::solve`], the closed loop [`crate::milp::MilpController`].
 
+mod assignments;
+mod joint_scan;
 mod model;
 mod nominal;
 mod prediction;
 mod rows;
 
+pub use assignments::{assignments_per_robot, search, FoundBy, Searched, MAX_ASSIGNMENTS};
 pub use model::{Affine, Agent, LinearisedModel, Product, PrunedFacet};
 pub(crate) use nominal::turn_then_drive;
 

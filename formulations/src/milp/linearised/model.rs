@@ -22,8 +22,10 @@ pub struct PrunedFacet {
     pub agent: Agent,
     /// Step t (1..=N).
     pub step: usize,
-    /// Facet nu (0-based).
+    /// Facet nu (0-based) of the polygon turned to face the robot.
     pub facet: usize,
+    /// That facet's normal h_nu (unit).
+    pub normal: [f64; 2],
     /// The radius that facet is guaranteed to clear (m).
     pub radius_m: f64,
 }

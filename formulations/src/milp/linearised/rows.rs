@@ -106,12 +106,13 @@ impl Builder<'_> {
     }
 
     pub fn separation(&mut self, s: Separation) {
-        let best_now = polygon_value(self.normals, &s.now);
+        let turned = facing(self.normals, &s.now);
+        let normals = &turned[..];
+        let best_now = polygon_value(normals, &s.now);
         // Floor the radius at what the all-stop plan is guaranteed to keep, so that stopping
         // stays feasible (Remark 3.1) even for a robot already inside the margin.
         let r_eff = s.radius.min(best_now - s.slack);
-        if let Some(facet) = self
-            .normals
+        if let Some(facet) = normals
             .iter()
             .position(|h| h.dot(&s.now) - s.reach >= r_eff)
         {
@@ -120,17 +121,18 @@ impl Builder<'_> {
                 agent: s.agent,
                 step: s.step,
                 facet,
+                normal: [normals[facet].x, normals[facet].y],
                 radius_m: r_eff,
             });
             return;
         }
-        let candidates: Vec<usize> = (0..self.normals.len())
-            .filter(|&k| self.normals[k].dot(&s.now) + s.reach >= r_eff)
+        let candidates: Vec<usize> = (0..normals.len())
+            .filter(|&k| normals[k].dot(&s.now) + s.reach >= r_eff)
             .collect();
         let by_nominal = candidates.iter().copied().max_by(|&a, &b| {
-            self.normals[a]
+            normals[a]
                 .dot(&s.nominal)
-                .total_cmp(&self.normals[b].dot(&s.nominal))
+                .total_cmp(&normals[b].dot(&s.nominal))
         });
         let Some(chosen) = by_nominal else {
             return; // unreachable: the best facet at `now` is always a candidate
@@ -139,7 +141,7 @@ impl Builder<'_> {
         let facets = if single { vec![chosen] } else { candidates };
         let mut binaries = Vec::new();
         for &k in &facets {
-            let h = self.normals[k];
+            let h = normals[k];
             let terms = Self::merged(&s.terms_x, &s.terms_y, h.x, h.y);
             let constant = h.x * s.cx + h.y * s.cy;
             if single {
@@ -161,6 +163,21 @@ impl Builder<'_> {
                 .add_row(RowKind::Disjunction, binaries, 1.0, f64::INFINITY);
         }
     }
+}
+
+/// The polygon's normals turned so that the first points along `d` (the robot's bearing
+/// from the other party as they stand): the robot then faces the middle of a facet, not a
+/// corner, and may move along it.
+fn facing(normals: &[Vector2<f64>], d: &Vector2<f64>) -> Vec<Vector2<f64>> {
+    let Some(first) = normals.first() else {
+        return Vec::new();
+    };
+    let turn = d.y.atan2(d.x) - first.y.atan2(first.x);
+    let (sin, cos) = turn.sin_cos();
+    normals
+        .iter()
+        .map(|h| Vector2::new(cos * h.x - sin * h.y, sin * h.x + cos * h.y))
+        .collect()
 }
 
 /// The cost directions that can be the active (largest) one for some reachable position.

@@ -1,0 +1,393 @@
+//! A search over the assignments of a linearised model's mode binaries, robot by robot
+//! (`docs/formulation.md`, section 6, "Assignments searched before the solver").
+//!
+//! Once a robot's mode binaries are fixed, every column of its own follows: its product
+//! columns are delta dtheta, a costed column bounded below by its rows (an epigraph) takes
+//! the least value they allow, and a facet binary with no cost is 1 exactly where its facet
+//! holds. So each robot's best assignment on its own rows is found by evaluating all of them
+//! (modes^blocks, 216 under the default modes and blocks), and the sum of those optima bounds
+//! the model below (the rows shared by robot pairs only take feasible points away). When the
+//! robots' own optima also keep the shared rows, that bound is attained: the point is the
+//! model's optimum, the one a MILP solver would prove. Otherwise the robots are planned in
+//! turn, each taking its best assignment that keeps the rows it shares with those planned
+//! before it: a feasible point to start the solver from.
+
+use super::model::LinearisedModel;
+use crate::deadline::Deadline;
+use crate::lp::LinearModel;
+use crate::solve::FEASIBLE;
+
+/// The most assignments per robot the search evaluates (the settings' bound).
+pub const MAX_ASSIGNMENTS: usize = 4096;
+
+/// Assignments evaluated between two looks at the clock.
+const ASSIGNMENTS_PER_CLOCK_CHECK: usize = 128;
+
+/// What the search found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Searched {
+    /// Every column's value at the point found.
+    pub values: Vec<f64>,
+    /// Its objective.
+    pub objective: f64,
+    /// True when it is the model's optimum.
+    pub optimal: bool,
+    /// How it was found.
+    pub by: FoundBy,
+}
+
+/// How the search found its point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FoundBy {
+    /// The robots' own optima keep the shared rows: the bound is attained.
+    OwnOptima,
+    /// The robots planned in turn, then improved (or proved best) by the joint scan.
+    Scan {
+        /// The scan found a point cheaper than the robots planned in turn.
+        improved: bool,
+    },
+    /// The robots planned in turn; the scan ran out of time (not known optimal).
+    InTurn,
+}
+
+/// How a column that is not a mode binary or a product follows from those.
+pub(super) enum Rule {
+    /// A column with a positive cost that appears only in rows bounding it below, as their
+    /// only free column: it takes the least value they and its own bound allow.
+    Least(Vec<(usize, f64)>),
+    /// A binary with no cost that tightens the rows it has a negative coefficient in (each
+    /// with it as their only free column) and loosens the rows bounded below it has a
+    /// positive one in: it is 1 wherever those first rows hold with it at 1.
+    Indicator(Vec<usize>),
+}
+
+/// A free column with its rule and the robots its rows touch.
+pub(super) struct Free {
+    pub column: usize,
+    pub rule: Rule,
+    pub owners: Vec<usize>,
+}
+
+/// The model read robot by robot.
+pub(super) struct Search<'m> {
+    pub model: &'m LinearisedModel,
+    /// The free columns, in column order.
+    pub free: Vec<Free>,
+    /// The robots every row touches, ascending.
+    pub row_owners: Vec<Vec<usize>>,
+    /// The robot of every mode binary and product column.
+    pub fixed_owner: Vec<Option<usize>>,
+    /// Per robot, its product columns (indices into `model.products`).
+    products_of: Vec<Vec<usize>>,
+}
+
+/// Number of assignments of one robot's mode binaries (modes^blocks), saturating.
+pub fn assignments_per_robot(model: &LinearisedModel) -> usize {
+    let blocks = u32::try_from(model.blocks()).unwrap_or(u32::MAX);
+    model.modes.saturating_pow(blocks)
+}
+
+/// Searches `model` robot by robot when each robot has at most `max_assignments` and its
+/// free columns follow the rules above; `None` when it cannot (too many assignments, another
+/// shape) or when some robot has no feasible assignment on its own rows.
+pub fn search(
+    model: &LinearisedModel,
+    max_assignments: usize,
+    stop_at: Option<&Deadline>,
+) -> Option<Searched> {
+    let count = assignments_per_robot(model);
+    if count > max_assignments || model.modes == 0 {
+        return None;
+    }
+    let s = Search::of(model)?;
+    let n = model.robots;
+    let none = vec![false; n];
+    let own: Vec<Vec<(f64, usize)>> = (0..n)
+        .map(|i| s.ranked(i, count, &none, stop_at))
+        .collect::<Option<_>>()?;
+    let mut x = vec![0.0; model.lp.columns.len()];
+    let mut planned = vec![false; n];
+    for (i, ranked) in own.iter().enumerate() {
+        s.set(&mut x, i, ranked.first()?.1, &planned);
+        planned[i] = true;
+    }
+    let mut by = FoundBy::OwnOptima;
+    if !s.shared_rows_hold(&x) {
+        by = FoundBy::InTurn;
+        x = s.in_turn(&own)?;
+        let scanned = super::joint_scan::best_joint(&s, &own, model.lp.objective(&x), stop_at);
+        if let Some(best) = scanned {
+            by = FoundBy::Scan {
+                improved: best.is_some(),
+            };
+            if let Some(assignment) = best {
+                let mut planned = vec![false; n];
+                for (i, &k) in assignment.iter().enumerate() {
+                    s.set(&mut x, i, k, &planned);
+                    planned[i] = true;
+                }
+            }
+        }
+    }
+    let lp = &model.lp;
+    lp.is_feasible(&x, FEASIBLE).then(|| Searched {
+        objective: lp.objective(&x),
+        values: x,
+        optimal: by != FoundBy::InTurn,
+        by,
+    })
+}
+
+impl<'m> Search<'m> {
+    /// The rules and owners of `model`, or `None` when a free column fits neither rule.
+    fn of(model: &'m LinearisedModel) -> Option<Search<'m>> {
+        let lp = &model.lp;
+        let mut fixed_owner: Vec<Option<usize>> = vec![None; lp.columns.len()];
+        let per_robot = model.blocks() * model.modes;
+        for (c, owner) in fixed_owner
+            .iter_mut()
+            .enumerate()
+            .take(model.mode_binaries())
+        {
+            *owner = Some(c / per_robot.max(1));
+        }
+        let mut products_of = vec![Vec::new(); model.robots];
+        for (k, p) in model.products.iter().enumerate() {
+            fixed_owner[p.column] = Some(p.robot);
+            products_of[p.robot].push(k);
+        }
+        let mut row_owners = vec![Vec::new(); lp.rows.len()];
+        let mut rows_of: Vec<Vec<(usize, f64)>> = vec![Vec::new(); lp.columns.len()];
+        let mut free_in_row = vec![0usize; lp.rows.len()];
+        for (r, row) in lp.rows.iter().enumerate() {
+            for &(c, a) in &row.terms {
+                match fixed_owner[c] {
+                    Some(i) => row_owners[r].push(i),
+                    None => {
+                        rows_of[c].push((r, a));
+                        free_in_row[r] += 1;
+                    }
+                }
+            }
+        }
+        let mut free = Vec::new();
+        let mut rows_of_free = Vec::new();
+        for (column, rows) in rows_of.into_iter().enumerate() {
+            if fixed_owner[column].is_some() {
+                continue;
+            }
+            rows_of_free.push(rows.iter().map(|e| e.0).collect::<Vec<_>>());
+            let rule = rule_of(lp, column, rows, &free_in_row)?;
+            let decided_by: Vec<usize> = match &rule {
+                Rule::Least(rows) => rows.iter().map(|e| e.0).collect(),
+                Rule::Indicator(rows) => rows.clone(),
+            };
+            let mut owners: Vec<usize> = decided_by
+                .iter()
+                .flat_map(|&r| row_owners[r].iter().copied())
+                .collect();
+            owners.sort_unstable();
+            owners.dedup();
+            free.push(Free {
+                column,
+                rule,
+                owners,
+            });
+        }
+        // a row's robots include those of its free columns (a disjunction over facets)
+        for (f, rows) in free.iter().zip(&rows_of_free) {
+            for &r in rows {
+                row_owners[r].extend(f.owners.iter().copied());
+            }
+        }
+        for owners in &mut row_owners {
+            owners.sort_unstable();
+            owners.dedup();
+        }
+        Some(Search {
+            model,
+            free,
+            row_owners,
+            fixed_owner,
+            products_of,
+        })
+    }
+
+    /// Robot `i`'s feasible assignments on its own rows, cheapest first (its own cost: the
+    /// costed columns only it touches).
+    /// `None` when `stop_at` passes first (looked at every [`ASSIGNMENTS_PER_CLOCK_CHECK`]).
+    fn ranked(
+        &self,
+        i: usize,
+        count: usize,
+        none: &[bool],
+        stop_at: Option<&Deadline>,
+    ) -> Option<Vec<(f64, usize)>> {
+        let mut x = vec![0.0; self.model.lp.columns.len()];
+        let mut out = Vec::new();
+        for k in 0..count {
+            if k % ASSIGNMENTS_PER_CLOCK_CHECK == 0 && stop_at.is_some_and(Deadline::passed) {
+                return None;
+            }
+            self.set(&mut x, i, k, none);
+            if self.rows_hold_with(&x, i, none) {
+                out.push((self.own_cost(&x, i), k));
+            }
+        }
+        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        Some(out)
+    }
+
+    /// The robots planned in turn, each taking its cheapest own assignment that keeps the
+    /// rows it shares with those planned before it; a robot that finds none is moved to the
+    /// front and the turn starts again (at most once per robot); then all-stop.
+    fn in_turn(&self, own: &[Vec<(f64, usize)>]) -> Option<Vec<f64>> {
+        let n = self.model.robots;
+        let mut order: Vec<usize> = (0..n).collect();
+        for _ in 0..n {
+            let mut x = vec![0.0; self.model.lp.columns.len()];
+            let mut planned = vec![false; n];
+            let stuck = order.iter().position(|&i| {
+                let fits = own[i].iter().any(|&(_, k)| {
+                    self.set(&mut x, i, k, &planned);
+                    self.rows_hold_with(&x, i, &planned)
+                });
+                planned[i] = true;
+                !fits
+            });
+            match stuck {
+                None => return Some(x),
+                Some(0) => break,
+                Some(p) => {
+                    let i = order.remove(p);
+                    order.insert(0, i);
+                }
+            }
+        }
+        let mut x = vec![0.0; self.model.lp.columns.len()];
+        let mut planned = vec![false; n];
+        let stop = self.all_stop_assignment();
+        for i in 0..n {
+            self.set(&mut x, i, stop, &planned);
+            planned[i] = true;
+        }
+        Some(x)
+    }
+
+    /// The assignment that stops in every block.
+    fn all_stop_assignment(&self) -> usize {
+        let m = self.model;
+        (0..m.blocks()).fold(0, |k, _| k * m.modes + crate::modes::STOP)
+    }
+
+    /// Sets robot `i`'s mode binaries to assignment `k`, its products, and the free columns
+    /// whose rows touch `i` and otherwise only `planned` robots.
+    pub fn set(&self, x: &mut [f64], i: usize, k: usize, planned: &[bool]) {
+        self.set_fixed(x, i, k);
+        let lp = &self.model.lp;
+        for f in self.free.iter().filter(|f| with(&f.owners, i, planned)) {
+            x[f.column] = 0.0;
+            match &f.rule {
+                Rule::Least(rows) => {
+                    x[f.column] = rows
+                        .iter()
+                        .map(|&(r, a)| (lp.rows[r].lower - lp.rows[r].activity(x)) / a)
+                        .fold(lp.columns[f.column].lower, f64::max);
+                }
+                Rule::Indicator(rows) => {
+                    x[f.column] = 1.0;
+                    if !rows.iter().all(|&r| lp.rows[r].violation(x) <= FEASIBLE) {
+                        x[f.column] = 0.0;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Sets robot `i`'s mode binaries to assignment `k` and its products.
+    pub fn set_fixed(&self, x: &mut [f64], i: usize, mut k: usize) {
+        let m = self.model;
+        let per_robot = m.blocks() * m.modes;
+        let base = i * per_robot;
+        x[base..base + per_robot].fill(0.0);
+        for block in 0..m.blocks() {
+            x[base + block * m.modes + k % m.modes] = 1.0;
+            k /= m.modes;
+        }
+        for &p in &self.products_of[i] {
+            let p = &m.products[p];
+            x[p.column] = x[m.mode_column(p.robot, p.step, p.mode)] * p.dtheta.eval(x);
+        }
+    }
+
+    /// The rows that touch robot `i` and otherwise only `planned` robots, and the bounds of
+    /// the free columns set with them, hold at `x`.
+    fn rows_hold_with(&self, x: &[f64], i: usize, planned: &[bool]) -> bool {
+        let lp = &self.model.lp;
+        let rows = lp
+            .rows
+            .iter()
+            .zip(&self.row_owners)
+            .filter(|(_, o)| with(o, i, planned))
+            .all(|(row, _)| row.violation(x) <= FEASIBLE);
+        rows && self
+            .free
+            .iter()
+            .filter(|f| with(&f.owners, i, planned))
+            .all(|f| x[f.column] <= lp.columns[f.column].upper + FEASIBLE)
+    }
+
+    /// The rows that touch two robots or more hold at `x`.
+    fn shared_rows_hold(&self, x: &[f64]) -> bool {
+        self.rows_hold(x, |o| o.len() > 1)
+    }
+
+    fn rows_hold(&self, x: &[f64], selected: impl Fn(&[usize]) -> bool) -> bool {
+        let lp: &LinearModel = &self.model.lp;
+        lp.rows
+            .iter()
+            .zip(&self.row_owners)
+            .filter(|(_, o)| selected(o))
+            .all(|(row, _)| row.violation(x) <= FEASIBLE)
+    }
+
+    /// The cost of the columns whose rows touch robot `i` alone.
+    fn own_cost(&self, x: &[f64], i: usize) -> f64 {
+        let lp = &self.model.lp;
+        self.free
+            .iter()
+            .filter(|f| f.owners == [i])
+            .map(|f| lp.columns[f.column].cost * x[f.column])
+            .sum()
+    }
+}
+
+/// True when `owners` has `i` and otherwise only `planned` robots.
+fn with(owners: &[usize], i: usize, planned: &[bool]) -> bool {
+    owners.contains(&i) && owners.iter().all(|&j| j == i || planned[j])
+}
+
+/// The rule of free column `column` with its `rows` ((row, coefficient) pairs), or `None`.
+fn rule_of(
+    lp: &LinearModel,
+    column: usize,
+    rows: Vec<(usize, f64)>,
+    free_in_row: &[usize],
+) -> Option<Rule> {
+    let c = &lp.columns[column];
+    let below = |&(r, a): &(usize, f64)| a > 0.0 && lp.rows[r].upper == f64::INFINITY;
+    let alone = |&(r, _): &(usize, f64)| free_in_row[r] == 1;
+    if !c.integer && c.cost > 0.0 {
+        let ok = rows.iter().all(|e| below(e) && alone(e));
+        return ok.then_some(Rule::Least(rows));
+    }
+    if c.integer && c.cost == 0.0 && c.lower == 0.0 && c.upper >= 1.0 {
+        let (tight, loose): (Vec<_>, Vec<_>) = rows.iter().partition(|(_, a)| *a < 0.0);
+        let ok = tight
+            .iter()
+            .all(|&e| alone(e) && lp.rows[e.0].upper == f64::INFINITY)
+            && loose.iter().all(|e| below(e));
+        return ok.then(|| Rule::Indicator(tight.iter().map(|e| e.0).collect()));
+    }
+    None
+}

@@ -1,0 +1,165 @@
+//! The search over a linearised model's assignments returns points of the model, and where
+//! it says it found the optimum, HiGHS (at gap 0) finds the same objective.
+
+mod common;
+
+use common::{build_linearised, linearised, scene};
+use smpc_formulations::milp::linearised::{search, FoundBy, MAX_ASSIGNMENTS};
+use smpc_formulations::prelude::*;
+use smpc_formulations::solve::{solve_highs, LpStatus, SolverOptions};
+
+/// A small deterministic generator (no dependency, same cases every run).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// One robot, or a few 0.125-0.2 m from the first, next to an obstacle, each facing its
+/// reference (beyond the next robot, so that their own optima often clash), with a nominal
+/// of random modes.
+fn case(rng: &mut Lcg, robots: usize) -> (Vec<Pose>, Vec<Point>, Vec<Vec<usize>>) {
+    let (x0, y0) = (rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+    let at: Vec<Point> = (0..robots)
+        .map(|i| {
+            let (d, a) = (rng.range(0.125, 0.2), rng.range(-3.1, 3.1));
+            let (dx, dy) = if i == 0 {
+                (0.0, 0.0)
+            } else {
+                (d * a.cos(), d * a.sin())
+            };
+            Point::new(x0 + dx, y0 + dy)
+        })
+        .collect();
+    let refs: Vec<Point> = (0..robots)
+        .map(|i| {
+            let (p, q) = (at[i], at[(i + 1) % robots]);
+            let (jx, jy) = (rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
+            if robots == 1 {
+                Point::new(p.x_m + rng.range(-0.6, 0.6), p.y_m + rng.range(-0.6, 0.6))
+            } else {
+                Point::new(2.0 * q.x_m - p.x_m + jx, 2.0 * q.y_m - p.y_m + jy)
+            }
+        })
+        .collect();
+    let poses = at
+        .iter()
+        .zip(&refs)
+        .map(|(p, r)| {
+            let heading = (r.y_m - p.y_m).atan2(r.x_m - p.x_m) + rng.range(-0.3, 0.3);
+            Pose::new(p.x_m, p.y_m, heading)
+        })
+        .collect();
+    let nominal = (0..robots)
+        .map(|_| (0..5).map(|_| (rng.next() * 6.0) as usize % 6).collect())
+        .collect();
+    (poses, refs, nominal)
+}
+
+fn exact() -> SolverOptions {
+    SolverOptions {
+        threads: 1,
+        time_limit_s: 10.0,
+        mip_rel_gap: 0.0,
+        presolve: false,
+        lean: false,
+        log: false,
+    }
+}
+
+#[test]
+fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
+    let mut rng = Lcg(7);
+    let (mut optimal, mut in_turn, mut scanned) = ([0usize; 4], [0usize; 4], [0usize; 2]);
+    for k in 0..150 {
+        let robots = 1 + k % 3;
+        let sc = scene(vec![Circle::new(
+            rng.range(-0.5, 0.5),
+            rng.range(-0.5, 0.5),
+            0.12,
+        )]);
+        let (poses, refs, nominal) = case(&mut rng, robots);
+        let problem = Problem {
+            scene: &sc,
+            poses: &poses,
+            references: &refs,
+        };
+        if smpc_formulations::problem::fleet_clearance(
+            &sc,
+            &poses.iter().map(Pose::point).collect::<Vec<_>>(),
+        )
+        .is_safe()
+            == false
+        {
+            continue; // a start in contact is escaped, not solved
+        }
+        let model = build_linearised(
+            &problem,
+            &nominal,
+            &linearised(),
+            FacetStrategy::Disjunctive,
+        )
+        .expect("model");
+        let found = search(&model, MAX_ASSIGNMENTS, None).expect("the search finds a point");
+        let violation = model.lp.max_violation(&found.values);
+        assert!(violation <= 1e-6, "case {k}: violation {violation}");
+        assert!((model.lp.objective(&found.values) - found.objective).abs() < 1e-9);
+        let highs = solve_highs(&model.lp, &exact(), Some(&model.start)).expect("solve");
+        assert_eq!(highs.status, LpStatus::Optimal, "case {k}");
+        let best = highs.objective.expect("objective");
+        let tolerance = 1e-6 * (1.0 + best.abs());
+        assert!(
+            found.objective >= best - tolerance,
+            "case {k}: search {} below the optimum {best}",
+            found.objective
+        );
+        if let FoundBy::Scan { improved } = found.by {
+            scanned[usize::from(improved)] += 1;
+        }
+        if found.optimal {
+            optimal[robots] += 1;
+            assert!(
+                found.objective <= best + tolerance,
+                "case {k}: search says optimal at {}, HiGHS finds {best}",
+                found.objective
+            );
+        } else {
+            in_turn[robots] += 1;
+        }
+    }
+    // with no deadline every model is settled: a robot alone by its own optimum, a few
+    // robots by their own optima jointly or else by the scan of their own costs
+    assert_eq!(in_turn, [0, 0, 0, 0], "{optimal:?}");
+    assert!(
+        optimal[1] >= 40 && optimal[2] >= 40 && optimal[3] >= 25,
+        "{optimal:?}"
+    );
+    // and the scan both proves in-turn points best and finds cheaper ones
+    assert!(scanned[0] >= 5 && scanned[1] >= 5, "{scanned:?}");
+}
+
+#[test]
+fn max_assignments_past_the_bound_names_the_field() {
+    let settings = MilpSettings {
+        formulation: Formulation::Linearised(LinearisedSettings {
+            max_assignments: MAX_ASSIGNMENTS + 1,
+            ..LinearisedSettings::default()
+        }),
+        ..MilpSettings::default()
+    };
+    let err = MilpController::new(settings).expect_err("refused");
+    assert!(
+        err.to_string()
+            .contains("settings.formulation.max_assignments"),
+        "{err}"
+    );
+}
