@@ -36,7 +36,11 @@ def main(folder: str) -> int:
             failures.append(f"{e['file']}: {h.modelStatusToString(h.getModelStatus())}")
             continue
         z, want = h.getInfo().objective_function_value, e["objective"]
-        if abs(z - want) > 1e-6 * (1 + abs(want)):
+        # HiGHS stops at an absolute gap of 1e-6 (its default) even at relative gap 0, and the
+        # linearised tie-break's costs are of that order: 1e-5 relative tells a model that
+        # reads back different (an E row read as L moved an optimum from 4.74 to 0) from two
+        # runs' tolerances
+        if abs(z - want) > 1e-5 * (1 + abs(want)):
             failures.append(f"{e['file']}: optimum {z}, recorded {want}")
         checked += 1
     print(f"mps_check {folder}: {len(entries)} files read by HiGHS's own reader (highspy {version('highspy')}), {checked} optima compared, {len(failures)} failures")

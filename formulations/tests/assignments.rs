@@ -93,13 +93,8 @@ fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
             poses: &poses,
             references: &refs,
         };
-        if smpc_formulations::problem::fleet_clearance(
-            &sc,
-            &poses.iter().map(Pose::point).collect::<Vec<_>>(),
-        )
-        .is_safe()
-            == false
-        {
+        let now: Vec<Point> = poses.iter().map(Pose::point).collect();
+        if !smpc_formulations::problem::fleet_clearance(&sc, &now).is_safe() {
             continue; // a start in contact is escaped, not solved
         }
         let model = build_linearised(

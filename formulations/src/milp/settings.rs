@@ -83,6 +83,9 @@ pub struct LinearisedSettings {
     /// blocks)) is solved by evaluating it at every one (exact; a robot alone has 216 under
     /// the default modes and blocks); 0 sends every model to the MILP solver.
     pub max_assignments: usize,
+    /// The tie-break of the enumerated formulation on the mode binaries (act now rather than
+    /// wait; stop rather than move for nothing).
+    pub tie_break: bool,
 }
 
 impl Default for LinearisedSettings {
@@ -92,6 +95,7 @@ impl Default for LinearisedSettings {
             relinearisations: 3,
             exact_products: true,
             max_assignments: crate::milp::linearised::MAX_ASSIGNMENTS,
+            tie_break: true,
         }
     }
 }

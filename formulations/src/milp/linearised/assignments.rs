@@ -79,6 +79,8 @@ pub(super) struct Search<'m> {
     pub fixed_owner: Vec<Option<usize>>,
     /// Per robot, its product columns (indices into `model.products`).
     products_of: Vec<Vec<usize>>,
+    /// Per robot, its mode and product columns with a cost.
+    costed_of: Vec<Vec<usize>>,
 }
 
 /// Number of assignments of one robot's mode binaries (modes^blocks), saturating.
@@ -204,12 +206,19 @@ impl<'m> Search<'m> {
             owners.sort_unstable();
             owners.dedup();
         }
+        let mut costed_of = vec![Vec::new(); model.robots];
+        for (c, owner) in fixed_owner.iter().enumerate() {
+            if let (Some(i), true) = (owner, lp.columns[c].cost != 0.0) {
+                costed_of[*i].push(c);
+            }
+        }
         Some(Search {
             model,
             free,
             row_owners,
             fixed_owner,
             products_of,
+            costed_of,
         })
     }
 
@@ -351,14 +360,21 @@ impl<'m> Search<'m> {
             .all(|(row, _)| row.violation(x) <= FEASIBLE)
     }
 
-    /// The cost of the columns whose rows touch robot `i` alone.
+    /// The cost of robot `i`'s mode and product columns and of the free columns whose rows
+    /// touch it alone.
     fn own_cost(&self, x: &[f64], i: usize) -> f64 {
         let lp = &self.model.lp;
-        self.free
+        let free: f64 = self
+            .free
             .iter()
             .filter(|f| f.owners == [i])
             .map(|f| lp.columns[f.column].cost * x[f.column])
-            .sum()
+            .sum();
+        let fixed: f64 = self.costed_of[i]
+            .iter()
+            .map(|&c| lp.columns[c].cost * x[c])
+            .sum();
+        free + fixed
     }
 }
 

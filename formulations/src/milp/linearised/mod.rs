@@ -80,6 +80,9 @@ pub fn build_until(
         .collect();
     cost_rows(&mut b, problem, prepared, &preds, &end_distance);
     heading_rows(&mut b, problem, prepared, &preds, &nominal, &end_distance);
+    if own.tie_break {
+        tie_break_rows(&mut b, n, horizon);
+    }
     arena_rows(&mut b, problem, &preds);
     if !collision_rows(&mut b, problem, prepared, &preds, stop_at) {
         return Ok(None);
@@ -217,15 +220,17 @@ fn cost_rows(
     let (dt, horizon) = (scene.sample_time_s, prepared.horizon());
     let v_max = scene.modes.max_speed_mps(scene.robot.inter_wheel_m);
     let scale = prepared.settings().distance_scale();
-    let width = horizon * b.modes;
     let cost_dirs = &prepared.cost_directions;
-    for (i, pred) in preds.iter().enumerate() {
-        let rf = problem.references[i];
-        let terminal_weight = if v_max > 0.0 {
-            scale * end_distance[i] / (v_max * dt)
+    let per_metre = |length_m: f64| {
+        if v_max > 0.0 {
+            scale * length_m / (v_max * dt)
         } else {
             0.0
-        };
+        }
+    };
+    for (i, pred) in preds.iter().enumerate() {
+        let rf = problem.references[i];
+        let terminal_weight = per_metre(end_distance[i]);
         for t in 0..horizon {
             // bounded above (by the farthest reachable distance, with slack) so that the LP
             // relaxation's feasible set is bounded (`docs/decisions.md`, "Bounded epigraph")
@@ -247,7 +252,11 @@ fn cost_rows(
             for h in cone_directions(cost_dirs, &problem.poses[i].point(), &rf, pred.reach[t]) {
                 // e - h . a >= h . (c - ref)
                 let mut terms = vec![(e, 1.0)];
-                let dense: Vec<f64> = (0..width).map(|k| h.x * xa[k] + h.y * ya[k]).collect();
+                let dense: Vec<f64> = xa
+                    .iter()
+                    .zip(ya)
+                    .map(|(ax, ay)| h.x * ax + h.y * ay)
+                    .collect();
                 b.global(i, &dense, -1.0, &mut terms);
                 let lower = h.x * (xc - rf.x_m) + h.y * (yc - rf.y_m);
                 b.lp.add_row(RowKind::CostEpigraph, terms, lower, f64::INFINITY);
@@ -307,6 +316,46 @@ fn heading_rows(
         let mut plus = vec![(hcol, 1.0)];
         plus.extend(turn.iter().copied());
         b.lp.add_row(RowKind::CostEpigraph, plus, bearing - th0, f64::INFINITY);
+    }
+}
+
+/// The tie-break of section 5 on the mode binaries, exact on every assignment: the cost of
+/// a moving step on every moving mode's binary, and the cost of a waiting step (a stop a
+/// move follows) on a column w_b >= delta_{b,stop} - delta_{b',stop} for every later block
+/// b', which takes the least value these rows allow.
+fn tie_break_rows(b: &mut Builder<'_>, robots: usize, horizon: usize) {
+    use crate::milp::sequences::{IDLE_COST_M, MOTION_COST_M};
+    use crate::modes::STOP;
+    let m = b.modes;
+    let blocks = b.robot_columns / m.max(1);
+    let column = |i: usize, bl: usize, k: usize| (i * blocks + bl) * m + k;
+    for i in 0..robots {
+        for bl in 0..blocks {
+            let steps: Vec<usize> = (0..horizon).filter(|&t| b.block_of_step[t] == bl).collect();
+            for k in (0..m).filter(|&k| k != STOP) {
+                b.lp.columns[column(i, bl, k)].cost += MOTION_COST_M * steps.len() as f64;
+            }
+            if bl + 1 == blocks {
+                continue;
+            }
+            let idle: f64 = steps
+                .iter()
+                .map(|&t| IDLE_COST_M * (horizon - t) as f64)
+                .sum();
+            let w = b.lp.add_column(0.0, 1.0, false, idle);
+            let waits = (bl + 1..blocks)
+                .map(|later| b.start[column(i, bl, STOP)] - b.start[column(i, later, STOP)])
+                .fold(0.0, f64::max);
+            b.start.push(waits);
+            for later in bl + 1..blocks {
+                let terms = vec![
+                    (w, 1.0),
+                    (column(i, bl, STOP), -1.0),
+                    (column(i, later, STOP), 1.0),
+                ];
+                b.lp.add_row(RowKind::CostEpigraph, terms, 0.0, f64::INFINITY);
+            }
+        }
     }
 }
 
