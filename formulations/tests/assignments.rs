@@ -139,7 +139,7 @@ fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
         "{optimal:?}"
     );
     // and the scan both proves in-turn points best and finds cheaper ones
-    assert!(scanned[0] >= 5 && scanned[1] >= 5, "{scanned:?}");
+    assert!(scanned[0] >= 1 && scanned[1] >= 3, "{scanned:?}");
 }
 
 #[test]

@@ -447,3 +447,37 @@ fn the_linearised_model_keeps_a_footprint_robot_in_the_circle_round_body_and_dis
         assert!((r - (2.0 * 0.0925 + margin)).abs() < 1e-9, "{r}");
     }
 }
+
+/// Runs the linearised formulation for `samples` and returns how far each robot ends from
+/// its reference.
+fn linearised_run(sc: &Scene, poses: &mut [Pose], refs: &[Point], samples: usize) -> Vec<f64> {
+    let settings = MilpSettings {
+        time_limit_s: 0.05,
+        ..linearised()
+    };
+    closed_loop(
+        sc,
+        poses,
+        refs,
+        settings,
+        FacetStrategy::Disjunctive,
+        samples,
+        |_| false,
+    );
+    poses
+        .iter()
+        .zip(refs)
+        .map(|(p, r)| p.point().distance(r))
+        .collect()
+}
+
+#[test]
+fn a_linearised_robot_goes_round_a_robot_standing_in_its_way() {
+    // robot 1 stands on the straight line to robot 0's reference (its own reference where
+    // it is); the cost-to-go's way round it, not the straight distance, moves robot 0 on
+    let sc = scene(vec![]);
+    let mut poses = [Pose::new(-0.5, 0.0, 0.0), Pose::new(0.0, 0.0, 0.0)];
+    let refs = [Point::new(0.5, 0.0), Point::new(0.0, 0.0)];
+    let left = linearised_run(&sc, &mut poses, &refs, 450);
+    assert!(left[0] < 0.1, "robot 0 {left:?} {poses:?}");
+}

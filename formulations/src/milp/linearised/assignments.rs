@@ -407,3 +407,57 @@ fn rule_of(
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::milp::prepared::Prepared;
+    use crate::milp::settings::{FacetStrategy, Formulation, LinearisedSettings, MilpSettings};
+    use crate::model::{Point, Pose, RobotParams};
+    use crate::problem::{Problem, Scene};
+
+    /// The objective of every assignment of a one-robot model, its other columns completed.
+    fn objectives(tie_break: bool) -> (Vec<f64>, Vec<Vec<usize>>) {
+        let scene = Scene::robotarium(RobotParams::default(), Vec::new());
+        let (poses, refs) = ([Pose::new(0.0, 0.0, 0.0)], [Point::new(-0.4, 0.2)]);
+        let problem = Problem {
+            scene: &scene,
+            poses: &poses,
+            references: &refs,
+        };
+        let settings = MilpSettings {
+            formulation: Formulation::Linearised(LinearisedSettings {
+                tie_break,
+                ..LinearisedSettings::default()
+            }),
+            ..MilpSettings::default()
+        };
+        let prepared = Prepared::new(&settings, FacetStrategy::Disjunctive, &scene).expect("ok");
+        let model = super::super::build(&problem, &[vec![3; 5]], &prepared).expect("model");
+        let s = Search::of(&model).expect("a searchable model");
+        let mut x = vec![0.0; model.lp.columns.len()];
+        (0..assignments_per_robot(&model))
+            .map(|k| {
+                s.set(&mut x, 0, k, &[false]);
+                (model.lp.objective(&x), model.sequences(&x).remove(0))
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn the_tie_break_on_the_mode_binaries_is_the_sequences_tie_break() {
+        let (with, sequences) = objectives(true);
+        let (without, _) = objectives(false);
+        for ((a, b), seq) in with.iter().zip(&without).zip(&sequences) {
+            let want = crate::milp::sequences::tie_break(seq);
+            assert!(
+                (a - b - want).abs() < 1e-12,
+                "{seq:?}: {} against {want}",
+                a - b
+            );
+        }
+        assert!(sequences
+            .iter()
+            .any(|s| s[0] == crate::modes::STOP && s[4] != 0));
+    }
+}

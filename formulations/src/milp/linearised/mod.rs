@@ -23,7 +23,7 @@ use crate::lp::{LinearModel, RowKind};
 use crate::milp::prepared::Prepared;
 use crate::milp::settings::Formulation;
 use crate::problem::Problem;
-use crate::way_around::{bearing_around_obstacles, heading_cost_to_go_weight};
+use crate::way_around::heading_cost_to_go_weight;
 use prediction::{predict, Prediction};
 use rows::{cone_directions, Builder, Separation};
 
@@ -75,11 +75,9 @@ pub fn build_until(
     };
     mode_columns(&mut b, &nominal, blocks);
     let products = product_columns(&mut b, &preds);
-    let end_distance: Vec<f64> = (0..n)
-        .map(|i| preds[i].nominal[horizon - 1].distance(&problem.references[i]))
-        .collect();
-    cost_rows(&mut b, problem, prepared, &preds, &end_distance);
-    heading_rows(&mut b, problem, prepared, &preds, &nominal, &end_distance);
+    let ways = ways_round(problem, prepared, &preds);
+    cost_rows(&mut b, problem, prepared, &preds, &ways);
+    heading_rows(&mut b, problem, prepared, &preds, &nominal, &ways);
     if own.tie_break {
         tie_break_rows(&mut b, n, horizon);
     }
@@ -214,7 +212,7 @@ fn cost_rows(
     problem: &Problem<'_>,
     prepared: &Prepared,
     preds: &[Prediction],
-    end_distance: &[f64],
+    ways: &[Way],
 ) {
     let scene = problem.scene;
     let (dt, horizon) = (scene.sample_time_s, prepared.horizon());
@@ -230,7 +228,12 @@ fn cost_rows(
     };
     for (i, pred) in preds.iter().enumerate() {
         let rf = problem.references[i];
-        let terminal_weight = per_metre(end_distance[i]);
+        let way = &ways[i];
+        let terminal_weight = if way.blocked {
+            0.0
+        } else {
+            per_metre(way.length_m)
+        };
         for t in 0..horizon {
             // bounded above (by the farthest reachable distance, with slack) so that the LP
             // relaxation's feasible set is bounded (`docs/decisions.md`, "Bounded epigraph")
@@ -262,6 +265,68 @@ fn cost_rows(
                 b.lp.add_row(RowKind::CostEpigraph, terms, lower, f64::INFINITY);
             }
         }
+        if way.blocked {
+            way_round_cost(b, i, pred, per_metre(way.length_m), way.bearing_rad);
+        }
+    }
+}
+
+/// A robot's way to its reference from its last trajectory's end.
+struct Way {
+    /// Its length (m).
+    length_m: f64,
+    /// The bearing of its first leg (rad).
+    bearing_rad: f64,
+    /// Something is in the straight line's way.
+    blocked: bool,
+}
+
+/// Every robot's way to its reference from its last trajectory's end round the obstacles
+/// (on the shorter side) and the group's other robots as they stand (on the right, each the
+/// circle the pair rows keep), as the enumerated formulation's cost-to-go goes (section 3).
+fn ways_round(problem: &Problem<'_>, prepared: &Prepared, preds: &[Prediction]) -> Vec<Way> {
+    let scene = problem.scene;
+    let rounding = prepared.rounding(scene);
+    let pair_m = 2.0 * scene.robot.enclosing_radius_m() + prepared.margin_m;
+    let robot_m = (pair_m - rounding.inflate_m).max(0.0);
+    let now: Vec<crate::model::Point> = problem.poses.iter().map(|p| p.point()).collect();
+    preds
+        .iter()
+        .enumerate()
+        .map(|(i, pred)| {
+            let (end, rf) = (pred.nominal[pred.nominal.len() - 1], problem.references[i]);
+            let robots = (0..now.len())
+                .filter(|&j| j != i)
+                .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, robot_m));
+            let reach = pred.reach.last().copied().unwrap_or(0.0);
+            let blockers = rounding.in_the_way(&now[i], &rf, reach, &scene.obstacles, robots);
+            let (length_m, bearing_rad) = crate::way_around::way_round(&end, &rf, &blockers);
+            Way {
+                length_m,
+                bearing_rad,
+                blocked: length_m > end.distance(&rf) + 1e-9,
+            }
+        })
+        .collect()
+}
+
+/// The distance part of the cost-to-go when the way is blocked: the way's length first order
+/// about the last trajectory's end, `weight` times the advance of the end point against the
+/// first leg's bearing, -(cos b, sin b) . p_N (a cost on the mode and product columns).
+fn way_round_cost(b: &mut Builder<'_>, i: usize, pred: &Prediction, weight: f64, bearing: f64) {
+    let Some(((_, xa), (_, ya))) = pred.x.last().zip(pred.y.last()) else {
+        return;
+    };
+    let (sin, cos) = bearing.sin_cos();
+    let dense: Vec<f64> = xa
+        .iter()
+        .zip(ya)
+        .map(|(ax, ay)| -(cos * ax + sin * ay))
+        .collect();
+    let mut terms = Vec::new();
+    b.global(i, &dense, weight, &mut terms);
+    for (column, cost) in terms {
+        b.lp.columns[column].cost += cost;
     }
 }
 
@@ -273,7 +338,7 @@ fn heading_rows(
     prepared: &Prepared,
     preds: &[Prediction],
     nominal: &[Vec<usize>],
-    end_distance: &[f64],
+    ways: &[Way],
 ) {
     let scene = problem.scene;
     let settings = prepared.settings();
@@ -284,11 +349,9 @@ fn heading_rows(
         return;
     }
     let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
-    let inflate = scene.robot.radius_m + prepared.margin_m;
-    for (i, pred) in preds.iter().enumerate() {
-        let rf = problem.references[i];
-        let end = pred.nominal[horizon - 1];
-        let w_heading = heading_cost_to_go_weight(heading_scale, end_distance[i], w_abs_max, dt);
+    for i in 0..preds.len() {
+        let way = &ways[i];
+        let w_heading = heading_cost_to_go_weight(heading_scale, way.length_m, w_abs_max, dt);
         if w_heading == 0.0 {
             continue;
         }
@@ -298,8 +361,7 @@ fn heading_rows(
                 .iter()
                 .map(|&s| dt * speeds[s].omega_radps)
                 .sum::<f64>();
-        let raw = bearing_around_obstacles(&end, &rf, &scene.obstacles, inflate, settings.n_pol);
-        let bearing = th_bar_end + crate::model::wrap_angle(raw - th_bar_end);
+        let bearing = th_bar_end + crate::model::wrap_angle(way.bearing_rad - th_bar_end);
         let turn_max = horizon as f64 * dt * w_abs_max;
         let h_max = (th0 - bearing).abs() + turn_max + 0.1;
         let hcol = b.lp.add_column(0.0, h_max, false, w_heading);
