@@ -67,6 +67,9 @@ impl Default for EnumeratedSettings {
     }
 }
 
+/// The most assignments per robot the linearised formulation's search evaluates.
+pub const MAX_ASSIGNMENTS: usize = 4096;
+
 /// Settings only the linearised formulation reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -94,7 +97,7 @@ impl Default for LinearisedSettings {
             n_cost: 16,
             relinearisations: 3,
             exact_products: true,
-            max_assignments: crate::milp::linearised::MAX_ASSIGNMENTS,
+            max_assignments: MAX_ASSIGNMENTS,
             tie_break: true,
         }
     }
@@ -304,7 +307,7 @@ impl MilpSettings {
                     "settings.formulation.max_assignments",
                     l.max_assignments,
                     0,
-                    crate::milp::linearised::MAX_ASSIGNMENTS,
+                    MAX_ASSIGNMENTS,
                 )?;
                 if l.relinearisations > 10 {
                     return Err(Error::invalid(

@@ -1,54 +1,17 @@
-//! A search over the assignments of a linearised model's mode binaries, robot by robot
-//! (`docs/formulation.md`, section 6, "Assignments searched before the solver").
-//!
-//! Once a robot's mode binaries are fixed, every column of its own follows: its product
-//! columns are delta dtheta, a costed column bounded below by its rows (an epigraph) takes
-//! the least value they allow, and a facet binary with no cost is 1 exactly where its facet
-//! holds. So each robot's best assignment on its own rows is found by evaluating all of them
-//! (modes^blocks, 216 under the default modes and blocks), and the sum of those optima bounds
-//! the model below (the rows shared by robot pairs only take feasible points away). When the
-//! robots' own optima also keep the shared rows, that bound is attained: the point is the
-//! model's optimum, the one a MILP solver would prove. Otherwise the robots are planned in
-//! turn, each taking its best assignment that keeps the rows it shares with those planned
-//! before it: a feasible point to start the solver from.
+//! A linearised model read robot by robot (`docs/formulation.md`, section 6, "Assignments
+//! searched before the solver"): once a robot's mode binaries are fixed, every column of its
+//! own follows (its products are delta dtheta, a costed column bounded below by its rows
+//! takes the least value they allow, a facet binary with no cost is 1 exactly where its
+//! facet holds), so a robot's assignments can be set, completed, tested on the rows it
+//! shares with others and ranked by their own cost.
 
 use super::model::LinearisedModel;
 use crate::deadline::Deadline;
 use crate::lp::LinearModel;
 use crate::solve::FEASIBLE;
 
-/// The most assignments per robot the search evaluates (the settings' bound).
-pub const MAX_ASSIGNMENTS: usize = 4096;
-
 /// Assignments evaluated between two looks at the clock.
 const ASSIGNMENTS_PER_CLOCK_CHECK: usize = 128;
-
-/// What the search found.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Searched {
-    /// Every column's value at the point found.
-    pub values: Vec<f64>,
-    /// Its objective.
-    pub objective: f64,
-    /// True when it is the model's optimum.
-    pub optimal: bool,
-    /// How it was found.
-    pub by: FoundBy,
-}
-
-/// How the search found its point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FoundBy {
-    /// The robots' own optima keep the shared rows: the bound is attained.
-    OwnOptima,
-    /// The robots planned in turn, then improved (or proved best) by the joint scan.
-    Scan {
-        /// The scan found a point cheaper than the robots planned in turn.
-        improved: bool,
-    },
-    /// The robots planned in turn; the scan ran out of time (not known optimal).
-    InTurn,
-}
 
 /// How a column that is not a mode binary or a product follows from those.
 pub(super) enum Rule {
@@ -83,81 +46,11 @@ pub(super) struct Search<'m> {
     costed_of: Vec<Vec<usize>>,
 }
 
-/// Number of assignments of one robot's mode binaries (modes^blocks), saturating.
-pub fn assignments_per_robot(model: &LinearisedModel) -> usize {
-    let blocks = u32::try_from(model.blocks()).unwrap_or(u32::MAX);
-    model.modes.saturating_pow(blocks)
-}
-
-/// Searches `model` robot by robot when each robot has at most `max_assignments` and its
-/// free columns follow the rules above; `None` when it cannot (too many assignments, another
-/// shape) or when some robot has no feasible assignment on its own rows.
-pub fn search(
-    model: &LinearisedModel,
-    max_assignments: usize,
-    stop_at: Option<&Deadline>,
-) -> Option<Searched> {
-    let count = assignments_per_robot(model);
-    if count > max_assignments || model.modes == 0 {
-        return None;
-    }
-    let s = Search::of(model)?;
-    let n = model.robots;
-    let none = vec![false; n];
-    let own: Vec<Vec<(f64, usize)>> = (0..n)
-        .map(|i| s.ranked(i, count, &none, stop_at))
-        .collect::<Option<_>>()?;
-    let mut x = vec![0.0; model.lp.columns.len()];
-    let mut planned = vec![false; n];
-    for (i, ranked) in own.iter().enumerate() {
-        s.set(&mut x, i, ranked.first()?.1, &planned);
-        planned[i] = true;
-    }
-    let mut by = FoundBy::OwnOptima;
-    if !s.shared_rows_hold(&x) {
-        by = FoundBy::InTurn;
-        x = s.in_turn(&own)?;
-        let scanned = super::joint_scan::best_joint(&s, &own, model.lp.objective(&x), stop_at);
-        if let Some(best) = scanned {
-            by = FoundBy::Scan {
-                improved: best.is_some(),
-            };
-            if let Some(assignment) = best {
-                let mut planned = vec![false; n];
-                for (i, &k) in assignment.iter().enumerate() {
-                    s.set(&mut x, i, k, &planned);
-                    planned[i] = true;
-                }
-            }
-        }
-    }
-    let lp = &model.lp;
-    lp.is_feasible(&x, FEASIBLE).then(|| Searched {
-        objective: lp.objective(&x),
-        values: x,
-        optimal: by != FoundBy::InTurn,
-        by,
-    })
-}
-
 impl<'m> Search<'m> {
     /// The rules and owners of `model`, or `None` when a free column fits neither rule.
-    fn of(model: &'m LinearisedModel) -> Option<Search<'m>> {
+    pub fn of(model: &'m LinearisedModel) -> Option<Search<'m>> {
         let lp = &model.lp;
-        let mut fixed_owner: Vec<Option<usize>> = vec![None; lp.columns.len()];
-        let per_robot = model.blocks() * model.modes;
-        for (c, owner) in fixed_owner
-            .iter_mut()
-            .enumerate()
-            .take(model.mode_binaries())
-        {
-            *owner = Some(c / per_robot.max(1));
-        }
-        let mut products_of = vec![Vec::new(); model.robots];
-        for (k, p) in model.products.iter().enumerate() {
-            fixed_owner[p.column] = Some(p.robot);
-            products_of[p.robot].push(k);
-        }
+        let (fixed_owner, products_of) = fixed_owners(model);
         let mut row_owners = vec![Vec::new(); lp.rows.len()];
         let mut rows_of: Vec<Vec<(usize, f64)>> = vec![Vec::new(); lp.columns.len()];
         let mut free_in_row = vec![0usize; lp.rows.len()];
@@ -173,31 +66,17 @@ impl<'m> Search<'m> {
             }
         }
         let mut free = Vec::new();
-        let mut rows_of_free = Vec::new();
         for (column, rows) in rows_of.into_iter().enumerate() {
-            if fixed_owner[column].is_some() {
-                continue;
+            if fixed_owner[column].is_none() {
+                let all: Vec<usize> = rows.iter().map(|e| e.0).collect();
+                free.push((
+                    free_column(lp, column, rows, &free_in_row, &row_owners)?,
+                    all,
+                ));
             }
-            rows_of_free.push(rows.iter().map(|e| e.0).collect::<Vec<_>>());
-            let rule = rule_of(lp, column, rows, &free_in_row)?;
-            let decided_by: Vec<usize> = match &rule {
-                Rule::Least(rows) => rows.iter().map(|e| e.0).collect(),
-                Rule::Indicator(rows) => rows.clone(),
-            };
-            let mut owners: Vec<usize> = decided_by
-                .iter()
-                .flat_map(|&r| row_owners[r].iter().copied())
-                .collect();
-            owners.sort_unstable();
-            owners.dedup();
-            free.push(Free {
-                column,
-                rule,
-                owners,
-            });
         }
         // a row's robots include those of its free columns (a disjunction over facets)
-        for (f, rows) in free.iter().zip(&rows_of_free) {
+        for (f, rows) in &free {
             for &r in rows {
                 row_owners[r].extend(f.owners.iter().copied());
             }
@@ -214,7 +93,7 @@ impl<'m> Search<'m> {
         }
         Some(Search {
             model,
-            free,
+            free: free.into_iter().map(|(f, _)| f).collect(),
             row_owners,
             fixed_owner,
             products_of,
@@ -225,7 +104,7 @@ impl<'m> Search<'m> {
     /// Robot `i`'s feasible assignments on its own rows, cheapest first (its own cost: the
     /// costed columns only it touches).
     /// `None` when `stop_at` passes first (looked at every [`ASSIGNMENTS_PER_CLOCK_CHECK`]).
-    fn ranked(
+    pub fn ranked(
         &self,
         i: usize,
         count: usize,
@@ -250,7 +129,7 @@ impl<'m> Search<'m> {
     /// The robots planned in turn, each taking its cheapest own assignment that keeps the
     /// rows it shares with those planned before it; a robot that finds none is moved to the
     /// front and the turn starts again (at most once per robot); then all-stop.
-    fn in_turn(&self, own: &[Vec<(f64, usize)>]) -> Option<Vec<f64>> {
+    pub fn in_turn(&self, own: &[Vec<(f64, usize)>]) -> Option<Vec<f64>> {
         let n = self.model.robots;
         let mut order: Vec<usize> = (0..n).collect();
         for _ in 0..n {
@@ -347,7 +226,7 @@ impl<'m> Search<'m> {
     }
 
     /// The rows that touch two robots or more hold at `x`.
-    fn shared_rows_hold(&self, x: &[f64]) -> bool {
+    pub fn shared_rows_hold(&self, x: &[f64]) -> bool {
         self.rows_hold(x, |o| o.len() > 1)
     }
 
@@ -376,6 +255,53 @@ impl<'m> Search<'m> {
             .sum();
         free + fixed
     }
+}
+
+/// The robot of every mode binary and product column, and each robot's products (indices
+/// into `model.products`).
+fn fixed_owners(model: &LinearisedModel) -> (Vec<Option<usize>>, Vec<Vec<usize>>) {
+    let mut fixed_owner: Vec<Option<usize>> = vec![None; model.lp.columns.len()];
+    let per_robot = (model.blocks() * model.modes).max(1);
+    for (c, owner) in fixed_owner
+        .iter_mut()
+        .enumerate()
+        .take(model.mode_binaries())
+    {
+        *owner = Some(c / per_robot);
+    }
+    let mut products_of = vec![Vec::new(); model.robots];
+    for (k, p) in model.products.iter().enumerate() {
+        fixed_owner[p.column] = Some(p.robot);
+        products_of[p.robot].push(k);
+    }
+    (fixed_owner, products_of)
+}
+
+/// Free column `column` with its rule and the robots of the rows that decide it (their mode
+/// and product columns, `row_owners`), or `None` when it fits no rule.
+fn free_column(
+    lp: &LinearModel,
+    column: usize,
+    rows: Vec<(usize, f64)>,
+    free_in_row: &[usize],
+    row_owners: &[Vec<usize>],
+) -> Option<Free> {
+    let rule = rule_of(lp, column, rows, free_in_row)?;
+    let decided_by: Vec<usize> = match &rule {
+        Rule::Least(rows) => rows.iter().map(|e| e.0).collect(),
+        Rule::Indicator(rows) => rows.clone(),
+    };
+    let mut owners: Vec<usize> = decided_by
+        .iter()
+        .flat_map(|&r| row_owners[r].iter().copied())
+        .collect();
+    owners.sort_unstable();
+    owners.dedup();
+    Some(Free {
+        column,
+        rule,
+        owners,
+    })
 }
 
 /// True when `owners` has `i` and otherwise only `planned` robots.
@@ -411,6 +337,7 @@ fn rule_of(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::milp::linearised::assignments_per_robot;
     use crate::milp::prepared::Prepared;
     use crate::milp::settings::{FacetStrategy, Formulation, LinearisedSettings, MilpSettings};
     use crate::model::{Point, Pose, RobotParams};

@@ -12,10 +12,12 @@ mod model;
 mod nominal;
 mod prediction;
 mod rows;
+mod search;
 
-pub use assignments::{assignments_per_robot, search, FoundBy, Searched, MAX_ASSIGNMENTS};
+pub use crate::milp::settings::MAX_ASSIGNMENTS;
 pub use model::{Affine, Agent, LinearisedModel, Product, PrunedFacet};
 pub(crate) use nominal::turn_then_drive;
+pub use search::{assignments_per_robot, search, FoundBy, Searched};
 
 use crate::deadline::Deadline;
 use crate::error::{Error, Result};
