@@ -158,3 +158,38 @@ fn max_assignments_past_the_bound_names_the_field() {
         "{err}"
     );
 }
+
+#[test]
+fn a_dense_fleet_with_many_assignments_is_searched_within_its_budget() {
+    // 64 robots 0.14 m apart on a grid: one proximity group; blocks [1, 1, 1, 2] give each
+    // robot 1296 assignments, some 0.1 s of evaluations to rank them: the search keeps to the
+    // call's 50 ms and the call ends with a safe plan
+    let sc = scene(vec![]);
+    let poses: Vec<Pose> = (0..64)
+        .map(|k| {
+            Pose::new(
+                -0.5 + 0.14 * (k % 8) as f64,
+                -0.5 + 0.14 * (k / 8) as f64,
+                0.0,
+            )
+        })
+        .collect();
+    let refs: Vec<Point> = poses.iter().map(|p| Point::new(-p.x_m, -p.y_m)).collect();
+    let settings = MilpSettings {
+        time_limit_s: 0.05,
+        move_blocks: vec![1, 1, 1, 2],
+        ..linearised()
+    };
+    let mut mpc = MilpController::new(settings).expect("controller");
+    let t0 = std::time::Instant::now();
+    let problem = Problem {
+        scene: &sc,
+        poses: &poses,
+        references: &refs,
+    };
+    let plan = mpc.plan(&problem).expect("plan");
+    let took = t0.elapsed().as_secs_f64();
+    // (the whole search unbounded took 1.6 s here; 0.5 s leaves room for a loaded machine)
+    assert!(took < 0.5, "{took} s, {:?}", plan.report.status);
+    common::assert_plan_is_safe(&sc, &poses, &plan);
+}

@@ -128,15 +128,22 @@ impl<'m> Search<'m> {
 
     /// The robots planned in turn, each taking its cheapest own assignment that keeps the
     /// rows it shares with those planned before it; a robot that finds none is moved to the
-    /// front and the turn starts again (at most once per robot); then all-stop.
-    pub fn in_turn(&self, own: &[Vec<(f64, usize)>]) -> Option<Vec<f64>> {
+    /// front and the turn starts again (at most once per robot); then, or once `stop_at`
+    /// passes, all-stop (feasible by the floors of section 6).
+    pub fn in_turn(&self, own: &[Vec<(f64, usize)>], stop_at: Option<&Deadline>) -> Vec<f64> {
         let n = self.model.robots;
         let mut order: Vec<usize> = (0..n).collect();
+        let late = || stop_at.is_some_and(Deadline::passed);
         for _ in 0..n {
             let mut x = vec![0.0; self.model.lp.columns.len()];
             let mut planned = vec![false; n];
+            let mut tries = 0usize;
             let stuck = order.iter().position(|&i| {
                 let fits = own[i].iter().any(|&(_, k)| {
+                    tries += 1;
+                    if tries % ASSIGNMENTS_PER_CLOCK_CHECK == 0 && late() {
+                        return false;
+                    }
                     self.set(&mut x, i, k, &planned);
                     self.rows_hold_with(&x, i, &planned)
                 });
@@ -144,7 +151,8 @@ impl<'m> Search<'m> {
                 !fits
             });
             match stuck {
-                None => return Some(x),
+                None => return x,
+                Some(_) if late() => break,
                 Some(0) => break,
                 Some(p) => {
                     let i = order.remove(p);
@@ -152,6 +160,12 @@ impl<'m> Search<'m> {
                 }
             }
         }
+        self.all_stop()
+    }
+
+    /// Every robot stopped, the free columns completed.
+    fn all_stop(&self) -> Vec<f64> {
+        let n = self.model.robots;
         let mut x = vec![0.0; self.model.lp.columns.len()];
         let mut planned = vec![false; n];
         let stop = self.all_stop_assignment();
@@ -159,7 +173,7 @@ impl<'m> Search<'m> {
             self.set(&mut x, i, stop, &planned);
             planned[i] = true;
         }
-        Some(x)
+        x
     }
 
     /// The assignment that stops in every block.

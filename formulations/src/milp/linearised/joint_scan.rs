@@ -239,7 +239,10 @@ pub(super) fn best_joint(
     let mut tables: Vec<[Vec<Vec<f64>>; 2]> =
         pairs.iter().map(|_| [Vec::new(), Vec::new()]).collect();
     for (i, list) in own.iter().enumerate() {
-        for &(_, k) in list {
+        for (n, &(_, k)) in list.iter().enumerate() {
+            if n % NODES_PER_CLOCK_CHECK == 0 && stop_at.is_some_and(Deadline::passed) {
+                return None;
+            }
             s.set_fixed(&mut x, i, k);
             for (p, pair) in pairs.iter().enumerate() {
                 for (side, robot) in [pair.first, pair.second].into_iter().enumerate() {

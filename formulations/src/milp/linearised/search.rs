@@ -74,7 +74,7 @@ pub fn search(
     let mut by = FoundBy::OwnOptima;
     if !s.shared_rows_hold(&x) {
         by = FoundBy::InTurn;
-        x = s.in_turn(&own)?;
+        x = s.in_turn(&own, stop_at);
         let scanned = best_joint(&s, &own, model.lp.objective(&x), stop_at);
         if let Some(best) = scanned {
             by = FoundBy::Scan {
