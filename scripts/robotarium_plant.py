@@ -1,7 +1,7 @@
 """The Robotarium Python simulator (2.1.0, or the 2019 snapshot) as the plant of `smpc`'s
 closed loop (`smpc compare --plant robotarium`): JSON lines on stdin and stdout.
 
-    in:  {"initial": [[x...], [y...], [theta...]]}   out: {"poses": [[x, y, theta], ...]}
+    in:  {"initial": [[x...], [y...], [theta...]], "seed": n}   out: {"poses": [[x, y, theta], ...]}
     in:  {"v": [...], "omega": [...]}                out: {"poses": [...]}   (one step)
     in:  {"end": true}                               out: {"simulator": ..., "errors": {...}}
 
@@ -35,6 +35,9 @@ def poses(r):
 def main():
     init = json.loads(sys.stdin.readline())
     initial = np.array(init["initial"], dtype=float)
+    # the simulator draws its way to the starts and its noise from numpy's generator
+    if init.get("seed") is not None:
+        np.random.seed(int(init["seed"]) % 2**32)
     n = initial.shape[1]
     r = robotarium.Robotarium(number_of_robots=n, show_figure=False,
                               initial_conditions=initial, sim_in_real_time=False)

@@ -40,8 +40,10 @@ pub struct RobotariumPlant {
 
 impl RobotariumPlant {
     /// Starts the simulator with `python` (one that imports `rps`) and the robots at
-    /// `starts`; waits for it to drive them there. `robot` turns wheel speeds into v, omega.
-    pub fn start(python: &Path, starts: &[Pose], robot: RobotParams) -> Result<Self> {
+    /// `starts`; waits for it to drive them there. `robot` turns wheel speeds into v, omega;
+    /// `seed` seeds the simulator's random draws (its way to the starts, its noise), so that
+    /// a run can be repeated.
+    pub fn start(python: &Path, starts: &[Pose], robot: RobotParams, seed: u64) -> Result<Self> {
         let mut child = Command::new(python)
             .args(["-c", BRIDGE])
             .stdin(Stdio::piped())
@@ -74,7 +76,7 @@ impl RobotariumPlant {
             starts.iter().map(|p| p.y_m).collect(),
             starts.iter().map(|p| p.theta_rad).collect(),
         ];
-        plant.send(&serde_json::json!({ "initial": initial }))?;
+        plant.send(&serde_json::json!({ "initial": initial, "seed": seed }))?;
         plant.read_poses(INIT_TIMEOUT).map_err(|e| match e {
             Error::Invalid { problem, .. } => Error::invalid(
                 "plant",

@@ -63,7 +63,8 @@ fn run_job(
             let seen = controller_scenario(&scenario, settings.profile);
             let spec = job.method.controller.spec()?;
             let mut remote = RemoteController::new(&r.url, &seen, spec)?;
-            let mut plant = RobotariumPlant::start(&r.python, &scenario.starts, scenario.robot)?;
+            let mut plant =
+                RobotariumPlant::start(&r.python, &scenario.starts, scenario.robot, scenario.seed)?;
             let run = simulate_on(&scenario, &mut remote, &mut plant, &options, Some(pb))?;
             remote.close()?;
             run
