@@ -215,11 +215,7 @@ fn lone_free(prepared: &Prepared) -> bool {
 /// Assignments of one robot's mode binaries (modes^blocks), saturating.
 fn lone_assignments(prepared: &Prepared, problem: &Problem<'_>) -> usize {
     let blocks = prepared.block_of_step.last().map_or(0, |b| b + 1);
-    problem
-        .scene
-        .modes
-        .len()
-        .saturating_pow(u32::try_from(blocks).unwrap_or(u32::MAX))
+    linearised::assignments_of(problem.scene.modes.len(), blocks)
 }
 
 /// What one round of group solves shares.

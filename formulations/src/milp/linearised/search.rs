@@ -43,8 +43,12 @@ pub enum FoundBy {
 
 /// Number of assignments of one robot's mode binaries (modes^blocks), saturating.
 pub fn assignments_per_robot(model: &LinearisedModel) -> usize {
-    let blocks = u32::try_from(model.blocks()).unwrap_or(u32::MAX);
-    model.modes.saturating_pow(blocks)
+    assignments_of(model.modes, model.blocks())
+}
+
+/// modes^blocks, saturating: the assignments of one robot's mode binaries.
+pub fn assignments_of(modes: usize, blocks: usize) -> usize {
+    modes.saturating_pow(u32::try_from(blocks).unwrap_or(u32::MAX))
 }
 
 /// Searches `model` robot by robot when each robot has at most `max_assignments` and its
