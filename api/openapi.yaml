@@ -291,7 +291,17 @@ components:
         reference: {$ref: "#/components/schemas/ReferenceSettings"}
         controller: {$ref: "#/components/schemas/ControllerSpec"}
         robots: {type: array, minItems: 1, maxItems: 200, items: {$ref: "#/components/schemas/RobotPose"}}
-        ref_indices: {type: array, items: {type: integer, minimum: 0}, description: "Reference indices to start from instead of the nearest point (9), one per robot: a fleet created again after its replica was lost goes on where it was"}
+        ref_indices: {type: array, items: {type: integer, minimum: 0}, description: "Reference indices to start from instead of the nearest point (9), one per robot, each into its own path: a fleet created again after its replica was lost goes on where it was"}
+        tracks:
+          type: array
+          description: "Further reference paths, each with the ids of the robots that follow it (the others follow `path`); all paths together at most 2000 points"
+          items:
+            type: object
+            required: [path, robots]
+            additionalProperties: false
+            properties:
+              path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}}
+              robots: {type: array, items: {type: string}, description: "Robot ids, each on one track at most"}
     Effective:
       type: object
       required: [robot, modes, sample_time_s, arena, reference, controller, path_points_kept, robots]

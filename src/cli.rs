@@ -61,6 +61,10 @@ pub struct ScenarioSource {
     /// Load this scenario JSON instead of generating one (path and seed are then ignored).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
+    /// A large fleet of this many robots: tiles of the paper's scene, five robots and a path
+    /// of their own each (as `smpc bench` grows its fleets); default the paper's one scene.
+    #[arg(long)]
+    pub robots: Option<usize>,
     /// Replace the scenario's mode library with a preset.
     #[arg(long)]
     pub modes: Option<ModePreset>,
@@ -76,9 +80,17 @@ pub struct ScenarioSource {
 impl ScenarioSource {
     /// Generates or loads the scenario.
     pub fn load(&self) -> Result<Scenario> {
-        let mut s = match &self.scenario {
-            Some(file) => Scenario::load(file)?,
-            None => Scenario::generate(self.path, self.seed, &GeneratorSettings::default())?,
+        let generator = GeneratorSettings::default();
+        let mut s = match (&self.scenario, self.robots) {
+            (Some(_), Some(_)) => {
+                return Err(Error::invalid(
+                    "robots",
+                    "generates a tiled fleet; it does not apply to a loaded --scenario",
+                ))
+            }
+            (Some(file), None) => Scenario::load(file)?,
+            (None, Some(n)) => Scenario::tiled(self.path, self.seed, n, &generator)?,
+            (None, None) => Scenario::generate(self.path, self.seed, &generator)?,
         };
         if let Some(robot) = self.robot {
             s = s.with_robot(robot, self.modes);

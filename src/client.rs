@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::scenario::Scenario;
 use serde::Serialize;
 use serde_json::Value;
-use smpc_api::types::{FleetSpec, ModesSpec, RobotPose};
+use smpc_api::types::{FleetSpec, ModesSpec, RobotPose, TrackSpec};
 use smpc_formulations::model::Pose;
 use smpc_formulations::spec::ControllerSpec;
 use std::io::{BufRead, BufReader, Read, Write};
@@ -140,7 +140,7 @@ pub fn robot_poses(poses: &[Pose]) -> Vec<RobotPose> {
         .iter()
         .enumerate()
         .map(|(i, p)| RobotPose {
-            id: format!("r{i}"),
+            id: robot_id(i),
             x_m: p.x_m,
             y_m: p.y_m,
             theta_rad: p.theta_rad,
@@ -183,7 +183,20 @@ pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> FleetSpec
         controller: controller.clone(),
         robots: robot_poses(&scenario.starts),
         ref_indices: None,
+        tracks: scenario
+            .tracks
+            .iter()
+            .map(|t| TrackSpec {
+                path: t.path_points.clone(),
+                robots: t.robots.iter().map(|&i| robot_id(i)).collect(),
+            })
+            .collect(),
     }
+}
+
+/// The id `robot_poses` gives robot `i`.
+fn robot_id(i: usize) -> String {
+    format!("r{i}")
 }
 
 /// The reply of the service as `T`, or what went wrong in the words of `context`.

@@ -56,12 +56,6 @@ impl RemoteController {
 
     /// Creates a session for `scenario` over `http` (e.g. one with an API key).
     pub fn over(http: Http, scenario: &Scenario, controller: &ControllerSpec) -> Result<Self> {
-        if !scenario.tracks.is_empty() {
-            return Err(Error::invalid(
-                "tracks",
-                "a fleet of the service follows one path; run a scenario with tracks locally",
-            ));
-        }
         let template = http.reconnect()?;
         let mut remote = Self {
             http: Some(http),

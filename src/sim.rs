@@ -5,7 +5,7 @@ use crate::error::Result;
 use crate::metrics::{Metrics, Recorder, RunInfo};
 use crate::plant::{Dynamics, Plant, PlantSettings, Profile};
 use crate::scenario::Scenario;
-use crate::tracks::Tracks;
+use crate::tracks::tracks_of;
 use indicatif::ProgressBar;
 use smpc_formulations::controller::Controller;
 use smpc_formulations::model::{Point, Pose, WheelSpeeds};
@@ -134,7 +134,7 @@ pub fn simulate_on(
     scenario.validate()?;
     let scene = controller_scene(scenario, options.profile);
     scene.validate()?;
-    let mut tracks = Tracks::new(scenario, scene.robot.radius_m)?;
+    let mut tracks = tracks_of(scenario, scene.robot.radius_m)?;
     let n = scenario.starts.len();
     let dt = scenario.sample_time_s;
     let samples = (options.duration_s / dt).round().max(0.0) as usize;

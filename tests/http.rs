@@ -230,3 +230,32 @@ fn a_repeated_robot_id_at_step_is_a_422_naming_it() {
     assert_eq!(status, 422, "{reply}");
     assert_eq!(reply["error"]["field"], "robots[3].id", "{reply}");
 }
+
+#[test]
+fn a_tiled_fleet_over_http_follows_the_same_paths_as_in_process() {
+    // ten robots on two tiles, each tile a path of its own: the server's sessions track
+    // every robot on its own path, as the simulator does in process (greedy: no clock)
+    let url = server();
+    let run = |server: Option<&str>| -> serde_json::Value {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_smpc"));
+        cmd.args(["simulate", "--robots", "10", "--duration-s", "3"])
+            .args(["--controller", "greedy", "--out"])
+            .arg(tmp.path());
+        if let Some(u) = server {
+            cmd.args(["--server", u]);
+        }
+        assert!(cmd.status().expect("run").success());
+        serde_json::from_str(
+            &std::fs::read_to_string(tmp.path().join("metrics.json")).expect("metrics"),
+        )
+        .expect("json")
+    };
+    let (local, remote) = (run(None), run(Some(&url)));
+    assert_eq!(remote["controller"], "greedy (http)");
+    assert_eq!(local["mean_cost"], remote["mean_cost"], "{local} {remote}");
+    assert_eq!(
+        local["references_reached_per_robot"],
+        remote["references_reached_per_robot"]
+    );
+}

@@ -17,7 +17,6 @@ use axum::{Extension, Json};
 use serde::Serialize;
 use smpc_formulations::deadline::Deadline;
 use smpc_formulations::model::Point;
-use smpc_formulations::reference::FleetTracker;
 use smpc_formulations::report::Plan;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -124,7 +123,7 @@ pub(crate) async fn get_fleet(
         effective: s.effective(),
         steps: s.steps,
         ref_indices: s.trackers.indices(),
-        references_reached: s.trackers.robots.iter().map(|t| t.reached).collect(),
+        references_reached: s.trackers.counts().0,
         id,
     }))
 }
@@ -234,10 +233,8 @@ fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
     let mut session = Session::new(&req.fleet, &state.request_limits())?;
     let n = session.fleet.ids.len();
     if let Some(idx) = &req.ref_indices {
-        let kept = session.fleet.path.len();
-        crate::session::check_ref_indices("ref_indices", idx, n, kept)?;
         // indices handed back: this is not the first sample, so the epsilon update applies
-        session.trackers = FleetTracker::at(idx);
+        session.trackers = session.fleet.tracks_at("ref_indices", idx)?;
     }
     if let Some(last) = &req.last_trajectory {
         let modes = session.fleet.scene.modes.len();
@@ -281,7 +278,8 @@ pub(crate) async fn solve_stateless(
             let indices = req.ref_indices.clone().unwrap_or_else(|| vec![0; n]);
             let refs: Vec<Point> = indices
                 .iter()
-                .map(|&k| fleet.path.points[k % fleet.path.len()])
+                .enumerate()
+                .map(|(i, &k)| fleet.reference_point(i, k))
                 .collect();
             SolveResponse {
                 step: answer(

@@ -9,8 +9,8 @@ use smpc_formulations::controller::Controller;
 use smpc_formulations::deadline::Deadline;
 use smpc_formulations::model::Point;
 use smpc_formulations::problem::Problem;
-use smpc_formulations::reference::FleetTracker;
 use smpc_formulations::report::Plan;
+use smpc_formulations::tracks::Tracks;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -24,8 +24,8 @@ pub struct Session {
     pub refs: Arc<Mutex<Vec<(usize, Point)>>>,
     /// Its controller, warm between samples.
     pub controller: Box<dyn Controller>,
-    /// The robots' reference trackers.
-    pub trackers: FleetTracker,
+    /// The robots' reference trackers, each on its own path.
+    pub trackers: Tracks,
     /// Steps served.
     pub steps: u64,
 }
@@ -49,16 +49,13 @@ impl Session {
         let controller = fleet.controller.build()?;
         let starts: Vec<Point> = poses.iter().map(|p| p.point()).collect();
         let trackers = match &spec.ref_indices {
-            Some(idx) => {
-                check_ref_indices("ref_indices", idx, fleet.ids.len(), fleet.path.len())?;
-                FleetTracker::at(idx)
-            }
-            None => FleetTracker::new(&fleet.path, &starts),
+            Some(idx) => fleet.tracks_at("ref_indices", idx)?,
+            None => fleet.tracks(&starts),
         };
         let refs = trackers
             .indices()
             .into_iter()
-            .zip(trackers.references(&fleet.path))
+            .zip(trackers.references())
             .collect();
         Ok(Self {
             fleet: Arc::new(fleet),
@@ -79,7 +76,7 @@ impl Session {
             arena: s.arena,
             reference: self.fleet.reference,
             controller: self.fleet.controller.clone(),
-            path_points_kept: self.fleet.path.len(),
+            path_points_kept: self.fleet.paths[0].len(),
             robots: self.fleet.ids.clone(),
         }
     }
@@ -94,9 +91,8 @@ impl Session {
     ) -> Result<StepResponse> {
         let poses = self.fleet.poses(robots)?;
         let positions: Vec<Point> = poses.iter().map(|p| p.point()).collect();
-        self.trackers
-            .update(&self.fleet.path, &positions, &self.fleet.reference);
-        let references = self.trackers.references(&self.fleet.path);
+        self.trackers.update(&positions, &self.fleet.reference);
+        let references = self.trackers.references();
         let plan = self.controller.plan_until(
             &Problem {
                 scene: &self.fleet.scene,
@@ -270,29 +266,6 @@ fn new_id(prefix: &str) -> Result<String> {
         id.push_str(&format!("{b:02x}"));
     }
     Ok(id)
-}
-
-/// Checks reference indices handed in (`field`): one per robot, each below the number of
-/// kept reference points.
-pub(crate) fn check_ref_indices(
-    field: &str,
-    idx: &[usize],
-    robots: usize,
-    kept: usize,
-) -> Result<()> {
-    if idx.len() != robots {
-        return Err(ApiError::Invalid {
-            field: field.into(),
-            problem: format!("has {} entries for {robots} robots", idx.len()),
-        });
-    }
-    match idx.iter().position(|&k| k >= kept) {
-        Some(i) => Err(ApiError::Invalid {
-            field: format!("{field}[{i}]"),
-            problem: format!("{} is past the {kept} kept reference points", idx[i]),
-        }),
-        None => Ok(()),
-    }
 }
 
 fn poisoned() -> ApiError {

@@ -9,6 +9,7 @@ use smpc_formulations::problem::Scene;
 use smpc_formulations::reference::{ReferencePath, ReferenceSettings};
 use smpc_formulations::report::SolveReport;
 use smpc_formulations::spec::ControllerSpec;
+use smpc_formulations::tracks::Tracks;
 
 /// Most robots a fleet may hold: what one call on one thread answers within the request
 /// deadline at p99 (`docs/decisions.md`, "The service's robot limit").
@@ -117,23 +118,40 @@ pub struct FleetSpec {
     pub controller: ControllerSpec,
     /// The robots, with their poses now (for the initial reference index (9)).
     pub robots: Vec<RobotPose>,
-    /// Reference indices to start from instead of (9), one per robot: a fleet created again
-    /// (after the replica that held it was lost) goes on where it was.
+    /// Reference indices to start from instead of (9), one per robot, each into its own
+    /// path: a fleet created again (after the replica that held it was lost) goes on where
+    /// it was.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ref_indices: Option<Vec<usize>>,
+    /// Further reference paths, each with the robots that follow it (the others follow
+    /// `path`): a fleet of several tiles or lanes in one arena.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tracks: Vec<TrackSpec>,
+}
+
+/// One further reference path and the robots that follow it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSpec {
+    /// The closed reference path, in order.
+    pub path: Vec<Point>,
+    /// The ids of the robots that follow it (each on one track at most).
+    pub robots: Vec<String>,
 }
 
 fn default_sample_time() -> f64 {
     0.033
 }
 
-/// A validated fleet: the scene, the preprocessed path, the robot ids, the controller spec.
+/// A validated fleet: the scene, the preprocessed paths, the robot ids, the controller spec.
 #[derive(Debug, Clone)]
 pub struct Fleet {
     /// The scene.
     pub scene: Scene,
-    /// The preprocessed path (8).
-    pub path: ReferencePath,
+    /// The preprocessed paths (8): `path`, then every track's.
+    pub paths: Vec<ReferencePath>,
+    /// Every robot's path (an index into `paths`).
+    pub path_of: Vec<usize>,
     /// Reference settings.
     pub reference: ReferenceSettings,
     /// Robot ids in order.
@@ -143,6 +161,42 @@ pub struct Fleet {
 }
 
 impl Fleet {
+    /// The robots' reference trackers at their initial indices (9) from `starts`.
+    pub fn tracks(&self, starts: &[Point]) -> Tracks {
+        Tracks::new(self.paths.clone(), &self.path_of, starts)
+    }
+
+    /// The robots' reference trackers at `indices`, each into its own path, after checking
+    /// them (`field` names them in an error).
+    pub fn tracks_at(&self, field: &str, indices: &[usize]) -> Result<Tracks> {
+        if indices.len() != self.ids.len() {
+            return Err(invalid(
+                field,
+                format!(
+                    "has {} entries for {} robots",
+                    indices.len(),
+                    self.ids.len()
+                ),
+            ));
+        }
+        for (i, &k) in indices.iter().enumerate() {
+            let kept = self.paths[self.path_of[i]].len();
+            if k >= kept {
+                return Err(invalid(
+                    format!("{field}[{i}]"),
+                    format!("{k} is past the {kept} kept reference points of its path"),
+                ));
+            }
+        }
+        Ok(Tracks::at(self.paths.clone(), &self.path_of, indices))
+    }
+
+    /// Robot `i`'s reference point at index `k` of its path (taken round the path).
+    pub fn reference_point(&self, i: usize, k: usize) -> Point {
+        let path = &self.paths[self.path_of[i]];
+        path.points[k % path.len().max(1)]
+    }
+
     /// A measure of one step's work: robots x horizon x (obstacles + robots), what the
     /// candidate checks of every formulation grow with.
     pub fn work(&self) -> usize {
@@ -220,15 +274,7 @@ impl FleetSpec {
                 format!("at most {MAX_OBSTACLES}, got {}", self.obstacles.len()),
             ));
         }
-        if self.path.len() < 2 || self.path.len() > MAX_PATH_POINTS {
-            return Err(invalid(
-                "path",
-                format!(
-                    "needs 2 to {MAX_PATH_POINTS} points, got {}",
-                    self.path.len()
-                ),
-            ));
-        }
+        self.check_path_sizes()?;
         self.robot.validate("robot.")?;
         let modes = match &self.modes {
             ModesSpec::Preset(p) => ModeLibrary::preset(*p, &self.robot),
@@ -294,19 +340,92 @@ impl FleetSpec {
             pose_of(r, &format!("robots[{i}]."))?;
             ids.push(r.id.clone());
         }
-        let path = ReferencePath::preprocess(
-            &self.path,
-            &self.obstacles,
-            self.robot.radius_m,
-            self.reference.inflation_m,
-        )?;
+        // a path's errors are named by its own field (`path[3].x_m`, `tracks[1].path[3].x_m`)
+        let preprocess = |points: &[Point], field: &str| {
+            ReferencePath::preprocess(
+                points,
+                &self.obstacles,
+                self.robot.radius_m,
+                self.reference.inflation_m,
+            )
+            .map_err(|e| match e {
+                smpc_formulations::Error::InvalidField { field: f, problem } => {
+                    invalid(f.replacen("path", field, 1), problem)
+                }
+                other => other.into(),
+            })
+        };
+        let mut paths = vec![preprocess(&self.path, "path")?];
+        for (t, track) in self.tracks.iter().enumerate() {
+            paths.push(preprocess(&track.path, &format!("tracks[{t}].path"))?);
+        }
         Ok(Fleet {
             scene,
-            path,
+            paths,
+            path_of: self.path_of(&ids)?,
             reference: self.reference,
             ids,
             controller: self.controller.on_one_thread(),
         })
+    }
+}
+
+impl FleetSpec {
+    /// Every path 2 to [`MAX_PATH_POINTS`] points long, and all of them together at most
+    /// that many; at most one track per robot.
+    fn check_path_sizes(&self) -> Result<()> {
+        let sized = |field: String, n: usize| {
+            if (2..=MAX_PATH_POINTS).contains(&n) {
+                Ok(())
+            } else {
+                Err(invalid(
+                    field,
+                    format!("needs 2 to {MAX_PATH_POINTS} points, got {n}"),
+                ))
+            }
+        };
+        sized("path".into(), self.path.len())?;
+        if self.tracks.len() > self.robots.len() {
+            return Err(invalid(
+                "tracks",
+                format!(
+                    "{} tracks for {} robots",
+                    self.tracks.len(),
+                    self.robots.len()
+                ),
+            ));
+        }
+        let mut total = self.path.len();
+        for (t, track) in self.tracks.iter().enumerate() {
+            sized(format!("tracks[{t}].path"), track.path.len())?;
+            total += track.path.len();
+            if total > MAX_PATH_POINTS {
+                return Err(invalid(
+                    format!("tracks[{t}].path"),
+                    format!("the paths hold more than {MAX_PATH_POINTS} points in all"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every robot's path: 0 (`path`) unless a track names it; `ids` are the robots' ids in
+    /// order.
+    fn path_of(&self, ids: &[String]) -> Result<Vec<usize>> {
+        let mut path_of: Vec<Option<usize>> = vec![None; ids.len()];
+        for (t, track) in self.tracks.iter().enumerate() {
+            for (k, id) in track.robots.iter().enumerate() {
+                let field = format!("tracks[{t}].robots[{k}]");
+                let i = ids
+                    .iter()
+                    .position(|x| x == id)
+                    .ok_or_else(|| invalid(&field, format!("`{id}` is not one of `robots`")))?;
+                if path_of[i].replace(t + 1).is_some() {
+                    return Err(invalid(field, format!("`{id}` is on two tracks")));
+                }
+            }
+        }
+        Ok(path_of.into_iter().map(|p| p.unwrap_or(0)).collect())
     }
 }
 

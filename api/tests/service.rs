@@ -26,6 +26,24 @@ fn fleet(robots: usize, controller: Value) -> Value {
     })
 }
 
+/// A short closed lane of 12 points near the bottom wall, a second path for robot r1.
+fn lane() -> Value {
+    let points: Vec<Value> = (0..12)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 12.0;
+            json!({"x_m": 1.0 + 0.3 * a.cos(), "y_m": -0.5 + 0.12 * a.sin()})
+        })
+        .collect();
+    json!(points)
+}
+
+/// The two-robot fleet with robot r1 on [`lane`].
+fn with_lane() -> Value {
+    let mut v = fleet(2, json!({"kind": "milp"}));
+    v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}]);
+    v
+}
+
 fn poses(n: usize, dx: f64) -> Value {
     let robots: Vec<Value> = (0..n)
         .map(|i| json!({"id": format!("r{i}"), "x_m": -1.2 + 0.3 * i as f64 + dx, "y_m": -0.85, "theta_rad": 0.0}))
@@ -187,6 +205,11 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         ("missing field", &step, json!({"robots": poses(2, 0.0)}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("body")),
         ("unknown session", "/v1/fleets/nope/step", json!({"sample": 1, "robots": poses(2, 0.0)}).to_string(), StatusCode::NOT_FOUND, None),
         ("bad ref index", "/v1/solve", json!({"fleet": fleet(2, json!({"kind": "greedy"})), "ref_indices": [0, 999]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("ref_indices[1]")),
+        ("track of an unknown robot", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["zz"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].robots[0]")),
+        ("robot on two tracks", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}, {"path": lane(), "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[1].robots[0]")),
+        ("track of one point", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": [{"x_m": 0.0, "y_m": 0.0}], "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].path")),
+        ("track point not finite", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}])).replace("\"tracks\":[{\"path\":[{", "\"tracks\":[{\"path\":[{\"x_m\":1e999,\"y_m\":0.0},{"), StatusCode::BAD_REQUEST, None),
+        ("ref index past a track", "/v1/solve", json!({"fleet": with_lane(), "ref_indices": [30, 30]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("ref_indices[1]")),
     ];
     for (name, uri, body, want, field) in cases {
         let (s, v, _) = call(&r, Method::POST, uri, Some(body)).await;
@@ -519,5 +542,39 @@ async fn a_replica_tags_its_ids_and_a_fleet_made_again_goes_on_where_it_was() {
             ..ServiceSettings::default()
         };
         assert!(AppState::new(bad).is_err(), "{tag}");
+    }
+}
+
+#[tokio::test]
+async fn a_robot_on_a_track_follows_its_own_path() {
+    let r = router(ServiceSettings::default());
+    let id = create(&r, with_lane()).await;
+    let lane = lane();
+    let on_lane = |p: &Value| {
+        lane.as_array().expect("lane").iter().any(|q| {
+            (q["x_m"].as_f64() == p["x_m"].as_f64()) && (q["y_m"].as_f64() == p["y_m"].as_f64())
+        })
+    };
+    for k in 0..3 {
+        let body = json!({"sample": k, "robots": poses(2, 0.0)}).to_string();
+        let (s, v, _) = call(
+            &r,
+            Method::POST,
+            &format!("/v1/fleets/{id}/step"),
+            Some(body),
+        )
+        .await;
+        assert_eq!(s, StatusCode::OK, "{v}");
+        let refs: Vec<&Value> = v["robots"]
+            .as_array()
+            .expect("robots")
+            .iter()
+            .map(|c| &c["reference"])
+            .collect();
+        assert!(!on_lane(refs[0]) && on_lane(refs[1]), "{v}");
+        assert!(
+            v["robots"][1]["ref_index"].as_u64().expect("index") < 12,
+            "{v}"
+        );
     }
 }

@@ -36,6 +36,7 @@ pub mod report;
 pub mod solve;
 pub mod spatial;
 pub mod spec;
+pub mod tracks;
 pub(crate) mod way_around;
 
 pub use error::{Error, Result};
