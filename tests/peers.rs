@@ -22,11 +22,23 @@ fn scene(obstacles: Vec<Circle>) -> Scene {
 fn drive(
     kind: ControllerKind,
     scene: &Scene,
-    mut poses: Vec<Pose>,
+    poses: Vec<Pose>,
     references: &[Point],
     samples: usize,
 ) -> (f64, f64, f64, Vec<Pose>) {
     let mut controller = make_controller(kind, &MilpSettings::default()).expect("peer");
+    drive_with(controller.as_mut(), kind, scene, poses, references, samples)
+}
+
+/// [`drive`] with a controller that may have seen other scenes.
+fn drive_with(
+    controller: &mut dyn Controller,
+    kind: ControllerKind,
+    scene: &Scene,
+    mut poses: Vec<Pose>,
+    references: &[Point],
+    samples: usize,
+) -> (f64, f64, f64, Vec<Pose>) {
     let r = scene.robot.radius_m;
     let (mut pair, mut obstacle, mut wall) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for _ in 0..samples {
@@ -153,5 +165,35 @@ fn the_peers_run_the_papers_star_without_a_collision() {
             m.references_reached
         );
         assert!(run.rows.iter().all(|r| r.mode == "direct"));
+    }
+}
+
+#[test]
+fn a_peer_that_saw_another_scene_sees_the_new_obstacles() {
+    // one sample on an empty scene, then an obstacle (just off the line) ahead: the peer must go round
+    // it, not keep what it built for the first scene
+    let start = vec![Pose::new(-0.6, 0.0, 0.0)];
+    let goal = [Point::new(0.6, 0.0)];
+    for kind in PEERS {
+        let mut controller = make_controller(kind, &MilpSettings::default()).expect("peer");
+        drive_with(
+            controller.as_mut(),
+            kind,
+            &scene(vec![]),
+            start.clone(),
+            &goal,
+            1,
+        );
+        let blocked = scene(vec![Circle::new(0.0, 0.04, 0.15)]);
+        let (_, obstacle, _, end) = drive_with(
+            controller.as_mut(),
+            kind,
+            &blocked,
+            start.clone(),
+            &goal,
+            450,
+        );
+        assert!(obstacle > 0.0, "{kind:?}: obstacle clearance {obstacle}");
+        assert!(end[0].x_m > 0.2, "{kind:?}: {end:?}");
     }
 }

@@ -63,11 +63,21 @@ impl OrcaSettings {
     }
 }
 
-/// The `orca` peer; it keeps each robot's last command, the velocity ORCA starts from.
+/// The `orca` peer; it keeps each robot's last command, the velocity ORCA starts from, and
+/// the polygons of the scene it last saw.
 #[derive(Debug, Clone)]
 pub struct OrcaController {
     settings: OrcaSettings,
     last: Vec<Unicycle>,
+    polygons: Option<ScenePolygons>,
+}
+
+/// A scene's obstacles and arena as ORCA's polygons, with what they were built from.
+#[derive(Debug, Clone)]
+struct ScenePolygons {
+    circles: Vec<Circle>,
+    arena: Arena,
+    polygons: Vec<Cow<'static, Obstacle>>,
 }
 
 fn v2(v: Vec2) -> dodgy_2d::Vec2 {
@@ -106,6 +116,7 @@ impl OrcaController {
         Ok(Self {
             settings,
             last: Vec::new(),
+            polygons: None,
         })
     }
 
@@ -187,8 +198,19 @@ impl Controller for OrcaController {
         if self.last.len() != problem.robots() {
             self.last = vec![Unicycle::default(); problem.robots()];
         }
-        let obstacles = scene_obstacles(scene, self.settings.obstacle_sides);
-        let velocities = self.velocities(problem, &obstacles);
+        let stale = self
+            .polygons
+            .as_ref()
+            .is_none_or(|p| p.circles != scene.obstacles || p.arena != scene.arena);
+        if stale {
+            self.polygons = Some(ScenePolygons {
+                circles: scene.obstacles.clone(),
+                arena: scene.arena,
+                polygons: scene_obstacles(scene, self.settings.obstacle_sides),
+            });
+        }
+        let obstacles = self.polygons.as_ref().map_or(&[][..], |p| &p.polygons[..]);
+        let velocities = self.velocities(problem, obstacles);
         let total_s = t0.elapsed().as_secs_f64();
         let plan = direct_plan(problem, &self.projection(), &velocities, |cost| {
             SolveReport {
@@ -209,5 +231,6 @@ impl Controller for OrcaController {
 
     fn reset(&mut self) {
         self.last.clear();
+        self.polygons = None;
     }
 }
