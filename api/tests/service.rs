@@ -72,6 +72,19 @@ async fn call(
     (status, value, headers)
 }
 
+/// Steps fleet `id` with sample `k` of `robots`; the status and the reply.
+async fn step(r: &axum::Router, id: &str, k: u64, robots: Value) -> (StatusCode, Value) {
+    let body = json!({"sample": k, "robots": robots}).to_string();
+    let (s, v, _) = call(
+        r,
+        Method::POST,
+        &format!("/v1/fleets/{id}/step"),
+        Some(body),
+    )
+    .await;
+    (s, v)
+}
+
 /// Creates a fleet and returns its id.
 async fn create(r: &axum::Router, spec: Value) -> String {
     let (s, created, _) = call(r, Method::POST, "/v1/fleets", Some(spec.to_string())).await;
@@ -105,14 +118,7 @@ async fn every_endpoint_works() {
     assert_eq!(created["effective"]["robots"], json!(["r0", "r1", "r2"]));
 
     for k in 0..3 {
-        let body = json!({"sample": k, "robots": poses(3, 0.005 * k as f64)}).to_string();
-        let (s, v, _) = call(
-            &r,
-            Method::POST,
-            &format!("/v1/fleets/{id}/step"),
-            Some(body),
-        )
-        .await;
+        let (s, v) = step(&r, &id, k, poses(3, 0.005 * k as f64)).await;
         assert_eq!(s, StatusCode::OK, "{v}");
         assert_eq!(v["sample"], k);
         let robots = v["robots"].as_array().expect("robots");
@@ -556,14 +562,7 @@ async fn a_robot_on_a_track_follows_its_own_path() {
         })
     };
     for k in 0..3 {
-        let body = json!({"sample": k, "robots": poses(2, 0.0)}).to_string();
-        let (s, v, _) = call(
-            &r,
-            Method::POST,
-            &format!("/v1/fleets/{id}/step"),
-            Some(body),
-        )
-        .await;
+        let (s, v) = step(&r, &id, k, poses(2, 0.0)).await;
         assert_eq!(s, StatusCode::OK, "{v}");
         let refs: Vec<&Value> = v["robots"]
             .as_array()
