@@ -143,7 +143,8 @@ pub(crate) fn solve_groups(
     };
     let all: Vec<usize> = (0..groups.len()).collect();
     let solved = if searched_first {
-        let first = round.run(&all, |_| false, false);
+        // a group's scan stops at its share, so that one knot does not starve the others
+        let first = round.run(&all, |g| g.members.len() > 1, false);
         let unsettled: Vec<usize> = all
             .into_iter()
             .filter(|&k| matches!(&first[k], Ok((s, _)) if s.status != SolveStatus::Optimal))
