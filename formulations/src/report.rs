@@ -19,7 +19,8 @@ pub enum SolveStatus {
     Relinearised,
     /// No safe new plan; the previous plan, shifted by one sample, is still safe and is used.
     FallbackPrevious,
-    /// No safe plan at all: every robot stops (the feasible sequence of Remark 3.1).
+    /// No safe plan at all: every robot stops (the feasible sequence of Remark 3.1); in a
+    /// call of several proximity groups, every robot of the group that found none.
     FallbackStop,
     /// A measured pose already overlaps an obstacle, another robot or a wall: the robots in
     /// contact get the mode that most increases their clearance (or stop), the others stop.

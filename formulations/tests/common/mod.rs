@@ -53,7 +53,7 @@ pub fn scene(obstacles: Vec<Circle>) -> Scene {
 /// Asserts what every plan a controller returns must satisfy: its whole horizon, rolled
 /// through (7) from `poses`, keeps the exact check's tolerance on the true circles and walls
 /// along the segments between steps (or gets no closer where the fleet already is closer),
-/// and a plan labelled `fallback_stop` stops every robot.
+/// and a plan of one group labelled `fallback_stop` stops every robot.
 pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
     use smpc_formulations::check::{rollout_fleet, CHECK_TOLERANCE_M};
     use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
@@ -66,7 +66,8 @@ pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
         plan.report.status,
         plan.sequences
     );
-    if plan.report.status == SolveStatus::FallbackStop {
+    // (with several groups the status is the worst group's, and only that group stops)
+    if plan.report.status == SolveStatus::FallbackStop && plan.report.groups <= 1 {
         assert!(
             plan.sequences
                 .iter()
