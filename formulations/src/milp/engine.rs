@@ -1,33 +1,32 @@
 //! One controller call's solves: the fleet cut into proximity groups, each solved on its own
-//! (on as many threads as the settings give), the enumerated model once or the linearised
-//! model with re-linearisation; every accepted plan passes the exact check, and what does not
-//! falls back, group by group (`docs/formulation.md`, section 11).
+//! (on as many threads as the settings give), the enumerated model once here or the
+//! linearised model with its search and re-linearisation (`solve_linearised.rs`); every
+//! accepted plan passes the exact check, and what does not falls back, group by group
+//! (`docs/formulation.md`, section 11).
 
 use super::fallback::{escape_plan, fallback, Settled};
 use super::groups::{split, Group};
-use super::linearised::turn_then_drive;
 use super::parallel::run_parallel;
 use super::prepared::Prepared;
+use super::solve_call::{
+    accepted, add_size, left_of, run_solver, wider_gap, SolveCall, MIN_SOLVE_S,
+};
+use super::solve_linearised::{nominal_of, solve_linearised, LinearisedSolve};
 use super::{enumerated, linearised};
 use crate::check::{passes_exact_check, standing_clearance};
 use crate::deadline::Deadline;
 use crate::error::Result;
-use crate::lp::LinearModel;
 use crate::milp::settings::Formulation;
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, Problem};
 use crate::report::{ModelSize, SolveReport, SolveStatus};
-use crate::solve::record::RecordedSolve;
-use crate::solve::{solve, LpOutcome, LpStatus, SolverOptions};
+use crate::solve::LpStatus;
 use std::time::{Duration, Instant};
 
 /// A call starts one more group thread for every this many robots: below it, starting a
 /// thread costs more than it saves (`docs/decisions.md`, "Groups in parallel").
 const ROBOTS_PER_THREAD: usize = 16;
-
-/// A solve is not started with less than this left of the call's budget (s).
-pub(crate) const MIN_SOLVE_S: f64 = 2e-4;
 
 /// Budget kept back from HiGHS's time limit (s): HiGHS stops a little after its limit, and
 /// the exact check follows the solve (`docs/decisions.md`, "HiGHS overrun reserve").
@@ -324,14 +323,6 @@ fn merge_report(into: &mut SolveReport, part: &SolveReport) {
     }
 }
 
-/// The larger of two gaps, either when only one is known.
-fn wider_gap(a: Option<f64>, b: Option<f64>) -> Option<f64> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some(a.max(b)),
-        (a, b) => a.or(b),
-    }
-}
-
 /// A report before any solve: nothing built, nothing solved.
 pub(crate) fn empty_report() -> SolveReport {
     SolveReport {
@@ -347,254 +338,4 @@ pub(crate) fn empty_report() -> SolveReport {
         size: ModelSize::default(),
         groups: 0,
     }
-}
-
-/// The linearisation point of every robot of a group: its last trajectory when that moves,
-/// else "turn towards the reference, then drive" (a trajectory that never moves gives a
-/// linearisation in which turning cannot change the direction of travel).
-fn nominal_of(
-    prepared: &Prepared,
-    sub: &Problem<'_>,
-    previous: Option<&[Vec<usize>]>,
-) -> Vec<Vec<usize>> {
-    let scene = sub.scene;
-    let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
-    let settings = prepared.settings();
-    (0..sub.robots())
-        .map(|k| match previous.map(|p| &p[k]) {
-            Some(seq) if seq.iter().any(|&m| speeds[m].v_mps != 0.0) => seq.clone(),
-            _ => turn_then_drive(sub, k, settings.horizon, prepared.margin_m, settings.n_pol),
-        })
-        .collect()
-}
-
-/// Solves one group of robots on the linearised model by `share`: solve, exact check,
-/// re-linearise while it fails and time is left, then fall back to the previous plan or to
-/// all-stop.
-fn solve_linearised(
-    prepared: &Prepared,
-    problem: &Problem<'_>,
-    mut nominal: Vec<Vec<usize>>,
-    previous: Option<Vec<Vec<usize>>>,
-    solve: &LinearisedSolve<'_>,
-    report: &mut SolveReport,
-) -> Result<Settled> {
-    let share = solve.share;
-    let (relinearisations, max_assignments) = match &prepared.settings().formulation {
-        Formulation::Linearised(l) => (l.relinearisations, l.max_assignments),
-        Formulation::Enumerated(_) => (0, 0),
-    };
-    let now = standing_clearance(problem);
-    for iteration in 0..=relinearisations {
-        let left_s = left_of(share);
-        if left_s < MIN_SOLVE_S {
-            report.solver_status = Some("call_budget_spent".into());
-            break;
-        }
-        let tb = Instant::now();
-        let Some(model) = linearised::build_until(problem, &nominal, prepared, Some(share))? else {
-            report.build_time_s += tb.elapsed().as_secs_f64();
-            report.solver_status = Some("build_budget_spent".into());
-            break;
-        };
-        add_size(report, &model.lp, model.mode_binaries());
-        let call = SolveCall {
-            left_s,
-            lean: false,
-            built_from: tb,
-        };
-        let outcome = if solve.use_solver {
-            search_then_solve(prepared, &model, max_assignments, &call, share, report)?
-        } else {
-            search_only(&model, max_assignments, &call, share, report)
-        };
-        let Some(values) = outcome.values.as_ref() else {
-            break;
-        };
-        let sequences = model.sequences(values);
-        if passes_exact_check(problem, &sequences, &now) {
-            let status = match (iteration, outcome.status) {
-                (0, LpStatus::Optimal) => SolveStatus::Optimal,
-                (0, _) => SolveStatus::TimeLimited,
-                _ => SolveStatus::Relinearised,
-            };
-            report.gap = wider_gap(report.gap, outcome.gap);
-            return Ok(accepted(sequences, status, outcome.objective));
-        }
-        nominal = sequences;
-    }
-    Ok(fallback(problem, previous, &now, prepared.horizon()))
-}
-
-/// One hand-over to the solver.
-#[derive(Clone, Copy)]
-struct SolveCall {
-    /// What is left of the budget (s).
-    left_s: f64,
-    /// Symmetry detection and primal heuristics off.
-    lean: bool,
-    /// When the build started.
-    built_from: Instant,
-}
-
-/// Hands a built model to the solver; books the build time (since the build started, the
-/// solve excluded), the solve time and the solver's word.
-fn run_solver(
-    prepared: &Prepared,
-    lp: &LinearModel,
-    start: &[f64],
-    call: &SolveCall,
-    report: &mut SolveReport,
-) -> Result<LpOutcome> {
-    let settings = prepared.settings();
-    let options = SolverOptions {
-        threads: settings.threads,
-        time_limit_s: call.left_s.max(MIN_SOLVE_S),
-        mip_rel_gap: settings.mip_rel_gap,
-        presolve: settings.presolve,
-        lean: call.lean,
-        log: settings.solver_log,
-    };
-    let start = settings.mip_start.then_some(start);
-    let outcome = solve(settings.solver, lp, &options, start)?;
-    if let Some(sink) = &prepared.sink {
-        sink.0.record(&RecordedSolve {
-            lp,
-            solver: settings.solver,
-            options: &options,
-            outcome: &outcome,
-        });
-    }
-    report.build_time_s += call.built_from.elapsed().as_secs_f64() - outcome.solve_time_s;
-    report.solve_time_s += outcome.solve_time_s;
-    report.solves += 1;
-    report.solver_status = Some(outcome.status.as_str().to_string());
-    Ok(outcome)
-}
-
-/// How one group's linearised solve may spend its time.
-struct LinearisedSolve<'a> {
-    /// The group's share of the call's budget.
-    share: &'a Deadline,
-    /// False: search the assignments only, no MILP solver.
-    use_solver: bool,
-}
-
-/// The point a search of a built linearised model's assignments finds, as an outcome
-/// (`optimal` when it attains the bound; no point when the search finds none).
-fn search_only(
-    model: &linearised::LinearisedModel,
-    max_assignments: usize,
-    call: &SolveCall,
-    deadline: &Deadline,
-    report: &mut SolveReport,
-) -> LpOutcome {
-    let ts = Instant::now();
-    let searched = linearised::search(model, max_assignments, Some(deadline));
-    let search_s = ts.elapsed().as_secs_f64();
-    report.build_time_s += call.built_from.elapsed().as_secs_f64() - search_s;
-    report.solve_time_s += search_s;
-    report.solves += 1;
-    let status = match &searched {
-        Some(s) if s.optimal => LpStatus::Optimal,
-        Some(_) => LpStatus::TimeLimitWithIncumbent,
-        None => LpStatus::TimeLimitWithoutIncumbent,
-    };
-    report.solver_status = Some(search_word(searched.as_ref()).into());
-    LpOutcome {
-        status,
-        objective: searched.as_ref().map(|s| s.objective),
-        gap: searched.as_ref().filter(|s| s.optimal).map(|_| 0.0),
-        values: searched.map(|s| s.values),
-        load_time_s: 0.0,
-        solve_time_s: search_s,
-    }
-}
-
-/// The report's word for what a search found.
-fn search_word(searched: Option<&linearised::Searched>) -> &'static str {
-    match searched.map(|s| s.by) {
-        Some(linearised::FoundBy::OwnOptima) => "assignments_own_optima",
-        Some(linearised::FoundBy::Scan { .. }) => "assignments_scanned",
-        Some(linearised::FoundBy::InTurn) => "assignments_in_turn",
-        None => "assignments_none",
-    }
-}
-
-/// Searches a built linearised model's assignments robot by robot; an attained bound is
-/// the optimum (`assignments_bound_attained`, no solver), else the solver starts from the
-/// point found (or from the model's own start when the search found none) and, should it
-/// return nothing, that point is the answer.
-fn search_then_solve(
-    prepared: &Prepared,
-    model: &linearised::LinearisedModel,
-    max_assignments: usize,
-    call: &SolveCall,
-    deadline: &Deadline,
-    report: &mut SolveReport,
-) -> Result<LpOutcome> {
-    let ts = Instant::now();
-    let searched = linearised::search(model, max_assignments, Some(deadline));
-    let search_s = ts.elapsed().as_secs_f64();
-    if let Some(found) = searched.as_ref().filter(|s| s.optimal) {
-        report.build_time_s += call.built_from.elapsed().as_secs_f64() - search_s;
-        report.solve_time_s += search_s;
-        report.solves += 1;
-        report.solver_status = Some(search_word(Some(found)).into());
-        return Ok(LpOutcome {
-            status: LpStatus::Optimal,
-            values: Some(found.values.clone()),
-            objective: Some(found.objective),
-            gap: Some(0.0),
-            load_time_s: 0.0,
-            solve_time_s: 0.0,
-        });
-    }
-    let call = SolveCall {
-        left_s: call.left_s - search_s,
-        ..*call
-    };
-    let start = searched
-        .as_ref()
-        .map_or(&model.start[..], |s| &s.values[..]);
-    let outcome = run_solver(prepared, &model.lp, start, &call, report)?;
-    report.build_time_s -= search_s;
-    report.solve_time_s += search_s;
-    match (&outcome.values, searched) {
-        (None, Some(found)) => Ok(LpOutcome {
-            status: LpStatus::TimeLimitWithIncumbent,
-            values: Some(found.values),
-            objective: Some(found.objective),
-            ..outcome
-        }),
-        _ => Ok(outcome),
-    }
-}
-
-/// What is left of `budget` (s).
-fn left_of(budget: &Deadline) -> f64 {
-    budget
-        .at
-        .saturating_duration_since(Instant::now())
-        .as_secs_f64()
-}
-
-/// An accepted solution.
-fn accepted(sequences: Vec<Vec<usize>>, status: SolveStatus, objective: Option<f64>) -> Settled {
-    Settled {
-        sequences,
-        status,
-        objective,
-    }
-}
-
-/// Adds a built model's sizes to the report.
-fn add_size(report: &mut SolveReport, lp: &LinearModel, choice_binaries: usize) {
-    let binaries = lp.integers();
-    report.size += ModelSize {
-        binaries,
-        facet_binaries: binaries - choice_binaries,
-        continuous: lp.columns.len() - binaries,
-        rows: lp.rows.len(),
-    };
 }

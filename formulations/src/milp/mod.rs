@@ -13,6 +13,8 @@ mod parallel;
 mod prepared;
 pub(crate) mod sequences;
 pub mod settings;
+mod solve_call;
+mod solve_linearised;
 
 pub use controller::MilpController;
 pub use paper::PolSettings;
