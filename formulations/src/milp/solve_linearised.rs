@@ -114,15 +114,31 @@ fn search_only(
     let ts = Instant::now();
     let searched = linearised::search(model, max_assignments, Some(deadline));
     let search_s = ts.elapsed().as_secs_f64();
+    book_search(report, call, search_s, searched.as_ref());
+    search_outcome(searched, search_s)
+}
+
+/// Books a search that ends a solve: the build (since it began, the search excluded), the
+/// search's time as the solve's, one solve, the search's word.
+fn book_search(
+    report: &mut SolveReport,
+    call: &SolveCall,
+    search_s: f64,
+    searched: Option<&linearised::Searched>,
+) {
     report.build_time_s += call.built_from.elapsed().as_secs_f64() - search_s;
     report.solve_time_s += search_s;
     report.solves += 1;
+    report.solver_status = Some(search_word(searched).into());
+}
+
+/// What a search found, as the outcome of a solve that took `search_s`.
+fn search_outcome(searched: Option<linearised::Searched>, search_s: f64) -> LpOutcome {
     let status = match &searched {
         Some(s) if s.optimal => LpStatus::Optimal,
         Some(_) => LpStatus::TimeLimitWithIncumbent,
         None => LpStatus::TimeLimitWithoutIncumbent,
     };
-    report.solver_status = Some(search_word(searched.as_ref()).into());
     LpOutcome {
         status,
         objective: searched.as_ref().map(|s| s.objective),
@@ -143,10 +159,10 @@ fn search_word(searched: Option<&linearised::Searched>) -> &'static str {
     }
 }
 
-/// Searches a built linearised model's assignments robot by robot; an attained bound is
-/// the optimum (`assignments_bound_attained`, no solver), else the solver starts from the
-/// point found (or from the model's own start when the search found none) and, should it
-/// return nothing, that point is the answer.
+/// Searches a built linearised model's assignments robot by robot; a point the search
+/// proves optimal is the answer (no solver), else the solver starts from the point found (or
+/// from the model's own start when the search found none) and, should it return nothing,
+/// that point is the answer.
 fn search_then_solve(
     prepared: &Prepared,
     model: &linearised::LinearisedModel,
@@ -158,19 +174,9 @@ fn search_then_solve(
     let ts = Instant::now();
     let searched = linearised::search(model, max_assignments, Some(deadline));
     let search_s = ts.elapsed().as_secs_f64();
-    if let Some(found) = searched.as_ref().filter(|s| s.optimal) {
-        report.build_time_s += call.built_from.elapsed().as_secs_f64() - search_s;
-        report.solve_time_s += search_s;
-        report.solves += 1;
-        report.solver_status = Some(search_word(Some(found)).into());
-        return Ok(LpOutcome {
-            status: LpStatus::Optimal,
-            values: Some(found.values.clone()),
-            objective: Some(found.objective),
-            gap: Some(0.0),
-            load_time_s: 0.0,
-            solve_time_s: 0.0,
-        });
+    if searched.as_ref().is_some_and(|s| s.optimal) {
+        book_search(report, call, search_s, searched.as_ref());
+        return Ok(search_outcome(searched, search_s));
     }
     let call = SolveCall {
         left_s: call.left_s - search_s,
