@@ -108,17 +108,17 @@ impl<'m> Search<'m> {
         &self,
         i: usize,
         count: usize,
-        none: &[bool],
         stop_at: Option<&Deadline>,
     ) -> Option<Vec<(f64, usize)>> {
+        let none = vec![false; self.model.robots];
         let mut x = vec![0.0; self.model.lp.columns.len()];
         let mut out = Vec::new();
         for k in 0..count {
             if k % ASSIGNMENTS_PER_CLOCK_CHECK == 0 && stop_at.is_some_and(Deadline::passed) {
                 return None;
             }
-            self.set(&mut x, i, k, none);
-            if self.rows_hold_with(&x, i, none) {
+            self.set(&mut x, i, k, &none);
+            if self.rows_hold_with(&x, i, &none) {
                 out.push((self.own_cost(&x, i), k));
             }
         }
@@ -165,12 +165,17 @@ impl<'m> Search<'m> {
 
     /// Every robot stopped, the free columns completed.
     fn all_stop(&self) -> Vec<f64> {
-        let n = self.model.robots;
-        let mut x = vec![0.0; self.model.lp.columns.len()];
-        let mut planned = vec![false; n];
         let stop = self.all_stop_assignment();
-        for i in 0..n {
-            self.set(&mut x, i, stop, &planned);
+        self.assigned(&vec![stop; self.model.robots])
+    }
+
+    /// The point of robot i at assignment `ks[i]` for every robot, every free column
+    /// completed (each once the last of its robots is set).
+    pub fn assigned(&self, ks: &[usize]) -> Vec<f64> {
+        let mut x = vec![0.0; self.model.lp.columns.len()];
+        let mut planned = vec![false; ks.len()];
+        for (i, &k) in ks.iter().enumerate() {
+            self.set(&mut x, i, k, &planned);
             planned[i] = true;
         }
         x

@@ -64,17 +64,14 @@ pub fn search(
         return None;
     }
     let s = Search::of(model)?;
-    let n = model.robots;
-    let none = vec![false; n];
-    let own: Vec<Vec<(f64, usize)>> = (0..n)
-        .map(|i| s.ranked(i, count, &none, stop_at))
+    let own: Vec<Vec<(f64, usize)>> = (0..model.robots)
+        .map(|i| s.ranked(i, count, stop_at))
         .collect::<Option<_>>()?;
-    let mut x = vec![0.0; model.lp.columns.len()];
-    let mut planned = vec![false; n];
-    for (i, ranked) in own.iter().enumerate() {
-        s.set(&mut x, i, ranked.first()?.1, &planned);
-        planned[i] = true;
-    }
+    let cheapest: Vec<usize> = own
+        .iter()
+        .map(|r| r.first().map(|c| c.1))
+        .collect::<Option<_>>()?;
+    let mut x = s.assigned(&cheapest);
     let mut by = FoundBy::OwnOptima;
     if !s.shared_rows_hold(&x) {
         by = FoundBy::InTurn;
@@ -85,11 +82,7 @@ pub fn search(
                 improved: best.is_some(),
             };
             if let Some(assignment) = best {
-                let mut planned = vec![false; n];
-                for (i, &k) in assignment.iter().enumerate() {
-                    s.set(&mut x, i, k, &planned);
-                    planned[i] = true;
-                }
+                x = s.assigned(&assignment);
             }
         }
     }
