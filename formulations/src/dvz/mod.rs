@@ -94,7 +94,7 @@ impl DvzSettings {
     /// Checks the settings against a scene: the number of sequences per robot.
     pub fn validate_for(&self, scene: &Scene) -> Result<()> {
         self.validate()?;
-        let blocks = self.block_of_step().last().map_or(0, |b| b + 1);
+        let blocks = crate::milp::settings::block_count(&self.block_of_step());
         if sequence_count(scene.modes.len(), blocks).is_none() {
             return Err(Error::invalid(
                 "settings.move_blocks",

@@ -16,7 +16,7 @@ use super::{enumerated, linearised};
 use crate::check::{passes_exact_check, standing_clearance};
 use crate::deadline::Deadline;
 use crate::error::Result;
-use crate::milp::settings::Formulation;
+use crate::milp::settings::{block_count, Formulation};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, Problem};
@@ -214,7 +214,7 @@ fn lone_free(prepared: &Prepared) -> bool {
 
 /// Assignments of one robot's mode binaries (modes^blocks), saturating.
 fn lone_assignments(prepared: &Prepared, problem: &Problem<'_>) -> usize {
-    let blocks = prepared.block_of_step.last().map_or(0, |b| b + 1);
+    let blocks = block_count(&prepared.block_of_step);
     linearised::assignments_of(problem.scene.modes.len(), blocks)
 }
 

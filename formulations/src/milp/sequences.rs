@@ -9,7 +9,7 @@ use nalgebra::{UnitComplex, Vector2};
 /// Every sequence of `modes` modes over the steps of `block_of_step` that keeps one mode per
 /// block, in lexicographic order of the blocks' modes (the all-stop sequence first).
 pub fn blocked_sequences(modes: usize, block_of_step: &[usize]) -> Vec<Vec<usize>> {
-    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    let blocks = crate::milp::settings::block_count(block_of_step);
     let count = modes.pow(blocks as u32);
     (0..count)
         .map(|mut code| {

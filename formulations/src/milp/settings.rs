@@ -236,6 +236,11 @@ pub(crate) fn block_of_step(horizon: usize, move_blocks: &[usize]) -> Vec<usize>
         .collect()
 }
 
+/// Number of move blocks in `block_of_step`.
+pub(crate) fn block_count(block_of_step: &[usize]) -> usize {
+    block_of_step.last().map_or(0, |b| b + 1)
+}
+
 /// Most threads a call may solve groups on.
 pub const MAX_GROUP_THREADS: usize = 256;
 
@@ -389,6 +394,6 @@ impl MilpSettings {
 
     /// Number of move blocks.
     pub fn blocks(&self) -> usize {
-        self.block_of_step().last().map_or(0, |b| b + 1)
+        block_count(&self.block_of_step())
     }
 }

@@ -24,7 +24,7 @@ use crate::deadline::Deadline;
 use crate::error::{Error, Result};
 use crate::lp::{LinearModel, RowKind};
 use crate::milp::prepared::Prepared;
-use crate::milp::settings::Formulation;
+use crate::milp::settings::{block_count, Formulation};
 use crate::problem::Problem;
 use cost::{cost_rows, heading_rows, tie_break_rows, ways_round};
 use prediction::{predict, Prediction};
@@ -60,7 +60,7 @@ pub fn build_until(
     problem.check_plan("last_trajectory", Some(nominal), horizon)?;
     let (n, m) = (problem.robots(), problem.scene.modes.len());
     let block_of_step = &prepared.block_of_step;
-    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    let blocks = block_count(block_of_step);
     let nominal = blocked_nominal(nominal, block_of_step);
     let preds: Vec<Prediction> = (0..n)
         .map(|i| predict(problem, i, &nominal[i], horizon, own.exact_products))
@@ -124,7 +124,7 @@ fn blocked_nominal(nominal: &[Vec<usize>], block_of_step: &[usize]) -> Vec<Vec<u
 
 /// The first step of every block.
 fn first_steps(block_of_step: &[usize]) -> Vec<usize> {
-    let blocks = block_of_step.last().map_or(0, |b| b + 1);
+    let blocks = block_count(block_of_step);
     (0..blocks)
         .map(|bl| block_of_step.iter().position(|&x| x == bl).unwrap_or(0))
         .collect()
