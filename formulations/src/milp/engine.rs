@@ -4,6 +4,7 @@
 //! accepted plan passes the exact check, and what does not falls back, group by group
 //! (`docs/formulation.md`, section 11).
 
+use super::enumerated;
 use super::fallback::{escape_plan, fallback, Settled};
 use super::groups::{split, Group};
 use super::parallel::run_parallel;
@@ -12,11 +13,10 @@ use super::solve_call::{
     accepted, add_size, left_of, run_solver, wider_gap, SolveCall, MIN_SOLVE_S,
 };
 use super::solve_linearised::{nominal_of, solve_linearised, LinearisedSolve};
-use super::{enumerated, linearised};
 use crate::check::{passes_exact_check, standing_clearance};
 use crate::deadline::Deadline;
 use crate::error::Result;
-use crate::milp::settings::{block_count, Formulation};
+use crate::milp::settings::{block_count, sequence_count, Formulation};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, Problem};
@@ -198,11 +198,14 @@ fn better_of(first: GroupOutcome, second: GroupOutcome) -> GroupOutcome {
     Ok((settled, first_report))
 }
 
-/// True when the linearised formulation searches assignments before the solver.
+/// True when the linearised formulation searches assignments before the solver: a robot's
+/// m^blocks assignments are at most `max_assignments`.
 fn searches_first(prepared: &Prepared, problem: &Problem<'_>) -> bool {
+    let blocks = block_count(&prepared.block_of_step);
     match &prepared.settings().formulation {
         Formulation::Enumerated(_) => false,
-        Formulation::Linearised(l) => lone_assignments(prepared, problem) <= l.max_assignments,
+        Formulation::Linearised(l) => sequence_count(problem.scene.modes.len(), blocks)
+            .is_some_and(|c| c <= l.max_assignments),
     }
 }
 
@@ -210,12 +213,6 @@ fn searches_first(prepared: &Prepared, problem: &Problem<'_>) -> bool {
 /// feasible sequence is its optimum.
 fn lone_free(prepared: &Prepared) -> bool {
     matches!(prepared.settings().formulation, Formulation::Enumerated(_))
-}
-
-/// Assignments of one robot's mode binaries (modes^blocks), saturating.
-fn lone_assignments(prepared: &Prepared, problem: &Problem<'_>) -> usize {
-    let blocks = block_count(&prepared.block_of_step);
-    linearised::assignments_of(problem.scene.modes.len(), blocks)
 }
 
 /// What one round of group solves shares.

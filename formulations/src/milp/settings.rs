@@ -67,8 +67,9 @@ impl Default for EnumeratedSettings {
     }
 }
 
-/// The most assignments per robot the linearised formulation's search evaluates.
-pub const MAX_ASSIGNMENTS: usize = 4096;
+/// The most assignments per robot the linearised formulation's search evaluates: as many as
+/// the enumerated formulation's sequences (both m^blocks, [`sequence_count`]).
+pub const MAX_ASSIGNMENTS: usize = MAX_SEQUENCES;
 
 /// Settings only the linearised formulation reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -356,8 +356,8 @@ fn rule_of(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::milp::linearised::assignments_per_robot;
     use crate::milp::prepared::Prepared;
+    use crate::milp::settings::sequence_count;
     use crate::milp::settings::{FacetStrategy, Formulation, LinearisedSettings, MilpSettings};
     use crate::model::{Point, Pose, RobotParams};
     use crate::problem::{Problem, Scene};
@@ -382,7 +382,7 @@ mod tests {
         let model = super::super::build(&problem, &[vec![3; 5]], &prepared).expect("model");
         let s = Search::of(&model).expect("a searchable model");
         let mut x = vec![0.0; model.lp.columns.len()];
-        (0..assignments_per_robot(&model))
+        (0..sequence_count(model.modes, model.blocks()).expect("216"))
             .map(|k| {
                 s.set(&mut x, 0, k, &[false]);
                 (model.lp.objective(&x), model.sequences(&x).remove(0))

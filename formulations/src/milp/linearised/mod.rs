@@ -18,7 +18,7 @@ mod search;
 pub use crate::milp::settings::MAX_ASSIGNMENTS;
 pub use model::{Affine, Agent, LinearisedModel, Product, PrunedFacet};
 pub(crate) use nominal::turn_then_drive;
-pub use search::{assignments_of, assignments_per_robot, search, FoundBy, Searched};
+pub use search::{search, FoundBy, Searched};
 
 use crate::deadline::Deadline;
 use crate::error::{Error, Result};

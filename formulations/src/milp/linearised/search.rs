@@ -12,6 +12,7 @@ use super::assignments::Search;
 use super::joint_scan::best_joint;
 use super::model::LinearisedModel;
 use crate::deadline::Deadline;
+use crate::milp::settings::sequence_count;
 use crate::solve::FEASIBLE;
 
 /// What the search found.
@@ -41,16 +42,6 @@ pub enum FoundBy {
     InTurn,
 }
 
-/// Number of assignments of one robot's mode binaries (modes^blocks), saturating.
-pub fn assignments_per_robot(model: &LinearisedModel) -> usize {
-    assignments_of(model.modes, model.blocks())
-}
-
-/// modes^blocks, saturating: the assignments of one robot's mode binaries.
-pub fn assignments_of(modes: usize, blocks: usize) -> usize {
-    modes.saturating_pow(u32::try_from(blocks).unwrap_or(u32::MAX))
-}
-
 /// Searches `model` robot by robot when each robot has at most `max_assignments` and its
 /// free columns follow the rules above; `None` when it cannot (too many assignments, another
 /// shape) or when some robot has no feasible assignment on its own rows.
@@ -59,8 +50,8 @@ pub fn search(
     max_assignments: usize,
     stop_at: Option<&Deadline>,
 ) -> Option<Searched> {
-    let count = assignments_per_robot(model);
-    if count > max_assignments || model.modes == 0 {
+    let count = sequence_count(model.modes, model.blocks()).filter(|&c| c <= max_assignments)?;
+    if model.modes == 0 {
         return None;
     }
     let s = Search::of(model)?;
