@@ -3,7 +3,7 @@
 //! and robots (distance and heading), and the tie-break on the mode binaries.
 
 use super::prediction::Prediction;
-use super::rows::{cone_directions, Builder};
+use super::rows::{cone_directions, pair_radius_m, Builder};
 use crate::lp::RowKind;
 use crate::milp::prepared::Prepared;
 use crate::problem::Problem;
@@ -96,8 +96,7 @@ pub(super) fn ways_round(
 ) -> Vec<Way> {
     let scene = problem.scene;
     let rounding = prepared.rounding(scene);
-    let pair_m = 2.0 * scene.robot.enclosing_radius_m() + prepared.margin_m;
-    let robot_m = (pair_m - rounding.inflate_m).max(0.0);
+    let robot_m = (pair_radius_m(scene, prepared.margin_m) - rounding.inflate_m).max(0.0);
     let now: Vec<crate::model::Point> = problem.poses.iter().map(|p| p.point()).collect();
     preds
         .iter()

@@ -28,7 +28,7 @@ use crate::milp::settings::{block_count, Formulation};
 use crate::problem::Problem;
 use cost::{cost_rows, heading_rows, tie_break_rows, ways_round};
 use prediction::{predict, Prediction};
-use rows::{Builder, Separation};
+use rows::{pair_radius_m, Builder, Separation};
 
 /// Builds the MILP for one sample. `nominal[i]` is robot i's last trajectory (N modes): the
 /// linearisation point and the MIP start.
@@ -277,11 +277,14 @@ fn collision_rows(
             if pi.distance(&o.centre()) >= proximity {
                 continue;
             }
+            let now = pi - o.centre();
+            let normals = b.facing(&now);
             for t in 0..prepared.horizon() {
                 let (mut tx, mut ty) = (Vec::new(), Vec::new());
                 b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
                 b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
                 b.separation(Separation {
+                    normals: &normals,
                     robot: i,
                     agent: Agent::Obstacle(j),
                     step: t + 1,
@@ -289,7 +292,7 @@ fn collision_rows(
                     cy: preds[i].y[t].0 - o.y_m,
                     terms_x: tx,
                     terms_y: ty,
-                    now: pi - o.centre(),
+                    now,
                     nominal: preds[i].nominal[t] - o.centre(),
                     reach: preds[i].reach[t],
                     slack: preds[i].slack[t],
@@ -301,10 +304,7 @@ fn collision_rows(
         for j in (i + 1)..n {
             let pj = problem.poses[j].point();
             if pi.distance(&pj) < proximity {
-                // the linearised positions are the centres': robots with a pair footprint
-                // keep apart the circles that hold body and disc at any heading
-                let pair = scene.robot.enclosing_radius_m();
-                pair_rows(b, preds, i, j, pi - pj, 2.0 * pair + margin);
+                pair_rows(b, preds, i, j, pi - pj, pair_radius_m(scene, margin));
             }
         }
     }
@@ -320,6 +320,7 @@ fn pair_rows(
     now: nalgebra::Vector2<f64>,
     radius: f64,
 ) {
+    let normals = b.facing(&now);
     for t in 0..preds[i].reach.len() {
         let (mut tx, mut ty) = (Vec::new(), Vec::new());
         b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
@@ -327,6 +328,7 @@ fn pair_rows(
         b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
         b.global(j, &preds[j].y[t].1, -1.0, &mut ty);
         b.separation(Separation {
+            normals: &normals,
             robot: i,
             agent: Agent::Robot(j),
             step: t + 1,

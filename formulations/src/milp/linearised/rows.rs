@@ -6,7 +6,7 @@ use crate::geometry::polygon_value;
 use crate::lp::{LinearModel, RowKind};
 use crate::milp::settings::FacetStrategy;
 use crate::model::Point;
-use nalgebra::Vector2;
+use nalgebra::{UnitComplex, Vector2};
 
 /// The model under construction.
 pub(crate) struct Builder<'p> {
@@ -26,7 +26,9 @@ pub(crate) struct Builder<'p> {
 }
 
 /// One separation requirement h . d >= R for at least one facet, d = p_i,t - q.
-pub(crate) struct Separation {
+pub(crate) struct Separation<'n> {
+    /// The polygon's normals turned to face the robot ([`Builder::facing`]).
+    pub normals: &'n [Vector2<f64>],
     pub robot: usize,
     pub agent: Agent,
     pub step: usize,
@@ -71,6 +73,17 @@ impl Builder<'_> {
         }
     }
 
+    /// The polygon's normals turned so that the first points along `d` (the robot's bearing
+    /// from the other party as they stand): the robot then faces the middle of a facet, not a
+    /// corner, and may move along it.
+    pub fn facing(&self, d: &Vector2<f64>) -> Vec<Vector2<f64>> {
+        let Some(first) = self.normals.first() else {
+            return Vec::new();
+        };
+        let turn = UnitComplex::new(d.y.atan2(d.x) - first.y.atan2(first.x));
+        self.normals.iter().map(|h| turn * h).collect()
+    }
+
     fn merged(x: &[(usize, f64)], y: &[(usize, f64)], hx: f64, hy: f64) -> Vec<(usize, f64)> {
         // both lists are built from dense vectors of the same layout; a column that appears
         // twice in the result (product columns follow another robot's mode columns) adds up
@@ -105,9 +118,8 @@ impl Builder<'_> {
         out
     }
 
-    pub fn separation(&mut self, s: Separation) {
-        let turned = facing(self.normals, &s.now);
-        let normals = &turned[..];
+    pub fn separation(&mut self, s: Separation<'_>) {
+        let normals = s.normals;
         let best_now = polygon_value(normals, &s.now);
         // Floor the radius at what the all-stop plan is guaranteed to keep, so that stopping
         // stays feasible (Remark 3.1) even for a robot already inside the margin.
@@ -165,21 +177,6 @@ impl Builder<'_> {
     }
 }
 
-/// The polygon's normals turned so that the first points along `d` (the robot's bearing
-/// from the other party as they stand): the robot then faces the middle of a facet, not a
-/// corner, and may move along it.
-fn facing(normals: &[Vector2<f64>], d: &Vector2<f64>) -> Vec<Vector2<f64>> {
-    let Some(first) = normals.first() else {
-        return Vec::new();
-    };
-    let turn = d.y.atan2(d.x) - first.y.atan2(first.x);
-    let (sin, cos) = turn.sin_cos();
-    normals
-        .iter()
-        .map(|h| Vector2::new(cos * h.x - sin * h.y, sin * h.x + cos * h.y))
-        .collect()
-}
-
 /// The cost directions that can be the active (largest) one for some reachable position.
 ///
 /// The error p_t - p_ref lies within `reach` of p_k - p_ref, so its angle lies within
@@ -204,4 +201,11 @@ pub(crate) fn cone_directions<'d>(
         let a = h.y.atan2(h.x);
         crate::model::wrap_angle(a - phi).abs() <= half
     })
+}
+
+/// The radius the pair rows keep between two robots' centres: twice the circle that holds
+/// body and footprint disc at any heading, plus the margin (the linearised positions are the
+/// centres', their headings only first order).
+pub(crate) fn pair_radius_m(scene: &crate::problem::Scene, margin_m: f64) -> f64 {
+    2.0 * scene.robot.enclosing_radius_m() + margin_m
 }
