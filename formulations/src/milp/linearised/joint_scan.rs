@@ -11,6 +11,7 @@
 use super::assignments::{Rule, Search};
 use crate::deadline::Deadline;
 use crate::solve::FEASIBLE;
+use std::collections::HashMap;
 
 /// Nodes visited between two looks at the clock.
 const NODES_PER_CLOCK_CHECK: usize = 256;
@@ -62,15 +63,15 @@ impl Pair {
 /// form (or touches more than two robots).
 fn pairs_of(s: &Search<'_>) -> Option<Vec<Pair>> {
     let lp = &s.model.lp;
-    let mut pairs: Vec<Pair> = Vec::new();
+    let mut pairs = Pairs::default();
     let mut binary_of: Vec<Option<(usize, usize)>> = vec![None; lp.columns.len()];
     let mut facet_row = vec![false; lp.rows.len()];
     for f in s.free.iter().filter(|f| f.owners.len() > 1) {
         let (Rule::Indicator(rows), [a, b]) = (&f.rule, f.owners.as_slice()) else {
             return None;
         };
-        let p = pair_index(&mut pairs, *a, *b);
-        let pair = &mut pairs[p];
+        let p = pairs.index(*a, *b);
+        let pair = &mut pairs.list[p];
         binary_of[f.column] = Some((p, pair.binaries));
         for &row in rows {
             let coef = lp.rows[row]
@@ -100,8 +101,8 @@ fn pairs_of(s: &Search<'_>) -> Option<Vec<Pair>> {
             if row.upper != f64::INFINITY {
                 return None;
             }
-            let p = pair_index(&mut pairs, *a, *b);
-            let pair = &mut pairs[p];
+            let p = pairs.index(*a, *b);
+            let pair = &mut pairs.list[p];
             pair.facets.push(Facet {
                 binary: pair.binaries,
                 row: r,
@@ -124,27 +125,36 @@ fn pairs_of(s: &Search<'_>) -> Option<Vec<Pair>> {
                 _ => None,
             })
             .collect();
-        pairs[first].disjunctions.push(Disjunction {
+        pairs.list[first].disjunctions.push(Disjunction {
             terms: terms?,
             lower: row.lower,
         });
     }
-    Some(pairs)
+    Some(pairs.list)
 }
 
-/// The index of pair (a, b) in `pairs`, added when new.
-fn pair_index(pairs: &mut Vec<Pair>, a: usize, b: usize) -> usize {
-    if let Some(p) = pairs.iter().position(|p| p.first == a && p.second == b) {
-        return p;
+/// The pairs found so far, and where each is.
+#[derive(Default)]
+struct Pairs {
+    list: Vec<Pair>,
+    at: HashMap<(usize, usize), usize>,
+}
+
+impl Pairs {
+    /// The index of pair (a, b), added when new.
+    fn index(&mut self, a: usize, b: usize) -> usize {
+        let list = &mut self.list;
+        *self.at.entry((a, b)).or_insert_with(|| {
+            list.push(Pair {
+                first: a,
+                second: b,
+                facets: Vec::new(),
+                disjunctions: Vec::new(),
+                binaries: 0,
+            });
+            list.len() - 1
+        })
     }
-    pairs.push(Pair {
-        first: a,
-        second: b,
-        facets: Vec::new(),
-        disjunctions: Vec::new(),
-        binaries: 0,
-    });
-    pairs.len() - 1
 }
 
 /// Robot `i`'s part of every facet row of `pair` at `x` (its mode and product columns set).
