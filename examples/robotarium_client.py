@@ -35,6 +35,54 @@ ERROR_KEYS = ("robots_too_close", "robots_outside_boundaries", "exceeded_actuato
               "collision", "boundary", "actuator")
 
 
+# The simulator 2.1.0's initialisation leaves each robot within 0.05 m and 0.2 rad of its
+# start (the 2019 snapshot puts it there); the rest of the way is driven here, to within
+# these (m, rad), slowly, in at most HOME_STEPS steps: the homing of
+# scripts/robotarium_plant.py, repeated because this script is submitted alone.
+HOME_POSITION_M = 0.002
+HOME_ROTATION_RAD = 0.01
+HOME_STEPS = 900
+HOME_SPEED_MPS = 0.05
+HOME_TURN_RAD_S = 1.0
+
+
+def wrap(a):
+    return np.arctan2(np.sin(a), np.cos(a))
+
+
+def homing_command(x, goal, approaching):
+    """v, omega (2 x n) that take poses `x` towards `goal`: a robot still `approaching` drives
+    to its point (backwards when the point is behind it), then turns to its heading; a robot
+    that drifts 2 HOME_POSITION_M off its point approaches again. Updates `approaching`."""
+    d = goal[:2] - x[:2]
+    dist = np.hypot(d[0], d[1])
+    approaching |= dist > 2 * HOME_POSITION_M
+    approaching &= dist > HOME_POSITION_M
+    bearing = wrap(np.arctan2(d[1], d[0]) - x[2])
+    backwards = np.abs(bearing) > np.pi / 2
+    bearing = np.where(backwards, wrap(bearing - np.pi), bearing)
+    v = np.where(backwards, -1.0, 1.0) * np.minimum(2.0 * dist * np.cos(bearing), HOME_SPEED_MPS)
+    omega = np.where(approaching, 2.0 * bearing, 2.0 * wrap(goal[2] - x[2]))
+    v = np.where(approaching, v, 0.0)
+    return np.vstack([v, np.clip(omega, -HOME_TURN_RAD_S, HOME_TURN_RAD_S)])
+
+
+def home(r, initial):
+    """Drives the robots from where the simulator's initialisation left them to `initial`;
+    returns the last poses read."""
+    n = initial.shape[1]
+    approaching = np.ones(n, dtype=bool)
+    x = r.get_poses()
+    for _ in range(HOME_STEPS):
+        dist = np.hypot(*(initial[:2] - x[:2]))
+        if np.all(dist <= HOME_POSITION_M) and np.all(np.abs(wrap(initial[2] - x[2])) <= HOME_ROTATION_RAD):
+            break
+        r.set_velocities(np.arange(n), homing_command(x, initial, approaching))
+        r.step()
+        x = r.get_poses()
+    return x
+
+
 def simulator_version():
     # 2.1.0 has debug() and the collision footprint constants; the snapshot has neither
     if hasattr(robotarium.Robotarium, "debug"):
@@ -140,6 +188,7 @@ def main():
                         [p["theta_rad"] for p in sc["starts"]]])
     r = robotarium.Robotarium(number_of_robots=n, show_figure=False,
                               initial_conditions=initial, sim_in_real_time=False)
+    x = home(r, initial)
     samples = int(round(args.duration_s / sc["sample_time_s"]))
     radius = sc["robot"]["radius_m"]
     min_obstacle = math.inf
@@ -149,7 +198,8 @@ def main():
     refused = missed = answered = 0
     t_start = time.time()
     for k in range(samples):
-        x = r.get_poses()
+        if k > 0:
+            x = r.get_poses()
         for i in range(n):
             for o in sc["obstacles"]:
                 c = math.hypot(x[0, i] - o["x_m"], x[1, i] - o["y_m"]) - radius - o["radius_m"]

@@ -147,6 +147,10 @@ pub struct MilpArgs {
     /// Enumerated formulation: add the sequences that switch mode once (default `true`).
     #[arg(long)]
     pub one_switch_sequences: Option<bool>,
+    /// Enumerated formulation: candidates an exact scan may try before HiGHS takes over
+    /// (0: HiGHS alone).
+    #[arg(long)]
+    pub scan_nodes: Option<usize>,
     /// Linearised formulation: search a model's assignments first when a robot has at most
     /// this many (default 4096; 0: HiGHS alone).
     #[arg(long)]
@@ -204,6 +208,7 @@ impl MilpArgs {
                     one_switch_sequences: self
                         .one_switch_sequences
                         .unwrap_or(d.one_switch_sequences),
+                    scan_nodes: self.scan_nodes.unwrap_or(d.scan_nodes),
                     ..d
                 })),
             },
@@ -212,6 +217,7 @@ impl MilpArgs {
                     ("candidates_per_robot", self.candidates_per_robot.is_some()),
                     ("exact_circles", self.exact_circles.is_some()),
                     ("one_switch_sequences", self.one_switch_sequences.is_some()),
+                    ("scan_nodes", self.scan_nodes.is_some()),
                 ];
                 match given.iter().find(|(_, on)| *on) {
                     Some((flag, _)) => Err(smpc_formulations::Error::invalid(

@@ -3,78 +3,10 @@
 
 mod common;
 
-use common::{build_linearised, linearised, scene};
+use common::{build_linearised, case, exact, linearised, scene, Lcg};
 use smpc_formulations::milp::linearised::{search, FoundBy, MAX_ASSIGNMENTS};
 use smpc_formulations::prelude::*;
-use smpc_formulations::solve::{solve_highs, LpStatus, SolverOptions};
-
-/// A small deterministic generator (no dependency, same cases every run).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
-/// One robot, or a few 0.125-0.2 m from the first, next to an obstacle, each facing its
-/// reference (beyond the next robot, so that their own optima often clash), with a nominal
-/// of random modes.
-fn case(rng: &mut Lcg, robots: usize) -> (Vec<Pose>, Vec<Point>, Vec<Vec<usize>>) {
-    let (x0, y0) = (rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
-    let at: Vec<Point> = (0..robots)
-        .map(|i| {
-            let (d, a) = (rng.range(0.125, 0.2), rng.range(-3.1, 3.1));
-            let (dx, dy) = if i == 0 {
-                (0.0, 0.0)
-            } else {
-                (d * a.cos(), d * a.sin())
-            };
-            Point::new(x0 + dx, y0 + dy)
-        })
-        .collect();
-    let refs: Vec<Point> = (0..robots)
-        .map(|i| {
-            let (p, q) = (at[i], at[(i + 1) % robots]);
-            let (jx, jy) = (rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
-            if robots == 1 {
-                Point::new(p.x_m + rng.range(-0.6, 0.6), p.y_m + rng.range(-0.6, 0.6))
-            } else {
-                Point::new(2.0 * q.x_m - p.x_m + jx, 2.0 * q.y_m - p.y_m + jy)
-            }
-        })
-        .collect();
-    let poses = at
-        .iter()
-        .zip(&refs)
-        .map(|(p, r)| {
-            let heading = (r.y_m - p.y_m).atan2(r.x_m - p.x_m) + rng.range(-0.3, 0.3);
-            Pose::new(p.x_m, p.y_m, heading)
-        })
-        .collect();
-    let nominal = (0..robots)
-        .map(|_| (0..5).map(|_| (rng.next() * 6.0) as usize % 6).collect())
-        .collect();
-    (poses, refs, nominal)
-}
-
-fn exact() -> SolverOptions {
-    SolverOptions {
-        threads: 1,
-        time_limit_s: 10.0,
-        mip_rel_gap: 0.0,
-        presolve: false,
-        lean: false,
-        log: false,
-    }
-}
+use smpc_formulations::solve::{solve_highs, LpStatus};
 
 #[test]
 fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {

@@ -1,7 +1,7 @@
 //! The enumerated-sequence MILP (the default dynamics) through the crate's public API.
 
 mod common;
-use common::{build_enumerated, closed_loop, enumerated, scene};
+use common::{build_enumerated, closed_loop, converging_knot, enumerated, scene};
 
 use nalgebra::Vector2;
 use smpc_formulations::geometry::facet_normals;
@@ -128,18 +128,7 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
 
 #[test]
 fn conflict_rows_and_facet_binaries_give_the_same_safe_optimum() {
-    let sc = scene(vec![Circle::new(0.3, 0.25, 0.08)]);
-    // three robots converging on each other, each heading for where another stands
-    let poses = [
-        Pose::new(-0.07, 0.0, 0.0),
-        Pose::new(0.07, 0.0, std::f64::consts::PI),
-        Pose::new(0.0, 0.14, -std::f64::consts::FRAC_PI_2),
-    ];
-    let refs = [
-        Point::new(0.07, 0.0),
-        Point::new(-0.07, 0.0),
-        Point::new(0.0, -0.1),
-    ];
+    let (sc, poses, refs) = converging_knot();
     let problem = Problem {
         scene: &sc,
         poses: &poses,

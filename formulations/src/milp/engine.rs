@@ -65,13 +65,15 @@ fn solve_enumerated(
         report.build_time_s += tb.elapsed().as_secs_f64();
         report.solver_status = Some("bound_attained".into());
         report.gap = Some(0.0);
-        let sequences = model.sequences(&model.start);
-        if passes_exact_check(problem, &sequences, &now) {
-            let objective = Some(model.lp.objective(&model.start));
-            return Ok(accepted(sequences, SolveStatus::Optimal, objective));
-        }
-        return Ok(fallback(problem, previous, &now, horizon));
+        return Ok(optimum_plan(&model, &model.start, problem, previous, &now));
     }
+    let (start, tb) = match scan_first(prepared, &model, budget, tb, report) {
+        Scan::Settled(chosen) => {
+            let x = model.assignment(&chosen);
+            return Ok(optimum_plan(&model, &x, problem, previous, &now));
+        }
+        Scan::Unsettled { start, from } => (start, from),
+    };
     let left_s = left_of(budget);
     if left_s < MIN_SOLVE_S {
         report.build_time_s += tb.elapsed().as_secs_f64();
@@ -83,7 +85,7 @@ fn solve_enumerated(
         lean: true,
         built_from: tb,
     };
-    let outcome = run_solver(prepared, &model.lp, &model.start, &solve, report)?;
+    let outcome = run_solver(prepared, &model.lp, &start, &solve, report)?;
     report.gap = outcome.gap;
     if let Some(values) = outcome.values.as_ref() {
         let sequences = model.sequences(values);
@@ -96,6 +98,72 @@ fn solve_enumerated(
         }
     }
     Ok(fallback(problem, previous, &now, horizon))
+}
+
+/// The plan of an optimum `x` of `model`: accepted when it passes the exact check, else
+/// the fallback.
+fn optimum_plan(
+    model: &enumerated::SequenceModel,
+    x: &[f64],
+    problem: &Problem<'_>,
+    previous: Option<Vec<Vec<usize>>>,
+    now: &crate::problem::Clearance,
+) -> Settled {
+    let sequences = model.sequences(x);
+    if passes_exact_check(problem, &sequences, now) {
+        let objective = Some(model.lp.objective(x));
+        return accepted(sequences, SolveStatus::Optimal, objective);
+    }
+    fallback(problem, previous, now, model.horizon)
+}
+
+/// What the scan of an enumerated model left.
+enum Scan {
+    /// It ran to its end: the optimum's candidates.
+    Settled(Vec<usize>),
+    /// The solver's start (the scan's best point when it found one) and when the solver's
+    /// part of the build time starts.
+    Unsettled { start: Vec<f64>, from: Instant },
+}
+
+/// Scans `model` when its settings ask for a scan (its time counted as solve time, the
+/// build's until then added to `report`).
+fn scan_first(
+    prepared: &Prepared,
+    model: &enumerated::SequenceModel,
+    budget: &Deadline,
+    built_from: Instant,
+    report: &mut SolveReport,
+) -> Scan {
+    let scan_nodes = match &prepared.settings().formulation {
+        Formulation::Enumerated(e) => e.scan_nodes,
+        Formulation::Linearised(_) => 0,
+    };
+    if scan_nodes == 0 {
+        return Scan::Unsettled {
+            start: model.start.clone(),
+            from: built_from,
+        };
+    }
+    report.build_time_s += built_from.elapsed().as_secs_f64();
+    let ts = Instant::now();
+    let scanned = enumerated::scan(model, scan_nodes, budget);
+    report.solve_time_s += ts.elapsed().as_secs_f64();
+    match scanned.objective {
+        Some(_) if scanned.proven => {
+            report.solver_status = Some("scan_optimal".into());
+            report.gap = Some(0.0);
+            Scan::Settled(scanned.chosen)
+        }
+        Some(_) => Scan::Unsettled {
+            start: model.assignment(&scanned.chosen),
+            from: Instant::now(),
+        },
+        None => Scan::Unsettled {
+            start: model.start.clone(),
+            from: Instant::now(),
+        },
+    }
 }
 
 /// Solves the fleet group by group (robots farther apart than r_prx share no row: the MILP

@@ -77,6 +77,7 @@ impl PolSettings {
                 one_switch_sequences: false,
                 exact_circles: false,
                 tie_break: false,
+                scan_nodes: 0,
             }),
             ..MilpSettings::default()
         }

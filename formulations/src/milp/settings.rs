@@ -52,6 +52,9 @@ pub struct EnumeratedSettings {
     /// Add the tie-break to every candidate's cost: acting now beats waiting, stopping beats
     /// moving for nothing (`docs/formulation.md`, section 5).
     pub tie_break: bool,
+    /// Candidates an exact branch-and-bound scan of the model may try before the solver
+    /// takes over from its best point; 0 sends every model to the solver.
+    pub scan_nodes: usize,
 }
 
 impl Default for EnumeratedSettings {
@@ -63,9 +66,13 @@ impl Default for EnumeratedSettings {
             one_switch_sequences: true,
             exact_circles: true,
             tie_break: true,
+            scan_nodes: SCAN_NODES,
         }
     }
 }
+
+/// The enumerated formulation's default node limit of its scan.
+pub const SCAN_NODES: usize = 0;
 
 /// The most assignments per robot the linearised formulation's search evaluates: as many as
 /// the enumerated formulation's sequences (both m^blocks, [`sequence_count`]).

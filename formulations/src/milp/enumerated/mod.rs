@@ -32,9 +32,11 @@ mod keep;
 mod model;
 mod pairs;
 mod sample;
+mod scan;
 mod start;
 
 pub(crate) use sample::robot_way_round_m;
+pub use scan::{scan, Scanned};
 
 pub use crate::milp::sequences::{tie_break, IDLE_COST_M, MOTION_COST_M};
 pub use model::{Candidate, PairClashes, PairStep, SequenceModel};
