@@ -24,8 +24,9 @@ pub fn heading_cost_to_go_weight(
 /// inflated by `inflate_m` and then circumscribed by its `n_pol`-gon (so that the way clears
 /// the polygon's corners, which the MILP's rows see): its length (m) and the bearing of its
 /// first leg (rad). Straight at `to` when the segment is free; else tangent to the circle,
-/// round it and tangent again, on the shorter side. An obstacle that covers `to` is ignored
-/// (the reference logic never leaves a reference inside one).
+/// round it and tangent again, on the shorter side. A grown circle that covers `to` (a
+/// reference closer to an obstacle than the growth) is gone round on the circle through `to`
+/// about the same centre, so that the way still bends round the obstacle instead of through it.
 pub fn way_around_obstacles(
     from: &Point,
     to: &Point,
@@ -123,22 +124,26 @@ pub fn way_round(from: &Point, to: &Point, blockers: &[Blocker]) -> (f64, f64) {
     } else {
         (1.0, 0.0)
     };
-    let blocking =
-        blockers
-            .iter()
-            .filter_map(|b| {
-                let (c, radius) = (b.centre, b.radius_m);
-                let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
-                if ahead <= 0.0 || ahead - radius > len {
-                    return None;
-                }
-                // distance along the segment to the closest approach
-                let along = ahead.clamp(0.0, len);
-                let closest = Point::new(from.x_m + along * cos_d, from.y_m + along * sin_d);
-                (ahead > 0.0 && closest.distance(&c) < radius && to.distance(&c) > radius)
-                    .then_some((along, c, radius, b.keep_right))
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0));
+    let blocking = blockers
+        .iter()
+        .filter_map(|b| {
+            // a reference inside the grown circle is gone round on the circle through it
+            let (c, radius) = (b.centre, b.radius_m.min(to.distance(&b.centre)));
+            let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
+            if ahead <= 0.0 || ahead - radius > len {
+                return None;
+            }
+            // distance along the segment to the closest approach
+            let along = ahead.clamp(0.0, len);
+            let closest = Point::new(from.x_m + along * cos_d, from.y_m + along * sin_d);
+            (ahead > 0.0 && closest.distance(&c) < radius - 1e-9 && radius > 0.0).then_some((
+                along,
+                c,
+                radius,
+                b.keep_right,
+            ))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0));
     let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
     let Some((_, c, rho, right)) = blocking else {
         return (len, direct);
@@ -315,6 +320,29 @@ mod tests {
             (bearing_around_obstacles(&from, &to, &behind, 0.06, 8) - (0.01f64).atan2(1.0)).abs()
                 < 1e-12
         );
+    }
+
+    #[test]
+    fn a_reference_within_the_growth_is_reached_round_the_obstacle_not_through_it() {
+        // seed 1's cardioid, 21.4 s: the reference 0.149 m from an obstacle's centre, inside
+        // its grown circle (0.087 m + 0.0616 m, with the octagon's corners 0.161 m), the robot
+        // on the far side of the obstacle from it, 0.152 m from the centre
+        let obs = [Circle::new(0.708, -0.594, 0.087)];
+        let (from, to) = (Point::new(0.557, -0.610), Point::new(0.650, -0.457));
+        let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
+        let (l, b) = way_around(&from, &to, &obs, &[], 0.0616, 8);
+        assert!(l > from.distance(&to) + 0.01, "{l}: round, not straight");
+        // the first leg runs along the circle through the reference, anticlockwise of the
+        // straight line (the robot is west of the centre, the reference north-west)
+        assert!(
+            b > direct + 0.3,
+            "bearing {b} against the straight {direct}"
+        );
+        // the same reference approached from its own side is straight at it
+        let near = Point::new(0.55, -0.30);
+        let (l, b) = way_around(&near, &to, &obs, &[], 0.0616, 8);
+        assert!((l - near.distance(&to)).abs() < 1e-12);
+        assert!((b - (to.y_m - near.y_m).atan2(to.x_m - near.x_m)).abs() < 1e-12);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{build_linearised, case, exact, linearised, scene, Lcg};
+use common::{bound_for_the_next, build_linearised, case, exact, linearised, scene, Lcg};
 use smpc_formulations::milp::linearised::{search, FoundBy, MAX_ASSIGNMENTS};
 use smpc_formulations::prelude::*;
 use smpc_formulations::solve::{solve_highs, LpStatus};
@@ -19,7 +19,10 @@ fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
             rng.range(-0.5, 0.5),
             0.12,
         )]);
-        let (poses, refs, nominal) = case(&mut rng, robots);
+        let (mut poses, mut refs, nominal) = case(&mut rng, robots);
+        if k % 2 == 1 && robots > 1 {
+            refs = bound_for_the_next(&mut rng, &mut poses);
+        }
         let problem = Problem {
             scene: &sc,
             poses: &poses,
@@ -71,7 +74,10 @@ fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
         "{optimal:?}"
     );
     // and the scan both proves in-turn points best and finds cheaper ones
-    assert!(scanned[0] >= 1 && scanned[1] >= 3, "{scanned:?}");
+    assert!(
+        scanned[0] >= 1 && scanned[1] >= 3,
+        "{scanned:?} {optimal:?}"
+    );
 }
 
 #[test]

@@ -3,7 +3,9 @@
 
 mod common;
 
-use common::{build_enumerated, case, converging_knot, enumerated, exact, scene, Lcg};
+use common::{
+    bound_for_the_next, build_enumerated, case, converging_knot, enumerated, exact, scene, Lcg,
+};
 use smpc_formulations::deadline::Deadline;
 use smpc_formulations::milp::enumerated::{scan, SequenceModel};
 use smpc_formulations::prelude::*;
@@ -24,19 +26,7 @@ fn knot(rng: &mut Lcg, robots: usize, pair_rows: PairRows) -> Option<SequenceMod
         0.12,
     )]);
     let (mut poses, _, _) = case(rng, robots);
-    // each robot bound for where the next one stands, facing it: their cheapest plans meet
-    let refs: Vec<Point> = (0..robots)
-        .map(|i| poses[(i + 1) % robots].point())
-        .map(|p| {
-            Point::new(
-                p.x_m + rng.range(-0.03, 0.03),
-                p.y_m + rng.range(-0.03, 0.03),
-            )
-        })
-        .collect();
-    for (p, r) in poses.iter_mut().zip(&refs) {
-        p.theta_rad = (r.y_m - p.y_m).atan2(r.x_m - p.x_m) + rng.range(-0.3, 0.3);
-    }
+    let refs = bound_for_the_next(rng, &mut poses);
     let now: Vec<Point> = poses.iter().map(Pose::point).collect();
     if !smpc_formulations::problem::fleet_clearance(&sc, &now).is_safe() {
         return None;

@@ -218,3 +218,23 @@ pub fn converging_knot() -> (Scene, [Pose; 3], [Point; 3]) {
     ];
     (sc, poses, refs)
 }
+
+/// References for robots `poses` each bound for where the next one stands (within 0.03 m),
+/// each robot turned to face its own (within 0.3 rad): their cheapest plans meet.
+#[allow(dead_code)]
+pub fn bound_for_the_next(rng: &mut Lcg, poses: &mut [Pose]) -> Vec<Point> {
+    let n = poses.len();
+    let refs: Vec<Point> = (0..n)
+        .map(|i| poses[(i + 1) % n].point())
+        .map(|p| {
+            Point::new(
+                p.x_m + rng.range(-0.03, 0.03),
+                p.y_m + rng.range(-0.03, 0.03),
+            )
+        })
+        .collect();
+    for (p, r) in poses.iter_mut().zip(&refs) {
+        p.theta_rad = (r.y_m - p.y_m).atan2(r.x_m - p.x_m) + rng.range(-0.3, 0.3);
+    }
+    refs
+}
