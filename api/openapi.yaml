@@ -274,6 +274,7 @@ components:
             relinearisations: {type: integer, minimum: 0, maximum: 10, default: 3}
             exact_products: {type: boolean, default: true, description: "The speed-heading product exactly (product columns, big-M rows)"}
             max_assignments: {type: integer, minimum: 0, maximum: 4096, default: 4096, description: "Search a model's assignments (exactly) before HiGHS when a robot has at most this many (modes^blocks); 0: HiGHS alone"}
+            heading_deadband_steps: {type: number, minimum: 0, maximum: 10, default: 1.5, description: "A terminal heading within this many turning steps (the fastest mode's turn in one sample) of the way's bearing costs nothing; 0: exact"}
             tie_break: {type: boolean, default: true, description: "The enumerated formulation's tie-break on the mode binaries (act now rather than wait; stop rather than move for nothing)"}
     FleetSpec:
       type: object

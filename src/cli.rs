@@ -155,6 +155,10 @@ pub struct MilpArgs {
     /// this many (default 4096; 0: HiGHS alone).
     #[arg(long)]
     pub max_assignments: Option<usize>,
+    /// Linearised formulation: a terminal heading within this many turning steps of the way's
+    /// bearing costs nothing (default 1.5; 0: exact).
+    #[arg(long)]
+    pub heading_deadband_steps: Option<f64>,
     /// Show HiGHS's own log for every solve (a diagnostic).
     #[arg(long)]
     pub solver_log: bool,
@@ -191,12 +195,25 @@ impl MilpArgs {
         Ok(s)
     }
 
+    /// The first flag given that only the linearised formulation reads.
+    fn linearised_flag(&self) -> Option<&'static str> {
+        [
+            ("max_assignments", self.max_assignments.is_some()),
+            (
+                "heading_deadband_steps",
+                self.heading_deadband_steps.is_some(),
+            ),
+        ]
+        .into_iter()
+        .find_map(|(flag, given)| given.then_some(flag))
+    }
+
     /// The formulation these options give; its own flags refused for the other one.
     fn formulation(&self) -> Result<Formulation> {
         match self.formulation.clone().unwrap_or_default() {
-            Formulation::Enumerated(d) => match self.max_assignments {
-                Some(_) => Err(smpc_formulations::Error::invalid(
-                    "max_assignments",
+            Formulation::Enumerated(d) => match self.linearised_flag() {
+                Some(flag) => Err(smpc_formulations::Error::invalid(
+                    flag,
                     "applies to the linearised formulation only",
                 )
                 .into()),
@@ -227,6 +244,9 @@ impl MilpArgs {
                     .into()),
                     None => Ok(Formulation::Linearised(LinearisedSettings {
                         max_assignments: self.max_assignments.unwrap_or(d.max_assignments),
+                        heading_deadband_steps: self
+                            .heading_deadband_steps
+                            .unwrap_or(d.heading_deadband_steps),
                         ..d
                     })),
                 }

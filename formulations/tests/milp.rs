@@ -481,3 +481,17 @@ fn a_linearised_robot_goes_round_a_robot_standing_in_its_way() {
     let left = linearised_run(&sc, &mut poses, &refs, 450);
     assert!(left[0] < 0.1, "robot 0 {left:?} {poses:?}");
 }
+
+#[test]
+fn a_linearised_robot_at_an_obstacles_margin_turns_once_and_drives_on() {
+    // seed 1's cardioid, 24.7 s: 0.0004 m outside the obstacle's keep-out, the reference
+    // 0.52 m away past it; a straight drive needs three or four turning steps first, which
+    // blocks [1, 1, 3] reach only by plans that turn back first ("spin_cw, then four
+    // spin_ccw"), and with an exact terminal heading the robot rocked between two headings
+    let sc = scene(vec![Circle::new(0.708352, -0.594094, 0.087285)]);
+    let mut poses = [Pose::new(0.559258, -0.588981, 7.608905)];
+    let refs = [Point::new(0.637572, -0.074157)];
+    let before = poses[0].point().distance(&refs[0]);
+    let left = linearised_run(&sc, &mut poses, &refs, 60);
+    assert!(left[0] < before - 0.1, "{before} -> {left:?} {poses:?}");
+}

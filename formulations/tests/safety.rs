@@ -79,7 +79,8 @@ fn linearised_plans_pass_the_exact_check_where_it_binds() {
     // every plan is checked by `closed_loop`; the first-order model (no product columns) is
     // wrong often enough here to be re-linearised, the exact-product model is not. The
     // solver alone (no assignment search, whose checked points would stand in for a
-    // rejected plan) so that a rejection shows as a fallback
+    // rejected plan) so that a rejection shows as a fallback; the exact terminal heading,
+    // as when this crossing was set up
     for exact_products in [false, true] {
         let statuses = crossing_statuses(
             MilpSettings {
@@ -89,6 +90,7 @@ fn linearised_plans_pass_the_exact_check_where_it_binds() {
                 formulation: Formulation::Linearised(LinearisedSettings {
                     exact_products,
                     max_assignments: 0,
+                    heading_deadband_steps: 0.0,
                     ..Default::default()
                 }),
                 ..Default::default()

@@ -97,6 +97,9 @@ pub struct LinearisedSettings {
     /// The tie-break of the enumerated formulation on the mode binaries (act now rather than
     /// wait; stop rather than move for nothing).
     pub tie_break: bool,
+    /// A terminal heading within this many turning steps (the fastest mode's turn in one
+    /// sample) of the way's bearing costs nothing; 0: the exact |theta_N - bearing|.
+    pub heading_deadband_steps: f64,
 }
 
 impl Default for LinearisedSettings {
@@ -107,6 +110,7 @@ impl Default for LinearisedSettings {
             exact_products: true,
             max_assignments: MAX_ASSIGNMENTS,
             tie_break: true,
+            heading_deadband_steps: 1.5,
         }
     }
 }
@@ -322,6 +326,16 @@ impl MilpSettings {
                     0,
                     MAX_ASSIGNMENTS,
                 )?;
+                crate::error::check_non_negative(
+                    "settings.formulation.heading_deadband_steps",
+                    l.heading_deadband_steps,
+                )?;
+                if l.heading_deadband_steps > 10.0 {
+                    return Err(Error::invalid(
+                        "settings.formulation.heading_deadband_steps",
+                        "must be at most 10",
+                    ));
+                }
                 if l.relinearisations > 10 {
                     return Err(Error::invalid(
                         "settings.formulation.relinearisations",

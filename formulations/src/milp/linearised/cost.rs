@@ -138,9 +138,9 @@ fn way_round_cost(b: &mut Builder<'_>, i: usize, pred: &Prediction, weight: f64,
     }
 }
 
-/// The heading part of the cost-to-go: h_i >= |theta_N - bearing|, the bearing of the way
-/// round from the nominal end point, unwrapped next to the nominal heading (linear: heading
-/// is exact).
+/// The heading part of the cost-to-go: h_i >= |theta_N - bearing| - band, h_i >= 0, the
+/// bearing of the way round from the nominal end point, unwrapped next to the nominal heading
+/// (linear: heading is exact), the band `heading_deadband_steps` turning steps.
 pub(super) fn heading_rows(
     b: &mut Builder<'_>,
     problem: &Problem<'_>,
@@ -154,6 +154,10 @@ pub(super) fn heading_rows(
     let (dt, horizon, m) = (scene.sample_time_s, prepared.horizon(), b.modes);
     let w_abs_max = scene.modes.max_turn_radps(scene.robot.inter_wheel_m);
     let heading_scale = settings.terminal_heading_scale;
+    let deadband_steps = match &settings.formulation {
+        crate::milp::settings::Formulation::Linearised(l) => l.heading_deadband_steps,
+        crate::milp::settings::Formulation::Enumerated(_) => 0.0,
+    };
     if heading_scale <= 0.0 || w_abs_max <= 0.0 {
         return;
     }
@@ -173,8 +177,9 @@ pub(super) fn heading_rows(
         let bearing = th_bar_end + crate::model::wrap_angle(way.bearing_rad - th_bar_end);
         let turn_max = horizon as f64 * dt * w_abs_max;
         let h_max = (th0 - bearing).abs() + turn_max + 0.1;
+        let band = dt * w_abs_max * deadband_steps;
         let hcol = b.lp.add_column(0.0, h_max, false, w_heading);
-        b.start.push((th_bar_end - bearing).abs());
+        b.start.push(((th_bar_end - bearing).abs() - band).max(0.0));
         let dense: Vec<f64> = (0..horizon * m)
             .map(|k| dt * speeds[k % m].omega_radps)
             .collect();
@@ -183,10 +188,20 @@ pub(super) fn heading_rows(
         // h - (th0 + turn - bearing) >= 0 and h + (th0 + turn - bearing) >= 0
         let mut minus = vec![(hcol, 1.0)];
         minus.extend(turn.iter().map(|&(c, a)| (c, -a)));
-        b.lp.add_row(RowKind::CostEpigraph, minus, th0 - bearing, f64::INFINITY);
+        b.lp.add_row(
+            RowKind::CostEpigraph,
+            minus,
+            th0 - bearing - band,
+            f64::INFINITY,
+        );
         let mut plus = vec![(hcol, 1.0)];
         plus.extend(turn.iter().copied());
-        b.lp.add_row(RowKind::CostEpigraph, plus, bearing - th0, f64::INFINITY);
+        b.lp.add_row(
+            RowKind::CostEpigraph,
+            plus,
+            bearing - th0 - band,
+            f64::INFINITY,
+        );
     }
 }
 
