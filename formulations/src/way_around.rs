@@ -130,13 +130,11 @@ pub fn way_round(from: &Point, to: &Point, blockers: &[Blocker]) -> (f64, f64) {
             // a reference inside the grown circle is gone round on the circle through it
             let (c, radius) = (b.centre, b.radius_m.min(to.distance(&b.centre)));
             let ahead = (c.x_m - from.x_m) * cos_d + (c.y_m - from.y_m) * sin_d;
-            if ahead <= 0.0 || ahead - radius > len {
-                return None;
-            }
-            // distance along the segment to the closest approach
+            // distance along the segment to the closest approach; for a circle beyond `to`
+            // that is `to`, which no circle here covers (the radius is at most its distance)
             let along = ahead.clamp(0.0, len);
             let closest = Point::new(from.x_m + along * cos_d, from.y_m + along * sin_d);
-            (ahead > 0.0 && closest.distance(&c) < radius - 1e-9 && radius > 0.0).then_some((
+            (ahead > 0.0 && closest.distance(&c) < radius - 1e-9).then_some((
                 along,
                 c,
                 radius,

@@ -99,6 +99,9 @@ fn a_scan_cut_off_by_its_node_limit_says_so_and_keeps_a_feasible_point() {
         }
         let x = model.assignment(&found.chosen);
         assert!(model.lp.max_violation(&x) <= 1e-9, "case {k}");
+        // a limit of exactly the nodes the whole scan tries lets it end
+        let exact = usize::try_from(whole.nodes).expect("nodes");
+        assert!(scan(&model, exact, &far_deadline()).proven, "case {k}");
         // a deadline already passed ends it as surely, at the next look at the clock
         let late = scan(&model, usize::MAX, &Deadline::at(Instant::now()));
         assert!(late.nodes <= 256, "case {k}: {} nodes", late.nodes);
@@ -138,4 +141,34 @@ fn the_controller_settles_a_knot_by_the_scan_with_the_solvers_objective() {
     let (a, b) = (scanned.report.objective, solved.report.objective);
     let (a, b) = (a.expect("objective"), b.expect("objective"));
     assert!((a - b).abs() <= 1e-6 * (1.0 + b.abs()), "{a} vs {b}");
+}
+
+#[test]
+fn a_start_that_breaks_a_pair_is_not_taken_for_the_best_point() {
+    // every robot's cheapest candidate: below the optimum, and clashing in these knots
+    let mut rng = Lcg(23);
+    let mut tried = 0;
+    for k in 0..120 {
+        let Some(mut model) = knot(&mut rng, 3, PairRows::Conflicts) else {
+            continue;
+        };
+        let cheapest: Vec<usize> = model
+            .candidates
+            .iter()
+            .map(|cs| {
+                (0..cs.len())
+                    .min_by(|&a, &b| cs[a].cost().total_cmp(&cs[b].cost()))
+                    .expect("a candidate")
+            })
+            .collect();
+        model.start = model.assignment(&cheapest);
+        let found = scan(&model, usize::MAX, &far_deadline());
+        let x = model.assignment(&found.chosen);
+        assert!(
+            model.lp.max_violation(&x) <= 1e-9,
+            "case {k}: the clashing start kept"
+        );
+        tried += 1;
+    }
+    assert!(tried >= 10, "{tried}");
 }
