@@ -208,6 +208,18 @@ impl MilpArgs {
         .find_map(|(flag, given)| given.then_some(flag))
     }
 
+    /// The first flag given that only the enumerated formulation reads.
+    fn enumerated_flag(&self) -> Option<&'static str> {
+        [
+            ("candidates_per_robot", self.candidates_per_robot.is_some()),
+            ("exact_circles", self.exact_circles.is_some()),
+            ("one_switch_sequences", self.one_switch_sequences.is_some()),
+            ("scan_nodes", self.scan_nodes.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(flag, given)| given.then_some(flag))
+    }
+
     /// The formulation these options give; its own flags refused for the other one.
     fn formulation(&self) -> Result<Formulation> {
         match self.formulation.clone().unwrap_or_default() {
@@ -229,28 +241,20 @@ impl MilpArgs {
                     ..d
                 })),
             },
-            Formulation::Linearised(d) => {
-                let given = [
-                    ("candidates_per_robot", self.candidates_per_robot.is_some()),
-                    ("exact_circles", self.exact_circles.is_some()),
-                    ("one_switch_sequences", self.one_switch_sequences.is_some()),
-                    ("scan_nodes", self.scan_nodes.is_some()),
-                ];
-                match given.iter().find(|(_, on)| *on) {
-                    Some((flag, _)) => Err(smpc_formulations::Error::invalid(
-                        *flag,
-                        "applies to the enumerated formulation only",
-                    )
-                    .into()),
-                    None => Ok(Formulation::Linearised(LinearisedSettings {
-                        max_assignments: self.max_assignments.unwrap_or(d.max_assignments),
-                        heading_deadband_steps: self
-                            .heading_deadband_steps
-                            .unwrap_or(d.heading_deadband_steps),
-                        ..d
-                    })),
-                }
-            }
+            Formulation::Linearised(d) => match self.enumerated_flag() {
+                Some(flag) => Err(smpc_formulations::Error::invalid(
+                    flag,
+                    "applies to the enumerated formulation only",
+                )
+                .into()),
+                None => Ok(Formulation::Linearised(LinearisedSettings {
+                    max_assignments: self.max_assignments.unwrap_or(d.max_assignments),
+                    heading_deadband_steps: self
+                        .heading_deadband_steps
+                        .unwrap_or(d.heading_deadband_steps),
+                    ..d
+                })),
+            },
         }
     }
 }

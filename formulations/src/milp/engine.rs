@@ -67,13 +67,14 @@ fn solve_enumerated(
         report.gap = Some(0.0);
         return Ok(optimum_plan(&model, &model.start, problem, previous, &now));
     }
-    let (start, tb) = match scan_first(prepared, &model, budget, tb, report) {
+    let better_start = match scan_first(prepared, &model, budget, tb, report) {
         Scan::Settled(chosen) => {
             let x = model.assignment(&chosen);
             return Ok(optimum_plan(&model, &x, problem, previous, &now));
         }
-        Scan::Unsettled { start, from } => (start, from),
+        Scan::Unsettled(better_start) => better_start,
     };
+    let start = better_start.as_deref().unwrap_or(&model.start);
     let left_s = left_of(budget);
     if left_s < MIN_SOLVE_S {
         report.build_time_s += tb.elapsed().as_secs_f64();
@@ -85,7 +86,7 @@ fn solve_enumerated(
         lean: true,
         built_from: tb,
     };
-    let outcome = run_solver(prepared, &model.lp, &start, &solve, report)?;
+    let outcome = run_solver(prepared, &model.lp, start, &solve, report)?;
     report.gap = outcome.gap;
     if let Some(values) = outcome.values.as_ref() {
         let sequences = model.sequences(values);
@@ -121,13 +122,13 @@ fn optimum_plan(
 enum Scan {
     /// It ran to its end: the optimum's candidates.
     Settled(Vec<usize>),
-    /// The solver's start (the scan's best point when it found one) and when the solver's
-    /// part of the build time starts.
-    Unsettled { start: Vec<f64>, from: Instant },
+    /// The solver's start when the scan found a point (else the model's own).
+    Unsettled(Option<Vec<f64>>),
 }
 
-/// Scans `model` when its settings ask for a scan (its time counted as solve time, the
-/// build's until then added to `report`).
+/// Scans `model` when its settings ask for a scan: its time is booked as solve time, not
+/// as build time (the build, from `built_from`, is booked when it ends the call here and
+/// by the solver's hand-over otherwise).
 fn scan_first(
     prepared: &Prepared,
     model: &enumerated::SequenceModel,
@@ -140,30 +141,20 @@ fn scan_first(
         Formulation::Linearised(_) => 0,
     };
     if scan_nodes == 0 {
-        return Scan::Unsettled {
-            start: model.start.clone(),
-            from: built_from,
-        };
+        return Scan::Unsettled(None);
     }
-    report.build_time_s += built_from.elapsed().as_secs_f64();
     let ts = Instant::now();
     let scanned = enumerated::scan(model, scan_nodes, budget);
-    report.solve_time_s += ts.elapsed().as_secs_f64();
-    match scanned.objective {
-        Some(_) if scanned.proven => {
-            report.solver_status = Some("scan_optimal".into());
-            report.gap = Some(0.0);
-            Scan::Settled(scanned.chosen)
-        }
-        Some(_) => Scan::Unsettled {
-            start: model.assignment(&scanned.chosen),
-            from: Instant::now(),
-        },
-        None => Scan::Unsettled {
-            start: model.start.clone(),
-            from: Instant::now(),
-        },
+    let scan_s = ts.elapsed().as_secs_f64();
+    report.solve_time_s += scan_s;
+    report.build_time_s -= scan_s;
+    if scanned.proven && scanned.objective.is_some() {
+        report.build_time_s += built_from.elapsed().as_secs_f64();
+        report.solver_status = Some("scan_optimal".into());
+        report.gap = Some(0.0);
+        return Scan::Settled(scanned.chosen);
     }
+    Scan::Unsettled(scanned.objective.map(|_| model.assignment(&scanned.chosen)))
 }
 
 /// Solves the fleet group by group (robots farther apart than r_prx share no row: the MILP

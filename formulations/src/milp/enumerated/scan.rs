@@ -3,6 +3,7 @@
 //! objective (`docs/formulation.md`, section 5, "The scan before the solver").
 
 use super::model::SequenceModel;
+use super::start::{in_cost_order, FEASIBLE};
 use crate::deadline::Deadline;
 
 /// The clock is read once every this many nodes.
@@ -70,8 +71,9 @@ impl State<'_> {
 pub fn scan(model: &SequenceModel, max_nodes: usize, stop_at: &Deadline) -> Scanned {
     let scan = Scan::new(model);
     let start = model.chosen(&model.start);
-    let best = scan
-        .feasible(&start)
+    // the start as the first best point only when it keeps the model's rows (its last resort
+    // may not)
+    let best = (model.lp.max_violation(&model.start) <= FEASIBLE)
         .then(|| (scan.total(&start), start.clone()));
     let mut state = State {
         choice: vec![None; model.robots],
@@ -102,14 +104,7 @@ impl<'a> Scan<'a> {
             .iter()
             .map(|cs| cs.iter().map(super::Candidate::cost).collect())
             .collect();
-        let by_cost: Vec<Vec<usize>> = cost
-            .iter()
-            .map(|c| {
-                let mut idx: Vec<usize> = (0..c.len()).collect();
-                idx.sort_by(|&a, &b| c[a].total_cmp(&c[b]));
-                idx
-            })
-            .collect();
+        let by_cost: Vec<Vec<usize>> = model.candidates.iter().map(|c| in_cost_order(c)).collect();
         let mut partners: Vec<Vec<Partner>> = (0..n).map(|_| Vec::new()).collect();
         let mut clash = Vec::with_capacity(model.clashes.len());
         for (pair, pc) in model.clashes.iter().enumerate() {
@@ -164,19 +159,6 @@ impl<'a> Scan<'a> {
         let (first, second) = if p.first { (a, b) } else { (b, a) };
         let (_, j) = self.model.clashes[p.pair].robots;
         self.clash[p.pair][first * self.model.candidates[j].len() + second]
-    }
-
-    /// True when `chosen` keeps every pair apart.
-    fn feasible(&self, chosen: &[usize]) -> bool {
-        chosen.len() == self.model.robots
-            && chosen
-                .iter()
-                .enumerate()
-                .all(|(i, &a)| a < self.cost[i].len())
-            && self.model.clashes.iter().enumerate().all(|(pair, pc)| {
-                let (i, j) = pc.robots;
-                !self.clash[pair][chosen[i] * self.model.candidates[j].len() + chosen[j]]
-            })
     }
 
     fn total(&self, chosen: &[usize]) -> f64 {

@@ -11,6 +11,16 @@ pub(crate) fn cheapest_index(candidates: &[Candidate]) -> usize {
         .unwrap_or(0)
 }
 
+/// The largest row violation of a point taken as feasible.
+pub(crate) const FEASIBLE: f64 = 1e-9;
+
+/// The indices of `candidates`, cheapest first.
+pub(crate) fn in_cost_order(candidates: &[Candidate]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..candidates.len()).collect();
+    idx.sort_unstable_by(|&a, &b| candidates[a].cost().total_cmp(&candidates[b].cost()));
+    idx
+}
+
 /// The MIP start: the cheapest candidate of every robot when that is feasible (then it is the
 /// optimum), else the shifted previous plan, else all-stop (always feasible).
 pub(crate) fn start_values(
@@ -37,7 +47,7 @@ pub(crate) fn start_values(
     {
         let Some(choice) = choice else { continue };
         let x = model.assignment(&choice);
-        if model.lp.max_violation(&x) <= 1e-9 {
+        if model.lp.max_violation(&x) <= FEASIBLE {
             return (x, k == 0);
         }
     }
@@ -97,15 +107,7 @@ fn compatible(model: &SequenceModel, choice: &[Option<usize>], i: usize, a: usiz
 /// of the optimum; `None` when some robot finds nothing compatible.
 fn prioritised(model: &SequenceModel, cheapest: &[usize]) -> Option<Vec<usize>> {
     let n = model.robots;
-    let by_cost: Vec<Vec<usize>> = model
-        .candidates
-        .iter()
-        .map(|c| {
-            let mut idx: Vec<usize> = (0..c.len()).collect();
-            idx.sort_unstable_by(|&a, &b| c[a].cost().total_cmp(&c[b].cost()));
-            idx
-        })
-        .collect();
+    let by_cost: Vec<Vec<usize>> = model.candidates.iter().map(|c| in_cost_order(c)).collect();
     let regret = |i: usize| -> f64 {
         let c = &model.candidates[i];
         match by_cost[i].as_slice() {

@@ -162,6 +162,10 @@ pub(super) fn heading_rows(
         return;
     }
     let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
+    // the turn of every mode column over the horizon, the same for every robot
+    let dense: Vec<f64> = (0..horizon * m)
+        .map(|k| dt * speeds[k % m].omega_radps)
+        .collect();
     for i in 0..preds.len() {
         let way = &ways[i];
         let w_heading = heading_cost_to_go_weight(heading_scale, way.length_m, w_abs_max, dt);
@@ -180,9 +184,6 @@ pub(super) fn heading_rows(
         let band = dt * w_abs_max * deadband_steps;
         let hcol = b.lp.add_column(0.0, h_max, false, w_heading);
         b.start.push(((th_bar_end - bearing).abs() - band).max(0.0));
-        let dense: Vec<f64> = (0..horizon * m)
-            .map(|k| dt * speeds[k % m].omega_radps)
-            .collect();
         let mut turn = Vec::new();
         b.global(i, &dense, 1.0, &mut turn);
         // h - (th0 + turn - bearing) >= 0 and h + (th0 + turn - bearing) >= 0
