@@ -60,6 +60,10 @@ pub struct ReferencePath {
     /// robot to a point is free when it stays outside all of them (the stall rule).
     #[serde(default)]
     pub grown_obstacles: Vec<Circle>,
+    /// Two robot radii and the inflation: a straight line from a robot to a point is clear
+    /// of another robot when it keeps this far from that robot's centre (m; the stall rule).
+    #[serde(default)]
+    pub robot_clearance_m: f64,
 }
 
 impl ReferencePath {
@@ -101,6 +105,7 @@ impl ReferencePath {
             points,
             source_index,
             grown_obstacles,
+            robot_clearance_m: 2.0 * robot_radius_m + inflation_m,
         })
     }
 
@@ -136,6 +141,15 @@ impl ReferencePath {
         self.grown_obstacles
             .iter()
             .all(|o| crate::geometry::segment_point_distance(p, q, &o.centre()) > o.radius_m)
+    }
+
+    /// True when the straight line from `crowd[me]` to point `index` keeps
+    /// `robot_clearance_m` from every other robot of `crowd`.
+    pub fn clear_of_robots(&self, crowd: &[Point], me: usize, index: usize) -> bool {
+        let (p, q) = (&crowd[me], &self.points[index % self.points.len()]);
+        crowd.iter().enumerate().all(|(j, r)| {
+            j == me || crate::geometry::segment_point_distance(p, q, r) >= self.robot_clearance_m
+        })
     }
 
     /// The index after `index`, wrapping round the closed path.
@@ -194,14 +208,17 @@ impl ReferenceTracker {
         &path.points[self.index % path.len()]
     }
 
-    /// The state-dependent update at one sample: advance (wrapping) when
-    /// ||p - p_ref_s|| < epsilon, or when the stall rule fires.
+    /// The state-dependent update at one sample for the robot at `crowd[me]` (`crowd`: every
+    /// robot's position): advance (wrapping) when ||p - p_ref_s|| < epsilon, or when the
+    /// stall rule fires.
     pub fn update(
         &mut self,
         path: &ReferencePath,
-        p: &Point,
+        crowd: &[Point],
+        me: usize,
         settings: &ReferenceSettings,
     ) -> Advance {
+        let p = &crowd[me];
         let d = p.distance(self.reference(path));
         if d < settings.epsilon_m {
             self.move_on(path);
@@ -215,19 +232,29 @@ impl ReferenceTracker {
             self.samples_without_progress += 1;
         }
         if settings.stall_samples > 0 && self.samples_without_progress >= settings.stall_samples {
-            // on to the first of the next points the robot sees in a straight line (a
-            // reference behind an obstacle is what stalls a short-horizon tracker), else
-            // simply the next one
-            let ahead = (1..=STALL_LOOKAHEAD.min(path.len().saturating_sub(1)))
-                .find(|&k| path.visible(p, self.index + k))
-                .unwrap_or(1);
-            for _ in 0..ahead {
+            for _ in 0..self.stall_step(path, crowd, me) {
                 self.move_on(path);
                 self.skipped += 1;
             }
             return Advance::Skipped;
         }
         Advance::Held
+    }
+
+    /// How many points the stall rule moves on: to the first of the next points the robot
+    /// sees in a straight line past obstacles and robots (a reference behind an obstacle or
+    /// beyond a robot in its way is what stalls a short-horizon tracker), else to the first
+    /// past obstacles, else to the next one.
+    fn stall_step(&self, path: &ReferencePath, crowd: &[Point], me: usize) -> usize {
+        let ahead: Vec<usize> = (1..=STALL_LOOKAHEAD.min(path.len().saturating_sub(1)))
+            .filter(|&k| path.visible(&crowd[me], self.index + k))
+            .collect();
+        ahead
+            .iter()
+            .copied()
+            .find(|&k| path.clear_of_robots(crowd, me, self.index + k))
+            .or(ahead.first().copied())
+            .unwrap_or(1)
     }
 
     fn move_on(&mut self, path: &ReferencePath) {
@@ -277,13 +304,26 @@ impl FleetTracker {
         positions: &[Point],
         settings: &ReferenceSettings,
     ) -> Vec<Advance> {
+        let members: Vec<usize> = (0..positions.len()).collect();
+        self.update_among(path, positions, &members, settings)
+    }
+
+    /// One sample for robots that share the arena with others: robot k of this tracker is
+    /// `crowd[members[k]]`, and every robot of `crowd` may stand in its way.
+    pub fn update_among(
+        &mut self,
+        path: &ReferencePath,
+        crowd: &[Point],
+        members: &[usize],
+        settings: &ReferenceSettings,
+    ) -> Vec<Advance> {
         if !std::mem::replace(&mut self.started, true) {
             return vec![Advance::Held; self.robots.len()];
         }
         self.robots
             .iter_mut()
-            .zip(positions)
-            .map(|(t, p)| t.update(path, p, settings))
+            .zip(members)
+            .map(|(t, &me)| t.update(path, crowd, me, settings))
             .collect()
     }
 
@@ -341,11 +381,11 @@ mod tests {
         };
         let mut t = ReferenceTracker::at(0);
         assert_eq!(
-            t.update(&path, &Point::new(0.0, 0.05), &settings),
+            t.update(&path, &[Point::new(0.0, 0.05)], 0, &settings),
             Advance::Held
         );
         assert_eq!(
-            t.update(&path, &Point::new(0.0, 0.0499), &settings),
+            t.update(&path, &[Point::new(0.0, 0.0499)], 0, &settings),
             Advance::Reached
         );
         assert_eq!(t.index, 1);
@@ -363,18 +403,18 @@ mod tests {
         // from 2.0 m to 1.5 m: an improvement of exactly 0.5 m, so it stalls
         let mut t = ReferenceTracker::at(0);
         assert_eq!(
-            t.update(&path, &Point::new(0.0, 2.0), &settings),
+            t.update(&path, &[Point::new(0.0, 2.0)], 0, &settings),
             Advance::Held
         );
         assert_eq!(
-            t.update(&path, &Point::new(0.0, 1.5), &settings),
+            t.update(&path, &[Point::new(0.0, 1.5)], 0, &settings),
             Advance::Skipped
         );
         // a little more is progress
         let mut t = ReferenceTracker::at(0);
-        t.update(&path, &Point::new(0.0, 2.0), &settings);
+        t.update(&path, &[Point::new(0.0, 2.0)], 0, &settings);
         assert_eq!(
-            t.update(&path, &Point::new(0.0, 1.4), &settings),
+            t.update(&path, &[Point::new(0.0, 1.4)], 0, &settings),
             Advance::Held
         );
     }
@@ -414,10 +454,13 @@ mod tests {
         let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
         let s = ReferenceSettings::default();
         let mut t = ReferenceTracker::at(7);
-        assert_eq!(t.update(&path, &Point::new(0.0, 0.5), &s), Advance::Held);
+        assert_eq!(
+            t.update(&path, &[Point::new(0.0, 0.5)], 0, &s),
+            Advance::Held
+        );
         assert_eq!(t.index, 7);
         assert_eq!(
-            t.update(&path, &Point::new(0.69, 0.01), &s),
+            t.update(&path, &[Point::new(0.69, 0.01)], 0, &s),
             Advance::Reached
         );
         assert_eq!(t.index, 0);
@@ -433,7 +476,7 @@ mod tests {
         };
         let mut t = ReferenceTracker::at(2);
         let p = Point::new(0.2, 0.5);
-        let got: Vec<Advance> = (0..4).map(|_| t.update(&path, &p, &s)).collect();
+        let got: Vec<Advance> = (0..4).map(|_| t.update(&path, &[p], 0, &s)).collect();
         assert_eq!(
             got,
             vec![
@@ -462,7 +505,7 @@ mod tests {
         let mut t = ReferenceTracker::at(3);
         // the first update sets the best distance, two more without progress fire the rule
         for _ in 0..3 {
-            t.update(&path, &robot, &s);
+            t.update(&path, &[robot], 0, &s);
         }
         let ahead = (1..=STALL_LOOKAHEAD)
             .find(|&k| path.visible(&robot, 3 + k))
@@ -470,5 +513,32 @@ mod tests {
         assert!(ahead > 1, "the next point is hidden");
         assert_eq!(t.index, (3 + ahead) % path.len());
         assert_eq!(t.skipped as usize, ahead);
+    }
+
+    #[test]
+    fn the_stall_rule_moves_on_past_a_robot_in_its_way() {
+        // points along y = 0 from x = 0 to 0.7; the robot stalls at (0, -0.3) with its
+        // reference at 0.1; another robot stands at (0.28, 0.02), in the straight lines to
+        // the points at 0.2 to 0.4 but not to 0.5
+        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let crowd = [Point::new(0.0, -0.3), Point::new(0.28, 0.02)];
+        assert!(
+            (2..=5).all(|k| path.visible(&crowd[0], k)),
+            "no obstacle hides them"
+        );
+        let clear: Vec<bool> = (2..=5)
+            .map(|k| path.clear_of_robots(&crowd, 0, k))
+            .collect();
+        assert_eq!(clear, vec![false, false, false, true]);
+        let s = ReferenceSettings {
+            stall_samples: 2,
+            ..Default::default()
+        };
+        let mut t = ReferenceTracker::at(1);
+        for _ in 0..3 {
+            t.update(&path, &crowd, 0, &s);
+        }
+        assert_eq!(t.index, 5, "on to the first point clear of the other robot");
+        assert_eq!(t.skipped, 4);
     }
 }

@@ -66,8 +66,8 @@ impl Tracks {
         for ((path, robots), tracker) in
             self.paths.iter().zip(&self.members).zip(&mut self.trackers)
         {
-            let own: Vec<Point> = robots.iter().map(|&i| positions[i]).collect();
-            for (&i, advance) in robots.iter().zip(tracker.update(path, &own, settings)) {
+            let moves = tracker.update_among(path, positions, robots, settings);
+            for (&i, advance) in robots.iter().zip(moves) {
                 moved[i] = advance;
             }
         }
@@ -112,5 +112,30 @@ impl Tracks {
     /// The further paths.
     pub fn other_paths(&self) -> &[ReferencePath] {
         &self.paths[1..]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_robot_of_another_path_can_stand_in_the_way_of_the_stall_rule() {
+        // robot 0 follows points along y = 0 and stalls at (0, -0.3) with its reference at
+        // 0.1; robot 1, on a path of its own, stands at (0.28, 0.02), in the straight lines
+        // to the points at 0.2 to 0.4 but not to 0.5
+        let line: Vec<Point> = (0..8).map(|k| Point::new(k as f64 * 0.1, 0.0)).collect();
+        let far: Vec<Point> = (0..8).map(|k| Point::new(k as f64 * 0.1, 0.9)).collect();
+        let path = |pts: &[Point]| ReferencePath::preprocess(pts, &[], 0.055, 0.0).expect("path");
+        let mut tracks = Tracks::at(vec![path(&line), path(&far)], &[0, 1], &[1, 0]);
+        let crowd = [Point::new(0.0, -0.3), Point::new(0.28, 0.02)];
+        let s = ReferenceSettings {
+            stall_samples: 2,
+            ..Default::default()
+        };
+        for _ in 0..3 {
+            tracks.update(&crowd, &s);
+        }
+        assert_eq!(tracks.index(0), 5, "past the robot of the other path");
     }
 }

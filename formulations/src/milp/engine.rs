@@ -89,13 +89,19 @@ fn solve_enumerated(
     let outcome = run_solver(prepared, &model.lp, start, &solve, report)?;
     report.gap = outcome.gap;
     if let Some(values) = outcome.values.as_ref() {
-        let sequences = model.sequences(values);
+        let mut chosen = model.chosen(values);
+        let objective = if enumerated::polish(&model, &mut chosen) {
+            Some(model.lp.objective(&model.assignment(&chosen)))
+        } else {
+            outcome.objective
+        };
+        let sequences = model.sequences_of(&chosen);
         if passes_exact_check(problem, &sequences, &now) {
             let status = match outcome.status {
                 LpStatus::Optimal => SolveStatus::Optimal,
                 _ => SolveStatus::TimeLimited,
             };
-            return Ok(accepted(sequences, status, outcome.objective));
+            return Ok(accepted(sequences, status, objective));
         }
     }
     Ok(fallback(problem, previous, &now, horizon))

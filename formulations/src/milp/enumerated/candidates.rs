@@ -5,6 +5,7 @@ use super::keep::Keep;
 use super::model::Candidate;
 use super::sample::Sample;
 use super::start::shortlist;
+use super::ways_out::{ways_out, wishes};
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
 use crate::milp::prepared::place;
@@ -22,9 +23,11 @@ pub(crate) struct Generated {
     pub dominated: usize,
 }
 
-/// Every robot's candidates; `None` when `out_of_time` says so first.
+/// Every robot's candidates; `None` when `out_of_time` says so first. `keeps`: what each
+/// proximal pair keeps, in the order of `sample.pairs`.
 pub(crate) fn generate(
     sample: &Sample<'_>,
+    keeps: &[Keep],
     previous: Option<&[Vec<usize>]>,
     out_of_time: &dyn Fn() -> bool,
 ) -> Option<Generated> {
@@ -44,6 +47,7 @@ pub(crate) fn generate(
         out.dominated += dominated;
     }
     let stop = vec![STOP; sample.horizon()];
+    let wishes = wishes(sample, &out.candidates);
     for i in 0..n {
         let before = out.candidates[i].len();
         let limit = if sample.paired[i] {
@@ -54,7 +58,8 @@ pub(crate) fn generate(
         if before > limit {
             let previous_seq = previous.map(|p| p[i].as_slice());
             let all = std::mem::take(&mut out.candidates[i]);
-            out.candidates[i] = shortlist(all, limit, &stop, previous_seq);
+            let also = ways_out(sample, keeps, i, &all, &wishes);
+            out.candidates[i] = shortlist(all, &also, limit, &stop, previous_seq);
             out.dominated += before - out.candidates[i].len();
         }
     }

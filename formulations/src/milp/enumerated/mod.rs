@@ -31,10 +31,13 @@ mod candidates;
 mod keep;
 mod model;
 mod pairs;
+mod polish;
 mod sample;
 mod scan;
 mod start;
+mod ways_out;
 
+pub use polish::polish;
 pub(crate) use sample::robot_way_round_m;
 pub use scan::{scan, Scanned};
 
@@ -90,13 +93,13 @@ pub(crate) fn build_group_until(
     problem.check_plan("last_trajectory", previous, prepared.horizon())?;
     let out_of_time = || stop_at.is_some_and(Deadline::passed);
     let sample = Sample::new(*problem, previous, prepared, settings, others);
-    let Some(generated) = candidates::generate(&sample, previous, &out_of_time) else {
+    let keeps = pairs::pair_keeps(&sample);
+    let Some(generated) = candidates::generate(&sample, &keeps, previous, &out_of_time) else {
         return Ok(None);
     };
     let candidates = generated.candidates;
     let mut lp = LinearModel::default();
     let columns = choice_columns(&mut lp, &candidates);
-    let keeps = pairs::pair_keeps(&sample);
     let Some(clashes) = pairs::clashes(&sample, &keeps, &candidates, &out_of_time) else {
         return Ok(None);
     };

@@ -117,7 +117,12 @@ impl SequenceModel {
 
     /// The mode sequences of a solution.
     pub fn sequences(&self, x: &[f64]) -> Vec<Vec<usize>> {
-        self.chosen(x)
+        self.sequences_of(&self.chosen(x))
+    }
+
+    /// The mode sequences of one candidate per robot.
+    pub fn sequences_of(&self, chosen: &[usize]) -> Vec<Vec<usize>> {
+        chosen
             .iter()
             .enumerate()
             .map(|(i, &c)| self.candidates[i][c].sequence.clone())

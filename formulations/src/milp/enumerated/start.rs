@@ -55,28 +55,29 @@ pub(crate) fn start_values(
 }
 
 /// The `limit` cheapest candidates, and for a robot in a pair (`limit` > 1) also the cheapest
-/// of every first mode (so that every way of starting stays open), all-stop and the shifted
-/// previous plan. In cost order.
+/// of every first mode (so that every way of starting stays open), those marked in `also`,
+/// all-stop and the shifted previous plan. In cost order.
 pub(crate) fn shortlist(
-    mut candidates: Vec<Candidate>,
+    candidates: Vec<Candidate>,
+    also: &[bool],
     limit: usize,
     stop: &[usize],
     previous: Option<&[usize]>,
 ) -> Vec<Candidate> {
     if limit <= 1 {
         let best = cheapest_index(&candidates);
-        candidates.swap(0, best);
-        candidates.truncate(1);
-        return candidates;
+        return candidates.into_iter().nth(best).into_iter().collect();
     }
-    candidates.sort_unstable_by(|a, b| a.cost().total_cmp(&b.cost()));
+    let mut candidates: Vec<(Candidate, bool)> =
+        candidates.into_iter().zip(also.iter().copied()).collect();
+    candidates.sort_unstable_by(|a, b| a.0.cost().total_cmp(&b.0.cost()));
     let mut first_modes_seen = std::collections::HashSet::new();
     let mut keep = Vec::with_capacity(limit + 8);
-    for (k, c) in candidates.into_iter().enumerate() {
-        let first = c.sequence.first().copied();
-        let new_first_mode = first_modes_seen.insert(first);
+    for (k, (c, also)) in candidates.into_iter().enumerate() {
+        let new_first_mode = first_modes_seen.insert(c.sequence.first().copied());
         let wanted = k < limit
             || new_first_mode
+            || also
             || c.sequence == stop
             || previous == Some(c.sequence.as_slice());
         if wanted {
@@ -88,7 +89,12 @@ pub(crate) fn shortlist(
 
 /// True when candidate `a` of robot `i` clashes with no robot's choice in `choice`
 /// (robots marked `None` are not placed yet).
-fn compatible(model: &SequenceModel, choice: &[Option<usize>], i: usize, a: usize) -> bool {
+pub(crate) fn compatible(
+    model: &SequenceModel,
+    choice: &[Option<usize>],
+    i: usize,
+    a: usize,
+) -> bool {
     model.clashes.iter().all(|pc| {
         let (p, q) = pc.robots;
         if p == i {
