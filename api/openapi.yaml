@@ -265,6 +265,7 @@ components:
             one_switch_sequences: {type: boolean, default: true}
             tie_break: {type: boolean, default: true, description: "Acting now beats waiting, stopping beats moving for nothing"}
             scan_nodes: {type: integer, minimum: 0, default: 0, description: "Candidates an exact branch-and-bound scan may try before HiGHS takes over from its best point (stopped by the call's deadline too); 0: HiGHS alone"}
+            polish: {type: boolean, default: true, description: "After every solve, each robot in turn takes its cheapest candidate that clashes with no other robot's choice, until none improves"}
         - type: object
           required: [kind]
           additionalProperties: false

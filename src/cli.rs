@@ -151,6 +151,9 @@ pub struct MilpArgs {
     /// (0: HiGHS alone).
     #[arg(long)]
     pub scan_nodes: Option<usize>,
+    /// Enumerated formulation: best responses after every solve (default `true`).
+    #[arg(long)]
+    pub polish: Option<bool>,
     /// Linearised formulation: search a model's assignments first when a robot has at most
     /// this many (default 4096; 0: HiGHS alone).
     #[arg(long)]
@@ -215,6 +218,7 @@ impl MilpArgs {
             ("exact_circles", self.exact_circles.is_some()),
             ("one_switch_sequences", self.one_switch_sequences.is_some()),
             ("scan_nodes", self.scan_nodes.is_some()),
+            ("polish", self.polish.is_some()),
         ]
         .into_iter()
         .find_map(|(flag, given)| given.then_some(flag))
@@ -238,6 +242,7 @@ impl MilpArgs {
                         .one_switch_sequences
                         .unwrap_or(d.one_switch_sequences),
                     scan_nodes: self.scan_nodes.unwrap_or(d.scan_nodes),
+                    polish: self.polish.unwrap_or(d.polish),
                     ..d
                 })),
             },

@@ -1,6 +1,6 @@
 //! The controllers the application can run, by name, and the methods a table compares: a
 //! controller with the mode library and the reference logic it runs with. Our method
-//! (`milp`) is the paper's (`pol`) with seven departures ([`Departures`]), each a switch.
+//! (`milp`) is the paper's (`pol`) with eight departures ([`Departures`]), each a switch.
 
 use crate::error::{Error, Result};
 use crate::peers::{CbfSettings, OrcaSettings, PeerSpec};
@@ -100,12 +100,14 @@ pub enum Departure {
     StallRule,
     /// A safety margin T v_max on every collision radius.
     Margin,
+    /// Best responses after every solve (a robot's gain within the MIP gap not left standing).
+    Polish,
     /// Every departure above.
     All,
 }
 
 /// Every departure, in the order the ablation adds them.
-pub const DEPARTURES: [Departure; 7] = [
+pub const DEPARTURES: [Departure; 8] = [
     Departure::Circles,
     Departure::ExtendedModes,
     Departure::Blocking,
@@ -113,6 +115,7 @@ pub const DEPARTURES: [Departure; 7] = [
     Departure::CostToGo,
     Departure::StallRule,
     Departure::Margin,
+    Departure::Polish,
 ];
 
 impl Departure {
@@ -126,6 +129,7 @@ impl Departure {
             Departure::CostToGo => "cost-to-go",
             Departure::StallRule => "stall-rule",
             Departure::Margin => "margin",
+            Departure::Polish => "polish",
             Departure::All => "all",
         }
     }
@@ -225,6 +229,9 @@ impl Departures {
         }
         if self.has(Departure::Margin) {
             s.margin_m = ours.margin_m;
+        }
+        if self.has(Departure::Polish) {
+            e.polish = our_e.polish;
         }
         s.formulation = Formulation::Enumerated(e);
         s

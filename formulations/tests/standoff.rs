@@ -43,9 +43,19 @@ fn optimum(problem: &Problem<'_>, candidates_per_robot: usize) -> f64 {
 
 /// The plan of the default MILP controller (with a time limit no machine reaches).
 fn plan(sc: &Scene, poses: &[Pose], refs: &[Point]) -> Vec<Vec<usize>> {
+    plan_with(MilpSettings::default(), sc, poses, refs)
+}
+
+/// The plan of the MILP controller with `settings` (with a time limit no machine reaches).
+fn plan_with(
+    settings: MilpSettings,
+    sc: &Scene,
+    poses: &[Pose],
+    refs: &[Point],
+) -> Vec<Vec<usize>> {
     let settings = MilpSettings {
         time_limit_s: 5.0,
-        ..Default::default()
+        ..settings
     };
     let mut mpc = MilpController::new(settings).expect("controller");
     let plan = mpc
@@ -145,6 +155,12 @@ fn a_robot_the_solvers_gap_left_standing_drives_to_its_reference() {
     ];
     let sequences = plan(&sc, &poses, &refs);
     assert_ne!(sequences[3][0], STOP, "robot 3 drives: {sequences:?}");
+    let unpolished = enumerated(EnumeratedSettings {
+        polish: false,
+        ..Default::default()
+    });
+    let sequences = plan_with(unpolished, &sc, &poses, &refs);
+    assert_eq!(sequences[3][0], STOP, "without the polish it stands");
 }
 
 /// Best responses on a model's start: feasible, no dearer, and no robot can do better alone.

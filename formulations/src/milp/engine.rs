@@ -90,7 +90,9 @@ fn solve_enumerated(
     report.gap = outcome.gap;
     if let Some(values) = outcome.values.as_ref() {
         let mut chosen = model.chosen(values);
-        let objective = if enumerated::polish(&model, &mut chosen) {
+        let polish = matches!(&prepared.settings().formulation,
+            Formulation::Enumerated(e) if e.polish);
+        let objective = if polish && enumerated::polish(&model, &mut chosen) {
             Some(model.lp.objective(&model.assignment(&chosen)))
         } else {
             outcome.objective

@@ -78,6 +78,7 @@ impl PolSettings {
                 exact_circles: false,
                 tie_break: false,
                 scan_nodes: 0,
+                polish: false,
             }),
             ..MilpSettings::default()
         }

@@ -55,6 +55,9 @@ pub struct EnumeratedSettings {
     /// Candidates an exact branch-and-bound scan of the model may try before the solver
     /// takes over from its best point; 0 sends every model to the solver.
     pub scan_nodes: usize,
+    /// After every solve, let each robot in turn take its cheapest candidate that clashes
+    /// with no other robot's choice, until none improves (`docs/formulation.md`, section 5).
+    pub polish: bool,
 }
 
 impl Default for EnumeratedSettings {
@@ -67,6 +70,7 @@ impl Default for EnumeratedSettings {
             exact_circles: true,
             tie_break: true,
             scan_nodes: SCAN_NODES,
+            polish: true,
         }
     }
 }
