@@ -57,7 +57,8 @@ pub(crate) fn generate(
         };
         if before > limit {
             let previous_seq = previous.map(|p| p[i].as_slice());
-            let all = std::mem::take(&mut out.candidates[i]);
+            let mut all = std::mem::take(&mut out.candidates[i]);
+            all.sort_unstable_by(|a, b| a.cost().total_cmp(&b.cost()));
             let also = ways_out(sample, keeps, i, &all, &wishes);
             out.candidates[i] = shortlist(all, &also, limit, &stop, previous_seq);
             out.dominated += before - out.candidates[i].len();

@@ -54,27 +54,28 @@ pub(crate) fn start_values(
     (model.assignment(&vec![0; model.robots]), false)
 }
 
-/// The `limit` cheapest candidates, and for a robot in a pair (`limit` > 1) also the cheapest
-/// of every first mode (so that every way of starting stays open), those marked in `also`,
-/// all-stop and the shifted previous plan. In cost order.
+/// Of `sorted` (candidates in cost order), the `limit` cheapest, and for a robot in a pair
+/// (`limit` > 1) also the cheapest of every first mode (so that every way of starting stays
+/// open), those marked in `also`, all-stop and the shifted previous plan. In cost order.
 pub(crate) fn shortlist(
-    candidates: Vec<Candidate>,
+    sorted: Vec<Candidate>,
     also: &[bool],
     limit: usize,
     stop: &[usize],
     previous: Option<&[usize]>,
 ) -> Vec<Candidate> {
     if limit <= 1 {
-        let best = cheapest_index(&candidates);
-        return candidates.into_iter().nth(best).into_iter().collect();
+        return sorted.into_iter().take(1).collect();
     }
-    let mut candidates: Vec<(Candidate, bool)> =
-        candidates.into_iter().zip(also.iter().copied()).collect();
-    candidates.sort_unstable_by(|a, b| a.0.cost().total_cmp(&b.0.cost()));
-    let mut first_modes_seen = std::collections::HashSet::new();
+    // a few modes: a short list beats hashing
+    let mut first_modes_seen: Vec<Option<usize>> = Vec::new();
     let mut keep = Vec::with_capacity(limit + 8);
-    for (k, (c, also)) in candidates.into_iter().enumerate() {
-        let new_first_mode = first_modes_seen.insert(c.sequence.first().copied());
+    for (k, (c, &also)) in sorted.into_iter().zip(also).enumerate() {
+        let first = c.sequence.first().copied();
+        let new_first_mode = !first_modes_seen.contains(&first);
+        if new_first_mode {
+            first_modes_seen.push(first);
+        }
         let wanted = k < limit
             || new_first_mode
             || also

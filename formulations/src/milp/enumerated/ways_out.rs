@@ -22,18 +22,17 @@ pub(crate) fn wishes(
         .collect()
 }
 
-/// Marks, among robot `i`'s candidates `all`, per first mode the cheapest that keeps clear
-/// of every neighbour standing where it is, and per neighbour the cheapest that keeps clear
-/// of that neighbour moving along its wish.
+/// Marks, among robot `i`'s candidates `sorted` (in cost order), per first mode the cheapest
+/// that keeps clear of every neighbour standing where it is, and per neighbour the cheapest
+/// that keeps clear of that neighbour moving along its wish.
 pub(crate) fn ways_out(
     sample: &Sample<'_>,
     keeps: &[Keep],
     i: usize,
-    all: &[Candidate],
+    sorted: &[Candidate],
     wishes: &[Option<Vec<Point>>],
 ) -> Vec<bool> {
-    let mut also = vec![false; all.len()];
-    let order = super::start::in_cost_order(all);
+    let mut also = vec![false; sorted.len()];
     let neighbours: Vec<(usize, f64, &Keep)> = sample
         .pairs
         .iter()
@@ -44,24 +43,34 @@ pub(crate) fn ways_out(
             _ => None,
         })
         .collect();
-    let mut first_modes = std::collections::HashSet::new();
-    for &k in &order {
-        let first = all[k].sequence.first().copied();
+    // a few modes: short lists beat hashing
+    let first_mode = |c: &Candidate| c.sequence.first().copied();
+    let mut first_modes: Vec<Option<usize>> = Vec::new();
+    for c in sorted {
+        if !first_modes.contains(&first_mode(c)) {
+            first_modes.push(first_mode(c));
+        }
+    }
+    let mut cleared: Vec<Option<usize>> = Vec::new();
+    for (k, c) in sorted.iter().enumerate() {
+        if cleared.len() == first_modes.len() {
+            break;
+        }
         let standing_clear = || {
             neighbours
                 .iter()
-                .all(|&(j, sign, keep)| clears(sample, keep, sign, &all[k], |_| sample.now_pair[j]))
+                .all(|&(j, sign, keep)| clears(sample, keep, sign, c, |_| sample.now_pair[j]))
         };
-        if !first_modes.contains(&first) && standing_clear() {
-            first_modes.insert(first);
+        if !cleared.contains(&first_mode(c)) && standing_clear() {
+            cleared.push(first_mode(c));
             also[k] = true;
         }
     }
     for &(j, sign, keep) in &neighbours {
         let Some(wish) = &wishes[j] else { continue };
-        if let Some(&k) = order
+        if let Some(k) = sorted
             .iter()
-            .find(|&&k| clears(sample, keep, sign, &all[k], |t| wish[t]))
+            .position(|c| clears(sample, keep, sign, c, |t| wish[t]))
         {
             also[k] = true;
         }
