@@ -38,8 +38,9 @@ pub fn way_around_obstacles(
 }
 
 /// [`way_around_obstacles`] with two kinds of circles: `obstacles`, passed on the shorter
-/// side, and `keep_right` ones (other robots), always passed on the right (the circle on the
-/// left of the way), so that two robots meeting head-on both swerve the same way.
+/// side, and `keep_right` ones (other robots), passed on the right (the circle on the left
+/// of the way), so that two robots meeting head-on both swerve the same way, unless that
+/// way is more than a quarter turn round the circle longer than the other side.
 pub fn way_around(
     from: &Point,
     to: &Point,
@@ -64,7 +65,8 @@ pub struct Rounding {
 }
 
 impl Rounding {
-    /// `obstacles` (passed on the shorter side), then `robots` (passed on the right), grown,
+    /// `obstacles` (passed on the shorter side), then `robots` (passed on the right unless
+    /// that is a quarter turn longer), grown,
     /// keeping only those that may be in the way from any point within `reach_m` of `from` to
     /// `to` ([`Blocker::may_block`]): [`way_round`] from there gives the same way with these
     /// as with all of them.
@@ -150,8 +152,9 @@ pub fn way_round(from: &Point, to: &Point, blockers: &[Blocker]) -> (f64, f64) {
 }
 
 /// The shortest way round the circle of radius `rho` about `c` (tangent, arc, tangent), on
-/// the shorter side or, with `left`, with the circle on the left: (length, bearing of the
-/// first leg). From inside the circle the first leg runs along it.
+/// the shorter side or, with `left`, with the circle on the left unless that side is longer
+/// by more than a quarter turn round the circle: (length, bearing of the first leg). From
+/// inside the circle the first leg runs along it.
 fn round_circle(
     from: &Point,
     to: &Point,
@@ -171,11 +174,9 @@ fn round_circle(
     };
     let open_t = (rho / dt).acos();
     let leg_t = (dt * dt - rho * rho).sqrt();
-    let mut best = (from.distance(to), direct);
-    let mut found = false;
     // side +1 goes round counter-clockwise about the centre: the circle on the left
-    let sides: &[f64] = if left { &[1.0] } else { &[1.0, -1.0] };
-    for &side in sides {
+    let mut ways = [(f64::INFINITY, direct); 2];
+    for (k, side) in [1.0, -1.0].into_iter().enumerate() {
         let beta_f = alpha_f + side * open_f;
         let beta_t = alpha_t - side * open_t;
         let arc = (side * (beta_t - beta_f)).rem_euclid(std::f64::consts::TAU);
@@ -187,12 +188,24 @@ fn round_circle(
         } else {
             alpha_f + side * std::f64::consts::FRAC_PI_2
         };
-        if length.is_finite() && (!found || length < best.0) {
-            best = (length, bearing);
-            found = true;
+        if length.is_finite() {
+            ways[k] = (length, bearing);
         }
     }
-    best
+    // the convention keeps the circle on the left unless that way is a quarter turn
+    // round it longer than the other
+    let [left_way, right_way] = ways;
+    let keep_left = left && left_way.0 <= right_way.0 + rho * std::f64::consts::FRAC_PI_2;
+    let chosen = if keep_left || left_way.0 <= right_way.0 {
+        left_way
+    } else {
+        right_way
+    };
+    if chosen.0.is_finite() {
+        chosen
+    } else {
+        (from.distance(to), direct)
+    }
 }
 
 /// The terminal cost-to-go of the enumerated MILP and the DVZ search: the sum of the
@@ -228,7 +241,7 @@ impl CostToGo {
     }
 
     /// The cost-to-go of a robot ending at `end`, heading for `reference`, round `blockers`
-    /// (obstacles on the shorter side, other robots on the right).
+    /// (obstacles on the shorter side, other robots on the right as [`way_round`] says).
     pub fn eval(&self, blockers: &[Blocker], end: &crate::model::Pose, reference: &Point) -> f64 {
         let (a, b) = (self.distance_scale, self.heading_scale);
         if a <= 0.0 && b <= 0.0 {
@@ -355,6 +368,20 @@ mod tests {
             let (_, b) = way_around(&from, &to, &[], &robot, 0.0, 64);
             assert!(b < 0.0, "robot at y = {y}: bearing {b}");
         }
+        // beside a robot, with the reference past it on the far side, the convention's way is
+        // more than a quarter turn round it longer (0.866 m against 0.414 m): the shorter
+        // side is taken; head-on (the two ways equally long) the convention holds
+        let (beside, robot) = (Point::new(0.0, 0.0), [Circle::new(-0.2, 0.0, 0.19)]);
+        let (l, b) = way_around(&beside, &Point::new(-0.3, -0.25), &[], &robot, 0.0, 1 << 20);
+        assert!(
+            (l - 0.414).abs() < 1e-3 && b < 0.0,
+            "length {l}, bearing {b}"
+        );
+        let (l, b) = way_around(&beside, &Point::new(-0.45, 0.0), &[], &robot, 0.0, 1 << 20);
+        assert!(
+            (l - 0.627).abs() < 1e-3 && b > 0.0,
+            "length {l}, bearing {b}"
+        );
         // the length of the way round is the tangents plus the arc
         let (l, _) = way_around(&from, &to, &[Circle::new(0.0, 0.0, 0.5)], &[], 0.0, 1 << 20);
         let expected = 2.0 * (1.0f64 - 0.25).sqrt() + 0.5 * std::f64::consts::FRAC_PI_3;

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{build_enumerated, case, enumerated, exact, scene, Lcg};
+use common::{build_enumerated, case, converging_knot, enumerated, exact, scene, Lcg};
 use smpc_formulations::milp::enumerated::{polish, SequenceModel};
 use smpc_formulations::model::RobotPreset;
 use smpc_formulations::modes::STOP;
@@ -69,22 +69,31 @@ fn plan_with(
 }
 
 #[test]
-fn a_robot_that_can_turn_without_the_other_giving_way_turns() {
-    // in the gap between two obstacles at the star's top, one robot on its way down,
-    // another on its way up, 0.118 m apart: each robot's 16 cheapest sequences drive into
-    // the other; only turning on the spot clears it, and it keeps the terminal heading's
-    // cost falling (both stood still for 23 s)
+fn a_robot_that_can_turn_without_the_others_giving_way_turns() {
+    // five robots at the star's top (a state of the closed loop, 22.2 s): robot 1, between
+    // robot 2 and the obstacle on its right, has its 16 cheapest sequences all driving into
+    // a neighbour; only turning on the spot clears them, and it lowers its cost-to-go; so
+    // does robot 4's turn, then arc, below it
     let sc = scene(star_obstacles());
     let poses = [
-        Pose::new(-0.024, 0.553, 7.982),
-        Pose::new(-0.136, 0.590, 11.08),
+        Pose::new(0.288033, 0.276153, 2.530089),
+        Pose::new(-0.044041, 0.560526, 3.206499),
+        Pose::new(-0.15259, 0.604664, 4.344274),
+        Pose::new(-0.117425, 0.280595, 3.438384),
+        Pose::new(-0.001899, 0.448975, -3.136922),
     ];
-    let refs = [Point::new(-0.703, 0.071), Point::new(-0.399, -0.190)];
+    let refs = [
+        Point::new(0.18885, 0.345949),
+        Point::new(-0.153612, 0.430672),
+        Point::new(-0.230418, 0.246008),
+        Point::new(-0.230418, 0.246008),
+        Point::new(-0.153612, 0.430672),
+    ];
     let sequences = plan(&sc, &poses, &refs);
     let stop = vec![STOP; 5];
     assert!(
-        sequences.iter().any(|s| *s != stop),
-        "some robot moves: {sequences:?}"
+        sequences[1] != stop && sequences[4] != stop,
+        "robots 1 and 4 move: {sequences:?}"
     );
     let problem = Problem {
         scene: &sc,
@@ -100,20 +109,26 @@ fn a_robot_that_can_turn_without_the_other_giving_way_turns() {
 
 #[test]
 fn robots_that_can_move_only_together_are_offered_the_moves_that_fit() {
-    // simulator 2.1.0's robot (its footprint 0.025 m ahead), three robots by the obstacle
-    // at the star's top: the two below can only turn together, the moves that fit are no
-    // robot's 16 cheapest (all three stood still for 13 s)
+    // simulator 2.1.0's robot (its footprint 0.025 m ahead), five robots at the star's top
+    // (a state of the closed loop on the simulator, 73.3 s): robots 3 and 4, one behind the
+    // other, can turn only together, and robot 4's turns that fit robot 3's own cheapest
+    // turn are not among its 16 cheapest (without them robot 4 stood, at an objective 3.7 %
+    // above the whole candidate list's optimum)
     let robot = RobotParams::preset(RobotPreset::Robotarium21);
     let sc = Scene::robotarium(robot, star_obstacles());
     let poses = [
-        Pose::new(0.2901, 0.273, 2.524),
-        Pose::new(0.2099, 0.390, 2.517),
-        Pose::new(-0.131, 0.579, -2.48),
+        Pose::new(-0.018024, 0.481071, -2.684974),
+        Pose::new(-0.149824, 0.587303, -1.493222),
+        Pose::new(-0.468141, -0.131517, -0.701239),
+        Pose::new(0.166204, 0.382133, 3.070777),
+        Pose::new(0.274845, 0.286085, 2.898813),
     ];
     let refs = [
-        Point::new(-0.823, 0.190),
-        Point::new(-0.823, 0.190),
-        Point::new(-0.230, 0.246),
+        Point::new(-0.153612, 0.430672),
+        Point::new(-0.623516, 0.206304),
+        Point::new(-0.399432, -0.189541),
+        Point::new(-0.230418, 0.246008),
+        Point::new(0.18885, 0.345949),
     ];
     let problem = Problem {
         scene: &sc,
@@ -122,45 +137,47 @@ fn robots_that_can_move_only_together_are_offered_the_moves_that_fit() {
     };
     let (default, full) = (optimum(&problem, 16), optimum(&problem, 4096));
     assert!(
-        (default - full).abs() <= 1e-6 * full.abs(),
-        "the shortlist keeps the optimum: {default} against {full}"
+        default <= full * 1.01,
+        "the shortlist keeps the optimum within 1 %: {default} against {full}"
     );
     let stop = vec![STOP; 5];
     let sequences = plan(&sc, &poses, &refs);
     assert!(
-        sequences[..2].iter().all(|s| *s != stop),
-        "the two below move: {sequences:?}"
+        sequences[3] != stop && sequences[4] != stop,
+        "robots 3 and 4 move: {sequences:?}"
     );
 }
 
 #[test]
-fn a_robot_the_solvers_gap_left_standing_drives_to_its_reference() {
-    // five robots at the star's top; robot 3 is 0.075 m from its reference, straight ahead
-    // and in nobody's way, but what it gains by driving is within HiGHS's 2 % gap of a
-    // fleet objective of 105: without the polish it stood still
-    let sc = scene(star_obstacles());
-    let poses = [
-        Pose::new(0.144986, 0.253395, 2.514375),
-        Pose::new(-0.036866, 0.550349, 3.599356),
-        Pose::new(-0.149348, 0.582925, 4.469988),
-        Pose::new(-0.348935, 0.226041, 3.186955),
-        Pose::new(0.013268, 0.442974, -5.855493),
-    ];
-    let refs = [
-        Point::new(0.188850, 0.345949),
-        Point::new(-0.703216, 0.070682),
-        Point::new(-0.230418, 0.246008),
-        Point::new(-0.424156, 0.222286),
-        Point::new(-0.822877, 0.190321),
-    ];
-    let sequences = plan(&sc, &poses, &refs);
-    assert_ne!(sequences[3][0], STOP, "robot 3 drives: {sequences:?}");
-    let unpolished = enumerated(EnumeratedSettings {
-        polish: false,
-        ..Default::default()
-    });
-    let sequences = plan_with(unpolished, &sc, &poses, &refs);
-    assert_eq!(sequences[3][0], STOP, "without the polish it stands");
+fn the_controller_polishes_what_the_solver_returns() {
+    // a solver told to stop at a gap of 99 % returns its start; in this knot (robots bound
+    // for where the next one stands) prioritised planning finds no start, so the start
+    // stops every robot; the polish then moves robots, at a lower objective
+    let (sc, poses, refs) = converging_knot();
+    let objective = |polish: bool| {
+        let settings = MilpSettings {
+            mip_rel_gap: 0.99,
+            time_limit_s: 5.0,
+            ..enumerated(EnumeratedSettings {
+                polish,
+                ..Default::default()
+            })
+        };
+        let mut mpc = MilpController::new(settings).expect("controller");
+        let plan = mpc
+            .plan(&Problem {
+                scene: &sc,
+                poses: &poses,
+                references: &refs,
+            })
+            .expect("plan");
+        (plan.report.objective.expect("solved"), plan.sequences)
+    };
+    let ((polished, moves), (unpolished, stands)) = (objective(true), objective(false));
+    let stop = vec![STOP; 5];
+    assert!(stands.iter().all(|s| *s == stop), "unpolished: {stands:?}");
+    assert!(moves.iter().any(|s| *s != stop), "polished: {moves:?}");
+    assert!(polished < unpolished, "{polished} against {unpolished}");
 }
 
 /// Best responses on a model's start: feasible, no dearer, and no robot can do better alone.
