@@ -41,31 +41,34 @@ fn optimum(problem: &Problem<'_>, candidates_per_robot: usize) -> f64 {
         .expect("an optimum")
 }
 
+/// The optima with the default shortlist and with every candidate.
+fn default_and_full_optima(sc: &Scene, poses: &[Pose], refs: &[Point]) -> (f64, f64) {
+    let problem = Problem {
+        scene: sc,
+        poses,
+        references: refs,
+    };
+    (optimum(&problem, 16), optimum(&problem, 4096))
+}
+
 /// The plan of the default MILP controller (with a time limit no machine reaches).
 fn plan(sc: &Scene, poses: &[Pose], refs: &[Point]) -> Vec<Vec<usize>> {
-    plan_with(MilpSettings::default(), sc, poses, refs)
+    plan_with(MilpSettings::default(), sc, poses, refs).sequences
 }
 
 /// The plan of the MILP controller with `settings` (with a time limit no machine reaches).
-fn plan_with(
-    settings: MilpSettings,
-    sc: &Scene,
-    poses: &[Pose],
-    refs: &[Point],
-) -> Vec<Vec<usize>> {
+fn plan_with(settings: MilpSettings, sc: &Scene, poses: &[Pose], refs: &[Point]) -> Plan {
     let settings = MilpSettings {
         time_limit_s: 5.0,
         ..settings
     };
     let mut mpc = MilpController::new(settings).expect("controller");
-    let plan = mpc
-        .plan(&Problem {
-            scene: sc,
-            poses,
-            references: refs,
-        })
-        .expect("plan");
-    plan.sequences
+    mpc.plan(&Problem {
+        scene: sc,
+        poses,
+        references: refs,
+    })
+    .expect("plan")
 }
 
 #[test]
@@ -95,12 +98,7 @@ fn a_robot_that_can_turn_without_the_others_giving_way_turns() {
         sequences[1] != stop && sequences[4] != stop,
         "robots 1 and 4 move: {sequences:?}"
     );
-    let problem = Problem {
-        scene: &sc,
-        poses: &poses,
-        references: &refs,
-    };
-    let (default, full) = (optimum(&problem, 16), optimum(&problem, 4096));
+    let (default, full) = default_and_full_optima(&sc, &poses, &refs);
     assert!(
         (default - full).abs() <= 1e-6 * full.abs(),
         "the shortlist keeps the optimum: {default} against {full}"
@@ -130,12 +128,7 @@ fn robots_that_can_move_only_together_are_offered_the_moves_that_fit() {
         Point::new(-0.230418, 0.246008),
         Point::new(0.18885, 0.345949),
     ];
-    let problem = Problem {
-        scene: &sc,
-        poses: &poses,
-        references: &refs,
-    };
-    let (default, full) = (optimum(&problem, 16), optimum(&problem, 4096));
+    let (default, full) = default_and_full_optima(&sc, &poses, &refs);
     assert!(
         default <= full * 1.01,
         "the shortlist keeps the optimum within 1 %: {default} against {full}"
@@ -157,20 +150,12 @@ fn the_controller_polishes_what_the_solver_returns() {
     let objective = |polish: bool| {
         let settings = MilpSettings {
             mip_rel_gap: 0.99,
-            time_limit_s: 5.0,
             ..enumerated(EnumeratedSettings {
                 polish,
                 ..Default::default()
             })
         };
-        let mut mpc = MilpController::new(settings).expect("controller");
-        let plan = mpc
-            .plan(&Problem {
-                scene: &sc,
-                poses: &poses,
-                references: &refs,
-            })
-            .expect("plan");
+        let plan = plan_with(settings, &sc, &poses, &refs);
         (plan.report.objective.expect("solved"), plan.sequences)
     };
     let ((polished, moves), (unpolished, stands)) = (objective(true), objective(false));
