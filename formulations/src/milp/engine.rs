@@ -59,8 +59,8 @@ fn solve_enumerated(
         return Ok(fallback(problem, previous, &now, horizon));
     };
     add_size(report, &model.lp, model.sequence_binaries());
-    let shortcut = matches!(&prepared.settings().formulation,
-        Formulation::Enumerated(e) if e.bound_shortcut);
+    let settings = prepared.settings().formulation.enumerated();
+    let shortcut = settings.is_some_and(|e| e.bound_shortcut);
     if shortcut && model.bound_attained {
         report.build_time_s += tb.elapsed().as_secs_f64();
         report.solver_status = Some("bound_attained".into());
@@ -90,8 +90,7 @@ fn solve_enumerated(
     report.gap = outcome.gap;
     if let Some(values) = outcome.values.as_ref() {
         let mut chosen = model.chosen(values);
-        let polish = matches!(&prepared.settings().formulation,
-            Formulation::Enumerated(e) if e.polish);
+        let polish = settings.is_some_and(|e| e.polish);
         let objective = if polish && enumerated::polish(&model, &mut chosen) {
             Some(model.lp.objective(&model.assignment(&chosen)))
         } else {
@@ -144,10 +143,11 @@ fn scan_first(
     built_from: Instant,
     report: &mut SolveReport,
 ) -> Scan {
-    let scan_nodes = match &prepared.settings().formulation {
-        Formulation::Enumerated(e) => e.scan_nodes,
-        Formulation::Linearised(_) => 0,
-    };
+    let scan_nodes = prepared
+        .settings()
+        .formulation
+        .enumerated()
+        .map_or(0, |e| e.scan_nodes);
     if scan_nodes == 0 {
         return Scan::Unsettled(None);
     }

@@ -145,6 +145,14 @@ impl Formulation {
             Formulation::Linearised(_) => "linearised",
         }
     }
+
+    /// The enumerated formulation's own settings, when it is that one.
+    pub fn enumerated(&self) -> Option<&EnumeratedSettings> {
+        match self {
+            Formulation::Enumerated(e) => Some(e),
+            Formulation::Linearised(_) => None,
+        }
+    }
 }
 
 impl std::str::FromStr for Formulation {

@@ -5,9 +5,11 @@
 use super::keep::Keep;
 use super::model::Candidate;
 use super::sample::Sample;
+use super::start::cheapest_index;
 use crate::model::Point;
 
-/// Per robot, the pair-disc centres along its cheapest candidate (its wish), when it has one.
+/// Per robot in a pair, the pair-disc centres along its cheapest candidate (its wish), when
+/// it has one (only partners' wishes are read).
 pub(crate) fn wishes(
     sample: &Sample<'_>,
     candidates: &[Vec<Candidate>],
@@ -15,8 +17,9 @@ pub(crate) fn wishes(
     let robot = &sample.problem.scene.robot;
     candidates
         .iter()
-        .map(|cands| {
-            let best = cands.iter().min_by(|a, b| a.cost().total_cmp(&b.cost()))?;
+        .zip(&sample.paired)
+        .map(|(cands, &paired)| {
+            let best = cands.get(cheapest_index(cands)).filter(|_| paired)?;
             Some(best.poses.iter().map(|p| robot.pair_centre(p)).collect())
         })
         .collect()
