@@ -10,12 +10,12 @@ info:
     answers only to the key that created it (404 for any other). JSON routes need
     `Content-Type: application/json` (415 otherwise).
 security:
-  - {}
   - bearer: []
 paths:
   /healthz:
     get:
       summary: Liveness.
+      security: []
       responses:
         "200":
           description: Up.
@@ -24,6 +24,7 @@ paths:
               schema: {$ref: "#/components/schemas/Health"}
   /metrics:
     get:
+      security: []
       summary: Prometheus text metrics (requests by route and code, latency histogram, solve statuses, live sessions).
       responses:
         "200":
@@ -159,6 +160,7 @@ components:
         sessions: {type: integer}
     Point:
       type: object
+      additionalProperties: false
       required: [x_m, y_m]
       properties:
         x_m: {type: number}
@@ -172,13 +174,15 @@ components:
         theta_rad: {type: number}
     Circle:
       type: object
+      additionalProperties: false
       required: [x_m, y_m, radius_m]
       properties:
-        x_m: {type: number}
-        y_m: {type: number}
-        radius_m: {type: number, exclusiveMinimum: 0}
+        x_m: {type: number, minimum: -1000000, maximum: 1000000}
+        y_m: {type: number, minimum: -1000000, maximum: 1000000}
+        radius_m: {type: number, exclusiveMinimum: 0, maximum: 1000000}
     RobotPose:
       type: object
+      additionalProperties: false
       required: [id, x_m, y_m, theta_rad]
       properties:
         id: {type: string, minLength: 1, maxLength: 64, pattern: "^[!-~]+$", description: "Printable ASCII, no spaces (the server's --max-id-chars, default 64)."}
@@ -187,11 +191,12 @@ components:
         theta_rad: {type: number}
     RobotParams:
       type: object
+      additionalProperties: false
       properties:
-        radius_m: {type: number, default: 0.055}
-        inter_wheel_m: {type: number, default: 0.105}
-        wheel_speed_max_mps: {type: number, default: 0.2}
-        wheel_radius_m: {type: number, default: 0.016}
+        radius_m: {type: number, minimum: 0.001, maximum: 10, default: 0.055}
+        inter_wheel_m: {type: number, minimum: 0.001, maximum: 10, default: 0.105}
+        wheel_speed_max_mps: {type: number, minimum: 0.001, maximum: 20, default: 0.2}
+        wheel_radius_m: {type: number, minimum: 0.001, maximum: 10, default: 0.016}
         pair_footprint:
           type: object
           description: "The disc two robots keep apart when it is not the body: the Robotarium 2.1.0's is {offset_m: 0.025, radius_m: 0.0675}"
@@ -199,9 +204,10 @@ components:
           additionalProperties: false
           properties:
             offset_m: {type: number}
-            radius_m: {type: number, exclusiveMinimum: 0}
+            radius_m: {type: number, minimum: 0.001, maximum: 10}
     Arena:
       type: object
+      additionalProperties: false
       required: [x_min_m, x_max_m, y_min_m, y_max_m]
       properties:
         x_min_m: {type: number}
@@ -210,6 +216,7 @@ components:
         y_max_m: {type: number}
     ModeLibrary:
       type: object
+      additionalProperties: false
       required: [modes]
       properties:
         modes:
@@ -218,18 +225,21 @@ components:
           items:
             type: object
             required: [name, wheels]
+            additionalProperties: false
             properties:
               name: {type: string, minLength: 1, maxLength: 32, pattern: "^[!-~]+$", description: "Printable ASCII (the server's --max-mode-name-chars, default 32)."}
               wheels:
                 type: object
                 required: [right_mps, left_mps]
+                additionalProperties: false
                 properties:
                   right_mps: {type: number}
                   left_mps: {type: number}
     ReferenceSettings:
       type: object
+      additionalProperties: false
       properties:
-        epsilon_m: {type: number, default: 0.05}
+        epsilon_m: {type: number, default: 0.1}
         inflation_m: {type: number, default: 0}
         stall_samples: {type: integer, default: 90}
         stall_progress_m: {type: number, default: 0.005}
@@ -238,11 +248,12 @@ components:
       required: [kind]
       description: The controller and any of its settings (the rest take their defaults).
       properties:
-        kind: {type: string, enum: [pol, milp, fixed-facet, dvz, greedy], description: "pol: the paper's method as published (its settings: horizon, n_pol, proximity_radius_m, solver, threads, group_threads, time_limit_s, mip_rel_gap; use modes `paper` for the published modes); milp: ours"}
+        kind: {type: string, enum: [pol, milp, fixed-facet, dvz, greedy], description: "pol: the paper's method as published (its settings: horizon, n_pol, proximity_radius_m, solver, threads, group_threads, time_limit_s, mip_rel_gap, and the readings of the paper stop_in_sequences (default false: the two modes, all-stop the fallback), cost_from_now (default true: cost (16) over t = k .. k+N-1), exact_arcs (default false: forward Euler (7)); use modes `paper` for the published modes); milp: ours"}
         horizon: {type: integer, minimum: 1, maximum: 30}
         time_limit_s: {type: number, description: "At most the server's request deadline (default 0.03 s)."}
         solver_log: {type: boolean, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
         group_threads: {type: integer, minimum: 0, maximum: 1, description: "The service solves every call on one thread; more is refused (422)."}
+        threads: {type: integer, minimum: 1, maximum: 1, description: "HiGHS threads per solve: the service runs every solve on one; any other value is refused (422)."}
         n_pol: {type: integer, minimum: 3}
         margin_m: {type: [number, "null"], minimum: 0, description: "null: T v_max"}
         move_blocks: {type: array, items: {type: integer, minimum: 1}, description: "Block lengths adding up to the horizon; empty: [1, 1, N - 2]"}
@@ -266,6 +277,9 @@ components:
             tie_break: {type: boolean, default: true, description: "Acting now beats waiting, stopping beats moving for nothing"}
             scan_nodes: {type: integer, minimum: 0, default: 0, description: "Candidates an exact branch-and-bound scan may try before HiGHS takes over from its best point (stopped by the call's deadline too); 0: HiGHS alone"}
             polish: {type: boolean, default: true, description: "After every solve, each robot in turn takes its cheapest candidate that clashes with no other robot's choice, until none improves"}
+            stop_in_sequences: {type: boolean, default: true, description: "Stop is a mode the sequences may use; false: only sequences that never stop, all-stop the fallback (the paper's m = 2)"}
+            cost_from_now: {type: boolean, default: false, description: "Cost (16) over t = k .. k+N-1 as the paper sums it; false: over the predicted p_{k+1} .. p_{k+N}"}
+            exact_arcs: {type: boolean, default: false, description: "Predict every step by its exact arc instead of forward Euler (7)"}
         - type: object
           required: [kind]
           additionalProperties: false
@@ -287,7 +301,7 @@ components:
           oneOf:
             - {type: string, enum: [paper, extended]}
             - {$ref: "#/components/schemas/ModeLibrary"}
-        sample_time_s: {type: number, default: 0.033}
+        sample_time_s: {type: number, minimum: 0.001, maximum: 10, default: 0.033}
         arena: {$ref: "#/components/schemas/Arena"}
         obstacles: {type: array, maxItems: 240, items: {$ref: "#/components/schemas/Circle"}}
         path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}}

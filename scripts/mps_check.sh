@@ -18,7 +18,7 @@ for formulation in enumerated linearised; do
   rm -rf "$dir"
   extra=()
   [ "$formulation" = linearised ] && extra=(--max-assignments 0)
-  ./target/release/smpc simulate --path star --duration-s 10 --formulation "$formulation" \
+  ./target/release/smpc simulate --path star --duration-s 20 --formulation "$formulation" \
     --mip-rel-gap 0 --time-limit-s 1 "${extra[@]}" --record-models "$dir" --out "$dir-run" > /dev/null
   "$venv/bin/python" scripts/mps_check.py "$dir"
 done

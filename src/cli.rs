@@ -1,7 +1,7 @@
 //! The command line: `smpc simulate`, `smpc scenario`, `smpc bench`.
 
 use crate::console::{check_duration, progress_bar, say, SolveOnArg};
-use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Method};
+use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Method, Runs};
 use crate::error::{Error, Result};
 use crate::output::write_run;
 use crate::paths::PathKind;
@@ -14,6 +14,7 @@ use smpc_formulations::controller::Controller;
 use smpc_formulations::milp::{EnumeratedSettings, Formulation, LinearisedSettings, MilpSettings};
 use smpc_formulations::model::RobotPreset;
 use smpc_formulations::modes::{ModeLibrary, ModePreset};
+use smpc_formulations::spec::ControllerSpec;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -154,6 +155,10 @@ pub struct MilpArgs {
     /// Enumerated formulation: best responses after every solve (default `true`).
     #[arg(long)]
     pub polish: Option<bool>,
+    /// Enumerated formulation, and `pol` and `dvz`: predict every step by its exact arc
+    /// instead of forward Euler (7) (default `false`, the paper's).
+    #[arg(long)]
+    pub exact_arcs: Option<bool>,
     /// Linearised formulation: search a model's assignments first when a robot has at most
     /// this many (default 4096; 0: HiGHS alone).
     #[arg(long)]
@@ -219,6 +224,7 @@ impl MilpArgs {
             ("one_switch_sequences", self.one_switch_sequences.is_some()),
             ("scan_nodes", self.scan_nodes.is_some()),
             ("polish", self.polish.is_some()),
+            ("exact_arcs", self.exact_arcs.is_some()),
         ]
         .into_iter()
         .find_map(|(flag, given)| given.then_some(flag))
@@ -243,6 +249,7 @@ impl MilpArgs {
                         .unwrap_or(d.one_switch_sequences),
                     scan_nodes: self.scan_nodes.unwrap_or(d.scan_nodes),
                     polish: self.polish.unwrap_or(d.polish),
+                    exact_arcs: self.exact_arcs.unwrap_or(d.exact_arcs),
                     ..d
                 })),
             },
@@ -295,6 +302,9 @@ pub struct SimulateArgs {
     /// MILP options.
     #[command(flatten)]
     pub milp: MilpArgs,
+    /// `dvz`: r_vz, the depth of the virtual zone beyond the robot's body (m; default 0.05).
+    #[arg(long)]
+    pub zone_radius_m: Option<f64>,
     /// Write every model the MILP solver is given into this folder, as MPS files with an
     /// index of what the solver made of each (replay them with `smpc solvers`).
     #[arg(long)]
@@ -306,7 +316,14 @@ impl SimulateArgs {
     fn method(&self) -> Result<(Method, Scenario)> {
         let milp = self.milp.settings()?;
         let departures = Departures::of(&self.departures);
-        let method = Method::new(self.controller, &departures, &pol_settings(&milp), &milp)?;
+        let mut method = Method::new(self.controller, &departures, &pol_settings(&milp), &milp)?;
+        if let Some(r_vz) = self.zone_radius_m {
+            let Runs::Spec(ControllerSpec::Dvz(dvz)) = &mut method.controller else {
+                return Err(Error::invalid("zone_radius_m", "applies to dvz only"));
+            };
+            dvz.zone_radius_m = r_vz;
+            dvz.validate()?;
+        }
         if method.modes.is_some() && self.source.modes.is_some() {
             return Err(Error::invalid(
                 "modes",
@@ -361,6 +378,9 @@ pub struct ServeArgs {
     /// Open connections at once; more are closed on arrival.
     #[arg(long)]
     pub max_connections: Option<usize>,
+    /// Open connections from one client address at most (default 64).
+    #[arg(long)]
+    pub max_connections_per_client: Option<usize>,
     /// A connection must send a whole request head within this long of opening or of its
     /// previous reply (s): slow headers and idle keep-alive connections are closed.
     #[arg(long)]
@@ -404,6 +424,9 @@ impl ServeArgs {
             max_sessions: self.max_sessions.unwrap_or(d.max_sessions),
             max_sessions_per_key: self.max_sessions_per_key.unwrap_or(d.max_sessions_per_key),
             max_connections: self.max_connections.unwrap_or(d.max_connections),
+            max_connections_per_client: self
+                .max_connections_per_client
+                .unwrap_or(d.max_connections_per_client),
             header_read_timeout_s: self
                 .header_read_timeout_s
                 .unwrap_or(d.header_read_timeout_s),

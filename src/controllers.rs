@@ -1,6 +1,6 @@
 //! The controllers the application can run, by name, and the methods a table compares: a
 //! controller with the mode library and the reference logic it runs with. Our method
-//! (`milp`) is the paper's (`pol`) with eight departures ([`Departures`]), each a switch.
+//! (`milp`) is the paper's (`pol`) with ten departures ([`Departures`]), each a switch.
 
 use crate::error::{Error, Result};
 use crate::peers::{CbfSettings, OrcaSettings, PeerSpec};
@@ -25,8 +25,8 @@ pub enum ControllerKind {
     Dvz,
     /// One-step look-ahead baseline.
     Greedy,
-    /// The paper's method as published: exact model, `paper` modes, one mode per step,
-    /// polygons with facet binaries, cost (10) alone, no stall rule.
+    /// The paper's method as published: exact model, its two modes (all-stop the fallback),
+    /// one mode per step, polygons with facet binaries, cost (16) alone, no stall rule.
     Pol,
     /// Our method: the MILP switching MPC with every departure.
     Milp,
@@ -85,9 +85,13 @@ impl std::str::FromStr for ControllerKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Departure {
+    /// Stop a mode the search may choose, not only the all-stop fallback of Remark 3.1.
+    StopMode,
+    /// Cost (16) over the predicted p_{k+1} .. p_{k+N} instead of p_k .. p_{k+N-1}.
+    CostSteps,
     /// The true circles (11) instead of the polygons (12).
     Circles,
-    /// The `extended` modes instead of the paper's two (and stop).
+    /// The `extended` modes instead of the paper's two.
     ExtendedModes,
     /// Move blocks `[1, 1, N - 2]`, the one-switch sequences and a 16-candidate shortlist
     /// instead of one mode per step.
@@ -107,7 +111,9 @@ pub enum Departure {
 }
 
 /// Every departure, in the order the ablation adds them.
-pub const DEPARTURES: [Departure; 8] = [
+pub const DEPARTURES: [Departure; 10] = [
+    Departure::StopMode,
+    Departure::CostSteps,
     Departure::Circles,
     Departure::ExtendedModes,
     Departure::Blocking,
@@ -122,6 +128,8 @@ impl Departure {
     /// The name used on the command line and in labels.
     pub fn as_str(&self) -> &'static str {
         match self {
+            Departure::StopMode => "stop-mode",
+            Departure::CostSteps => "cost-steps",
             Departure::Circles => "circles",
             Departure::ExtendedModes => "extended-modes",
             Departure::Blocking => "blocking",
@@ -211,6 +219,12 @@ impl Departures {
             return s;
         };
         let our_e = EnumeratedSettings::default();
+        if self.has(Departure::StopMode) {
+            e.stop_in_sequences = our_e.stop_in_sequences;
+        }
+        if self.has(Departure::CostSteps) {
+            e.cost_from_now = our_e.cost_from_now;
+        }
         if self.has(Departure::Circles) {
             e.exact_circles = our_e.exact_circles;
         }
@@ -250,6 +264,9 @@ impl Departures {
             horizon: milp.horizon,
             move_blocks: milp.move_blocks.clone(),
             one_switch_sequences: e.one_switch_sequences,
+            stop_in_sequences: e.stop_in_sequences,
+            cost_from_now: e.cost_from_now,
+            exact_arcs: e.exact_arcs,
             terminal_distance_scale: milp.distance_scale(),
             terminal_heading_scale: milp.terminal_heading_scale,
             time_limit_s: milp.time_limit_s,
@@ -366,7 +383,7 @@ impl Method {
 }
 
 /// The `pol` settings that share `milp`'s common knobs (horizon, polygons, r_prx, solver,
-/// budget).
+/// budget), with the paper's reading of the rest.
 pub fn pol_settings(milp: &MilpSettings) -> PolSettings {
     PolSettings {
         horizon: milp.horizon,
@@ -378,6 +395,8 @@ pub fn pol_settings(milp: &MilpSettings) -> PolSettings {
         solver_log: milp.solver_log,
         time_limit_s: milp.time_limit_s,
         mip_rel_gap: milp.mip_rel_gap,
+        exact_arcs: milp.formulation.enumerated().is_some_and(|e| e.exact_arcs),
+        ..PolSettings::default()
     }
 }
 

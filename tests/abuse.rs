@@ -163,7 +163,7 @@ fn no_request_can_ask_for_more_work_than_its_deadline() {
         .request("POST", "/v1/solve", Some(&solve))
         .expect("solve");
     assert_eq!(status, 422, "{body}");
-    assert_eq!(body["error"]["field"], "controller.time_limit_s");
+    assert_eq!(body["error"]["field"], "fleet.controller.time_limit_s");
     // past the size limits: a 4xx naming the field
     let mut big = default_spec();
     big["controller"] = json!({"kind": "milp", "horizon": 31});
@@ -244,9 +244,16 @@ fn sessions_answer_only_to_the_key_that_created_them() {
     assert_eq!((s_get, s_step, s_del), (404, 404, 404));
     let (s_unknown, _) = bravo.call("GET", "/v1/fleets/fdeadbeef").expect("get");
     assert_eq!(s_unknown, 404, "another's session and none look the same");
-    // alpha still can
+    // alpha still can, whatever the case of the scheme's name (RFC 9110)
     let (status, _) = alpha.call("GET", &fleet).expect("get");
     assert_eq!(status, 200);
+    for scheme in ["bearer", "BEARER"] {
+        let (status, _) = raw(
+            &server.addr,
+            &format!("GET {fleet} HTTP/1.1\r\nHost: x\r\nAuthorization: {scheme} alpha-0123456789abcdef\r\nConnection: close\r\n\r\n"),
+        );
+        assert!(status.contains("200"), "{scheme}: {status}");
+    }
     // every id is new: no two of 50 alike
     let mut ids = std::collections::BTreeSet::new();
     for _ in 0..50 {
@@ -324,6 +331,55 @@ fn connection_limits_and_timeouts_hold() {
         http.call("GET", "/healthz").is_err(),
         "idle keep-alive left open"
     );
+}
+
+/// A connection to `addr` from the loopback address `from` (127.0.0.0/8 is all loopback).
+fn connect_from(from: [u8; 4], addr: &str) -> TcpStream {
+    let socket =
+        socket2::Socket::new(socket2::Domain::IPV4, socket2::Type::STREAM, None).expect("socket");
+    let local = std::net::SocketAddr::from((from, 0));
+    socket.bind(&local.into()).expect("bind");
+    let peer: std::net::SocketAddr = addr.parse().expect("addr");
+    socket.connect(&peer.into()).expect("connect");
+    socket.into()
+}
+
+#[test]
+fn one_client_address_cannot_hold_every_connection() {
+    let server = Server::start(&[
+        "--max-connections",
+        "16",
+        "--max-connections-per-client",
+        "4",
+    ]);
+    // 127.0.0.1 holds its four; a fifth from it is closed at once
+    let held: Vec<TcpStream> = (0..4)
+        .map(|_| connect_from([127, 0, 0, 1], &server.addr))
+        .collect();
+    let mut fifth = connect_from([127, 0, 0, 1], &server.addr);
+    assert!(
+        closed_within(&mut fifth, Duration::from_secs(2)),
+        "a fifth connection of one address stayed open"
+    );
+    // another address is answered meanwhile
+    let mut other = connect_from([127, 0, 0, 2], &server.addr);
+    other
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .expect("timeout");
+    other
+        .write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+        .expect("send");
+    let mut reply = String::new();
+    let _ = other.read_to_string(&mut reply);
+    assert!(reply.starts_with("HTTP/1.1 200"), "{reply}");
+    // and once the first address lets one go, it may open one again
+    drop(held);
+    std::thread::sleep(Duration::from_millis(200));
+    let (status, _) = raw(
+        &server.addr,
+        "GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n",
+    );
+    assert!(status.contains("200"), "{status}");
 }
 
 #[test]

@@ -26,7 +26,7 @@ fn recorded_models_replay_on_every_backend() {
             "--path",
             "star",
             "--duration-s",
-            "10",
+            "20",
             "--record-models",
         ])
         .arg(&models)

@@ -86,6 +86,18 @@ fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
     diff == 0
 }
 
+/// The token of an `Authorization: Bearer TOKEN` value; the scheme's name is compared
+/// case-insensitively (RFC 9110, section 11.1), one or more spaces after it.
+fn bearer_token(value: &[u8]) -> Option<&[u8]> {
+    let space = value.iter().position(|&b| b == b' ')?;
+    let (scheme, rest) = value.split_at(space);
+    if !scheme.eq_ignore_ascii_case(b"bearer") {
+        return None;
+    }
+    let token = rest.trim_ascii_start();
+    (!token.is_empty()).then_some(token)
+}
+
 /// The caller of a request, as the auth layer found it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Caller(pub Owner);
@@ -98,7 +110,7 @@ pub async fn require_key(State(state): State<AppState>, mut req: Request, next: 
         let given = req
             .headers()
             .get(header::AUTHORIZATION)
-            .and_then(|v| v.as_bytes().strip_prefix(b"Bearer "));
+            .and_then(|v| bearer_token(v.as_bytes()));
         match given.and_then(|g| keys.find(g)) {
             Some(k) => Caller(Some(k)),
             None => return ApiError::Unauthorized.into_response(),
@@ -126,5 +138,15 @@ mod tests {
         assert_eq!(keys.find(b""), None);
         assert!(ApiKeys::parse("short\n").is_err());
         assert!(ApiKeys::parse("# only a comment\n").is_err());
+    }
+
+    #[test]
+    fn the_bearer_scheme_is_matched_in_any_case() {
+        for value in ["Bearer k", "bearer k", "BEARER k", "bEaReR   k"] {
+            assert_eq!(bearer_token(value.as_bytes()), Some(&b"k"[..]), "{value}");
+        }
+        for value in ["Basic k", "Bearerk", "Bearer ", "Bearer", "", "Bear k"] {
+            assert_eq!(bearer_token(value.as_bytes()), None, "{value}");
+        }
     }
 }

@@ -4,7 +4,7 @@
 use crate::error::{ApiError, Result};
 use crate::settings::SolveOn;
 use crate::{AppState, SolverSlots};
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 use tokio::sync::OwnedSemaphorePermit;
 
@@ -26,17 +26,32 @@ fn take_slot(slots: &SolverSlots, light: bool) -> Option<OwnedSemaphorePermit> {
     slots.shared.clone().try_acquire_owned().ok()
 }
 
+/// One light step counted as waiting for as long as it lives: dropped with its wait, also
+/// when the wait is cancelled (a timeout or a closed connection drops the future).
+struct LightWaiting<'a>(&'a AtomicUsize);
+
+impl<'a> LightWaiting<'a> {
+    fn new(count: &'a AtomicUsize) -> Self {
+        count.fetch_add(1, Ordering::Relaxed);
+        Self(count)
+    }
+}
+
+impl Drop for LightWaiting<'_> {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::Relaxed);
+    }
+}
+
 /// The first slot to free up that this step may take. Light steps go first: a heavy step
 /// that gets a slot while a light one waits hands it on and waits again.
 async fn wait_for_slot(slots: &SolverSlots, light: bool) -> Option<OwnedSemaphorePermit> {
     if light {
-        slots.light_waiting.fetch_add(1, Ordering::Relaxed);
-        let permit = tokio::select! {
+        let _waiting = LightWaiting::new(&slots.light_waiting);
+        return tokio::select! {
             p = slots.light.clone().acquire_owned() => p.ok(),
             p = slots.shared.clone().acquire_owned() => p.ok(),
         };
-        slots.light_waiting.fetch_sub(1, Ordering::Relaxed);
-        return permit;
     }
     loop {
         let permit = slots.shared.clone().acquire_owned().await.ok()?;
@@ -110,5 +125,31 @@ pub(crate) async fn solve_with_deadline<T: Send + 'static>(
         Ok(Ok(out)) => out.map(|v| (v, false)),
         Ok(Err(join)) => Err(ApiError::Internal(format!("the solve failed: {join}"))),
         Err(_) => Ok((on_timeout(done_s), true)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ServiceSettings;
+
+    #[tokio::test]
+    async fn a_light_wait_that_times_out_leaves_heavy_steps_their_slots() {
+        let settings = ServiceSettings {
+            max_concurrent_solves: 2,
+            reserved_light_solves: 1,
+            ..ServiceSettings::default()
+        };
+        let slots = SolverSlots::new(&settings);
+        // both pools busy: a light step has to wait, and gives up after 5 ms
+        let held = (take_slot(&slots, true), take_slot(&slots, true));
+        assert!(held.0.is_some() && held.1.is_some());
+        let waited =
+            tokio::time::timeout(Duration::from_millis(5), wait_for_slot(&slots, true)).await;
+        assert!(waited.is_err(), "the wait should have timed out");
+        assert_eq!(slots.light_waiting.load(Ordering::Relaxed), 0);
+        drop(held);
+        // idle again: a heavy step gets the shared slot at once
+        assert!(take_slot(&slots, false).is_some());
     }
 }

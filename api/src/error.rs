@@ -63,6 +63,20 @@ impl From<smpc_formulations::Error> for ApiError {
     }
 }
 
+impl ApiError {
+    /// The same error with its field named from `parent` down (`fleet.arena.x_max_m`), for a
+    /// part of a body checked on its own.
+    pub fn within(self, parent: &str) -> Self {
+        match self {
+            ApiError::Invalid { field, problem } => ApiError::Invalid {
+                field: format!("{parent}.{field}"),
+                problem,
+            },
+            other => other,
+        }
+    }
+}
+
 /// The service's result type.
 pub type Result<T> = std::result::Result<T, ApiError>;
 

@@ -230,7 +230,8 @@ fn step_unless_busy(
 /// A stateless request's session: the fleet, its reference indices and its warm start as
 /// the client handed them back.
 fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
-    let mut session = Session::new(&req.fleet, &state.request_limits())?;
+    let mut session =
+        Session::new(&req.fleet, &state.request_limits()).map_err(|e| e.within("fleet"))?;
     let n = session.fleet.ids.len();
     if let Some(idx) = &req.ref_indices {
         // indices handed back: this is not the first sample, so the epsilon update applies

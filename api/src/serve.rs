@@ -1,4 +1,5 @@
-//! The connection loop: at most `max_connections` open connections, HTTP/1.1 with a
+//! The connection loop: at most `max_connections` open connections, and at most
+//! `max_connections_per_client` from one address, HTTP/1.1 with a
 //! header-read timeout (which also closes idle keep-alive connections), every request stamped
 //! with its arrival, and a graceful shutdown that is bounded in time.
 
@@ -8,7 +9,9 @@ use crate::AppState;
 use axum::extract::Request;
 use hyper::body::Incoming;
 use hyper_util::rt::{TokioIo, TokioTimer};
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::net::IpAddr;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 use tokio::net::TcpListener;
 use tokio::sync::{watch, Semaphore};
@@ -33,10 +36,11 @@ pub async fn serve_until(
     let sweeper = tokio::spawn(sweep(state.clone()));
     let router = app(state.clone());
     let slots = Arc::new(Semaphore::new(state.settings().max_connections));
+    let clients = ClientConnections::new(state.settings().max_connections_per_client);
     let (closing_tx, closing_rx) = watch::channel(false);
     tokio::pin!(stop);
     loop {
-        let (stream, _) = tokio::select! {
+        let (stream, peer) = tokio::select! {
             _ = &mut stop => break,
             accepted = listener.accept() => match accepted {
                 Ok(pair) => pair,
@@ -47,7 +51,12 @@ pub async fn serve_until(
                 }
             },
         };
-        // over the limit: close at once, before reading a byte
+        // over a limit: close at once, before reading a byte
+        let Some(client) = clients.admit(peer.ip()) else {
+            state.metrics().connection_refused();
+            drop(stream);
+            continue;
+        };
         let Ok(permit) = slots.clone().try_acquire_owned() else {
             state.metrics().connection_refused();
             drop(stream);
@@ -75,6 +84,7 @@ pub async fn serve_until(
                 }
             }
             drop(permit);
+            drop(client);
         });
     }
     drop(listener);
@@ -84,6 +94,58 @@ pub async fn serve_until(
     let _ = tokio::time::timeout(grace, slots.acquire_many(all)).await;
     sweeper.abort();
     Ok(())
+}
+
+/// The open connections of every client address, each at most `limit`.
+#[derive(Clone)]
+struct ClientConnections {
+    open: Arc<Mutex<HashMap<IpAddr, usize>>>,
+    limit: usize,
+}
+
+/// One admitted connection of a client: counted until it is dropped.
+struct ClientConnection {
+    clients: ClientConnections,
+    ip: IpAddr,
+}
+
+impl ClientConnections {
+    fn new(limit: usize) -> Self {
+        Self {
+            open: Arc::new(Mutex::new(HashMap::new())),
+            limit,
+        }
+    }
+
+    /// A connection of `ip`, unless it already holds `limit`.
+    fn admit(&self, ip: IpAddr) -> Option<ClientConnection> {
+        let mut open = self.open.lock().unwrap_or_else(PoisonError::into_inner);
+        let count = open.entry(ip).or_insert(0);
+        if *count >= self.limit {
+            return None;
+        }
+        *count += 1;
+        Some(ClientConnection {
+            clients: self.clone(),
+            ip,
+        })
+    }
+}
+
+impl Drop for ClientConnection {
+    fn drop(&mut self) {
+        let mut open = self
+            .clients
+            .open
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner);
+        if let Some(count) = open.get_mut(&self.ip) {
+            *count -= 1;
+            if *count == 0 {
+                open.remove(&self.ip);
+            }
+        }
+    }
 }
 
 async fn sweep(state: AppState) {

@@ -29,6 +29,10 @@ pub struct ServiceSettings {
     pub max_sessions_per_key: usize,
     /// Open connections at once; a connection beyond is closed as soon as it is accepted.
     pub max_connections: usize,
+    /// Open connections at once from one client address (IP); a connection beyond is
+    /// closed as soon as it is accepted, so that one client cannot hold every connection
+    /// (both limits hold: `max_connections` below this is the one that binds).
+    pub max_connections_per_client: usize,
     /// A connection must deliver a whole request head within this long of opening or of its
     /// previous reply, else it is closed (s): bounds slow headers and idle keep-alive alike.
     pub header_read_timeout_s: f64,
@@ -82,6 +86,7 @@ impl Default for ServiceSettings {
             max_sessions: 2_000,
             max_sessions_per_key: 200,
             max_connections: 512,
+            max_connections_per_client: 64,
             header_read_timeout_s: 10.0,
             body_read_timeout_s: 5.0,
             max_id_chars: 64,
@@ -139,6 +144,12 @@ impl ServiceSettings {
             1_000_000,
         )?;
         check_count("max_connections", self.max_connections, 1, 1_000_000)?;
+        check_count(
+            "max_connections_per_client",
+            self.max_connections_per_client,
+            1,
+            1_000_000,
+        )?;
         check_seconds("header_read_timeout_s", self.header_read_timeout_s, false)?;
         check_seconds("body_read_timeout_s", self.body_read_timeout_s, false)?;
         check_count("max_id_chars", self.max_id_chars, 1, 4096)?;

@@ -59,14 +59,45 @@ pub fn check_name(field: &str, name: &str, max_chars: usize) -> Result<()> {
     Ok(())
 }
 
-/// The mode library: a preset's name or an explicit library.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The mode library: a preset's name or an explicit library. Read by its JSON type (a string
+/// or an object), so that an error inside a library names its own field
+/// (`modes.modes[0].colour`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ModesSpec {
     /// `"paper"` or `"extended"`.
     Preset(ModePreset),
     /// `{"modes": [{"name": ..., "wheels": {"right_mps": ..., "left_mps": ...}}, ...]}`.
     Library(ModeLibrary),
+}
+
+impl<'de> Deserialize<'de> for ModesSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        d.deserialize_any(ModesVisitor)
+    }
+}
+
+struct ModesVisitor;
+
+impl<'de> serde::de::Visitor<'de> for ModesVisitor {
+    type Value = ModesSpec;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a preset's name (`paper` or `extended`) or a library `{\"modes\": [...]}`")
+    }
+
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<ModesSpec, E> {
+        let preset = ModePreset::deserialize(serde::de::value::StrDeserializer::<E>::new(v))?;
+        Ok(ModesSpec::Preset(preset))
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        map: A,
+    ) -> std::result::Result<ModesSpec, A::Error> {
+        let library = ModeLibrary::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+        Ok(ModesSpec::Library(library))
+    }
 }
 
 impl Default for ModesSpec {
@@ -305,6 +336,15 @@ impl FleetSpec {
                 return Err(invalid(
                     "controller.solver_log",
                     "the solver's log goes to the server's console and is not available over HTTP",
+                ));
+            }
+            if m.threads != 1 {
+                return Err(invalid(
+                    "controller.threads",
+                    format!(
+                        "the service runs every solve on one HiGHS thread (1), got {}",
+                        m.threads
+                    ),
                 ));
             }
             if m.group_threads > 1 {

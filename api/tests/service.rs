@@ -202,6 +202,14 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         ("absurd horizon", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "dvz", "horizon": 100000})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.horizon")),
         ("proximity too small", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "milp", "horizon": 20})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.proximity_radius_m")),
         ("more than one thread", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "milp", "group_threads": 2})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.group_threads")),
+        ("HiGHS threads", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "milp", "threads": 2})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.threads")),
+        ("HiGHS threads of pol", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "pol", "threads": 64})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.threads")),
+        ("a wheel base of 1e-300 m", "/v1/fleets", with(&|v| v["robot"] = json!({"inter_wheel_m": 1e-300})), StatusCode::UNPROCESSABLE_ENTITY, Some("robot.inter_wheel_m")),
+        ("a sample time of 1e-300 s", "/v1/fleets", with(&|v| v["sample_time_s"] = json!(1e-300)), StatusCode::UNPROCESSABLE_ENTITY, Some("sample_time_s")),
+        ("a sample time of a day", "/v1/fleets", with(&|v| v["sample_time_s"] = json!(86400.0)), StatusCode::UNPROCESSABLE_ENTITY, Some("sample_time_s")),
+        ("a robot 100 m wide", "/v1/fleets", with(&|v| v["robot"] = json!({"radius_m": 100.0})), StatusCode::UNPROCESSABLE_ENTITY, Some("robot.radius_m")),
+        ("unknown key in a mode", "/v1/fleets", with(&|v| v["modes"] = json!({"modes": [{"name": "stop", "wheels": {"right_mps": 0.0, "left_mps": 0.0}, "colour": "red"}]})), StatusCode::UNPROCESSABLE_ENTITY, Some("modes.modes[0].colour")),
+        ("unknown preset", "/v1/fleets", with(&|v| v["modes"] = json!("fast")), StatusCode::UNPROCESSABLE_ENTITY, Some("modes")),
         ("unknown controller", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "pid"})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.kind")),
         ("too many robots", "/v1/fleets", fleet(smpc_api::types::MAX_ROBOTS + 1, json!({"kind": "greedy"})).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("robots")),
         ("repeated id", "/v1/fleets", with(&|v| v["robots"][1]["id"] = json!("r0")), StatusCode::UNPROCESSABLE_ENTITY, Some("robots[1].id")),
@@ -215,6 +223,7 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         ("robot on two tracks", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}, {"path": lane(), "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[1].robots[0]")),
         ("track of one point", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": [{"x_m": 0.0, "y_m": 0.0}], "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].path")),
         ("track point not finite", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}])).replace("\"tracks\":[{\"path\":[{", "\"tracks\":[{\"path\":[{\"x_m\":1e999,\"y_m\":0.0},{"), StatusCode::BAD_REQUEST, None),
+        ("a fleet's field in a stateless solve", "/v1/solve", json!({"fleet": with(&|v| v["robot"] = json!({"radius_m": -0.1})).parse::<Value>().expect("json")}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("fleet.robot.radius_m")),
         ("ref index past a track", "/v1/solve", json!({"fleet": with_lane(), "ref_indices": [30, 30]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("ref_indices[1]")),
     ];
     for (name, uri, body, want, field) in cases {

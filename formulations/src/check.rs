@@ -9,6 +9,15 @@ use crate::problem::{fleet_clearance, rollout_clearance, Clearance, Problem, Sce
 /// difference between the straight segments checked and the plant's arcs.
 pub const CHECK_TOLERANCE_M: f64 = 1e-3;
 
+/// How much more than `touching_m` two robots' centres keep at every sample so that the
+/// exact check's tolerance holds on the segments between samples too, each robot moving at
+/// most `step_m` in a step (m): the strict inequality (14a) read for a MILP. Two ends at
+/// least `touching_m` + this apart keep a straight relative motion of at most 2 `step_m`
+/// [`CHECK_TOLERANCE_M`] clear of touching all the way.
+pub fn strict_pair_clearance_m(touching_m: f64, step_m: f64) -> f64 {
+    (touching_m + CHECK_TOLERANCE_M).hypot(step_m) - touching_m
+}
+
 /// Rolls every robot's sequence through the model (7).
 pub fn rollout_fleet(scene: &Scene, poses: &[Pose], sequences: &[Vec<usize>]) -> Vec<Vec<Pose>> {
     poses

@@ -79,8 +79,20 @@ pub fn check_positive(field: &str, value: f64) -> Result<()> {
     }
 }
 
-/// Checks that a count lies in `lo..=hi`.
-pub fn check_range(field: &str, value: usize, lo: usize, hi: usize) -> Result<()> {
+/// Checks that `value` is finite and lies in `lo..=hi` (a physical quantity's plausible
+/// range, in the field's unit).
+pub fn check_between(field: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
+    check_finite(field, value)?;
+    check_range(field, value, lo, hi)
+}
+
+/// Checks that a count (or any value) lies in `lo..=hi`.
+pub fn check_range<T: PartialOrd + Copy + std::fmt::Display>(
+    field: &str,
+    value: T,
+    lo: T,
+    hi: T,
+) -> Result<()> {
     if (lo..=hi).contains(&value) {
         Ok(())
     } else {

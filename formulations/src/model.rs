@@ -1,6 +1,6 @@
 //! The differential-drive robot, its speed conversions and the discrete model (7).
 
-use crate::error::{check_coordinate, check_positive, Error, Result};
+use crate::error::{check_between, check_coordinate, Error, Result};
 use nalgebra::{Isometry2, Point2, UnitComplex, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -82,6 +82,15 @@ impl std::str::FromStr for RobotPreset {
     }
 }
 
+/// The shortest length a robot's radius, wheel base or wheel may have (m).
+pub const LENGTH_MIN_M: f64 = 1e-3;
+/// The longest length a robot's radius, wheel base or wheel may have (m).
+pub const LENGTH_MAX_M: f64 = 10.0;
+/// The lowest wheel speed limit a robot may have (m/s).
+pub const WHEEL_SPEED_MIN_MPS: f64 = 1e-3;
+/// The highest wheel speed limit a robot may have (m/s).
+pub const WHEEL_SPEED_MAX_MPS: f64 = 20.0;
+
 impl RobotParams {
     /// A preset robot. The 2.1 robot's wheel limit is 0.2 m/s less 1 mm/s: the simulator turns
     /// (v, omega) back into wheel speeds on its own, and a mode at the limit itself can round
@@ -124,17 +133,40 @@ impl RobotParams {
 
     /// Checks every field; `prefix` is prepended to field names in errors.
     pub fn validate(&self, prefix: &str) -> Result<()> {
+        let field = |name: &str| format!("{prefix}{name}");
         if let Some(f) = self.pair_footprint {
-            check_coordinate(&format!("{prefix}pair_footprint.offset_m"), f.offset_m)?;
-            check_positive(&format!("{prefix}pair_footprint.radius_m"), f.radius_m)?;
+            check_coordinate(&field("pair_footprint.offset_m"), f.offset_m)?;
+            check_between(
+                &field("pair_footprint.radius_m"),
+                f.radius_m,
+                LENGTH_MIN_M,
+                LENGTH_MAX_M,
+            )?;
         }
-        check_positive(&format!("{prefix}radius_m"), self.radius_m)?;
-        check_positive(&format!("{prefix}inter_wheel_m"), self.inter_wheel_m)?;
-        check_positive(
-            &format!("{prefix}wheel_speed_max_mps"),
-            self.wheel_speed_max_mps,
+        check_between(
+            &field("radius_m"),
+            self.radius_m,
+            LENGTH_MIN_M,
+            LENGTH_MAX_M,
         )?;
-        check_positive(&format!("{prefix}wheel_radius_m"), self.wheel_radius_m)?;
+        check_between(
+            &field("inter_wheel_m"),
+            self.inter_wheel_m,
+            LENGTH_MIN_M,
+            LENGTH_MAX_M,
+        )?;
+        check_between(
+            &field("wheel_speed_max_mps"),
+            self.wheel_speed_max_mps,
+            WHEEL_SPEED_MIN_MPS,
+            WHEEL_SPEED_MAX_MPS,
+        )?;
+        check_between(
+            &field("wheel_radius_m"),
+            self.wheel_radius_m,
+            LENGTH_MIN_M,
+            LENGTH_MAX_M,
+        )?;
         Ok(())
     }
 }

@@ -1,7 +1,7 @@
 //! The typed problem: the scene (robot, modes, arena, obstacles, sample time) and one
 //! sample's fleet state (measured poses and current references).
 
-use crate::error::{check_positive, Error, Result};
+use crate::error::{check_between, Error, Result};
 use crate::geometry::{Arena, Circle};
 use crate::model::{Point, Pose, RobotParams};
 use crate::modes::ModeLibrary;
@@ -23,6 +23,11 @@ pub struct Scene {
     pub obstacles: Vec<Circle>,
 }
 
+/// The shortest sample time T a scene may have (s).
+pub const SAMPLE_TIME_MIN_S: f64 = 1e-3;
+/// The longest sample time T a scene may have (s).
+pub const SAMPLE_TIME_MAX_S: f64 = 10.0;
+
 impl Scene {
     /// The Robotarium's setting for `robot`: its `extended` modes, the sample time 0.033 s,
     /// the 3.2 m x 2 m arena, with `obstacles`.
@@ -40,7 +45,12 @@ impl Scene {
     pub fn validate(&self) -> Result<()> {
         self.robot.validate("robot.")?;
         self.modes.validate(&self.robot)?;
-        check_positive("sample_time_s", self.sample_time_s)?;
+        check_between(
+            "sample_time_s",
+            self.sample_time_s,
+            SAMPLE_TIME_MIN_S,
+            SAMPLE_TIME_MAX_S,
+        )?;
         self.arena.validate("arena.")?;
         for (j, o) in self.obstacles.iter().enumerate() {
             o.validate(&format!("obstacles[{j}]."))?;

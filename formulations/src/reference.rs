@@ -27,7 +27,7 @@ pub struct ReferenceSettings {
 impl Default for ReferenceSettings {
     fn default() -> Self {
         Self {
-            epsilon_m: 0.05,
+            epsilon_m: 0.1,
             inflation_m: 0.0,
             stall_samples: 90,
             stall_progress_m: 0.005,

@@ -57,8 +57,15 @@ fn is_fallback(s: &SolveStatus) -> bool {
 }
 
 #[test]
-fn enumerated_plans_pass_the_exact_check_where_it_binds() {
-    for facets in [FacetStrategy::Disjunctive, FacetStrategy::Fixed] {
+fn enumerated_pair_rows_keep_the_check_tolerance_between_samples() {
+    // with margin 0 a pair radius of exactly two radii lets robot pairs dip closer than the
+    // check's tolerance between samples, and the check rejected such plans (both facet
+    // strategies fell back here); the pair rows now hold the clearance that keeps the
+    // tolerance between samples too (`check::strict_pair_clearance_m`), so that none is
+    for (facets, rejects) in [
+        (FacetStrategy::Disjunctive, false),
+        (FacetStrategy::Fixed, false),
+    ] {
         let statuses = crossing_statuses(
             MilpSettings {
                 time_limit_s: 0.5,
@@ -67,9 +74,10 @@ fn enumerated_plans_pass_the_exact_check_where_it_binds() {
             facets,
             40,
         );
-        assert!(
+        assert_eq!(
             statuses.iter().any(is_fallback),
-            "{facets:?}: the exact check never rejected a plan: {statuses:?}"
+            rejects,
+            "{facets:?}: {statuses:?}"
         );
     }
 }

@@ -43,6 +43,12 @@ pub struct DvzSettings {
     pub move_blocks: Vec<usize>,
     /// Add the sequences that switch mode once, as the MILP's.
     pub one_switch_sequences: bool,
+    /// Stop among the sequences' modes, as the MILP's (`false`: the all-stop fallback only).
+    pub stop_in_sequences: bool,
+    /// The distance cost over t = k .. k+N-1, as the MILP's.
+    pub cost_from_now: bool,
+    /// Exact arcs instead of forward Euler (7), as the MILP's.
+    pub exact_arcs: bool,
     /// Most best-response rounds per call.
     pub max_rounds: u32,
     /// Time budget of one call (s).
@@ -54,12 +60,15 @@ impl Default for DvzSettings {
         Self {
             horizon: 5,
             n_beam: 16,
-            zone_radius_m: 0.15,
+            zone_radius_m: 0.05,
             intrusion_weight: 1.0,
             terminal_heading_scale: 1.0,
             terminal_distance_scale: 0.5,
             move_blocks: Vec::new(),
             one_switch_sequences: true,
+            stop_in_sequences: true,
+            cost_from_now: false,
+            exact_arcs: false,
             max_rounds: 10,
             time_limit_s: 0.008,
         }
@@ -127,17 +136,20 @@ impl DvzController {
         })
     }
 
-    /// Searches the candidates by `budget`; past it before the search starts every robot
-    /// stops, and the report says `fallback_stop`.
+    /// Searches the candidates by `budget`; past it before every robot has its own best
+    /// candidate, every robot stops, and the report says `fallback_stop`.
     fn plan_within(&mut self, problem: &Problem<'_>, deadline: Option<&Deadline>) -> Result<Plan> {
         problem.validate()?;
         let t0 = Instant::now();
         let by_settings = t0 + Duration::from_secs_f64(self.settings.time_limit_s);
         let budget = deadline.map_or(Deadline::at(by_settings), |d| d.sooner(by_settings));
-        if budget.passed() {
+        let spent = |t0: Instant| {
             let mut plan = Plan::all_stop(problem.poses, t0.elapsed().as_secs_f64());
             plan.report.solver_status = Some("call_budget_spent".into());
-            return Ok(plan);
+            plan
+        };
+        if budget.passed() {
+            return Ok(spent(t0));
         }
         let candidates = match self.prepared.take() {
             Some(c) if c.fits(problem.scene) => c,
@@ -145,7 +157,9 @@ impl DvzController {
         };
         let found = search::best_response(&self.settings, &candidates, problem, &budget);
         self.prepared = Some(candidates);
-        let outcome = found?;
+        let Some(outcome) = found? else {
+            return Ok(spent(t0));
+        };
         let status = match outcome.stopped {
             search::Stopped::Converged | search::Stopped::RoundLimit => SolveStatus::Searched,
             search::Stopped::Budget => SolveStatus::TimeLimited,
@@ -192,5 +206,80 @@ impl Controller for DvzController {
 
     fn plan_until(&mut self, problem: &Problem<'_>, deadline: &Deadline) -> Result<Plan> {
         self.plan_within(problem, Some(deadline))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Arena, Circle};
+    use crate::model::{Point, Pose, RobotParams};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+
+    #[test]
+    fn a_call_cancelled_while_the_candidates_are_priced_stops_there() {
+        // 200 robots among 240 obstacles: pricing every robot's candidates takes far longer
+        // than the 2 ms after which the call is cancelled (its client hung up)
+        let robot = RobotParams::default();
+        let arena = Arena {
+            x_min_m: 0.0,
+            x_max_m: 10.0,
+            y_min_m: 0.0,
+            y_max_m: 10.0,
+        };
+        // `count` points 0.6 m apart, `per_row` a row, from (x0, y0)
+        let grid = |count: usize, per_row: usize, x0: f64, y0: f64| -> Vec<Point> {
+            (0..count)
+                .map(|k| {
+                    Point::new(
+                        x0 + 0.6 * (k % per_row) as f64,
+                        y0 + 0.6 * (k / per_row) as f64,
+                    )
+                })
+                .collect()
+        };
+        let obstacles: Vec<Circle> = grid(240, 16, 0.25, 0.5)
+            .iter()
+            .map(|c| Circle::new(c.x_m, c.y_m, 0.05))
+            .collect();
+        let scene = Scene {
+            arena,
+            ..Scene::robotarium(robot, obstacles)
+        };
+        let poses: Vec<Pose> = grid(200, 15, 0.55, 0.2)
+            .iter()
+            .map(|p| Pose::new(p.x_m, p.y_m, 0.0))
+            .collect();
+        let references: Vec<Point> = poses
+            .iter()
+            .map(|p| Point::new(p.x_m, p.y_m + 0.3))
+            .collect();
+        let problem = Problem {
+            scene: &scene,
+            poses: &poses,
+            references: &references,
+        };
+        let mut dvz = DvzController::new(DvzSettings {
+            time_limit_s: 60.0,
+            ..DvzSettings::default()
+        })
+        .expect("dvz");
+        let cancel = Arc::new(AtomicBool::new(false));
+        let raise = Arc::clone(&cancel);
+        let hang_up = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(2));
+            raise.store(true, Ordering::Relaxed);
+        });
+        let far = Instant::now() + Duration::from_secs(60);
+        let plan = dvz
+            .plan_until(&problem, &Deadline::cancellable(far, cancel))
+            .expect("plan");
+        hang_up.join().expect("join");
+        assert_eq!(plan.report.status, SolveStatus::FallbackStop);
+        assert_eq!(
+            plan.report.solver_status.as_deref(),
+            Some("call_budget_spent")
+        );
     }
 }

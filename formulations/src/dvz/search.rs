@@ -8,7 +8,7 @@ use super::DvzSettings;
 use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::geometry::Circle;
-use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
+use crate::milp::sequences::{candidate_sequences, rollout, stage_cost, ModeStep};
 use crate::model::{Point, Pose, RobotParams};
 use crate::problem::{Problem, Scene};
 use crate::way_around::CostToGo;
@@ -28,11 +28,16 @@ impl Candidates {
         settings.validate_for(scene)?;
         let block_of_step = settings.block_of_step();
         let m = scene.modes.len();
-        let sequences = candidate_sequences(m, &block_of_step, settings.one_switch_sequences);
+        let sequences = candidate_sequences(
+            m,
+            &block_of_step,
+            settings.one_switch_sequences,
+            settings.stop_in_sequences,
+        );
         Ok(Self {
             scene: scene.clone(),
             sequences,
-            steps: ModeStep::of_modes(scene),
+            steps: ModeStep::of_modes(scene, settings.exact_arcs),
             beams: super::beams(settings.n_beam),
         })
     }
@@ -206,8 +211,14 @@ fn static_readings(
     Some(out)
 }
 
-/// Every robot's candidates for this sample, priced on their own.
-fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>) -> Vec<Robot> {
+/// Every robot's candidates for this sample, priced on their own; `None` once `budget` has
+/// passed (checked before every robot).
+fn robots(
+    settings: &DvzSettings,
+    candidates: &Candidates,
+    problem: &Problem<'_>,
+    budget: &Deadline,
+) -> Option<Vec<Robot>> {
     let scene = problem.scene;
     let iw = scene.robot.inter_wheel_m;
     let r = scene.robot.radius_m;
@@ -229,6 +240,9 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
     let zone_reach = 2.0 * (scene.robot.pair_radius_m() + offset) + settings.zone_radius_m;
     (0..n)
         .map(|i| {
+            if budget.passed() {
+                return None;
+            }
             let start = problem.poses[i];
             let rf = problem.references[i];
             let robots = (0..n)
@@ -249,7 +263,7 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
             let own = rollouts
                 .iter()
                 .map(|roll| {
-                    let distance: f64 = roll.iter().map(|q| q.point().distance(&rf)).sum();
+                    let distance = stage_cost(&start.point(), roll, &rf, settings.cost_from_now);
                     let end = roll.last().copied().unwrap_or(start);
                     distance + ctg.eval(&blockers, &end, &rf)
                 })
@@ -268,12 +282,12 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
                             < 2.0 * reach + zone_reach
                 })
                 .collect();
-            Robot {
+            Some(Robot {
                 rollouts,
                 own,
                 readings,
                 neighbours,
-            }
+            })
         })
         .collect()
 }
@@ -282,16 +296,21 @@ fn robots(settings: &DvzSettings, candidates: &Candidates, problem: &Problem<'_>
 /// cost-to-go and static intrusion, other robots ignored), then in rounds let each robot with
 /// neighbours take the candidate that lowers the joint cost most with the others held (a
 /// strict improvement only, so the joint cost falls at every change and the rounds end).
+/// `None` when `budget` passes before every robot has its own best (the clock is read
+/// before every robot, and every [`CLOCK_EVERY`] candidates of a best response).
 pub(crate) fn best_response(
     settings: &DvzSettings,
     candidates: &Candidates,
     problem: &Problem<'_>,
     budget: &Deadline,
-) -> Result<Found> {
+) -> Result<Option<Found>> {
+    let Some(robots) = robots(settings, candidates, problem, budget) else {
+        return Ok(None);
+    };
     let sample = Sample {
         settings,
         candidates,
-        robots: robots(settings, candidates, problem),
+        robots,
         robot: problem.scene.robot,
         horizon: settings.horizon,
     };
@@ -304,13 +323,15 @@ pub(crate) fn best_response(
             .sum();
         sample.robots[i].own[a] + w * static_part
     };
-    let mut choice: Vec<usize> = (0..n)
-        .map(|i| {
-            (0..count)
-                .min_by(|&a, &b| alone(i, a).total_cmp(&alone(i, b)))
-                .unwrap_or(0)
-        })
-        .collect();
+    let mut choice: Vec<usize> = Vec::with_capacity(n);
+    for i in 0..n {
+        if budget.passed() {
+            return Ok(None);
+        }
+        let own: Vec<f64> = (0..count).map(|a| alone(i, a)).collect();
+        let best = (0..count).min_by(|&a, &b| own[a].total_cmp(&own[b]));
+        choice.push(best.unwrap_or(0));
+    }
     let mut rounds = 0;
     let stopped = 'rounds: loop {
         if rounds >= settings.max_rounds {
@@ -324,6 +345,9 @@ pub(crate) fn best_response(
             }
             let mut best = (sample.local_cost(i, choice[i], &choice), choice[i]);
             for a in 0..count {
+                if a % CLOCK_EVERY == CLOCK_EVERY - 1 && budget.passed() {
+                    break 'rounds Stopped::Budget;
+                }
                 let c = sample.local_cost(i, a, &choice);
                 if c < best.0 - 1e-12 {
                     best = (c, a);
@@ -339,7 +363,7 @@ pub(crate) fn best_response(
         }
     };
     let objective = joint_cost(&sample, &choice);
-    Ok(Found {
+    Ok(Some(Found {
         sequences: choice
             .iter()
             .map(|&a| candidates.sequences[a].clone())
@@ -352,8 +376,11 @@ pub(crate) fn best_response(
         objective,
         rounds,
         stopped,
-    })
+    }))
 }
+
+/// Candidates of one best response between two readings of the clock.
+const CLOCK_EVERY: usize = 16;
 
 /// The joint cost of a choice: every robot's own cost and its intrusion by everything.
 fn joint_cost(sample: &Sample<'_>, choice: &[usize]) -> f64 {
@@ -378,10 +405,17 @@ mod tests {
     use super::*;
     use crate::model::{Footprint, RobotParams};
 
+    fn far_future() -> std::time::Instant {
+        std::time::Instant::now() + std::time::Duration::from_secs(3600)
+    }
+
     /// Robot 0's intrusion now by robot 1, two robots nose to nose `gap_m` apart (bodies).
     fn nose_to_nose(robot: RobotParams, gap_m: f64) -> f64 {
         let scene = Scene::robotarium(robot, Vec::new());
-        let settings = DvzSettings::default();
+        let settings = DvzSettings {
+            zone_radius_m: 0.15,
+            ..DvzSettings::default()
+        };
         let candidates = Candidates::new(&settings, &scene).expect("candidates");
         let x = 2.0 * robot.radius_m + gap_m;
         let poses = [
@@ -397,7 +431,13 @@ mod tests {
         let sample = Sample {
             settings: &settings,
             candidates: &candidates,
-            robots: robots(&settings, &candidates, &problem),
+            robots: robots(
+                &settings,
+                &candidates,
+                &problem,
+                &Deadline::at(far_future()),
+            )
+            .expect("no deadline"),
             robot,
             horizon: settings.horizon,
         };

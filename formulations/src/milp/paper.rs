@@ -31,6 +31,13 @@ pub struct PolSettings {
     pub time_limit_s: f64,
     /// HiGHS relative MIP gap.
     pub mip_rel_gap: f64,
+    /// Stop as a third mode the search may choose (`true`), or only as the all-stop
+    /// fallback of Remark 3.1 (`false`: the paper's two modes, m = 2).
+    pub stop_in_sequences: bool,
+    /// Cost (16) summed over t = k .. k+N-1 as written (`true`), or over k+1 .. k+N.
+    pub cost_from_now: bool,
+    /// Exact arcs instead of forward Euler (7) in the prediction.
+    pub exact_arcs: bool,
 }
 
 impl Default for PolSettings {
@@ -46,6 +53,9 @@ impl Default for PolSettings {
             solver_log: false,
             time_limit_s: common.time_limit_s,
             mip_rel_gap: common.mip_rel_gap,
+            stop_in_sequences: false,
+            cost_from_now: true,
+            exact_arcs: false,
         }
     }
 }
@@ -79,6 +89,9 @@ impl PolSettings {
                 tie_break: false,
                 scan_nodes: 0,
                 polish: false,
+                stop_in_sequences: self.stop_in_sequences,
+                cost_from_now: self.cost_from_now,
+                exact_arcs: self.exact_arcs,
             }),
             ..MilpSettings::default()
         }

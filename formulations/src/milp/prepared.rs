@@ -52,11 +52,17 @@ impl Prepared {
         scene.validate()?;
         let block_of_step = settings.block_of_step();
         let m = scene.modes.len();
-        let sequences = match &settings.formulation {
-            Formulation::Enumerated(e) => {
-                candidate_sequences(m, &block_of_step, e.one_switch_sequences)
-            }
-            Formulation::Linearised(_) => Vec::new(),
+        let (sequences, exact_arcs) = match &settings.formulation {
+            Formulation::Enumerated(e) => (
+                candidate_sequences(
+                    m,
+                    &block_of_step,
+                    e.one_switch_sequences,
+                    e.stop_in_sequences,
+                ),
+                e.exact_arcs,
+            ),
+            Formulation::Linearised(_) => (Vec::new(), false),
         };
         let cost_directions = match &settings.formulation {
             Formulation::Linearised(l) => facet_normals(l.n_cost),
@@ -64,7 +70,7 @@ impl Prepared {
         };
         let iw = scene.robot.inter_wheel_m;
         let v_max = scene.modes.max_speed_mps(iw);
-        let steps = ModeStep::of_modes(scene);
+        let steps = ModeStep::of_modes(scene, exact_arcs);
         let origin_rollouts = origin_rollouts(&sequences, &steps);
         let centres: Vec<Point> = scene.obstacles.iter().map(|o| o.centre()).collect();
         Ok(Self {

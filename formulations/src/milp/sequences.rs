@@ -1,7 +1,7 @@
 //! The mode sequences of the enumerated formulation, their exact rollouts and the
 //! tie-break.
 
-use crate::model::Pose;
+use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::Scene;
 use nalgebra::{UnitComplex, Vector2};
@@ -41,17 +41,34 @@ pub fn add_one_switch_sequences(
     }
 }
 
-/// The candidate sequences: every blocked one, and with `one_switch` the one-switch ones.
+/// The candidate sequences: every blocked one, and with `one_switch` the one-switch ones;
+/// without `stop_in_sequences` only those that never stop (the paper's m = 2: stop is the
+/// fallback of Remark 3.1, not a mode; `docs/formulation.md`, section 10).
 pub fn candidate_sequences(
     modes: usize,
     block_of_step: &[usize],
     one_switch: bool,
+    stop_in_sequences: bool,
 ) -> Vec<Vec<usize>> {
     let mut all = blocked_sequences(modes, block_of_step);
     if one_switch {
         add_one_switch_sequences(&mut all, modes, block_of_step);
     }
+    if !stop_in_sequences {
+        all.retain(|s| !s.contains(&STOP));
+    }
     all
+}
+
+/// The distance cost (16) of one robot's predicted `poses` (p_{k+1} .. p_{k+N}) towards
+/// `reference`: with `from_now` over t = k .. k+N-1 as the paper sums it (p_k, where the
+/// robot stands, counts and p_{k+N} does not), else over t = k+1 .. k+N.
+pub fn stage_cost(now: &Point, poses: &[Pose], reference: &Point, from_now: bool) -> f64 {
+    let predicted = |ps: &[Pose]| -> f64 { ps.iter().map(|p| p.point().distance(reference)).sum() };
+    match (from_now, poses.split_last()) {
+        (true, Some((_, before_last))) => now.distance(reference) + predicted(before_last),
+        _ => predicted(poses),
+    }
 }
 
 /// Cost of waiting one step at step t, times N - t (m): far below any distance the modes
@@ -79,11 +96,13 @@ pub fn tie_break(sequence: &[usize]) -> f64 {
     waiting + MOTION_COST_M * moving as f64
 }
 
-/// One mode's step of (7): advance T v along the heading, then turn by T omega.
+/// One mode's step: move by `advance` in the robot's frame, then turn by T omega. Forward
+/// Euler (7) advances T v along the heading; the exact arc of the mode's constant wheel
+/// speeds ends (v / omega) (sin T omega, 1 - cos T omega) away.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModeStep {
-    /// T v (m).
-    pub advance_m: f64,
+    /// The displacement in the robot's frame at the step's start (m).
+    pub advance: Vector2<f64>,
     /// T omega (rad).
     pub turn_rad: f64,
     /// The turn as a rotation.
@@ -91,8 +110,8 @@ pub struct ModeStep {
 }
 
 impl ModeStep {
-    /// The step of every mode of `scene`.
-    pub fn of_modes(scene: &Scene) -> Vec<ModeStep> {
+    /// The step of every mode of `scene`: forward Euler (7), or with `exact_arcs` the arc.
+    pub fn of_modes(scene: &Scene, exact_arcs: bool) -> Vec<ModeStep> {
         let dt = scene.sample_time_s;
         scene
             .modes
@@ -100,8 +119,14 @@ impl ModeStep {
             .iter()
             .map(|u| {
                 let turn = dt * u.omega_radps;
+                let advance = if exact_arcs && turn.abs() > 1e-12 {
+                    let r = u.v_mps / u.omega_radps;
+                    Vector2::new(r * turn.sin(), r * (1.0 - turn.cos()))
+                } else {
+                    Vector2::new(dt * u.v_mps, 0.0)
+                };
                 ModeStep {
-                    advance_m: dt * u.v_mps,
+                    advance,
                     turn_rad: turn,
                     rotation: UnitComplex::from_cos_sin_unchecked(turn.cos(), turn.sin()),
                 }
@@ -120,7 +145,7 @@ pub fn rollout(start: &Pose, sequence: &[usize], steps: &[ModeStep], out: &mut V
     out.clear();
     out.extend(sequence.iter().map(|&k| {
         let step = &steps[k];
-        p += Vector2::new(heading.re, heading.im) * step.advance_m;
+        p += heading.transform_vector(&step.advance);
         theta += step.turn_rad;
         heading *= step.rotation;
         Pose::new(p.x, p.y, theta)
@@ -130,6 +155,66 @@ pub fn rollout(start: &Pose, sequence: &[usize], steps: &[ModeStep], out: &mut V
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::{euler_step, RobotParams};
+    use crate::modes::{ModeLibrary, ModePreset};
+
+    fn paper_scene() -> Scene {
+        let robot = RobotParams::default();
+        Scene {
+            modes: ModeLibrary::preset(ModePreset::Paper, &robot),
+            ..Scene::robotarium(robot, Vec::new())
+        }
+    }
+
+    #[test]
+    fn without_stop_the_sequences_are_the_two_modes_only() {
+        let blocks = [0, 1, 2, 3, 4];
+        let with_stop = candidate_sequences(3, &blocks, false, true);
+        let without = candidate_sequences(3, &blocks, false, false);
+        assert_eq!(with_stop.len(), 243);
+        assert_eq!(without.len(), 32);
+        assert!(without.iter().all(|s| s.iter().all(|&m| m == 1 || m == 2)));
+        assert_eq!(without[0], vec![1; 5]);
+    }
+
+    #[test]
+    fn the_papers_cost_counts_where_the_robot_stands_and_not_the_last_position() {
+        let now = Point::new(0.0, 0.0);
+        let goal = Point::new(1.0, 0.0);
+        let poses: Vec<Pose> = (1..=5)
+            .map(|k| Pose::new(0.1 * k as f64, 0.0, 0.0))
+            .collect();
+        // t = k .. k+N-1: 1.0 + 0.9 + 0.8 + 0.7 + 0.6; t = k+1 .. k+N: 0.9 + ... + 0.5
+        assert!((stage_cost(&now, &poses, &goal, true) - 4.0).abs() < 1e-12);
+        assert!((stage_cost(&now, &poses, &goal, false) - 3.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn exact_arcs_end_where_fine_integration_ends_and_euler_does_not() {
+        let scene = paper_scene();
+        let start = Pose::new(0.2, -0.1, 0.7);
+        let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
+        let seq = [2, 2, 1, 2, 2];
+        let mut fine = start;
+        for &m in &seq {
+            for _ in 0..1000 {
+                fine = euler_step(&fine, &speeds[m], scene.sample_time_s / 1000.0);
+            }
+        }
+        let mut out = Vec::new();
+        rollout(&start, &seq, &ModeStep::of_modes(&scene, true), &mut out);
+        let exact = out[4];
+        rollout(&start, &seq, &ModeStep::of_modes(&scene, false), &mut out);
+        let euler = out[4];
+        let off = |p: &Pose| p.point().distance(&fine.point());
+        assert!(off(&exact) < 1e-6, "exact arc {} m off", off(&exact));
+        assert!(
+            off(&euler) > 10.0 * off(&exact),
+            "euler {} m off",
+            off(&euler)
+        );
+        assert!((exact.theta_rad - fine.theta_rad).abs() < 1e-9);
+    }
 
     #[test]
     fn sequences_keep_one_mode_per_block_and_start_with_all_stop() {

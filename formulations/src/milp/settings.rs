@@ -58,6 +58,14 @@ pub struct EnumeratedSettings {
     /// After every solve, let each robot in turn take its cheapest candidate that clashes
     /// with no other robot's choice, until none improves (`docs/formulation.md`, section 5).
     pub polish: bool,
+    /// Stop is a mode the sequences may use; `false`: only sequences that never stop, the
+    /// all-stop plan being the fallback of Remark 3.1 (the paper's m = 2).
+    pub stop_in_sequences: bool,
+    /// Cost (16) over t = k .. k+N-1 as the paper sums it (where the robot stands counts,
+    /// p_{k+N} does not); `false`: over the predicted p_{k+1} .. p_{k+N}.
+    pub cost_from_now: bool,
+    /// Predict every step by its exact arc instead of forward Euler (7).
+    pub exact_arcs: bool,
 }
 
 impl Default for EnumeratedSettings {
@@ -71,6 +79,9 @@ impl Default for EnumeratedSettings {
             tie_break: true,
             scan_nodes: SCAN_NODES,
             polish: true,
+            stop_in_sequences: true,
+            cost_from_now: false,
+            exact_arcs: false,
         }
     }
 }

@@ -9,7 +9,7 @@ use super::ways_out::{ways_out, wishes};
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
 use crate::milp::prepared::place;
-use crate::milp::sequences::tie_break;
+use crate::milp::sequences::{stage_cost, tie_break};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{robot_clearance, Clearance, Problem};
@@ -143,7 +143,7 @@ fn robot_candidates(
             removed += 1;
             continue;
         }
-        let stage_cost: f64 = poses.iter().map(|p| p.point().distance(&rf)).sum();
+        let stage_cost = stage_cost(&sample.now[i], &poses, &rf, sample.settings.cost_from_now);
         let tie_break = if sample.settings.tie_break {
             tie_break(seq)
         } else {

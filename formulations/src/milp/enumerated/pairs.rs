@@ -176,6 +176,10 @@ pub(crate) fn facet_rows(
     pair_steps
 }
 
+/// How far below what a pair keeps standing still its floored radius lies (m): far below any
+/// distance that matters, far above the rounding of a projection.
+const FLOOR_SLACK_M: f64 = 1e-9;
+
 /// The facets pair (i, j) needs rows for at step `t` and the radius they must clear; `None`
 /// when one facet holds for every pair of candidates.
 fn step_facets(
@@ -190,7 +194,9 @@ fn step_facets(
     match sample.prepared.facets() {
         FacetStrategy::Disjunctive => {
             let best_now = polygon_value(normals, &(sample.now_pair[i] - sample.now_pair[j]));
-            let r_eff = sample.pair_radius_m.min(best_now);
+            // the floor a hair below what standing still keeps, so that the rounding of the
+            // candidates' projections cannot drop the facet that standing still clears
+            let r_eff = sample.pair_radius_m.min(best_now - FLOOR_SLACK_M);
             if normals.iter().any(|h| range(h).0 >= r_eff) {
                 return None;
             }

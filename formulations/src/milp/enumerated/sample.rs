@@ -2,6 +2,7 @@
 //! last trajectory, the proximal pairs, the radii, the keep rules and the cost-to-go.
 
 use super::keep::KeepRule;
+use crate::check::strict_pair_clearance_m;
 use crate::geometry::circumradius;
 use crate::milp::prepared::Prepared;
 use crate::milp::settings::EnumeratedSettings;
@@ -27,7 +28,7 @@ pub(crate) struct Sample<'a> {
     pub paired: Vec<bool>,
     /// The terminal cost-to-go.
     pub cost_to_go: CostToGo,
-    /// Twice the pair disc's radius (r without a footprint) plus the margin (m).
+    /// The distance two robots' pair discs keep at the samples ([`pair_radius_m`], m).
     pub pair_radius_m: f64,
     pub obstacle_rule: KeepRule,
     pub pair_rule: KeepRule,
@@ -39,9 +40,19 @@ pub(crate) struct Sample<'a> {
     pub others: &'a [Point],
 }
 
-/// Twice the pair disc's radius (r without a footprint) plus the margin (m).
+/// Twice the pair disc's radius (r without a footprint) plus the margin, or, where the margin
+/// is smaller, the clearance that reads the strict inequality (14a) (m).
 fn pair_radius_m(scene: &Scene, prepared: &Prepared) -> f64 {
-    2.0 * scene.robot.pair_radius_m() + prepared.margin_m
+    let robot = &scene.robot;
+    let touching = 2.0 * robot.pair_radius_m();
+    let iw = robot.inter_wheel_m;
+    let offset = robot.pair_footprint.map_or(0.0, |f| f.offset_m.abs());
+    let step = scene.sample_time_s
+        * (scene.modes.max_speed_mps(iw) + offset * scene.modes.max_turn_radps(iw));
+    touching
+        + prepared
+            .margin_m
+            .max(strict_pair_clearance_m(touching, step))
 }
 
 /// The radius of the way round another robot, before the cost-to-go grows it by r + margin:
