@@ -24,16 +24,18 @@ const LORIS_PER_THREAD: usize = 20;
 const IDLE_PER_THREAD: usize = 100;
 
 /// The `smpc serve` child.
-struct ServerProcess {
+pub(crate) struct ServerProcess {
     child: Child,
-    url: String,
+    pub(crate) url: String,
 }
 
 impl ServerProcess {
-    fn start() -> Result<Self> {
+    /// `smpc serve` on a free loopback port with `extra` arguments.
+    pub(crate) fn start(extra: &[&str]) -> Result<Self> {
         let exe = std::env::current_exe().map_err(|e| Error::io("finding smpc", e))?;
         let mut child = Command::new(exe)
             .args(["serve", "--addr", "127.0.0.1:0"])
+            .args(extra)
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
@@ -55,7 +57,7 @@ impl ServerProcess {
     }
 
     /// A figure of /proc/PID/status in MB (`VmRSS`, `VmHWM`).
-    fn memory_mb(&self, key: &str) -> f64 {
+    pub(crate) fn memory_mb(&self, key: &str) -> f64 {
         let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id()));
         status
             .ok()
@@ -215,7 +217,9 @@ const RELEASE_WAIT_S: u64 = 15;
 
 /// Runs the abuse benchmark and prints its figures.
 pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
-    let server = ServerProcess::start()?;
+    // every client of this bench connects from 127.0.0.1, the attackers' hundreds of
+    // connections too: one address may hold all 512, as before the per-client limit
+    let server = ServerProcess::start(&["--max-connections-per-client", "512"])?;
     let url = server.url.clone();
     let addr = url.trim_start_matches("http://").to_string();
     let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;

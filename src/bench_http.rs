@@ -42,6 +42,10 @@ pub struct BenchHttpArgs {
     /// Well-behaved fleets in abuse mode.
     #[arg(long, default_value_t = 30)]
     pub good_fleets: usize,
+    /// Tenant mode: one 30-robot fleet under its own API key beside K clients of K other
+    /// keys looping on the heaviest DVZ problem the service accepts.
+    #[arg(long, conflicts_with = "abusers")]
+    pub tenants: Option<usize>,
 }
 
 /// What one fleet saw.
@@ -75,7 +79,16 @@ pub(crate) fn drive(
     spec: &FleetSpec,
     duration_s: f64,
 ) -> Result<FleetStats> {
-    let mut http = Http::connect(url)?;
+    drive_as(Http::connect(url)?, scenario, spec, duration_s)
+}
+
+/// [`drive`] on the connection `http` (with its API key, if any).
+pub(crate) fn drive_as(
+    mut http: Http,
+    scenario: &Scenario,
+    spec: &FleetSpec,
+    duration_s: f64,
+) -> Result<FleetStats> {
     let (status, created) = http.request("POST", "/v1/fleets", Some(spec))?;
     if status != 201 {
         return Err(Error::invalid(

@@ -631,12 +631,16 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
         Command::Serve(a) => serve(&a),
-        Command::BenchHttp(a) => match a.abusers {
-            Some(k) => {
+        Command::BenchHttp(a) => match (a.abusers, a.tenants) {
+            (Some(k), _) => {
                 check_duration(a.duration_s)?;
                 crate::bench_abuse::run(k, a.good_fleets, a.duration_s)
             }
-            None => crate::bench_http::run(&a),
+            (None, Some(k)) => {
+                check_duration(a.duration_s)?;
+                crate::bench_tenants::run(k, a.duration_s)
+            }
+            (None, None) => crate::bench_http::run(&a),
         },
         Command::BenchReplicas(a) => crate::bench_replicas::run(&a),
         Command::Solvers(a) => crate::solvers::run(&a),

@@ -10,6 +10,7 @@ pub mod bench;
 pub mod bench_abuse;
 pub mod bench_http;
 pub mod bench_replicas;
+pub mod bench_tenants;
 pub mod cli;
 pub mod client;
 pub mod compare;

@@ -159,6 +159,8 @@ impl Cluster {
         let child = command
             .args(["--addr", &format!("127.0.0.1:{}", r.port)])
             .args(["--replica-tag", &r.tag])
+            // every connection comes from the proxy: the per-client limit is the proxy's job
+            .args(["--max-connections-per-client", "512"])
             .stdout(Stdio::null())
             .stderr(log)
             .spawn()

@@ -2,6 +2,7 @@
 //! arrival.
 
 use crate::error::{ApiError, Result};
+use crate::session::Owner;
 use crate::settings::SolveOn;
 use crate::{AppState, SolverSlots};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -13,8 +14,18 @@ use tokio::sync::OwnedSemaphorePermit;
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Arrival(pub Instant);
 
+/// Who asks for a solver slot: how heavy its step is, and whose fleet it is.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Asker {
+    /// The step's work is at most `light_work_max`.
+    pub light: bool,
+    /// The API key of the fleet.
+    pub owner: Owner,
+}
+
 /// A free slot now: a light step tries the reserved pool first, then the shared one; a
-/// heavy step takes none while a light one waits.
+/// heavy step takes none while a light one waits. `light` here stands for every step that
+/// may take the reserved slots: a light one, or one of a key below the average use.
 fn take_slot(slots: &SolverSlots, light: bool) -> Option<OwnedSemaphorePermit> {
     if light {
         if let Ok(p) = slots.light.clone().try_acquire_owned() {
@@ -66,14 +77,17 @@ async fn wait_for_slot(slots: &SolverSlots, light: bool) -> Option<OwnedSemaphor
 /// Runs `work` under a solver slot and the request deadline (from `arrived`), on the thread
 /// `solve_on` says; returns its value and `false`, or `on_timeout(elapsed_s)` and `true` when
 /// the deadline passed first. `503` when no slot it may take frees within `queue_wait_s`; a
-/// `light` step may also take the slots reserved for light steps.
+/// light step, and any step of a key that has used the solvers less than the average key
+/// (`fair::KeyUsage`), may also take the slots reserved for them. The solve's time is booked
+/// to its key.
 pub(crate) async fn solve_with_deadline<T: Send + 'static>(
     state: &AppState,
     arrived: Instant,
-    light: bool,
+    asker: Asker,
     work: impl FnOnce() -> Result<T> + Send + 'static,
     on_timeout: impl FnOnce(f64) -> T,
 ) -> Result<(T, bool)> {
+    let light = asker.light || state.usage().below_average(asker.owner);
     let settings = state.settings();
     let deadline_s = settings.request_deadline_s;
     let elapsed_s = || arrived.elapsed().as_secs_f64();
@@ -99,12 +113,16 @@ pub(crate) async fn solve_with_deadline<T: Send + 'static>(
         == tokio::runtime::RuntimeFlavor::MultiThread;
     // a request that had to queue for its slot is in a busy spell and has spent part of its
     // deadline: it goes to the pool, where the deadline is kept even if the solve runs late
+    let started = Instant::now();
     if settings.solve_on == SolveOn::RequestThread && multi_thread && !queued {
         // a panic in the solve is the same answer as on the pool, not a dropped connection
         let out = tokio::task::block_in_place(|| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(work))
         });
         drop(permit);
+        state
+            .usage()
+            .record(asker.owner, started.elapsed().as_secs_f64());
         let done_s = elapsed_s();
         return match out {
             Err(_) => Err(ApiError::Internal("the solve panicked".into())),
@@ -112,9 +130,13 @@ pub(crate) async fn solve_with_deadline<T: Send + 'static>(
             Ok(out) => out.map(|v| (v, false)),
         };
     }
+    let booked = state.clone();
     let task = tokio::task::spawn_blocking(move || {
         let out = work();
         drop(permit);
+        booked
+            .usage()
+            .record(asker.owner, started.elapsed().as_secs_f64());
         out
     });
     let left = Duration::from_secs_f64(deadline_s).saturating_sub(arrived.elapsed());
@@ -151,5 +173,32 @@ mod tests {
         drop(held);
         // idle again: a heavy step gets the shared slot at once
         assert!(take_slot(&slots, false).is_some());
+    }
+
+    #[tokio::test]
+    async fn a_key_that_used_the_solvers_least_takes_the_kept_slot() {
+        let settings = ServiceSettings {
+            max_concurrent_solves: 2,
+            reserved_light_solves: 1,
+            queue_wait_s: 0.0,
+            ..ServiceSettings::default()
+        };
+        let state = AppState::new(settings).expect("state");
+        // key 1 has looped on heavy steps, key 0 has used the solvers a little
+        state.usage().record(Some(1), 0.5);
+        state.usage().record(Some(0), 0.001);
+        let held = state.solver_slots().shared.clone().try_acquire_owned();
+        assert!(held.is_ok(), "the shared slot");
+        let heavy = |owner| Asker {
+            light: false,
+            owner,
+        };
+        let solve =
+            |owner| solve_with_deadline(&state, Instant::now(), heavy(owner), || Ok(()), |_| ());
+        assert!(solve(Some(0)).await.is_ok(), "key 0 takes the kept slot");
+        assert!(
+            matches!(solve(Some(1)).await, Err(ApiError::Saturated(_))),
+            "key 1 may not"
+        );
     }
 }

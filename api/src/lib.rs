@@ -15,6 +15,7 @@ pub mod auth;
 mod deadline;
 pub mod error;
 mod extract;
+mod fair;
 pub mod metrics;
 mod routes;
 mod serve;
@@ -43,10 +44,12 @@ struct Inner {
     keys: ApiKeys,
     sessions: SessionStore,
     solves: SolverSlots,
+    usage: fair::KeyUsage,
     metrics: ServiceMetrics,
 }
 
-/// The solver slots: a shared pool, and a few only light steps may take.
+/// The solver slots: a shared pool, and a few only light steps, and steps of the keys that
+/// use the solvers least, may take.
 pub(crate) struct SolverSlots {
     pub(crate) shared: Arc<Semaphore>,
     pub(crate) light: Arc<Semaphore>,
@@ -108,6 +111,7 @@ impl AppState {
         };
         Ok(Self(Arc::new(Inner {
             solves: SolverSlots::new(&settings),
+            usage: fair::KeyUsage::default(),
             settings,
             keys,
             sessions: SessionStore::new(limits),
@@ -146,6 +150,10 @@ impl AppState {
 
     pub(crate) fn solver_slots(&self) -> &SolverSlots {
         &self.0.solves
+    }
+
+    pub(crate) fn usage(&self) -> &fair::KeyUsage {
+        &self.0.usage
     }
 
     /// Live sessions.

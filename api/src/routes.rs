@@ -1,7 +1,7 @@
 //! The route handlers.
 
 use crate::auth::Caller;
-use crate::deadline::{solve_with_deadline, Arrival};
+use crate::deadline::{solve_with_deadline, Arrival, Asker};
 use crate::error::{ApiError, Result};
 use crate::extract::ApiJson;
 use crate::session::{answer, Handle, Reply, Session};
@@ -185,11 +185,14 @@ pub(crate) async fn step_fleet(
     }
     let work_h = h.clone();
     let work_req = req.clone();
-    let light = h.fleet.work() <= state.settings().light_work_max;
+    let asker = Asker {
+        light: h.fleet.work() <= state.settings().light_work_max,
+        owner: caller.0,
+    };
     let ((resp, busy), missed) = solve_with_deadline(
         &state,
         arrived,
-        light,
+        asker,
         move || step_unless_busy(&work_h, &work_req, &deadline),
         |elapsed| (stop_reply(&h, &req, elapsed, Reply::DeadlineMissed), false),
     )
@@ -250,6 +253,7 @@ fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
 /// `POST /v1/solve`.
 pub(crate) async fn solve_stateless(
     State(state): State<AppState>,
+    Extension(caller): Extension<Caller>,
     arrival: Option<Extension<Arrival>>,
     ApiJson(req): ApiJson<SolveRequest>,
 ) -> Result<Json<SolveResponse>> {
@@ -261,11 +265,14 @@ pub(crate) async fn solve_stateless(
     let n = fleet.ids.len();
     let robots = req.fleet.robots.clone();
     let sample = req.sample;
-    let light = fleet.work() <= state.settings().light_work_max;
+    let asker = Asker {
+        light: fleet.work() <= state.settings().light_work_max,
+        owner: caller.0,
+    };
     let (resp, missed) = solve_with_deadline(
         &state,
         arrived,
-        light,
+        asker,
         move || {
             let step = session.step(sample, &robots, &deadline)?;
             Ok(SolveResponse {
