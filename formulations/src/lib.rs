@@ -33,6 +33,7 @@ pub mod modes;
 pub mod problem;
 pub mod reference;
 pub mod report;
+pub(crate) mod sequences;
 pub mod solve;
 pub mod spatial;
 pub mod spec;

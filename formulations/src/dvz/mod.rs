@@ -16,10 +16,10 @@ pub use intrusion::{beam_intrusion, beams, intrusion, intrusion_of_readings, CON
 use crate::controller::Controller;
 use crate::deadline::Deadline;
 use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
-use crate::milp::settings::{sequence_count, MAX_HORIZON};
 use crate::modes::STOP;
 use crate::problem::{Problem, Scene};
 use crate::report::{Plan, SolveReport, SolveStatus};
+use crate::sequences::{sequence_count, MAX_HORIZON};
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
@@ -92,18 +92,18 @@ impl DvzSettings {
         )?;
         check_range("settings.max_rounds", self.max_rounds as usize, 1, 1000)?;
         check_positive("settings.time_limit_s", self.time_limit_s)?;
-        crate::milp::settings::check_move_blocks(&self.move_blocks, self.horizon)
+        crate::sequences::check_move_blocks(&self.move_blocks, self.horizon)
     }
 
     /// The move block of every step.
     pub fn block_of_step(&self) -> Vec<usize> {
-        crate::milp::settings::block_of_step(self.horizon, &self.move_blocks)
+        crate::sequences::block_of_step(self.horizon, &self.move_blocks)
     }
 
     /// Checks the settings against a scene: the number of sequences per robot.
     pub fn validate_for(&self, scene: &Scene) -> Result<()> {
         self.validate()?;
-        let blocks = crate::milp::settings::block_count(&self.block_of_step());
+        let blocks = crate::sequences::block_count(&self.block_of_step());
         if sequence_count(scene.modes.len(), blocks).is_none() {
             return Err(Error::invalid(
                 "settings.move_blocks",

@@ -8,9 +8,9 @@ use super::DvzSettings;
 use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::geometry::Circle;
-use crate::milp::sequences::{candidate_sequences, rollout, stage_cost, ModeStep};
 use crate::model::{Point, Pose, RobotParams};
 use crate::problem::{Problem, Scene};
+use crate::sequences::{candidate_sequences, rollout, stage_cost, ModeStep};
 use crate::way_around::CostToGo;
 
 /// The candidate sequences for one scene, prepared once.

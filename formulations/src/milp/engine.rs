@@ -16,11 +16,12 @@ use super::solve_linearised::{nominal_of, solve_linearised, LinearisedSolve};
 use crate::check::{passes_exact_check, standing_clearance};
 use crate::deadline::Deadline;
 use crate::error::Result;
-use crate::milp::settings::{block_count, sequence_count, Formulation};
+use crate::milp::settings::Formulation;
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{fleet_clearance, Problem};
 use crate::report::{ModelSize, SolveReport, SolveStatus};
+use crate::sequences::{block_count, sequence_count};
 use crate::solve::LpStatus;
 use std::time::{Duration, Instant};
 

@@ -11,7 +11,6 @@ pub mod linearised;
 mod paper;
 mod parallel;
 mod prepared;
-pub(crate) mod sequences;
 pub mod settings;
 mod solve_call;
 mod solve_linearised;

@@ -4,8 +4,9 @@
 //! horizon with nothing added (`docs/formulation.md`, section 10). Only what the paper leaves
 //! open, and the solver's budget, are settings.
 
-use super::settings::{EnumeratedSettings, Formulation, MilpSettings, PairRows, MAX_SEQUENCES};
+use super::settings::{EnumeratedSettings, Formulation, MilpSettings, PairRows};
 use crate::error::Result;
+use crate::sequences::MAX_SEQUENCES;
 use crate::solve::SolverKind;
 use serde::{Deserialize, Serialize};
 
@@ -104,7 +105,7 @@ impl PolSettings {
         let n = self.horizon.max(1);
         let blocks = (1..=n)
             .rev()
-            .find(|&b| super::settings::sequence_count(modes, b).is_some())
+            .find(|&b| crate::sequences::sequence_count(modes, b).is_some())
             .unwrap_or(1);
         (0..blocks)
             .map(|b| n / blocks + usize::from(b >= blocks - n % blocks))

@@ -4,10 +4,10 @@
 
 use crate::error::Result;
 use crate::geometry::facet_normals;
-use crate::milp::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::milp::settings::{FacetStrategy, Formulation, MilpSettings};
 use crate::model::{Point, Pose};
 use crate::problem::Scene;
+use crate::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::solve::record::SinkRef;
 use crate::spatial::Grid;
 use crate::way_around::Rounding;

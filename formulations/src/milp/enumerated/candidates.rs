@@ -9,10 +9,10 @@ use super::ways_out::{ways_out, wishes};
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
 use crate::milp::prepared::place;
-use crate::milp::sequences::{stage_cost, tie_break};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{robot_clearance, Clearance, Problem};
+use crate::sequences::{stage_cost, tie_break};
 use crate::way_around::Blocker;
 
 /// The candidates of every robot after the shortlist, with the counts of the sequences

@@ -41,7 +41,7 @@ pub use polish::polish;
 pub(crate) use sample::robot_way_round_m;
 pub use scan::{scan, Scanned};
 
-pub use crate::milp::sequences::{tie_break, IDLE_COST_M, MOTION_COST_M};
+pub use crate::sequences::{tie_break, IDLE_COST_M, MOTION_COST_M};
 pub use model::{Candidate, PairClashes, PairStep, SequenceModel};
 
 use crate::deadline::Deadline;

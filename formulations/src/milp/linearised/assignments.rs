@@ -357,10 +357,10 @@ fn rule_of(
 mod tests {
     use super::*;
     use crate::milp::prepared::Prepared;
-    use crate::milp::settings::sequence_count;
     use crate::milp::settings::{FacetStrategy, Formulation, LinearisedSettings, MilpSettings};
     use crate::model::{Point, Pose, RobotParams};
     use crate::problem::{Problem, Scene};
+    use crate::sequences::sequence_count;
 
     /// The objective of every assignment of a one-robot model, its other columns completed.
     fn objectives(tie_break: bool) -> (Vec<f64>, Vec<Vec<usize>>) {
@@ -395,7 +395,7 @@ mod tests {
         let (with, sequences) = objectives(true);
         let (without, _) = objectives(false);
         for ((a, b), seq) in with.iter().zip(&without).zip(&sequences) {
-            let want = crate::milp::sequences::tie_break(seq);
+            let want = crate::sequences::tie_break(seq);
             assert!(
                 (a - b - want).abs() < 1e-12,
                 "{seq:?}: {} against {want}",

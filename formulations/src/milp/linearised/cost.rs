@@ -211,8 +211,8 @@ pub(super) fn heading_rows(
 /// move follows) on a column w_b >= delta_{b,stop} - delta_{b',stop} for every later block
 /// b', which takes the least value these rows allow.
 pub(super) fn tie_break_rows(b: &mut Builder<'_>, robots: usize, horizon: usize) {
-    use crate::milp::sequences::{IDLE_COST_M, MOTION_COST_M};
     use crate::modes::STOP;
+    use crate::sequences::{IDLE_COST_M, MOTION_COST_M};
     let m = b.modes;
     let blocks = b.robot_columns / m.max(1);
     let column = |i: usize, bl: usize, k: usize| (i * blocks + bl) * m + k;

@@ -89,7 +89,7 @@ pub struct Product {
 impl LinearisedModel {
     /// Number of move blocks per robot.
     pub fn blocks(&self) -> usize {
-        crate::milp::settings::block_count(&self.block_of_step)
+        crate::sequences::block_count(&self.block_of_step)
     }
     /// Number of mode binaries (robots x blocks x modes).
     pub fn mode_binaries(&self) -> usize {

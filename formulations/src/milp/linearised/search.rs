@@ -12,7 +12,7 @@ use super::assignments::Search;
 use super::joint_scan::best_joint;
 use super::model::LinearisedModel;
 use crate::deadline::Deadline;
-use crate::milp::settings::sequence_count;
+use crate::sequences::sequence_count;
 use crate::solve::FEASIBLE;
 
 /// What the search found.

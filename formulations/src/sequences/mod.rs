@@ -1,5 +1,12 @@
-//! The mode sequences of the enumerated formulation, their exact rollouts and the
-//! tie-break.
+//! The search that the enumerated MILP and the DVZ share: the mode sequences (blocked and
+//! one-switch, with or without stop), their rollouts (forward Euler or the exact arc), the
+//! stage cost of (16) and the tie-break; and the move blocks they are made over.
+
+mod blocks;
+
+pub use blocks::{
+    block_count, block_of_step, check_move_blocks, sequence_count, MAX_HORIZON, MAX_SEQUENCES,
+};
 
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
@@ -9,7 +16,7 @@ use nalgebra::{UnitComplex, Vector2};
 /// Every sequence of `modes` modes over the steps of `block_of_step` that keeps one mode per
 /// block, in lexicographic order of the blocks' modes (the all-stop sequence first).
 pub fn blocked_sequences(modes: usize, block_of_step: &[usize]) -> Vec<Vec<usize>> {
-    let blocks = crate::milp::settings::block_count(block_of_step);
+    let blocks = block_count(block_of_step);
     let count = modes.pow(blocks as u32);
     (0..count)
         .map(|mut code| {
