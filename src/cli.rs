@@ -76,12 +76,25 @@ pub struct ScenarioSource {
     /// Replace the scenario's reference epsilon (m).
     #[arg(long)]
     pub epsilon_m: Option<f64>,
+    /// A generated scenario's reference points this far apart along the path (m; default
+    /// 0.2).
+    #[arg(long)]
+    pub reference_spacing_m: Option<f64>,
 }
 
 impl ScenarioSource {
     /// Generates or loads the scenario.
     pub fn load(&self) -> Result<Scenario> {
-        let generator = GeneratorSettings::default();
+        let mut generator = GeneratorSettings::default();
+        if let Some(spacing) = self.reference_spacing_m {
+            if self.scenario.is_some() {
+                return Err(Error::invalid(
+                    "reference_spacing_m",
+                    "applies to a generated scenario, not to a loaded --scenario",
+                ));
+            }
+            generator.reference_spacing_m = spacing;
+        }
         let mut s = match (&self.scenario, self.robots) {
             (Some(_), Some(_)) => {
                 return Err(Error::invalid(
