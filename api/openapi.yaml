@@ -33,18 +33,41 @@ paths:
             text/plain: {schema: {type: string}}
   /v1/fleets:
     post:
+      operationId: createFleet
       summary: Create a fleet session.
       requestBody:
         required: true
         content:
           application/json:
             schema: {$ref: "#/components/schemas/FleetSpec"}
+            example:
+              robots:
+                - {id: r0, x_m: -1.0, y_m: -0.5, theta_rad: 0.0}
+                - {id: r1, x_m: 1.0, y_m: 0.5, theta_rad: 3.14}
+              path:
+                - {x_m: -1.2, y_m: -0.7}
+                - {x_m: 1.2, y_m: -0.7}
+                - {x_m: 1.2, y_m: 0.7}
+                - {x_m: -1.2, y_m: 0.7}
+              obstacles:
+                - {x_m: 0.0, y_m: 0.0, radius_m: 0.1}
+              controller: {kind: milp}
       responses:
         "201":
           description: Created; the id and the effective settings.
           content:
             application/json:
               schema: {$ref: "#/components/schemas/FleetCreated"}
+          links:
+            GetFleet:
+              operationId: getFleet
+              parameters: {id: "$response.body#/id"}
+            StepFleet:
+              operationId: stepFleet
+              parameters: {id: "$response.body#/id"}
+            DeleteFleet:
+              operationId: deleteFleet
+              parameters: {id: "$response.body#/id"}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "408": {$ref: "#/components/responses/Error"}
@@ -57,6 +80,7 @@ paths:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
     get:
+      operationId: getFleet
       summary: A session's state.
       responses:
         "200":
@@ -67,6 +91,7 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/Error"}
     delete:
+      operationId: deleteFleet
       summary: End a session.
       responses:
         "204": {description: Deleted.}
@@ -76,12 +101,18 @@ paths:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
     post:
+      operationId: stepFleet
       summary: One sample; measured poses in, one command per robot out.
       requestBody:
         required: true
         content:
           application/json:
             schema: {$ref: "#/components/schemas/StepRequest"}
+            example:
+              sample: 0
+              robots:
+                - {id: r0, x_m: -1.0, y_m: -0.5, theta_rad: 0.0}
+                - {id: r1, x_m: 1.0, y_m: 0.5, theta_rad: 3.14}
       responses:
         "200":
           description: Commands and the solve report.
@@ -98,12 +129,27 @@ paths:
         "503": {$ref: "#/components/responses/Saturated"}
   /v1/solve:
     post:
+      operationId: solve
       summary: Stateless solve; reference indices and the last trajectory are handed back for the next call.
       requestBody:
         required: true
         content:
           application/json:
             schema: {$ref: "#/components/schemas/SolveRequest"}
+            example:
+              sample: 0
+              fleet:
+                  robots:
+                    - {id: r0, x_m: -1.0, y_m: -0.5, theta_rad: 0.0}
+                    - {id: r1, x_m: 1.0, y_m: 0.5, theta_rad: 3.14}
+                  path:
+                    - {x_m: -1.2, y_m: -0.7}
+                    - {x_m: 1.2, y_m: -0.7}
+                    - {x_m: 1.2, y_m: 0.7}
+                    - {x_m: -1.2, y_m: 0.7}
+                  obstacles:
+                    - {x_m: 0.0, y_m: 0.0, radius_m: 0.1}
+                  controller: {kind: milp}
       responses:
         "200":
           description: Commands, report, state for the next call.
@@ -207,6 +253,7 @@ components:
             radius_m: {type: number, minimum: 0.001, maximum: 10}
     Arena:
       type: object
+      description: "The arena's box; x_max_m above x_min_m and y_max_m above y_min_m (422 naming arena.x_max_m or arena.y_max_m otherwise)."
       additionalProperties: false
       required: [x_min_m, x_max_m, y_min_m, y_max_m]
       properties:
@@ -307,7 +354,7 @@ components:
         path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}}
         reference: {$ref: "#/components/schemas/ReferenceSettings"}
         controller: {$ref: "#/components/schemas/ControllerSpec"}
-        robots: {type: array, minItems: 1, maxItems: 200, items: {$ref: "#/components/schemas/RobotPose"}}
+        robots: {type: array, minItems: 1, maxItems: 200, items: {$ref: "#/components/schemas/RobotPose"}, description: "Each id once (422 naming robots[i].id for a repeated one); the starts apart from each other and from the obstacles."}
         ref_indices: {type: array, items: {type: integer, minimum: 0}, description: "Reference indices to start from instead of the nearest point (9), one per robot, each into its own path: a fleet created again after its replica was lost goes on where it was"}
         tracks:
           type: array
@@ -353,7 +400,7 @@ components:
       additionalProperties: false
       properties:
         sample: {type: integer, minimum: 0}
-        robots: {type: array, items: {$ref: "#/components/schemas/RobotPose"}}
+        robots: {type: array, items: {$ref: "#/components/schemas/RobotPose"}, description: "Every robot of the fleet once, matched by id in any order (422 naming robots or robots[i].id otherwise)."}
     RobotCommand:
       type: object
       required: [id, mode, mode_name, right_mps, left_mps, v_mps, omega_radps, right_radps, left_radps, ref_index, reference, predicted]
@@ -408,8 +455,8 @@ components:
       properties:
         fleet: {$ref: "#/components/schemas/FleetSpec"}
         sample: {type: integer, minimum: 0}
-        ref_indices: {type: [array, "null"], items: {type: integer}}
-        last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer}}}
+        ref_indices: {type: [array, "null"], items: {type: integer, minimum: 0}, description: "As handed back by the previous call: one per robot, each below its path's kept points (422 naming ref_indices[i] otherwise)."}
+        last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer, minimum: 0}}, description: "As handed back by the previous call: one mode sequence per robot over the horizon, each mode an index into the fleet's modes."}
     SolveResponse:
       type: object
       required: [sample, robots, report, deadline_missed, ref_indices, last_trajectory]

@@ -586,3 +586,57 @@ async fn a_robot_on_a_track_follows_its_own_path() {
         );
     }
 }
+
+#[tokio::test]
+async fn the_examples_of_the_openapi_document_are_accepted() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml"))
+        .expect("openapi.yaml");
+    let yaml: serde_yaml::Value = serde_yaml::from_str(&text).expect("yaml");
+    let doc: Value = serde_json::to_value(yaml).expect("as json");
+    let example = |path: &str| {
+        doc["paths"][path]["post"]["requestBody"]["content"]["application/json"]["example"]
+            .clone()
+    };
+    let r = router(ServiceSettings::default());
+    let (s, created, _) = call(
+        &r,
+        Method::POST,
+        "/v1/fleets",
+        Some(example("/v1/fleets").to_string()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::CREATED, "{created}");
+    let id = created["id"].as_str().expect("id");
+    let (s, stepped, _) = call(
+        &r,
+        Method::POST,
+        &format!("/v1/fleets/{id}/step"),
+        Some(example("/v1/fleets/{id}/step").to_string()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::OK, "{stepped}");
+    let (s, solved, _) = call(
+        &r,
+        Method::POST,
+        "/v1/solve",
+        Some(example("/v1/solve").to_string()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::OK, "{solved}");
+    // and every link of a created fleet names an operation of the document
+    let links = &doc["paths"]["/v1/fleets"]["post"]["responses"]["201"]["links"];
+    let operations: Vec<&Value> = doc["paths"]
+        .as_object()
+        .expect("paths")
+        .values()
+        .flat_map(|p| p.as_object().into_iter().flat_map(|o| o.values()))
+        .filter_map(|op| op.get("operationId"))
+        .collect();
+    for (name, link) in links.as_object().expect("links") {
+        assert!(
+            operations.contains(&&link["operationId"]),
+            "link {name} names no operation"
+        );
+    }
+    assert_eq!(links.as_object().map(|l| l.len()), Some(3));
+}
