@@ -594,8 +594,7 @@ async fn the_examples_of_the_openapi_document_are_accepted() {
     let yaml: serde_yaml::Value = serde_yaml::from_str(&text).expect("yaml");
     let doc: Value = serde_json::to_value(yaml).expect("as json");
     let example = |path: &str| {
-        doc["paths"][path]["post"]["requestBody"]["content"]["application/json"]["example"]
-            .clone()
+        doc["paths"][path]["post"]["requestBody"]["content"]["application/json"]["example"].clone()
     };
     let r = router(ServiceSettings::default());
     let (s, created, _) = call(

@@ -1,8 +1,9 @@
 //! The paper's method as published (`pol`): the exact switched model (7) rolled per
-//! sequence, one mode per step, the polygons (12) with the "outside at least one facet"
-//! condition (13)-(14) for obstacles and proximal robots (15), cost (10) summed over the
-//! horizon with nothing added (`docs/formulation.md`, section 10). Only what the paper leaves
-//! open, and the solver's budget, are settings.
+//! sequence, one mode per step of its two modes with all-stop as the fallback, the polygons
+//! (12) with the "outside at least one facet" condition (13)-(14) for obstacles and proximal
+//! robots (15), cost (16) summed over t = k .. k+N-1 with nothing added
+//! (`docs/formulation.md`, section 10). Only what the paper leaves open, its readings, and
+//! the solver's budget are settings.
 
 use super::settings::{EnumeratedSettings, Formulation, MilpSettings, PairRows};
 use crate::error::Result;
@@ -63,9 +64,10 @@ impl Default for PolSettings {
 
 impl PolSettings {
     /// The MILP settings of the published method: one mode per step where m^N sequences fit
-    /// (3^5 = 243 with the `paper` modes), else as few equal blocks as fit
-    /// ([`PolSettings::move_blocks`]); the polygons, the facet binaries for robot pairs, no
-    /// margin, no cost-to-go, no tie-break, every feasible sequence kept.
+    /// (3^5 = 243 with the `paper` modes, 32 of them without stop), else as few equal blocks
+    /// as fit ([`PolSettings::move_blocks`]); the polygons, the facet binaries for robot
+    /// pairs, no margin, no cost-to-go, no tie-break, every feasible sequence kept, and the
+    /// readings of the paper these settings hold.
     pub fn milp(&self, modes: usize) -> MilpSettings {
         MilpSettings {
             horizon: self.horizon,
