@@ -193,11 +193,9 @@ pub fn robot_clearance(scene: &Scene, positions: &[Point], i: usize) -> Clearanc
     swept_robot_clearance(scene, positions, positions, i)
 }
 
-/// Clearance of the whole fleet: the minimum over robots.
+/// Clearance of the whole fleet: the minimum over robots (see [`swept_clearance`]).
 pub fn fleet_clearance(scene: &Scene, positions: &[Point]) -> Clearance {
-    (0..positions.len())
-        .map(|i| robot_clearance(scene, positions, i))
-        .fold(Clearance::UNBOUNDED, Clearance::min)
+    swept_clearance(scene, positions, positions)
 }
 
 /// Clearance of robot `i` along a motion: every robot moves linearly from `from[k]` to
@@ -225,11 +223,68 @@ pub fn swept_robot_clearance(scene: &Scene, from: &[Point], to: &[Point], i: usi
     }
 }
 
-/// Clearance of the whole fleet along a motion: the minimum of [`swept_robot_clearance`].
+/// Fleets of up to this many robots are checked pair by pair; larger ones on a grid.
+const PAIRWISE_ROBOTS: usize = 32;
+
+/// A large fleet's clearances are exact up to this (m) and reported as this beyond it: every
+/// use compares a clearance with a few millimetres.
+pub const FAR_CLEARANCE_M: f64 = 1.0;
+
+/// Clearance of the whole fleet along a motion: the minimum of [`swept_robot_clearance`],
+/// pair by pair for a small fleet; for a large one on grids of the robots and the obstacles,
+/// in time that grows with what is near each robot, exact up to [`FAR_CLEARANCE_M`].
 pub fn swept_clearance(scene: &Scene, from: &[Point], to: &[Point]) -> Clearance {
-    (0..from.len())
-        .map(|i| swept_robot_clearance(scene, from, to, i))
-        .fold(Clearance::UNBOUNDED, Clearance::min)
+    if from.len() <= PAIRWISE_ROBOTS {
+        return (0..from.len())
+            .map(|i| swept_robot_clearance(scene, from, to, i))
+            .fold(Clearance::UNBOUNDED, Clearance::min);
+    }
+    swept_clearance_on_grids(scene, from, to)
+}
+
+/// [`swept_clearance`] of a large fleet: robot i meets only the robots and obstacles whose
+/// grid cells its segment's box, grown by what can come within [`FAR_CLEARANCE_M`], overlaps.
+fn swept_clearance_on_grids(scene: &Scene, from: &[Point], to: &[Point]) -> Clearance {
+    use crate::geometry::{moving_points_min_distance, segment_point_distance};
+    use crate::spatial::Grid;
+    let r = scene.robot.radius_m;
+    let step = from
+        .iter()
+        .zip(to)
+        .map(|(a, b)| a.distance(b))
+        .fold(0.0, f64::max);
+    let widest = scene
+        .obstacles
+        .iter()
+        .map(|o| o.radius_m)
+        .fold(0.0, f64::max);
+    // a robot whose start lies beyond `robot_pad` of robot i's segment stays FAR_CLEARANCE_M
+    // clear of it (it moves at most `step`); likewise an obstacle beyond `obstacle_pad`
+    let robot_pad = FAR_CLEARANCE_M + 2.0 * r + step;
+    let obstacle_pad = FAR_CLEARANCE_M + r + widest;
+    let robots = Grid::new(from, robot_pad);
+    let centres: Vec<Point> = scene.obstacles.iter().map(|o| o.centre()).collect();
+    let obstacles = Grid::new(&centres, obstacle_pad);
+    let mut worst = Clearance {
+        obstacle_m: FAR_CLEARANCE_M,
+        robot_m: FAR_CLEARANCE_M,
+        arena_m: f64::INFINITY,
+    };
+    for (i, (a, b)) in from.iter().zip(to).enumerate() {
+        for k in obstacles.near_segment(a, b, obstacle_pad) {
+            let o = &scene.obstacles[k];
+            let c = segment_point_distance(a, b, &centres[k]) - r - o.radius_m;
+            worst.obstacle_m = worst.obstacle_m.min(c);
+        }
+        for j in robots.near_segment(a, b, robot_pad).filter(|&j| j != i) {
+            let c = moving_points_min_distance(a, b, &from[j], &to[j]) - 2.0 * r;
+            worst.robot_m = worst.robot_m.min(c);
+        }
+        // the box is convex: a segment's extreme is at an end point
+        let arena = scene.arena.clearance(a, r).min(scene.arena.clearance(b, r));
+        worst.arena_m = worst.arena_m.min(arena);
+    }
+    worst
 }
 
 /// Smallest clearances along a fleet rollout: `start` then the poses after each step,
@@ -271,6 +326,72 @@ pub fn footprint_clearance(scene: &Scene, poses: &[Pose]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_large_fleet_on_grids_has_the_clearances_pair_by_pair_up_to_the_far_bound() {
+        // a fixed pseudo-random sequence in [0, 1)
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move |lo: f64, hi: f64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            lo + (hi - lo) * (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let obstacles: Vec<Circle> = (0..60)
+            .map(|_| Circle::new(uniform(-3.0, 3.0), uniform(-2.0, 2.0), uniform(0.01, 0.2)))
+            .collect();
+        let scene = Scene {
+            arena: crate::geometry::Arena {
+                x_min_m: -4.0,
+                x_max_m: 4.0,
+                y_min_m: -3.0,
+                y_max_m: 3.0,
+            },
+            ..Scene::robotarium(crate::model::RobotParams::default(), obstacles)
+        };
+        for spread in [0.8, 2.0, 6.0] {
+            let from: Vec<Point> = (0..120)
+                .map(|_| {
+                    Point::new(
+                        uniform(-spread, spread),
+                        uniform(-spread / 2.0, spread / 2.0),
+                    )
+                })
+                .collect();
+            let to: Vec<Point> = from
+                .iter()
+                .map(|p| Point::new(p.x_m + uniform(-0.05, 0.05), p.y_m + uniform(-0.05, 0.05)))
+                .collect();
+            let pairwise = (0..from.len())
+                .map(|i| swept_robot_clearance(&scene, &from, &to, i))
+                .fold(Clearance::UNBOUNDED, Clearance::min);
+            let grids = swept_clearance(&scene, &from, &to);
+            for (what, p, g) in [
+                ("obstacle", pairwise.obstacle_m, grids.obstacle_m),
+                ("robot", pairwise.robot_m, grids.robot_m),
+                ("arena", pairwise.arena_m, grids.arena_m),
+            ] {
+                let exact = p < FAR_CLEARANCE_M || what == "arena";
+                assert!(
+                    if exact { g == p } else { g == FAR_CLEARANCE_M },
+                    "{what}, spread {spread}: pair by pair {p}, on grids {g}"
+                );
+            }
+        }
+        // 36 robots 1.5 m apart and no obstacle: every clearance beyond the bound
+        let empty = Scene {
+            obstacles: Vec::new(),
+            ..scene
+        };
+        let sparse: Vec<Point> = (0..36)
+            .map(|k| Point::new(-3.9 + 1.5 * (k % 6) as f64, -3.9 + 1.5 * (k / 6) as f64))
+            .collect();
+        let far = swept_clearance(&empty, &sparse, &sparse);
+        assert_eq!(
+            (far.robot_m, far.obstacle_m),
+            (FAR_CLEARANCE_M, FAR_CLEARANCE_M)
+        );
+    }
 
     #[test]
     fn touching_an_obstacle_or_a_robot_is_not_safe_touching_a_wall_is() {
