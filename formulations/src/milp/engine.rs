@@ -212,9 +212,12 @@ pub(crate) fn solve_groups(
     let solved = if searched_first {
         // a group's scan stops at its share, so that one knot does not starve the others
         let first = round.run(&all, |g| g.members.len() > 1, false);
+        // once the budget is spent the solver round has nothing to give: each group keeps
+        // what its search settled on
         let unsettled: Vec<usize> = all
             .into_iter()
             .filter(|&k| matches!(&first[k], Ok((s, _)) if s.status != SolveStatus::Optimal))
+            .filter(|_| !round.budget.passed())
             .collect();
         let mut second: Vec<Option<GroupOutcome>> = (0..groups.len()).map(|_| None).collect();
         for (k, outcome) in unsettled.iter().zip(round.run(&unsettled, |_| true, true)) {

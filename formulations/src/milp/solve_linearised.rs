@@ -174,7 +174,8 @@ fn search_then_solve(
     let ts = Instant::now();
     let searched = linearised::search(model, max_assignments, Some(deadline));
     let search_s = ts.elapsed().as_secs_f64();
-    if searched.as_ref().is_some_and(|s| s.optimal) {
+    // an optimum found, or no time left to hand the model to the solver
+    if searched.as_ref().is_some_and(|s| s.optimal) || call.left_s - search_s < MIN_SOLVE_S {
         book_search(report, call, search_s, searched.as_ref());
         return Ok(search_outcome(searched, search_s));
     }

@@ -11,7 +11,7 @@ use crate::lp::LinearModel;
 use crate::solve::FEASIBLE;
 
 /// Assignments evaluated between two looks at the clock.
-const ASSIGNMENTS_PER_CLOCK_CHECK: usize = 128;
+const ASSIGNMENTS_PER_CLOCK_CHECK: usize = 16;
 
 /// How a column that is not a mode binary or a product follows from those.
 pub(super) enum Rule {

@@ -44,17 +44,22 @@ pub enum FoundBy {
 
 /// Searches `model` robot by robot when each robot has at most `max_assignments` and its
 /// free columns follow the rules above; `None` when it cannot (too many assignments, another
-/// shape) or when some robot has no feasible assignment on its own rows.
+/// shape), when some robot has no feasible assignment on its own rows, or when `stop_at`
+/// passes before every robot's own assignments are ranked.
 pub fn search(
     model: &LinearisedModel,
     max_assignments: usize,
     stop_at: Option<&Deadline>,
 ) -> Option<Searched> {
     let count = sequence_count(model.modes, model.blocks()).filter(|&c| c <= max_assignments)?;
-    if model.modes == 0 {
+    let late = || stop_at.is_some_and(Deadline::passed);
+    if model.modes == 0 || late() {
         return None;
     }
     let s = Search::of(model)?;
+    if late() {
+        return None;
+    }
     let own: Vec<Vec<(f64, usize)>> = (0..model.robots)
         .map(|i| s.ranked(i, count, stop_at))
         .collect::<Option<_>>()?;
