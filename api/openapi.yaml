@@ -291,23 +291,87 @@ components:
         stall_samples: {type: integer, default: 90}
         stall_progress_m: {type: number, default: 0.005}
     ControllerSpec:
+      description: "The controller and any of its settings (the rest take their defaults); each kind takes its own settings only (422 naming the key otherwise). pol: the paper's method as published (use modes `paper` for its two modes); milp: ours; fixed-facet: ours with the paper's one facet per robot pair; dvz: the paper's DVZ baseline; greedy: a one-step baseline."
+      oneOf:
+        - {$ref: "#/components/schemas/PolSpec"}
+        - {$ref: "#/components/schemas/MilpSpec"}
+        - {$ref: "#/components/schemas/DvzSpec"}
+        - {$ref: "#/components/schemas/GreedySpec"}
+      discriminator:
+        propertyName: kind
+        mapping:
+          pol: "#/components/schemas/PolSpec"
+          milp: "#/components/schemas/MilpSpec"
+          fixed-facet: "#/components/schemas/MilpSpec"
+          dvz: "#/components/schemas/DvzSpec"
+          greedy: "#/components/schemas/GreedySpec"
+    PolSpec:
       type: object
       required: [kind]
-      description: The controller and any of its settings (the rest take their defaults).
+      additionalProperties: false
       properties:
-        kind: {type: string, enum: [pol, milp, fixed-facet, dvz, greedy], description: "pol: the paper's method as published (its settings: horizon, n_pol, proximity_radius_m, solver, threads, group_threads, time_limit_s, mip_rel_gap, and the readings of the paper stop_in_sequences (default false: the two modes, all-stop the fallback), cost_from_now (default true: cost (16) over t = k .. k+N-1), exact_arcs (default false: forward Euler (7)); use modes `paper` for the published modes); milp: ours"}
-        horizon: {type: integer, minimum: 1, maximum: 30}
-        time_limit_s: {type: number, description: "At most the server's request deadline (default 0.03 s)."}
-        solver_log: {type: boolean, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
-        group_threads: {type: integer, minimum: 0, maximum: 1, description: "The service solves every call on one thread; more is refused (422)."}
-        threads: {type: integer, minimum: 1, maximum: 1, description: "HiGHS threads per solve: the service runs every solve on one; any other value is refused (422)."}
-        n_pol: {type: integer, minimum: 3}
+        kind: {const: pol}
+        horizon: {type: integer, minimum: 1, maximum: 30, default: 5}
+        n_pol: {type: integer, minimum: 3, maximum: 64, default: 8}
+        proximity_radius_m: {type: number, exclusiveMinimum: 0, default: 0.5, description: "r_prx of (15); must cover what two robots can close within the horizon plus the widest obstacle (422 otherwise)"}
+        solver: {type: string, enum: [highs, microlp, cbc], default: highs, description: "Only the backends this server was built with (422 otherwise)"}
+        threads: {type: integer, minimum: 1, maximum: 1, default: 1, description: "HiGHS threads per solve: the service runs every solve on one (422 otherwise)."}
+        group_threads: {type: integer, minimum: 0, maximum: 1, default: 0, description: "The service solves every call on one thread (422 for more)."}
+        solver_log: {type: boolean, enum: [false], default: false, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
+        time_limit_s: {type: number, exclusiveMinimum: 0, default: 0.008, description: "At most the server's request deadline (default 0.03 s; 422 beyond)."}
+        mip_rel_gap: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.02}
+        stop_in_sequences: {type: boolean, default: false, description: "false: the paper's two modes, all-stop the fallback of Remark 3.1; true: stop a third mode"}
+        cost_from_now: {type: boolean, default: true, description: "true: cost (16) over t = k .. k+N-1 as the paper sums it; false: over k+1 .. k+N"}
+        exact_arcs: {type: boolean, default: false, description: "true: exact arcs; false: forward Euler (7)"}
+    MilpSpec:
+      type: object
+      required: [kind]
+      additionalProperties: false
+      properties:
+        kind: {type: string, enum: [milp, fixed-facet]}
+        horizon: {type: integer, minimum: 1, maximum: 30, default: 5}
+        n_pol: {type: integer, minimum: 3, maximum: 64, default: 8}
+        proximity_radius_m: {type: number, exclusiveMinimum: 0, default: 0.5, description: "r_prx of (15); must cover what two robots can close within the horizon plus the widest obstacle (422 otherwise)"}
         margin_m: {type: [number, "null"], minimum: 0, description: "null: T v_max"}
-        move_blocks: {type: array, items: {type: integer, minimum: 1}, description: "Block lengths adding up to the horizon; empty: [1, 1, N - 2]"}
-        formulation: {$ref: "#/components/schemas/Formulation"}
+        move_blocks: {type: array, items: {type: integer, minimum: 1}, description: "Block lengths adding up to the horizon (422 otherwise); empty: [1, 1, N - 2]"}
         terminal_distance_scale: {type: [number, "null"], minimum: 0, description: "null: 0.5 with the enumerated formulation, 0 with the linearised one"}
         terminal_heading_scale: {type: number, minimum: 0, default: 1}
-      additionalProperties: true
+        solver: {type: string, enum: [highs, microlp, cbc], default: highs, description: "Only the backends this server was built with (422 otherwise)"}
+        threads: {type: integer, minimum: 1, maximum: 1, default: 1, description: "HiGHS threads per solve: the service runs every solve on one (422 otherwise)."}
+        group_threads: {type: integer, minimum: 0, maximum: 1, default: 0, description: "The service solves every call on one thread (422 for more)."}
+        solver_log: {type: boolean, enum: [false], default: false, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
+        time_limit_s: {type: number, exclusiveMinimum: 0, default: 0.008, description: "At most the server's request deadline (default 0.03 s; 422 beyond)."}
+        presolve: {type: boolean, default: false}
+        mip_rel_gap: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.02}
+        mip_start: {type: boolean, default: true}
+        formulation: {$ref: "#/components/schemas/Formulation"}
+    DvzSpec:
+      type: object
+      required: [kind]
+      additionalProperties: false
+      properties:
+        kind: {const: dvz}
+        horizon: {type: integer, minimum: 1, maximum: 30, default: 5}
+        n_beam: {type: integer, minimum: 4, maximum: 360, default: 16}
+        zone_radius_m: {type: number, exclusiveMinimum: 0, default: 0.05, description: "r_vz, the depth of the virtual zone beyond the body"}
+        intrusion_weight: {type: number, minimum: 0, default: 1}
+        terminal_heading_scale: {type: number, minimum: 0, default: 1}
+        terminal_distance_scale: {type: number, minimum: 0, default: 0.5}
+        move_blocks: {type: array, items: {type: integer, minimum: 1}, description: "Block lengths adding up to the horizon (422 otherwise); empty: [1, 1, N - 2]"}
+        one_switch_sequences: {type: boolean, default: true}
+        stop_in_sequences: {type: boolean, default: true}
+        cost_from_now: {type: boolean, default: false}
+        exact_arcs: {type: boolean, default: false}
+        max_rounds: {type: integer, minimum: 1, maximum: 1000, default: 10}
+        time_limit_s: {type: number, exclusiveMinimum: 0, default: 0.008, description: "At most the server's request deadline (default 0.03 s; 422 beyond)."}
+    GreedySpec:
+      type: object
+      required: [kind]
+      additionalProperties: false
+      properties:
+        kind: {const: greedy}
+        margin_m: {type: [number, "null"], minimum: 0, description: "null: T v_max"}
+        heading_weight_m_per_rad: {type: number, minimum: 0, default: 0.02}
     Formulation:
       description: The MILP formulation and the settings only it reads (milp and fixed-facet).
       oneOf:

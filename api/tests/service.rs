@@ -432,6 +432,26 @@ fn conforms(doc: &Value, schema: &Value, value: &Value, at: &str) -> Result<(), 
             return Err(format!("{at}: {value} is not {types:?}"));
         }
     }
+    if let Some(c) = schema.get("const") {
+        if c != value {
+            return Err(format!("{at}: {value} is not {c}"));
+        }
+    }
+    if let Some(allowed) = schema.get("enum").and_then(Value::as_array) {
+        if !allowed.contains(value) {
+            return Err(format!("{at}: {value} is not one of {allowed:?}"));
+        }
+    }
+    if let Some(x) = value.as_f64() {
+        let bound = |key: &str| schema.get(key).and_then(Value::as_f64);
+        let inside = bound("minimum").is_none_or(|b| x >= b)
+            && bound("maximum").is_none_or(|b| x <= b)
+            && bound("exclusiveMinimum").is_none_or(|b| x > b)
+            && bound("exclusiveMaximum").is_none_or(|b| x < b);
+        if !inside {
+            return Err(format!("{at}: {x} is outside the schema's bounds"));
+        }
+    }
     if let (Some(req), Some(obj)) = (
         schema.get("required").and_then(Value::as_array),
         value.as_object(),
