@@ -288,7 +288,7 @@ components:
       properties:
         epsilon_m: {type: number, default: 0.1}
         inflation_m: {type: number, default: 0}
-        stall_samples: {type: integer, default: 90}
+        stall_samples: {type: integer, minimum: 0, maximum: 4294967295, default: 90}
         stall_progress_m: {type: number, default: 0.005}
     ControllerSpec:
       description: "The controller and any of its settings (the rest take their defaults); each kind takes its own settings only (422 naming the key otherwise). pol: the paper's method as published (use modes `paper` for its two modes); milp: ours; fixed-facet: ours with the paper's one facet per robot pair; dvz: the paper's DVZ baseline; greedy: a one-step baseline."
@@ -380,7 +380,7 @@ components:
           additionalProperties: false
           properties:
             kind: {const: enumerated}
-            candidates_per_robot: {type: integer, minimum: 1, default: 16}
+            candidates_per_robot: {type: integer, minimum: 1, maximum: 4096, default: 16}
             pair_rows: {type: string, enum: [conflicts, facets], default: conflicts}
             bound_shortcut: {type: boolean, default: true}
             exact_circles: {type: boolean, default: true}
@@ -463,7 +463,7 @@ components:
       required: [sample, robots]
       additionalProperties: false
       properties:
-        sample: {type: integer, minimum: 0}
+        sample: {type: integer, minimum: 0, maximum: 9007199254740991, description: "The sample's number k (at most 2^53 - 1, the largest integer a JSON number holds exactly)"}
         robots: {type: array, items: {$ref: "#/components/schemas/RobotPose"}, description: "Every robot of the fleet once, matched by id in any order (422 naming robots or robots[i].id otherwise)."}
     RobotCommand:
       type: object
@@ -518,7 +518,7 @@ components:
       additionalProperties: false
       properties:
         fleet: {$ref: "#/components/schemas/FleetSpec"}
-        sample: {type: integer, minimum: 0}
+        sample: {type: integer, minimum: 0, maximum: 9007199254740991}
         ref_indices: {type: [array, "null"], items: {type: integer, minimum: 0}, description: "As handed back by the previous call: one per robot, each below its path's kept points (422 naming ref_indices[i] otherwise)."}
         last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer, minimum: 0}}, description: "As handed back by the previous call: one mode sequence per robot over the horizon, each mode an index into the fleet's modes."}
     SolveResponse:

@@ -68,6 +68,12 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
             problem: e.to_string(),
         });
     }
+    // JSON has one number type: `5.0` is an integer to JSON Schema, and so to every count
+    if let Ok(json) = serde_json::from_slice::<serde_json::Value>(bytes) {
+        if let Ok(value) = serde_json::from_value(integral_as_integers(json)) {
+            return Ok(value);
+        }
+    }
     let mut de = serde_json::Deserializer::from_slice(bytes);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
@@ -88,4 +94,29 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
         problem: e.to_string(),
     })?;
     Ok(value)
+}
+
+/// `json` with every number that is a whole number within 2^53 written as an integer.
+fn integral_as_integers(json: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    const EXACT: f64 = 9_007_199_254_740_992.0; // 2^53
+    match json {
+        Value::Number(n) => match n.as_f64() {
+            Some(x) if !n.is_i64() && !n.is_u64() && x.fract() == 0.0 && x.abs() <= EXACT => {
+                if x >= 0.0 {
+                    Value::from(x as u64)
+                } else {
+                    Value::from(x as i64)
+                }
+            }
+            _ => Value::Number(n),
+        },
+        Value::Array(items) => Value::Array(items.into_iter().map(integral_as_integers).collect()),
+        Value::Object(map) => Value::Object(
+            map.into_iter()
+                .map(|(k, v)| (k, integral_as_integers(v)))
+                .collect(),
+        ),
+        other => other,
+    }
 }

@@ -538,11 +538,26 @@ pub struct Effective {
     pub robots: Vec<String>,
 }
 
+/// The largest sample index: 2^53 - 1, the largest integer a JSON number holds exactly.
+pub const MAX_SAMPLE: u64 = (1 << 53) - 1;
+
+/// A sample index of at most [`MAX_SAMPLE`].
+fn sample_index<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u64, D::Error> {
+    let k = u64::deserialize(d)?;
+    if k > MAX_SAMPLE {
+        return Err(serde::de::Error::custom(format!(
+            "must be at most {MAX_SAMPLE}, got {k}"
+        )));
+    }
+    Ok(k)
+}
+
 /// `POST /v1/fleets/{id}/step`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StepRequest {
-    /// The client's sample index k.
+    /// The client's sample index k (at most [`MAX_SAMPLE`]).
+    #[serde(deserialize_with = "sample_index")]
     pub sample: u64,
     /// Every robot's measured pose.
     pub robots: Vec<RobotPose>,
@@ -600,8 +615,8 @@ pub struct StepResponse {
 pub struct SolveRequest {
     /// The fleet, its `robots` being the measured poses now.
     pub fleet: FleetSpec,
-    /// The sample index.
-    #[serde(default)]
+    /// The sample index (at most [`MAX_SAMPLE`]).
+    #[serde(default, deserialize_with = "sample_index")]
     pub sample: u64,
     /// Every robot's current reference index, as handed back last time (default: (9)).
     #[serde(default)]

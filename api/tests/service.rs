@@ -659,3 +659,27 @@ async fn the_examples_of_the_openapi_document_are_accepted() {
     }
     assert_eq!(links.as_object().map(|l| l.len()), Some(3));
 }
+
+#[tokio::test]
+async fn whole_numbers_written_with_a_point_are_integers() {
+    // JSON has one number type: `5.0` is an integer to JSON Schema, so the server takes it
+    // wherever a count goes; `5.5` is not one
+    let r = router(ServiceSettings::default());
+    let spec = fleet(2, json!({"kind": "milp", "horizon": 5.0}));
+    let (s, created, _) = call(&r, Method::POST, "/v1/fleets", Some(spec.to_string())).await;
+    assert_eq!(s, StatusCode::CREATED, "{created}");
+    let id = created["id"].as_str().expect("id");
+    let uri = format!("/v1/fleets/{id}/step");
+    let body = json!({"sample": 3.0, "robots": poses(2, 0.0)}).to_string();
+    let (s, v, _) = call(&r, Method::POST, &uri, Some(body)).await;
+    assert_eq!(s, StatusCode::OK, "{v}");
+    for sample in [json!(3.5), json!(9007199254740992u64), json!(3.7e21)] {
+        let body = json!({"sample": sample, "robots": poses(2, 0.0)}).to_string();
+        let (s, v, _) = call(&r, Method::POST, &uri, Some(body)).await;
+        assert_eq!(
+            (s, v["error"]["field"].as_str()),
+            (StatusCode::UNPROCESSABLE_ENTITY, Some("sample")),
+            "{sample}: {v}"
+        );
+    }
+}
