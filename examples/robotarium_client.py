@@ -186,6 +186,9 @@ def main():
     initial = np.array([[p["x_m"] for p in sc["starts"]],
                         [p["y_m"] for p in sc["starts"]],
                         [p["theta_rad"] for p in sc["starts"]]])
+    # the simulator draws its way to the starts and its noise from numpy's generator: seeded
+    # with the scenario's seed, a run repeats (some unseeded draws never reach the starts)
+    np.random.seed(int(sc.get("seed", 0)) % 2**32)
     r = robotarium.Robotarium(number_of_robots=n, show_figure=False,
                               initial_conditions=initial, sim_in_real_time=False)
     x = home(r, initial)

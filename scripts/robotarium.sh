@@ -64,5 +64,11 @@ for _ in $(seq 1 50); do
 done
 scenario=target/robotarium-scenario.json
 ./target/release/smpc scenario --path "$path" --seed "$seed" --robot "$robot" > "$scenario"
-"$venv/bin/python" examples/robotarium_client.py --server "http://127.0.0.1:$port" \
-  --scenario "$scenario" --duration-s "$duration" --controller "$controller"
+# bounded: the simulator's own initialisation loops until the robots reach their starts
+limit=$(python3 -c "print(int(300 + 2 * float('$duration')))")
+if ! timeout "$limit" "$venv/bin/python" examples/robotarium_client.py \
+    --server "http://127.0.0.1:$port" --scenario "$scenario" --duration-s "$duration" \
+    --controller "$controller"; then
+  echo "robotarium.sh: the client failed or did not end within $limit s" >&2
+  exit 1
+fi
