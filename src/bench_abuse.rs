@@ -114,17 +114,31 @@ pub fn largest_problem() -> Value {
     }, "sample": 0})
 }
 
-/// Loops on the largest problem until `stop`; counts the answers.
-fn hammer(url: &str, body: &Value, stop: &AtomicBool, answered: &AtomicU64) {
-    let Ok(mut http) = Http::connect(url) else {
+/// Loops on `POST /v1/solve` with `body` until `stop`, under `key` when there is one
+/// (reconnecting when the server closes the connection); counts the answers: `answers[0]`
+/// the 200s, `answers[1]` every other status.
+pub(crate) fn hammer(
+    url: &str,
+    key: Option<&str>,
+    body: &Value,
+    stop: &AtomicBool,
+    answers: &[AtomicU64; 2],
+) {
+    let connect = || {
+        Http::connect(url).map(|h| match key {
+            Some(k) => h.with_api_key(k),
+            None => h,
+        })
+    };
+    let Ok(mut http) = connect() else {
         return;
     };
     while !stop.load(Ordering::Relaxed) {
         match http.request("POST", "/v1/solve", Some(body)) {
-            Ok(_) => {
-                answered.fetch_add(1, Ordering::Relaxed);
+            Ok((status, _)) => {
+                answers[usize::from(status != 200)].fetch_add(1, Ordering::Relaxed);
             }
-            Err(_) => match Http::connect(url) {
+            Err(_) => match connect() {
                 Ok(h) => http = h,
                 Err(_) => std::thread::sleep(Duration::from_millis(10)),
             },
@@ -233,11 +247,11 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
         big.to_string().len() / 1024
     ))?;
     let stop = AtomicBool::new(false);
-    let (answered, opened) = (AtomicU64::new(0), AtomicU64::new(0));
+    let (answers, opened) = ([AtomicU64::new(0), AtomicU64::new(0)], AtomicU64::new(0));
     let mut peak_rss = 0.0f64;
     let good: Vec<Result<FleetStats>> = std::thread::scope(|s| {
         for _ in 0..abusers {
-            s.spawn(|| hammer(&url, &big, &stop, &answered));
+            s.spawn(|| hammer(&url, None, &big, &stop, &answers));
             s.spawn(|| hold(&addr, &stop, &opened));
         }
         let fleets: Vec<_> = (0..good_fleets)
@@ -277,7 +291,10 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
         all.deadline_missed,
         ms(50.0),
         ms(99.0),
-        answered.load(Ordering::Relaxed),
+        answers
+            .iter()
+            .map(|a| a.load(Ordering::Relaxed))
+            .sum::<u64>(),
         opened.load(Ordering::Relaxed),
         peak_rss.max(server.memory_mb("VmHWM:")),
     ))?;

@@ -4,7 +4,7 @@
 //! loopback. Prints what the legitimate fleet saw. A command that prints figures, not a
 //! test; every loop is bounded by the duration.
 
-use crate::bench_abuse::{largest_problem, ServerProcess};
+use crate::bench_abuse::{hammer, largest_problem, ServerProcess};
 use crate::bench_http::{drive_as, FleetStats};
 use crate::client::{fleet_spec, Http};
 use crate::controllers::{controller_spec, ControllerKind};
@@ -15,7 +15,6 @@ use crate::scenario::{GeneratorSettings, Scenario};
 use serde_json::{json, Value};
 use smpc_formulations::milp::MilpSettings;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::time::Duration;
 
 /// Robots of the legitimate fleet.
 const LEGITIMATE_ROBOTS: usize = 30;
@@ -30,28 +29,6 @@ fn heaviest_dvz() -> Value {
     let mut body = largest_problem();
     body["fleet"]["controller"] = json!({"kind": "dvz", "horizon": 5, "time_limit_s": 0.03});
     body
-}
-
-/// Loops on `body` under `key` until `stop`; counts the answers and the refusals.
-fn attack(url: &str, key: &str, body: &Value, stop: &AtomicBool, counts: &[AtomicU64; 2]) {
-    let connect = || Http::connect(url).map(|h| h.with_api_key(key));
-    let Ok(mut http) = connect() else {
-        return;
-    };
-    while !stop.load(Ordering::Relaxed) {
-        match http.request("POST", "/v1/solve", Some(body)) {
-            Ok((200, _)) => {
-                counts[0].fetch_add(1, Ordering::Relaxed);
-            }
-            Ok(_) => {
-                counts[1].fetch_add(1, Ordering::Relaxed);
-            }
-            Err(_) => match connect() {
-                Ok(h) => http = h,
-                Err(_) => std::thread::sleep(Duration::from_millis(10)),
-            },
-        }
-    }
 }
 
 /// Runs the benchmark and prints its figures.
@@ -85,7 +62,7 @@ pub fn run(attackers: usize, duration_s: f64) -> Result<()> {
     let legitimate: Result<FleetStats> = std::thread::scope(|s| {
         for k in 1..=attackers {
             let (url, heavy, stop, counts) = (&url, &heavy, &stop, &counts);
-            s.spawn(move || attack(url, &key(k), heavy, stop, counts));
+            s.spawn(move || hammer(url, Some(&key(k)), heavy, stop, counts));
         }
         let http = Http::connect(&url).map(|h| h.with_api_key(&key(0)));
         let out = http.and_then(|h| drive_as(h, &scenario, &spec, duration_s));

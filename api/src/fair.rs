@@ -37,16 +37,12 @@ impl KeyUsage {
         let now = Instant::now();
         let map = self.by_owner.lock().unwrap_or_else(PoisonError::into_inner);
         let own = map.get(&owner).map_or(0.0, |(u, at)| decayed(*u, *at, now));
-        let others: Vec<f64> = map
-            .iter()
-            .filter(|(o, _)| **o != owner)
-            .map(|(_, (u, at))| decayed(*u, *at, now))
-            .collect();
-        if others.is_empty() {
-            return false;
+        let (mut total, mut keys) = (own, 1usize);
+        for (_, (used, at)) in map.iter().filter(|(o, _)| **o != owner) {
+            total += decayed(*used, *at, now);
+            keys += 1;
         }
-        let average = (own + others.iter().sum::<f64>()) / (others.len() + 1) as f64;
-        own < average
+        keys > 1 && own < total / keys as f64
     }
 }
 

@@ -51,13 +51,10 @@ pub async fn serve_until(
                 }
             },
         };
-        // over a limit: close at once, before reading a byte
-        let Some(client) = clients.admit(peer.ip()) else {
-            state.metrics().connection_refused();
-            drop(stream);
-            continue;
-        };
-        let Ok(permit) = slots.clone().try_acquire_owned() else {
+        // over a limit (the client's or the server's): close at once, before reading a byte
+        let (Some(client), Ok(permit)) =
+            (clients.admit(peer.ip()), slots.clone().try_acquire_owned())
+        else {
             state.metrics().connection_refused();
             drop(stream);
             continue;

@@ -134,39 +134,21 @@ impl RobotParams {
     /// Checks every field; `prefix` is prepended to field names in errors.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         let field = |name: &str| format!("{prefix}{name}");
+        let length =
+            |name: &str, value: f64| check_between(&field(name), value, LENGTH_MIN_M, LENGTH_MAX_M);
         if let Some(f) = self.pair_footprint {
             check_coordinate(&field("pair_footprint.offset_m"), f.offset_m)?;
-            check_between(
-                &field("pair_footprint.radius_m"),
-                f.radius_m,
-                LENGTH_MIN_M,
-                LENGTH_MAX_M,
-            )?;
+            length("pair_footprint.radius_m", f.radius_m)?;
         }
-        check_between(
-            &field("radius_m"),
-            self.radius_m,
-            LENGTH_MIN_M,
-            LENGTH_MAX_M,
-        )?;
-        check_between(
-            &field("inter_wheel_m"),
-            self.inter_wheel_m,
-            LENGTH_MIN_M,
-            LENGTH_MAX_M,
-        )?;
+        length("radius_m", self.radius_m)?;
+        length("inter_wheel_m", self.inter_wheel_m)?;
         check_between(
             &field("wheel_speed_max_mps"),
             self.wheel_speed_max_mps,
             WHEEL_SPEED_MIN_MPS,
             WHEEL_SPEED_MAX_MPS,
         )?;
-        check_between(
-            &field("wheel_radius_m"),
-            self.wheel_radius_m,
-            LENGTH_MIN_M,
-            LENGTH_MAX_M,
-        )?;
+        length("wheel_radius_m", self.wheel_radius_m)?;
         Ok(())
     }
 }

@@ -234,46 +234,83 @@ pub const FAR_CLEARANCE_M: f64 = 1.0;
 /// pair by pair for a small fleet; for a large one on grids of the robots and the obstacles,
 /// in time that grows with what is near each robot, exact up to [`FAR_CLEARANCE_M`].
 pub fn swept_clearance(scene: &Scene, from: &[Point], to: &[Point]) -> Clearance {
-    if from.len() <= PAIRWISE_ROBOTS {
-        return (0..from.len())
-            .map(|i| swept_robot_clearance(scene, from, to, i))
-            .fold(Clearance::UNBOUNDED, Clearance::min);
+    Sweep::of(scene, from.len()).clearance(scene, from, to)
+}
+
+/// How a fleet's clearances are found: pair by pair, or on grids with the obstacles' grid
+/// built once for every motion of the fleet.
+enum Sweep {
+    Pairwise,
+    OnGrids(ObstacleGrid),
+}
+
+/// The scene's obstacle centres on a grid, and how far from a segment an obstacle can be
+/// and still come within [`FAR_CLEARANCE_M`] of the robot.
+struct ObstacleGrid {
+    grid: crate::spatial::Grid,
+    centres: Vec<Point>,
+    pad_m: f64,
+}
+
+impl Sweep {
+    /// The sweep for a fleet of `robots` in `scene`.
+    fn of(scene: &Scene, robots: usize) -> Self {
+        if robots <= PAIRWISE_ROBOTS {
+            return Sweep::Pairwise;
+        }
+        let widest = scene
+            .obstacles
+            .iter()
+            .map(|o| o.radius_m)
+            .fold(0.0, f64::max);
+        let pad_m = FAR_CLEARANCE_M + scene.robot.radius_m + widest;
+        let centres: Vec<Point> = scene.obstacles.iter().map(|o| o.centre()).collect();
+        Sweep::OnGrids(ObstacleGrid {
+            grid: crate::spatial::Grid::new(&centres, pad_m),
+            centres,
+            pad_m,
+        })
     }
-    swept_clearance_on_grids(scene, from, to)
+
+    /// The fleet's clearances along the motion `from` -> `to`.
+    fn clearance(&self, scene: &Scene, from: &[Point], to: &[Point]) -> Clearance {
+        match self {
+            Sweep::Pairwise => (0..from.len())
+                .map(|i| swept_robot_clearance(scene, from, to, i))
+                .fold(Clearance::UNBOUNDED, Clearance::min),
+            Sweep::OnGrids(obstacles) => swept_clearance_on_grids(scene, obstacles, from, to),
+        }
+    }
 }
 
 /// [`swept_clearance`] of a large fleet: robot i meets only the robots and obstacles whose
 /// grid cells its segment's box, grown by what can come within [`FAR_CLEARANCE_M`], overlaps.
-fn swept_clearance_on_grids(scene: &Scene, from: &[Point], to: &[Point]) -> Clearance {
+fn swept_clearance_on_grids(
+    scene: &Scene,
+    obstacles: &ObstacleGrid,
+    from: &[Point],
+    to: &[Point],
+) -> Clearance {
     use crate::geometry::{moving_points_min_distance, segment_point_distance};
-    use crate::spatial::Grid;
     let r = scene.robot.radius_m;
     let step = from
         .iter()
         .zip(to)
         .map(|(a, b)| a.distance(b))
         .fold(0.0, f64::max);
-    let widest = scene
-        .obstacles
-        .iter()
-        .map(|o| o.radius_m)
-        .fold(0.0, f64::max);
     // a robot whose start lies beyond `robot_pad` of robot i's segment stays FAR_CLEARANCE_M
-    // clear of it (it moves at most `step`); likewise an obstacle beyond `obstacle_pad`
+    // clear of it (it moves at most `step`); likewise an obstacle beyond the obstacles' pad
     let robot_pad = FAR_CLEARANCE_M + 2.0 * r + step;
-    let obstacle_pad = FAR_CLEARANCE_M + r + widest;
-    let robots = Grid::new(from, robot_pad);
-    let centres: Vec<Point> = scene.obstacles.iter().map(|o| o.centre()).collect();
-    let obstacles = Grid::new(&centres, obstacle_pad);
+    let robots = crate::spatial::Grid::new(from, robot_pad);
     let mut worst = Clearance {
         obstacle_m: FAR_CLEARANCE_M,
         robot_m: FAR_CLEARANCE_M,
         arena_m: f64::INFINITY,
     };
     for (i, (a, b)) in from.iter().zip(to).enumerate() {
-        for k in obstacles.near_segment(a, b, obstacle_pad) {
+        for k in obstacles.grid.near_segment(a, b, obstacles.pad_m) {
             let o = &scene.obstacles[k];
-            let c = segment_point_distance(a, b, &centres[k]) - r - o.radius_m;
+            let c = segment_point_distance(a, b, &obstacles.centres[k]) - r - o.radius_m;
             worst.obstacle_m = worst.obstacle_m.min(c);
         }
         for j in robots.near_segment(a, b, robot_pad).filter(|&j| j != i) {
@@ -291,13 +328,14 @@ fn swept_clearance_on_grids(scene: &Scene, from: &[Point], to: &[Point]) -> Clea
 /// `rollouts[i][t]`, checked on the segments between consecutive steps.
 pub fn rollout_clearance(scene: &Scene, start: &[Pose], rollouts: &[Vec<Pose>]) -> Clearance {
     let steps = rollouts.iter().map(Vec::len).min().unwrap_or(0);
+    let sweep = Sweep::of(scene, start.len());
     let mut prev: Vec<Point> = start.iter().map(Pose::point).collect();
-    let mut worst = fleet_clearance(scene, &prev);
+    let mut worst = sweep.clearance(scene, &prev, &prev);
     worst.robot_m = worst.robot_m.min(footprint_clearance(scene, start));
     for t in 0..steps {
         let poses: Vec<Pose> = rollouts.iter().map(|r| r[t]).collect();
         let next: Vec<Point> = poses.iter().map(Pose::point).collect();
-        worst = worst.min(swept_clearance(scene, &prev, &next));
+        worst = worst.min(sweep.clearance(scene, &prev, &next));
         worst.robot_m = worst.robot_m.min(footprint_clearance(scene, &poses));
         prev = next;
     }
