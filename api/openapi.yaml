@@ -189,10 +189,12 @@ components:
   schemas:
     Error:
       type: object
+      additionalProperties: false
       required: [error]
       properties:
         error:
           type: object
+          additionalProperties: false
           required: [code, problem]
           properties:
             code: {type: string, enum: [malformed_json, invalid_field, body_too_large, not_found, saturated, unauthorized, unsupported_media_type, too_many_sessions, body_timeout, internal]}
@@ -200,6 +202,7 @@ components:
             problem: {type: string}
     Health:
       type: object
+      additionalProperties: false
       required: [status, sessions]
       properties:
         status: {type: string}
@@ -209,10 +212,11 @@ components:
       additionalProperties: false
       required: [x_m, y_m]
       properties:
-        x_m: {type: number}
-        y_m: {type: number}
+        x_m: {type: number, minimum: -1000000, maximum: 1000000}
+        y_m: {type: number, minimum: -1000000, maximum: 1000000}
     Pose:
       type: object
+      additionalProperties: false
       required: [x_m, y_m, theta_rad]
       properties:
         x_m: {type: number}
@@ -232,9 +236,9 @@ components:
       required: [id, x_m, y_m, theta_rad]
       properties:
         id: {type: string, minLength: 1, maxLength: 64, pattern: "^[!-~]+$", description: "Printable ASCII, no spaces (the server's --max-id-chars, default 64)."}
-        x_m: {type: number}
-        y_m: {type: number}
-        theta_rad: {type: number}
+        x_m: {type: number, minimum: -1000000, maximum: 1000000}
+        y_m: {type: number, minimum: -1000000, maximum: 1000000}
+        theta_rad: {type: number, minimum: -1000000, maximum: 1000000}
     RobotParams:
       type: object
       additionalProperties: false
@@ -249,7 +253,7 @@ components:
           required: [offset_m, radius_m]
           additionalProperties: false
           properties:
-            offset_m: {type: number}
+            offset_m: {type: number, minimum: -1000000, maximum: 1000000}
             radius_m: {type: number, minimum: 0.001, maximum: 10}
     Arena:
       type: object
@@ -257,17 +261,19 @@ components:
       additionalProperties: false
       required: [x_min_m, x_max_m, y_min_m, y_max_m]
       properties:
-        x_min_m: {type: number}
-        x_max_m: {type: number}
-        y_min_m: {type: number}
-        y_max_m: {type: number}
+        x_min_m: {type: number, minimum: -1000000, maximum: 1000000}
+        x_max_m: {type: number, minimum: -1000000, maximum: 1000000}
+        y_min_m: {type: number, minimum: -1000000, maximum: 1000000}
+        y_max_m: {type: number, minimum: -1000000, maximum: 1000000}
     ModeLibrary:
       type: object
+      description: "Mode 0 is stop (both wheels 0); every wheel speed at most the robot's wheel_speed_max_mps in magnitude; each name once (422 naming modes.modes[k] otherwise)."
       additionalProperties: false
       required: [modes]
       properties:
         modes:
           type: array
+          minItems: 2
           maxItems: 12
           items:
             type: object
@@ -286,10 +292,10 @@ components:
       type: object
       additionalProperties: false
       properties:
-        epsilon_m: {type: number, default: 0.1}
-        inflation_m: {type: number, default: 0}
+        epsilon_m: {type: number, exclusiveMinimum: 0, default: 0.1}
+        inflation_m: {type: number, minimum: 0, default: 0}
         stall_samples: {type: integer, minimum: 0, maximum: 4294967295, default: 90}
-        stall_progress_m: {type: number, default: 0.005}
+        stall_progress_m: {type: number, minimum: 0, default: 0.005}
     ControllerSpec:
       description: "The controller and any of its settings (the rest take their defaults); each kind takes its own settings only (422 naming the key otherwise). pol: the paper's method as published (use modes `paper` for its two modes); milp: ours; fixed-facet: ours with the paper's one facet per robot pair; dvz: the paper's DVZ baseline; greedy: a one-step baseline."
       oneOf:
@@ -314,11 +320,11 @@ components:
         horizon: {type: integer, minimum: 1, maximum: 30, default: 5}
         n_pol: {type: integer, minimum: 3, maximum: 64, default: 8}
         proximity_radius_m: {type: number, exclusiveMinimum: 0, default: 0.5, description: "r_prx of (15); must cover what two robots can close within the horizon plus the widest obstacle (422 otherwise)"}
-        solver: {type: string, enum: [highs, microlp, cbc], default: highs, description: "Only the backends this server was built with (422 otherwise)"}
+        solver: {type: string, enum: [highs], default: highs, description: "HiGHS, the backend of the default build; a server built with the cargo features `microlp` or `cbc` takes those names too."}
         threads: {type: integer, minimum: 1, maximum: 1, default: 1, description: "HiGHS threads per solve: the service runs every solve on one (422 otherwise)."}
         group_threads: {type: integer, minimum: 0, maximum: 1, default: 0, description: "The service solves every call on one thread (422 for more)."}
         solver_log: {type: boolean, enum: [false], default: false, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
-        time_limit_s: {type: number, exclusiveMinimum: 0, default: 0.008, description: "At most the server's request deadline (default 0.03 s; 422 beyond)."}
+        time_limit_s: {type: number, exclusiveMinimum: 0, maximum: 0.03, default: 0.008, description: "At most the server's request deadline: 0.03 s, the default of `smpc serve --request-deadline-s`, the bound this document states; a server started with another deadline takes up to that (422 beyond)."}
         mip_rel_gap: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.02}
         stop_in_sequences: {type: boolean, default: false, description: "false: the paper's two modes, all-stop the fallback of Remark 3.1; true: stop a third mode"}
         cost_from_now: {type: boolean, default: true, description: "true: cost (16) over t = k .. k+N-1 as the paper sums it; false: over k+1 .. k+N"}
@@ -336,11 +342,11 @@ components:
         move_blocks: {type: array, items: {type: integer, minimum: 1}, description: "Block lengths adding up to the horizon (422 otherwise); empty: [1, 1, N - 2]"}
         terminal_distance_scale: {type: [number, "null"], minimum: 0, description: "null: 0.5 with the enumerated formulation, 0 with the linearised one"}
         terminal_heading_scale: {type: number, minimum: 0, default: 1}
-        solver: {type: string, enum: [highs, microlp, cbc], default: highs, description: "Only the backends this server was built with (422 otherwise)"}
+        solver: {type: string, enum: [highs], default: highs, description: "HiGHS, the backend of the default build; a server built with the cargo features `microlp` or `cbc` takes those names too."}
         threads: {type: integer, minimum: 1, maximum: 1, default: 1, description: "HiGHS threads per solve: the service runs every solve on one (422 otherwise)."}
         group_threads: {type: integer, minimum: 0, maximum: 1, default: 0, description: "The service solves every call on one thread (422 for more)."}
         solver_log: {type: boolean, enum: [false], default: false, description: "Refused over HTTP (422): the solver's log would go to the server's console."}
-        time_limit_s: {type: number, exclusiveMinimum: 0, default: 0.008, description: "At most the server's request deadline (default 0.03 s; 422 beyond)."}
+        time_limit_s: {type: number, exclusiveMinimum: 0, maximum: 0.03, default: 0.008, description: "At most the server's request deadline: 0.03 s, the default of `smpc serve --request-deadline-s`, the bound this document states; a server started with another deadline takes up to that (422 beyond)."}
         presolve: {type: boolean, default: false}
         mip_rel_gap: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.02}
         mip_start: {type: boolean, default: true}
@@ -363,7 +369,7 @@ components:
         cost_from_now: {type: boolean, default: false}
         exact_arcs: {type: boolean, default: false}
         max_rounds: {type: integer, minimum: 1, maximum: 1000, default: 10}
-        time_limit_s: {type: number, exclusiveMinimum: 0, default: 0.008, description: "At most the server's request deadline (default 0.03 s; 422 beyond)."}
+        time_limit_s: {type: number, exclusiveMinimum: 0, maximum: 0.03, default: 0.008, description: "At most the server's request deadline: 0.03 s, the default of `smpc serve --request-deadline-s`, the bound this document states; a server started with another deadline takes up to that (422 beyond)."}
     GreedySpec:
       type: object
       required: [kind]
@@ -396,7 +402,7 @@ components:
           additionalProperties: false
           properties:
             kind: {const: linearised}
-            n_cost: {type: integer, minimum: 3, default: 16}
+            n_cost: {type: integer, minimum: 3, maximum: 64, default: 16}
             relinearisations: {type: integer, minimum: 0, maximum: 10, default: 3}
             exact_products: {type: boolean, default: true, description: "The speed-heading product exactly (product columns, big-M rows)"}
             max_assignments: {type: integer, minimum: 0, maximum: 4096, default: 4096, description: "Search a model's assignments (exactly) before HiGHS when a robot has at most this many (modes^blocks); 0: HiGHS alone"}
@@ -415,14 +421,14 @@ components:
         sample_time_s: {type: number, minimum: 0.001, maximum: 10, default: 0.033}
         arena: {$ref: "#/components/schemas/Arena"}
         obstacles: {type: array, maxItems: 240, items: {$ref: "#/components/schemas/Circle"}}
-        path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}}
+        path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}, description: "The reference path; at least one point farther from every obstacle's centre than its radius plus the robot's radius plus reference.inflation_m (422 naming path otherwise)."}
         reference: {$ref: "#/components/schemas/ReferenceSettings"}
         controller: {$ref: "#/components/schemas/ControllerSpec"}
         robots: {type: array, minItems: 1, maxItems: 200, items: {$ref: "#/components/schemas/RobotPose"}, description: "Each id once (422 naming robots[i].id for a repeated one); the starts apart from each other and from the obstacles."}
-        ref_indices: {type: array, items: {type: integer, minimum: 0}, description: "Reference indices to start from instead of the nearest point (9), one per robot, each into its own path: a fleet created again after its replica was lost goes on where it was"}
+        ref_indices: {type: array, items: {type: integer, minimum: 0}, description: "Reference indices to start from instead of the nearest point (9), one per robot, each below the kept points of its own path (422 naming ref_indices or ref_indices[i] otherwise): a fleet created again after its replica was lost goes on where it was"}
         tracks:
           type: array
-          description: "Further reference paths, each with the ids of the robots that follow it (the others follow `path`); all paths together at most 2000 points"
+          description: "Further reference paths, each with the ids of the robots that follow it (the others follow `path`); at most one track per robot, all paths together at most 2000 points (422 naming tracks or tracks[t].path otherwise)"
           items:
             type: object
             required: [path, robots]
@@ -432,6 +438,7 @@ components:
               robots: {type: array, items: {type: string}, description: "Robot ids, each on one track at most"}
     Effective:
       type: object
+      additionalProperties: false
       required: [robot, modes, sample_time_s, arena, reference, controller, path_points_kept, robots]
       properties:
         robot: {$ref: "#/components/schemas/RobotParams"}
@@ -444,12 +451,14 @@ components:
         robots: {type: array, items: {type: string}}
     FleetCreated:
       type: object
+      additionalProperties: false
       required: [id, effective]
       properties:
         id: {type: string}
         effective: {$ref: "#/components/schemas/Effective"}
     FleetStatus:
       type: object
+      additionalProperties: false
       required: [id, effective, steps, ref_indices, references_reached, idle_s]
       properties:
         id: {type: string}
@@ -467,6 +476,7 @@ components:
         robots: {type: array, items: {$ref: "#/components/schemas/RobotPose"}, description: "Every robot of the fleet once, matched by id in any order (422 naming robots or robots[i].id otherwise)."}
     RobotCommand:
       type: object
+      additionalProperties: false
       required: [id, mode, mode_name, right_mps, left_mps, v_mps, omega_radps, right_radps, left_radps, ref_index, reference, predicted]
       properties:
         id: {type: string}
@@ -483,6 +493,7 @@ components:
         predicted: {type: array, items: {$ref: "#/components/schemas/Pose"}}
     SolveReport:
       type: object
+      additionalProperties: false
       required: [status, predicted_cost, build_time_s, solve_time_s, total_time_s, solves, size, groups]
       properties:
         status: {type: string, enum: [optimal, time_limited, relinearised, fallback_previous, fallback_stop, infeasible_start, searched]}
@@ -496,6 +507,7 @@ components:
         solves: {type: integer}
         size:
           type: object
+          additionalProperties: false
           required: [binaries, facet_binaries, continuous, rows]
           properties:
             binaries: {type: integer}
@@ -505,6 +517,7 @@ components:
         groups: {type: integer}
     StepResponse:
       type: object
+      additionalProperties: false
       required: [sample, robots, report, deadline_missed]
       properties:
         sample: {type: integer}
@@ -519,10 +532,11 @@ components:
       properties:
         fleet: {$ref: "#/components/schemas/FleetSpec"}
         sample: {type: integer, minimum: 0, maximum: 9007199254740991}
-        ref_indices: {type: [array, "null"], items: {type: integer, minimum: 0}, description: "As handed back by the previous call: one per robot, each below its path's kept points (422 naming ref_indices[i] otherwise)."}
-        last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer, minimum: 0}}, description: "As handed back by the previous call: one mode sequence per robot over the horizon, each mode an index into the fleet's modes."}
+        ref_indices: {type: [array, "null"], items: {type: integer, minimum: 0}, description: "As handed back by the previous call: one per robot, each below its path's kept points (422 naming ref_indices or ref_indices[i] otherwise)."}
+        last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer, minimum: 0}}, description: "As handed back by the previous call: one mode sequence per robot over the horizon, each mode an index into the fleet's modes (422 naming last_trajectory otherwise)."}
     SolveResponse:
       type: object
+      additionalProperties: false
       required: [sample, robots, report, deadline_missed, ref_indices, last_trajectory]
       properties:
         sample: {type: integer}

@@ -30,7 +30,7 @@ fn main() -> Result<()> {
                 plan.report.size
             );
         }
-        poses[0] = smpc_formulations::model::euler_step(
+        poses[0] = smpc_formulations::euler_step(
             &poses[0],
             &mode.wheels.to_unicycle(scene.robot.inter_wheel_m),
             scene.sample_time_s,

@@ -10,14 +10,14 @@
 //! Without `--server` it starts a server in process on a free loopback port.
 
 use clap::ValueEnum;
-use smpc::client::spawn_local_server;
 use smpc::controllers::{controller_spec, ControllerKind};
-use smpc::paths::PathKind;
-use smpc::plant::Profile;
-use smpc::remote::RemoteController;
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
+use smpc::service::client::spawn_local_server;
+use smpc::service::remote::RemoteController;
+use smpc::sim::plant::Profile;
 use smpc::sim::{simulate, SimOptions};
-use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::MilpSettings;
 
 fn arg(args: &[String], name: &str) -> Option<String> {
     args.iter()
@@ -49,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let scenario = Scenario::generate(path, seed, &GeneratorSettings::default())?;
     let spec = controller_spec(kind, &MilpSettings::default())?;
     let mut remote = RemoteController::new(&url, &scenario, &spec)?;
-    let pb = smpc::console::progress_bar(&format!("{path} via {url}"));
+    let pb = smpc::cli::console::progress_bar(&format!("{path} via {url}"));
     let run = simulate(
         &scenario,
         &mut remote,

@@ -35,8 +35,8 @@ files=(
   formulations/src/check.rs formulations/src/milp/fallback.rs formulations/src/problem.rs
   formulations/src/geometry.rs formulations/src/milp/enumerated/keep.rs
   formulations/src/milp/enumerated/candidates.rs formulations/src/milp/sequences.rs
-  formulations/src/model.rs formulations/src/reference.rs src/plant.rs src/metrics.rs
-  src/sim.rs api/src/types.rs
+  formulations/src/model.rs formulations/src/reference.rs src/sim/plant.rs src/sim/metrics.rs
+  src/sim/mod.rs api/src/types.rs
 )
 regex="(in|replace) ($(IFS='|'; echo "${functions[*]}"))( |$)"
 args=(--workspace --test-workspace true --profile release --features smpc/microlp,smpc-formulations/microlp

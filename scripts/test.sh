@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: formatting, lints, short runs of the real Robotarium Python simulator
 # (2.1.0 and the 2019 snapshot) against a local `smpc serve`, HiGHS's own MPS reader on the
-# models a short run records, and every test, all in the release profile (the same profile
+# models a short run records, the API contract (Schemathesis and openapi-core against a local
+# `smpc serve`), and every test, all in the release profile (the same profile
 # as the main job, so HiGHS is built once), with the optional microlp and CBC backends on so
 # that the solver comparisons are tested too.
 set -euo pipefail
@@ -13,4 +14,5 @@ cargo clippy --release --workspace --all-targets --features "$features" -- -D wa
 bash scripts/robotarium.sh --simulator 2.1 --duration-s 3
 bash scripts/robotarium.sh --simulator snapshot --duration-s 3
 bash scripts/mps_check.sh
+bash scripts/api_contract.sh --max-examples 300
 cargo test --release --workspace --features "$features"

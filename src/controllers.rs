@@ -6,15 +6,13 @@ use crate::error::{Error, Result};
 use crate::peers::{CbfSettings, OrcaSettings, PeerSpec};
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
-use smpc_formulations::controller::Controller;
-use smpc_formulations::dvz::DvzSettings;
-use smpc_formulations::greedy::GreedySettings;
-use smpc_formulations::milp::{
-    EnumeratedSettings, Formulation, MilpSettings, PairRows, PolSettings,
-};
-use smpc_formulations::modes::{ModeLibrary, ModePreset};
-use smpc_formulations::reference::ReferenceSettings;
-use smpc_formulations::spec::ControllerSpec;
+use smpc_formulations::Controller;
+use smpc_formulations::ControllerSpec;
+use smpc_formulations::DvzSettings;
+use smpc_formulations::GreedySettings;
+use smpc_formulations::ReferenceSettings;
+use smpc_formulations::{EnumeratedSettings, Formulation, MilpSettings, PairRows, PolSettings};
+use smpc_formulations::{ModeLibrary, ModePreset};
 
 /// A controller name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]

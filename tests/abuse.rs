@@ -3,11 +3,11 @@
 //! bounded in count and time, and every server is stopped by its own pid.
 
 use serde_json::{json, Value};
-use smpc::client::{fleet_spec, robot_poses, Http};
 use smpc::controllers::{controller_spec, ControllerKind};
-use smpc::paths::PathKind;
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
-use smpc_formulations::milp::MilpSettings;
+use smpc::service::client::{fleet_spec, robot_poses, Http};
+use smpc_formulations::MilpSettings;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};
@@ -610,7 +610,7 @@ fn answered_within(http: &mut Http, id: &str, limit: Duration) -> bool {
 
 /// The largest accepted problem with a 4 s budget: its build takes seconds unless stopped.
 fn slow_largest_problem() -> Value {
-    let mut big = smpc::bench_abuse::largest_problem();
+    let mut big = smpc::bench::abuse::largest_problem();
     big["fleet"]["controller"]["time_limit_s"] = json!(4.0);
     big
 }

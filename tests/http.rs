@@ -1,13 +1,13 @@
 //! A real server on a free loopback port, driven by the fleet client in closed loop.
 
-use smpc::client::{spawn_local_server, Http};
 use smpc::controllers::{controller_spec, ControllerKind};
-use smpc::paths::PathKind;
-use smpc::plant::Profile;
-use smpc::remote::RemoteController;
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
+use smpc::service::client::{spawn_local_server, Http};
+use smpc::service::remote::RemoteController;
+use smpc::sim::plant::Profile;
 use smpc::sim::{simulate, SimOptions};
-use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::MilpSettings;
 
 fn server() -> String {
     spawn_local_server().expect("server")
@@ -128,9 +128,9 @@ fn busy_server() -> String {
 
 #[test]
 fn a_busy_service_makes_the_client_stop() {
-    use smpc_formulations::controller::Controller;
-    use smpc_formulations::model::Point;
-    use smpc_formulations::problem::Problem;
+    use smpc_formulations::Controller;
+    use smpc_formulations::Point;
+    use smpc_formulations::Problem;
     let scenario =
         Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
     let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
@@ -146,26 +146,26 @@ fn a_busy_service_makes_the_client_stop() {
         .expect("a 503 is a stop, not an error");
     assert_eq!(
         plan.report.status,
-        smpc_formulations::report::SolveStatus::FallbackStop
+        smpc_formulations::SolveStatus::FallbackStop
     );
-    assert!((0..5).all(|i| plan.mode(i) == smpc_formulations::modes::STOP));
+    assert!((0..5).all(|i| plan.mode(i) == smpc_formulations::STOP));
 }
 
 /// Steps a fresh session of the star scenario once with its robots listed in `order`;
 /// returns the reply's robots by id.
 fn step_in_order(
-    http: &mut smpc::client::Http,
+    http: &mut smpc::service::client::Http,
     scenario: &Scenario,
     order: &[usize],
 ) -> std::collections::BTreeMap<String, serde_json::Value> {
     let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
-    let body = smpc::client::fleet_spec(scenario, &spec);
+    let body = smpc::service::client::fleet_spec(scenario, &spec);
     let (status, created) = http
         .request("POST", "/v1/fleets", Some(&body))
         .expect("create");
     assert_eq!(status, 201, "{created}");
     let id = created["id"].as_str().expect("id").to_string();
-    let poses = smpc::client::robot_poses(&scenario.starts);
+    let poses = smpc::service::client::robot_poses(&scenario.starts);
     let robots: Vec<_> = order.iter().map(|&i| poses[i].clone()).collect();
     let step = serde_json::json!({"sample": 0, "robots": robots});
     let (status, reply) = http
@@ -183,7 +183,7 @@ fn step_in_order(
 #[test]
 fn a_step_matches_robots_by_id_not_by_position() {
     let url = server();
-    let mut http = smpc::client::Http::connect(&url).expect("connect");
+    let mut http = smpc::service::client::Http::connect(&url).expect("connect");
     let scenario =
         Scenario::generate(PathKind::Star, 1, &GeneratorSettings::default()).expect("scenario");
     let n = scenario.starts.len();
@@ -209,7 +209,7 @@ fn a_step_matches_robots_by_id_not_by_position() {
 #[test]
 fn a_repeated_robot_id_at_step_is_a_422_naming_it() {
     let url = server();
-    let mut http = smpc::client::Http::connect(&url).expect("connect");
+    let mut http = smpc::service::client::Http::connect(&url).expect("connect");
     let scenario =
         Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default()).expect("scenario");
     let spec = controller_spec(ControllerKind::Milp, &MilpSettings::default()).expect("spec");
@@ -217,11 +217,11 @@ fn a_repeated_robot_id_at_step_is_a_422_naming_it() {
         .request(
             "POST",
             "/v1/fleets",
-            Some(&smpc::client::fleet_spec(&scenario, &spec)),
+            Some(&smpc::service::client::fleet_spec(&scenario, &spec)),
         )
         .expect("create");
     let id = created["id"].as_str().expect("id").to_string();
-    let mut robots = smpc::client::robot_poses(&scenario.starts);
+    let mut robots = smpc::service::client::robot_poses(&scenario.starts);
     robots[3] = robots[1].clone();
     let step = serde_json::json!({"sample": 0, "robots": robots});
     let (status, reply) = http

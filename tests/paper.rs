@@ -2,11 +2,11 @@
 //! track every path: in a short run every robot reaches references, without a collision.
 
 use smpc::controllers::{pol_settings, ControllerKind, Departures, Method};
-use smpc::paths::PathKind;
-use smpc::plant::Profile;
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
+use smpc::sim::plant::Profile;
 use smpc::sim::{simulate, SimOptions};
-use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::MilpSettings;
 
 #[test]
 fn pol_and_dvz_robots_reach_references_on_every_path() {

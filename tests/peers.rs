@@ -2,13 +2,13 @@
 //! still get them to their references.
 
 use smpc::controllers::{make_controller, ControllerKind};
-use smpc::paths::PathKind;
-use smpc::plant::Profile;
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
+use smpc::sim::plant::Profile;
 use smpc::sim::{simulate, SimOptions};
-use smpc_formulations::milp::MilpSettings;
-use smpc_formulations::model::euler_step;
+use smpc_formulations::euler_step;
 use smpc_formulations::prelude::*;
+use smpc_formulations::MilpSettings;
 
 const PEERS: [ControllerKind; 2] = [ControllerKind::Cbf, ControllerKind::Orca];
 

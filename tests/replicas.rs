@@ -2,17 +2,17 @@
 //! middle of a run and started again; every fleet goes on, without a collision.
 
 use smpc::controllers::{controller_spec, ControllerKind};
-use smpc::paths::PathKind;
-use smpc::plant::Profile;
-use smpc::remote::{Outages, RemoteController};
-use smpc::replicas::{haproxy_config, Cluster, Replica};
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
+use smpc::service::remote::{Outages, RemoteController};
+use smpc::service::replicas::{haproxy_config, Cluster, Replica};
+use smpc::sim::plant::Profile;
 use smpc::sim::{simulate, SimOptions, SimOutput};
-use smpc_formulations::controller::Controller;
-use smpc_formulations::milp::MilpSettings;
-use smpc_formulations::problem::Problem;
-use smpc_formulations::report::Plan;
-use smpc_formulations::spec::ControllerSpec;
+use smpc_formulations::Controller;
+use smpc_formulations::ControllerSpec;
+use smpc_formulations::MilpSettings;
+use smpc_formulations::Plan;
+use smpc_formulations::Problem;
 use std::time::{Duration, Instant};
 
 /// A remote controller paced like a fleet on the wire, that remembers the longest time

@@ -116,19 +116,20 @@ fn a_python_without_the_simulator_is_refused_by_name() {
 
 #[test]
 fn the_experiment_starts_where_the_scenario_says_on_simulator_2_1() {
-    use smpc::plant::Dynamics;
     use smpc::scenario::{GeneratorSettings, Scenario};
-    use smpc_formulations::model::RobotPreset;
+    use smpc::sim::plant::Dynamics;
+    use smpc_formulations::RobotPreset;
     // seed 2's ellipse: the simulator's own approach stops 0.02 m and up to 0.18 rad off
     let sc = Scenario::generate(
-        smpc::paths::PathKind::Ellipse,
+        smpc::scenario::paths::PathKind::Ellipse,
         2,
         &GeneratorSettings::default(),
     )
     .expect("scenario")
     .with_robot(RobotPreset::Robotarium21, None);
-    let mut plant = smpc::robotarium::RobotariumPlant::start(&python(), &sc.starts, sc.robot, 2)
-        .expect("the simulator starts");
+    let mut plant =
+        smpc::sim::robotarium::RobotariumPlant::start(&python(), &sc.starts, sc.robot, 2)
+            .expect("the simulator starts");
     for (k, (at, start)) in plant.truth().iter().zip(&sc.starts).enumerate() {
         let off_m = at.point().distance(&start.point());
         let off_rad = (at.theta_rad - start.theta_rad).sin().asin().abs();

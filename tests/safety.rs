@@ -3,14 +3,14 @@
 //! progress.
 
 use smpc::controllers::{controller_spec, ControllerKind};
-use smpc::metrics::Recorder;
-use smpc::paths::PathKind;
-use smpc::plant::{Plant, PlantSettings, Profile};
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
+use smpc::sim::metrics::Recorder;
+use smpc::sim::plant::{Plant, PlantSettings, Profile};
 use smpc::sim::{simulate, SimOptions};
-use smpc_formulations::milp::MilpSettings;
-use smpc_formulations::model::RobotPreset;
 use smpc_formulations::prelude::*;
+use smpc_formulations::MilpSettings;
+use smpc_formulations::RobotPreset;
 
 const T: f64 = 0.033;
 
@@ -130,7 +130,7 @@ fn mean_cost_is_the_mean_of_the_recorded_costs() {
     for (got, want) in costs.iter().zip([1.0, 3.0, 2.0]) {
         assert!((got - want).abs() < 1e-12, "J_k {got} != {want}");
     }
-    let run = smpc::metrics::RunInfo {
+    let run = smpc::sim::metrics::RunInfo {
         path: "p",
         controller: "c",
         profile: "simulation",

@@ -1,6 +1,6 @@
 //! Scenario files: validation names the field.
 
-use smpc::paths::PathKind;
+use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
 
 fn base() -> serde_json::Value {
@@ -71,9 +71,9 @@ fn obstacles_remove_the_path_points_they_cover() {
 #[test]
 fn every_robot_of_a_tiled_fleet_follows_the_path_of_its_own_tile() {
     use smpc::controllers::{make_controller, ControllerKind};
-    use smpc::plant::Profile;
+    use smpc::sim::plant::Profile;
     use smpc::sim::{simulate, SimOptions};
-    use smpc_formulations::milp::MilpSettings;
+    use smpc_formulations::MilpSettings;
     let s =
         Scenario::tiled(PathKind::Ellipse, 3, 20, &GeneratorSettings::default()).expect("tiles");
     let mut mpc = make_controller(ControllerKind::Milp, &MilpSettings::default()).expect("milp");

@@ -15,9 +15,9 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::{Extension, Json};
 use serde::Serialize;
-use smpc_formulations::deadline::Deadline;
-use smpc_formulations::model::Point;
-use smpc_formulations::report::Plan;
+use smpc_formulations::Deadline;
+use smpc_formulations::Plan;
+use smpc_formulations::Point;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -242,7 +242,7 @@ fn stateless_session(req: &SolveRequest, state: &AppState) -> Result<Session> {
     }
     if let Some(last) = &req.last_trajectory {
         let modes = session.fleet.scene.modes.len();
-        smpc_formulations::problem::check_sequences("last_trajectory", last, n, modes, None)?;
+        smpc_formulations::check_sequences("last_trajectory", last, n, modes, None)?;
     }
     session
         .controller

@@ -5,12 +5,12 @@ use crate::error::{ApiError, Result};
 use crate::types::{
     Effective, Fleet, FleetSpec, RequestLimits, RobotCommand, RobotPose, StepResponse,
 };
-use smpc_formulations::controller::Controller;
-use smpc_formulations::deadline::Deadline;
-use smpc_formulations::model::Point;
-use smpc_formulations::problem::Problem;
-use smpc_formulations::report::Plan;
-use smpc_formulations::tracks::Tracks;
+use smpc_formulations::Controller;
+use smpc_formulations::Deadline;
+use smpc_formulations::Plan;
+use smpc_formulations::Point;
+use smpc_formulations::Problem;
+use smpc_formulations::Tracks;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -46,7 +46,7 @@ impl Session {
     pub fn new(spec: &FleetSpec, limits: &RequestLimits) -> Result<Self> {
         let fleet = spec.validate(limits)?;
         let poses = fleet.poses(&spec.robots)?;
-        let controller = fleet.controller.build()?;
+        let controller = fleet.controller.build();
         let starts: Vec<Point> = poses.iter().map(|p| p.point()).collect();
         let trackers = match &spec.ref_indices {
             Some(idx) => fleet.tracks_at("ref_indices", idx)?,
@@ -75,7 +75,7 @@ impl Session {
             sample_time_s: s.sample_time_s,
             arena: s.arena,
             reference: self.fleet.reference,
-            controller: self.fleet.controller.clone(),
+            controller: self.fleet.controller.clone().into_inner(),
             path_points_kept: self.fleet.paths[0].len(),
             robots: self.fleet.ids.clone(),
         }

@@ -2,14 +2,16 @@
 
 use crate::error::{ApiError, Result};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::geometry::{Arena, Circle};
-use smpc_formulations::model::{Point, Pose, RobotParams};
-use smpc_formulations::modes::{ModeLibrary, ModePreset};
-use smpc_formulations::problem::Scene;
-use smpc_formulations::reference::{ReferencePath, ReferenceSettings};
-use smpc_formulations::report::SolveReport;
-use smpc_formulations::spec::ControllerSpec;
-use smpc_formulations::tracks::Tracks;
+use smpc_formulations::ControllerSpec;
+use smpc_formulations::MilpSettings;
+use smpc_formulations::Scene;
+use smpc_formulations::SolveReport;
+use smpc_formulations::Tracks;
+use smpc_formulations::{Arena, Circle};
+use smpc_formulations::{Checked, Settings};
+use smpc_formulations::{ModeLibrary, ModePreset};
+use smpc_formulations::{Point, Pose, RobotParams};
+use smpc_formulations::{ReferencePath, ReferenceSettings};
 
 /// Most robots a fleet may hold: what one call on one thread answers within the request
 /// deadline at p99 (`docs/decisions.md`, "The service's robot limit").
@@ -187,8 +189,8 @@ pub struct Fleet {
     pub reference: ReferenceSettings,
     /// Robot ids in order.
     pub ids: Vec<String>,
-    /// Controller spec, normalised.
-    pub controller: ControllerSpec,
+    /// The controller, checked, solving every call on one thread.
+    pub controller: Checked<ControllerSpec>,
 }
 
 impl Fleet {
@@ -244,14 +246,21 @@ fn invalid(field: impl Into<String>, problem: impl Into<String>) -> ApiError {
     }
 }
 
-/// A settings error, named as the request's `controller.` field.
-fn controller_field(e: smpc_formulations::Error) -> ApiError {
-    match e {
-        smpc_formulations::Error::InvalidField { field, problem } => {
-            invalid(field.replacen("settings.", "controller.", 1), problem)
-        }
+/// A formulation error whose field starts with `from`, named by the request's `to` instead.
+fn renamed(from: &'static str, to: &'static str) -> impl Fn(smpc_formulations::Error) -> ApiError {
+    move |e| match e {
+        smpc_formulations::Error::InvalidField { field, problem } => match field.strip_prefix(from)
+        {
+            Some(rest) => invalid(format!("{to}{rest}"), problem),
+            None => invalid(field, problem),
+        },
         other => other.into(),
     }
+}
+
+/// A settings error, named as the request's `controller.` field.
+fn controller_field(e: smpc_formulations::Error) -> ApiError {
+    renamed("settings.", "controller.")(e)
 }
 
 fn horizon_of(spec: &ControllerSpec) -> Option<usize> {
@@ -319,67 +328,11 @@ impl FleetSpec {
             arena: self.arena,
             obstacles: self.obstacles.clone(),
         };
-        scene.validate()?;
+        // a library's modes are `modes.modes[k]` in the request
+        scene.validate().map_err(renamed("modes", "modes.modes"))?;
         self.reference.validate("reference.")?;
-        if let Some(h) = horizon_of(&self.controller) {
-            if h == 0 || h > MAX_HORIZON {
-                return Err(invalid(
-                    "controller.horizon",
-                    format!("must be in 1..={MAX_HORIZON}, got {h}"),
-                ));
-            }
-        }
-        self.controller.validate().map_err(controller_field)?;
-        let milp = self.controller.milp_settings(scene.modes.len());
-        if let Some(m) = &milp {
-            if m.solver_log {
-                return Err(invalid(
-                    "controller.solver_log",
-                    "the solver's log goes to the server's console and is not available over HTTP",
-                ));
-            }
-            if m.threads != 1 {
-                return Err(invalid(
-                    "controller.threads",
-                    format!(
-                        "the service runs every solve on one HiGHS thread (1), got {}",
-                        m.threads
-                    ),
-                ));
-            }
-            if m.group_threads > 1 {
-                return Err(invalid(
-                    "controller.group_threads",
-                    "the service solves every call on one thread (0 or 1)",
-                ));
-            }
-        }
-        if let Some(t) = time_limit_of(&self.controller) {
-            if t > limits.time_limit_max_s {
-                return Err(invalid(
-                    "controller.time_limit_s",
-                    format!(
-                        "{t} s is more than this server's request deadline allows (at most {} s)",
-                        limits.time_limit_max_s
-                    ),
-                ));
-            }
-        }
-        if let Some(m) = &milp {
-            m.validate_for(&scene).map_err(controller_field)?;
-        }
-        let mut ids: Vec<String> = Vec::with_capacity(self.robots.len());
-        for (i, r) in self.robots.iter().enumerate() {
-            check_name(&format!("robots[{i}].id"), &r.id, limits.max_id_chars)?;
-            if ids.contains(&r.id) {
-                return Err(invalid(
-                    format!("robots[{i}].id"),
-                    format!("`{}` is repeated", r.id),
-                ));
-            }
-            pose_of(r, &format!("robots[{i}]."))?;
-            ids.push(r.id.clone());
-        }
+        let controller = self.checked_controller(&scene, limits)?;
+        let ids = self.checked_ids(limits)?;
         // a path's errors are named by its own field (`path[3].x_m`, `tracks[1].path[3].x_m`)
         let preprocess = |points: &[Point], field: &str| {
             ReferencePath::preprocess(
@@ -405,9 +358,90 @@ impl FleetSpec {
             path_of: self.path_of(&ids)?,
             reference: self.reference,
             ids,
-            controller: self.controller.on_one_thread(),
+            controller,
         })
     }
+
+    /// The controller, checked once: its own fields, what the service allows, its fit to the
+    /// scene; set to solve every call on one thread.
+    fn checked_controller(
+        &self,
+        scene: &Scene,
+        limits: &RequestLimits,
+    ) -> Result<Checked<ControllerSpec>> {
+        if let Some(h) = horizon_of(&self.controller) {
+            if h == 0 || h > MAX_HORIZON {
+                return Err(invalid(
+                    "controller.horizon",
+                    format!("must be in 1..={MAX_HORIZON}, got {h}"),
+                ));
+            }
+        }
+        let controller = self
+            .controller
+            .clone()
+            .checked()
+            .map_err(controller_field)?;
+        if let Some(m) = controller.milp_settings(scene.modes.len()) {
+            check_service_solver(&m)?;
+        }
+        if let Some(t) = time_limit_of(&controller) {
+            if t > limits.time_limit_max_s {
+                return Err(invalid(
+                    "controller.time_limit_s",
+                    format!(
+                        "{t} s is more than this server's request deadline allows (at most {} s)",
+                        limits.time_limit_max_s
+                    ),
+                ));
+            }
+        }
+        controller.fits(scene).map_err(controller_field)?;
+        Ok(controller.on_one_thread())
+    }
+
+    /// The robots' ids, each a name within the limits and given once; their poses finite.
+    fn checked_ids(&self, limits: &RequestLimits) -> Result<Vec<String>> {
+        let mut ids: Vec<String> = Vec::with_capacity(self.robots.len());
+        for (i, r) in self.robots.iter().enumerate() {
+            check_name(&format!("robots[{i}].id"), &r.id, limits.max_id_chars)?;
+            if ids.contains(&r.id) {
+                return Err(invalid(
+                    format!("robots[{i}].id"),
+                    format!("`{}` is repeated", r.id),
+                ));
+            }
+            pose_of(r, &format!("robots[{i}]."))?;
+            ids.push(r.id.clone());
+        }
+        Ok(ids)
+    }
+}
+
+/// What the service allows of a MILP solver: one HiGHS thread, one group thread, no log.
+fn check_service_solver(m: &MilpSettings) -> Result<()> {
+    if m.solver_log {
+        return Err(invalid(
+            "controller.solver_log",
+            "the solver's log goes to the server's console and is not available over HTTP",
+        ));
+    }
+    if m.threads != 1 {
+        return Err(invalid(
+            "controller.threads",
+            format!(
+                "the service runs every solve on one HiGHS thread (1), got {}",
+                m.threads
+            ),
+        ));
+    }
+    if m.group_threads > 1 {
+        return Err(invalid(
+            "controller.group_threads",
+            "the service solves every call on one thread (0 or 1)",
+        ));
+    }
+    Ok(())
 }
 
 impl FleetSpec {

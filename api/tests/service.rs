@@ -209,6 +209,8 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         ("a sample time of a day", "/v1/fleets", with(&|v| v["sample_time_s"] = json!(86400.0)), StatusCode::UNPROCESSABLE_ENTITY, Some("sample_time_s")),
         ("a robot 100 m wide", "/v1/fleets", with(&|v| v["robot"] = json!({"radius_m": 100.0})), StatusCode::UNPROCESSABLE_ENTITY, Some("robot.radius_m")),
         ("unknown key in a mode", "/v1/fleets", with(&|v| v["modes"] = json!({"modes": [{"name": "stop", "wheels": {"right_mps": 0.0, "left_mps": 0.0}, "colour": "red"}]})), StatusCode::UNPROCESSABLE_ENTITY, Some("modes.modes[0].colour")),
+        ("more sequences than the search holds", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "dvz", "move_blocks": [1, 1, 1, 1, 1]})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.move_blocks")),
+        ("a mode faster than the wheels", "/v1/fleets", with(&|v| v["modes"] = json!({"modes": [{"name": "stop", "wheels": {"right_mps": 0.0, "left_mps": 0.0}}, {"name": "fast", "wheels": {"right_mps": 5.0, "left_mps": 5.0}}]})), StatusCode::UNPROCESSABLE_ENTITY, Some("modes.modes[1].wheels.right_mps")),
         ("unknown preset", "/v1/fleets", with(&|v| v["modes"] = json!("fast")), StatusCode::UNPROCESSABLE_ENTITY, Some("modes")),
         ("unknown controller", "/v1/fleets", with(&|v| v["controller"] = json!({"kind": "pid"})), StatusCode::UNPROCESSABLE_ENTITY, Some("controller.kind")),
         ("too many robots", "/v1/fleets", fleet(smpc_api::types::MAX_ROBOTS + 1, json!({"kind": "greedy"})).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("robots")),

@@ -6,7 +6,7 @@
 # the balancer in front routes /v1/fleets/<tag>-... to that pod as deploy/haproxy.cfg does
 # (a StatefulSet gives stable names smpc-0, smpc-1, ... and the headless Service below one
 # DNS name per pod). A pod that is lost takes its sessions with it; the clients create their
-# fleets again (src/remote.rs) and go on.
+# fleets again (src/service/remote.rs) and go on.
 apiVersion: v1
 kind: Secret
 metadata:

@@ -1,5 +1,6 @@
 //! The `greedy` baseline: one-step look-ahead over the modes with an exact circle check.
 
+use crate::checked::{Checked, Settings};
 use crate::controller::Controller;
 use crate::error::Result;
 use crate::model::{euler_step, wrap_angle, Point, Pose};
@@ -29,9 +30,9 @@ impl Default for GreedySettings {
     }
 }
 
-impl GreedySettings {
+impl Settings for GreedySettings {
     /// Checks every field.
-    pub fn validate(&self) -> Result<()> {
+    fn validate(&self) -> Result<()> {
         if let Some(m) = self.margin_m {
             crate::error::check_non_negative("settings.margin_m", m)?;
         }
@@ -48,14 +49,18 @@ impl GreedySettings {
 /// contact, when it does not make contact worse). Stop is the last resort.
 #[derive(Debug, Clone)]
 pub struct GreedyController {
-    settings: GreedySettings,
+    settings: Checked<GreedySettings>,
 }
 
 impl GreedyController {
-    /// A greedy controller with validated settings.
+    /// A greedy controller with the settings checked (refused with the first bad field).
     pub fn new(settings: GreedySettings) -> Result<Self> {
-        settings.validate()?;
-        Ok(Self { settings })
+        Ok(Self::from_checked(settings.checked()?))
+    }
+
+    /// A greedy controller with checked settings.
+    pub fn from_checked(settings: Checked<GreedySettings>) -> Self {
+        Self { settings }
     }
 }
 

@@ -8,42 +8,94 @@
 //!
 //! No HTTP, no files, no plotting: those live in `smpc-api` and the `smpc` application.
 //!
-//! ```no_run
-//! use smpc_formulations::prelude::*;
+//! Embedding it: a scene, one sample's problem, a controller whose settings are checked once,
+//! and a plan with its report.
+//!
+//! ```
+//! use smpc_formulations::{
+//!     Circle, Controller, FacetStrategy, MilpController, MilpSettings, Point, Pose, Problem,
+//!     RobotParams, Scene, Settings, SolveStatus,
+//! };
 //! let scene = Scene::robotarium(RobotParams::default(), vec![Circle::new(0.0, 0.0, 0.1)]);
-//! let poses = [Pose::new(-0.5, 0.0, 0.0)];
-//! let refs = [Point::new(0.5, 0.0)];
-//! let mut mpc = MilpController::new(MilpSettings::default()).unwrap();
-//! let plan = mpc.plan(&Problem { scene: &scene, poses: &poses, references: &refs }).unwrap();
-//! println!("mode {} ({:?})", plan.mode(0), plan.report.status);
+//! let settings = MilpSettings::default().checked()?; // refused here, naming a bad field
+//! let mut mpc = MilpController::from_checked(settings, FacetStrategy::Disjunctive);
+//! let (poses, refs) = ([Pose::new(-0.5, 0.0, 0.0)], [Point::new(0.5, 0.0)]);
+//! let plan = mpc.plan(&Problem { scene: &scene, poses: &poses, references: &refs })?;
+//! assert_eq!(plan.report.status, SolveStatus::Optimal);
+//! println!("mode {} of {}", plan.mode(0), scene.modes.len());
+//! # Ok::<(), smpc_formulations::Error>(())
 //! ```
 #![deny(missing_docs)]
+// every type a public signature reaches is named in the surface
+#![warn(unnameable_types)]
 
-pub mod check;
-pub mod controller;
-pub mod deadline;
-pub mod dvz;
-pub mod error;
-pub mod geometry;
-pub mod greedy;
-pub mod lp;
+pub(crate) mod check;
+pub(crate) mod checked;
+pub(crate) mod controller;
+pub(crate) mod deadline;
+pub(crate) mod dvz;
+pub(crate) mod error;
+pub(crate) mod geometry;
+pub(crate) mod greedy;
+pub(crate) mod lp;
 pub mod milp;
-pub mod model;
-pub mod modes;
-pub mod problem;
-pub mod reference;
-pub mod report;
+pub(crate) mod model;
+pub(crate) mod modes;
+pub(crate) mod problem;
+pub(crate) mod reference;
+pub(crate) mod report;
 pub(crate) mod sequences;
-pub mod solve;
-pub mod spatial;
-pub mod spec;
-pub mod tracks;
+pub(crate) mod solve;
+pub(crate) mod spatial;
+pub(crate) mod spec;
+pub(crate) mod tracks;
 pub(crate) mod way_around;
 
-pub use error::{Error, Result};
+// The surface: what the service, the application and an embedder use, re-exported here; the
+// modules above are the house's rooms (docs/architecture.md lists this surface).
+
+// settings checked once
+pub use checked::{Checked, Settings};
+// the model: points, poses, the robot, its modes, one step of (7)
+pub use model::{
+    euler_step, exact_step, Footprint, Point, Pose, RobotParams, RobotPreset, Unicycle,
+    WheelAngularSpeeds, WheelSpeeds,
+};
+pub use modes::{Mode, ModeLibrary, ModePreset, STOP};
+// the scene and one sample's problem, with the clearances on the true circles
+pub use geometry::{
+    circumradius, facet_normals, moving_points_min_distance, segment_point_distance, Arena, Circle,
+};
+pub use problem::{
+    check_sequences, fleet_clearance, robot_clearance, rollout_clearance, Clearance, Problem, Scene,
+};
+// reference tracking: the path (8), the index (9), the epsilon update; several paths
+pub use reference::{Advance, ReferencePath, ReferenceSettings, ReferenceTracker};
+pub use tracks::Tracks;
+// the controllers, by name or by type, their settings, and what a call returns
+pub use controller::Controller;
+pub use deadline::Deadline;
+pub use dvz::{DvzController, DvzSettings};
+pub use greedy::{GreedyController, GreedySettings};
+pub use milp::{
+    EnumeratedSettings, FacetStrategy, Formulation, LinearisedSettings, MilpController,
+    MilpSettings, PairRows, PolSettings, Prepared,
+};
+pub use report::{ModelSize, Plan, SolveReport, SolveStatus};
+pub use spec::ControllerSpec;
+// the exact check every accepted plan passes
+pub use check::{passes_exact_check, rollout_fleet, standing_clearance, CHECK_TOLERANCE_M};
+// linear models, MPS files and the solver backends
+pub use lp::mps::{from_mps, to_mps};
+pub use lp::{Column, LinearModel, Row, RowKind};
+pub use solve::record::{ModelSink, RecordedSolve};
+pub use solve::{solve, solve_highs, LpOutcome, LpStatus, SolverKind, SolverOptions, FEASIBLE};
+// errors, and the checks of a field that name it
+pub use error::{check_non_negative, check_positive, check_range, Error, Result};
 
 /// The names most users need.
 pub mod prelude {
+    pub use crate::checked::{Checked, Settings};
     pub use crate::controller::Controller;
     pub use crate::deadline::Deadline;
     pub use crate::dvz::{DvzController, DvzSettings};
@@ -52,9 +104,9 @@ pub mod prelude {
     pub use crate::greedy::{GreedyController, GreedySettings};
     pub use crate::milp::{
         EnumeratedSettings, FacetStrategy, Formulation, LinearisedSettings, MilpController,
-        MilpSettings, PairRows, Prepared,
+        MilpSettings, PairRows, PolSettings, Prepared,
     };
-    pub use crate::model::{Point, Pose, RobotParams, Unicycle, WheelSpeeds};
+    pub use crate::model::{Footprint, Point, Pose, RobotParams, Unicycle, WheelSpeeds};
     pub use crate::modes::{Mode, ModeLibrary, ModePreset};
     pub use crate::problem::{Problem, Scene};
     pub use crate::reference::{ReferencePath, ReferenceSettings, ReferenceTracker};

@@ -333,25 +333,6 @@ pub fn euler_step(pose: &Pose, speeds: &Unicycle, sample_time_s: f64) -> Pose {
     }
 }
 
-/// The model (7) applied to a whole fleet: one pose and one speed pair per robot.
-pub fn fleet_euler_step(
-    poses: &[Pose],
-    speeds: &[Unicycle],
-    sample_time_s: f64,
-) -> Result<Vec<Pose>> {
-    if poses.len() != speeds.len() {
-        return Err(Error::invalid(
-            "speeds",
-            format!("has {} entries for {} robots", speeds.len(), poses.len()),
-        ));
-    }
-    Ok(poses
-        .iter()
-        .zip(speeds)
-        .map(|(p, s)| euler_step(p, s, sample_time_s))
-        .collect())
-}
-
 /// The exact solution of the continuous kinematics (2)-(3) over `dt_s` with constant speeds:
 /// a circular arc (a straight segment when omega is 0). Below a turn of 1e-9 rad the arc is
 /// taken as its chord, in the mid heading (the arc formula would lose its precision there);

@@ -298,6 +298,7 @@ impl FleetTracker {
 
     /// One sample: from the second sample on, every robot's index follows the update rule
     /// for its position now. Returns, per robot, how its index moved.
+    #[cfg(test)]
     pub fn update(
         &mut self,
         path: &ReferencePath,
@@ -328,11 +329,13 @@ impl FleetTracker {
     }
 
     /// Every robot's reference point.
+    #[cfg(test)]
     pub fn references(&self, path: &ReferencePath) -> Vec<Point> {
         self.robots.iter().map(|t| *t.reference(path)).collect()
     }
 
     /// Every robot's index s.
+    #[cfg(test)]
     pub fn indices(&self) -> Vec<usize> {
         self.robots.iter().map(|t| t.index).collect()
     }

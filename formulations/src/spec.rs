@@ -1,8 +1,10 @@
 //! A controller and its settings by name ([`ControllerSpec`]): what a scenario, a flag or an
 //! HTTP request asks for, and the one place that builds every controller.
 
+use crate::checked::{Checked, Settings};
 use crate::controller::Controller;
 use crate::error::Result;
+use crate::problem::Scene;
 
 /// A controller and its settings, by name: what a scenario, a CLI flag or an HTTP request
 /// asks for. `{"kind": "milp", "horizon": 5, ...}`; every setting has its default.
@@ -39,16 +41,6 @@ impl ControllerSpec {
         }
     }
 
-    /// Checks the settings.
-    pub fn validate(&self) -> Result<()> {
-        match self {
-            ControllerSpec::Pol(s) => s.validate(),
-            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => s.validate(),
-            ControllerSpec::Dvz(s) => s.validate(),
-            ControllerSpec::Greedy(s) => s.validate(),
-        }
-    }
-
     /// The MILP settings in force for a scene of `modes` modes, for the MILP controllers.
     pub fn milp_settings(&self, modes: usize) -> Option<crate::milp::MilpSettings> {
         match self {
@@ -58,31 +50,68 @@ impl ControllerSpec {
         }
     }
 
+    /// Builds the controller, the settings checked (refused with the first bad field).
+    pub fn build(&self) -> Result<Box<dyn Controller>> {
+        Ok(self.clone().checked()?.build())
+    }
+}
+
+impl Settings for ControllerSpec {
+    /// Checks the settings of the kind.
+    fn validate(&self) -> Result<()> {
+        match self {
+            ControllerSpec::Pol(s) => s.validate(),
+            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => s.validate(),
+            ControllerSpec::Dvz(s) => s.validate(),
+            ControllerSpec::Greedy(s) => s.validate(),
+        }
+    }
+
+    /// Checks what the kind's settings need of the scene.
+    fn fits(&self, scene: &Scene) -> Result<()> {
+        match self {
+            ControllerSpec::Pol(s) => s.fits(scene),
+            ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => s.fits(scene),
+            ControllerSpec::Dvz(s) => s.fits(scene),
+            ControllerSpec::Greedy(s) => s.fits(scene),
+        }
+    }
+}
+
+impl Checked<ControllerSpec> {
     /// The same controller solving every call on one thread (`group_threads` 1), as a
     /// service whose cores are shared by fleets runs it.
     pub fn on_one_thread(&self) -> Self {
-        let mut spec = self.clone();
+        let mut spec = (**self).clone();
         match &mut spec {
             ControllerSpec::Pol(s) => s.group_threads = 1,
             ControllerSpec::Milp(s) | ControllerSpec::FixedFacet(s) => s.group_threads = 1,
             ControllerSpec::Dvz(_) | ControllerSpec::Greedy(_) => {}
         }
-        spec
+        Checked::derived(spec)
     }
 
-    /// Builds the controller.
-    pub fn build(&self) -> Result<Box<dyn Controller>> {
+    /// Builds the controller; its settings are not checked again.
+    pub fn build(&self) -> Box<dyn Controller> {
+        use crate::dvz::DvzController;
+        use crate::greedy::GreedyController;
         use crate::milp::{FacetStrategy, MilpController};
-        Ok(match self.clone() {
-            ControllerSpec::Pol(s) => Box::new(MilpController::pol(s)?),
-            ControllerSpec::Milp(s) => {
-                Box::new(MilpController::with_facets(s, FacetStrategy::Disjunctive)?)
+        match (**self).clone() {
+            ControllerSpec::Pol(s) => {
+                Box::new(MilpController::pol_from_checked(Checked::derived(s)))
             }
-            ControllerSpec::FixedFacet(s) => {
-                Box::new(MilpController::with_facets(s, FacetStrategy::Fixed)?)
+            ControllerSpec::Milp(s) => Box::new(MilpController::from_checked(
+                Checked::derived(s),
+                FacetStrategy::Disjunctive,
+            )),
+            ControllerSpec::FixedFacet(s) => Box::new(MilpController::from_checked(
+                Checked::derived(s),
+                FacetStrategy::Fixed,
+            )),
+            ControllerSpec::Dvz(s) => Box::new(DvzController::from_checked(Checked::derived(s))),
+            ControllerSpec::Greedy(s) => {
+                Box::new(GreedyController::from_checked(Checked::derived(s)))
             }
-            ControllerSpec::Dvz(s) => Box::new(crate::dvz::DvzController::new(s)?),
-            ControllerSpec::Greedy(s) => Box::new(crate::greedy::GreedyController::new(s)?),
-        })
+        }
     }
 }

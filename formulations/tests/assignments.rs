@@ -6,7 +6,7 @@ mod common;
 use common::{bound_for_the_next, build_linearised, case, exact, linearised, scene, Lcg};
 use smpc_formulations::milp::linearised::{search, FoundBy, MAX_ASSIGNMENTS};
 use smpc_formulations::prelude::*;
-use smpc_formulations::solve::{solve_highs, LpStatus};
+use smpc_formulations::{solve_highs, LpStatus};
 
 #[test]
 fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
@@ -29,7 +29,7 @@ fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
             references: &refs,
         };
         let now: Vec<Point> = poses.iter().map(Pose::point).collect();
-        if !smpc_formulations::problem::fleet_clearance(&sc, &now).is_safe() {
+        if !smpc_formulations::fleet_clearance(&sc, &now).is_safe() {
             continue; // a start in contact is escaped, not solved
         }
         let model = build_linearised(

@@ -4,12 +4,12 @@ mod common;
 use common::{build_enumerated, closed_loop, converging_knot, enumerated, scene};
 
 use nalgebra::Vector2;
-use smpc_formulations::geometry::facet_normals;
+use smpc_formulations::facet_normals;
 use smpc_formulations::milp::enumerated::SequenceModel;
-use smpc_formulations::modes::STOP;
 use smpc_formulations::prelude::*;
-use smpc_formulations::problem::robot_clearance;
-use smpc_formulations::solve::{solve_highs, SolverOptions};
+use smpc_formulations::robot_clearance;
+use smpc_formulations::STOP;
+use smpc_formulations::{solve_highs, SolverOptions};
 
 fn solve_exactly(model: &SequenceModel) -> (Vec<f64>, f64) {
     let out = solve_highs(
@@ -218,7 +218,7 @@ fn a_robot_facing_away_turns_and_reaches_its_reference() {
                 references: &reference,
             })
             .expect("plan");
-        pose = smpc_formulations::model::euler_step(&pose, &speeds[plan.mode(0)], sc.sample_time_s);
+        pose = smpc_formulations::euler_step(&pose, &speeds[plan.mode(0)], sc.sample_time_s);
         if pose.point().distance(&reference[0]) < 0.05 {
             reached = Some(k);
             break;
@@ -247,11 +247,8 @@ fn a_robot_at_its_goal_stops() {
             })
             .expect("plan");
         modes.push(plan.mode(0));
-        poses[0] = smpc_formulations::model::euler_step(
-            &poses[0],
-            &speeds[plan.mode(0)],
-            sc.sample_time_s,
-        );
+        poses[0] =
+            smpc_formulations::euler_step(&poses[0], &speeds[plan.mode(0)], sc.sample_time_s);
     }
     assert!(
         poses[0].point().distance(&goal[0]) < 0.01,
@@ -413,7 +410,7 @@ fn robots_with_a_footprint_keep_their_discs_apart_not_only_their_bodies() {
     // the Robotarium 2.1.0 robot: pairs keep discs of radius 0.0675 m centred 0.025 m
     // ahead apart; two robots head on, their discs 0.14 m apart, bodies 0.19 m apart, each
     // bound for a point just past the other's centre line: they press towards each other
-    let robot = RobotParams::preset(smpc_formulations::model::RobotPreset::Robotarium21);
+    let robot = RobotParams::preset(smpc_formulations::RobotPreset::Robotarium21);
     let sc = Scene {
         robot,
         modes: ModeLibrary::preset(ModePreset::Extended, &robot),
@@ -438,7 +435,7 @@ fn robots_with_a_footprint_keep_their_discs_apart_not_only_their_bodies() {
             })
             .expect("plan");
         for (i, p) in poses.iter_mut().enumerate() {
-            *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
+            *p = smpc_formulations::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
         }
         closest = closest.min(disc(&poses[0]).distance(&disc(&poses[1])));
     }

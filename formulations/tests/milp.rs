@@ -4,10 +4,10 @@ mod common;
 use common::{build_linearised, closed_loop, linearised, scene};
 
 use proptest::prelude::*;
-use smpc_formulations::check::rollout_fleet;
+use smpc_formulations::fleet_clearance;
 use smpc_formulations::milp::linearised::Agent;
 use smpc_formulations::prelude::*;
-use smpc_formulations::problem::fleet_clearance;
+use smpc_formulations::rollout_fleet;
 
 #[test]
 fn linearised_prediction_equals_exact_at_the_nominal_modes() {
@@ -113,10 +113,10 @@ fn the_chosen_plan_satisfies_every_kept_row() {
             .lp
             .rows
             .iter()
-            .any(|r| r.kind == smpc_formulations::lp::RowKind::Obstacle));
-        let out = smpc_formulations::solve::solve_highs(
+            .any(|r| r.kind == smpc_formulations::RowKind::Obstacle));
+        let out = smpc_formulations::solve_highs(
             &model.lp,
-            &smpc_formulations::solve::SolverOptions {
+            &smpc_formulations::SolverOptions {
                 threads: 1,
                 time_limit_s: 1.0,
                 mip_rel_gap: 1e-6,
@@ -169,8 +169,7 @@ fn all_stop_start_is_feasible_for_the_model() {
     for r in model.lp.rows.iter().filter(|r| {
         !matches!(
             r.kind,
-            smpc_formulations::lp::RowKind::CostEpigraph
-                | smpc_formulations::lp::RowKind::Disjunction
+            smpc_formulations::RowKind::CostEpigraph | smpc_formulations::RowKind::Disjunction
         ) && !r.terms.iter().any(|&(c, _)| c >= modes)
     }) {
         assert!(r.violation(&x) < 1e-9, "{r:?}");
@@ -273,7 +272,7 @@ fn a_start_in_collision_is_a_status_and_the_robot_backs_off() {
             );
         }
         for (p, i) in poses.iter_mut().zip(0..) {
-            *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
+            *p = smpc_formulations::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
         }
         let after = fleet_clearance(&sc, &[poses[0].point()]).obstacle_m;
         if before < 0.0 {
@@ -398,8 +397,12 @@ fn a_controller_prepares_again_when_the_scene_changes() {
         mpc.reset();
     }
     // and one prepared for the other formulation is refused by the builder
-    let prepared =
-        Prepared::new(&linearised(), FacetStrategy::Disjunctive, &extended).expect("prepared");
+    let prepared = Prepared::new(
+        &linearised().checked().expect("valid"),
+        FacetStrategy::Disjunctive,
+        &extended,
+    )
+    .expect("prepared");
     let problem = Problem {
         scene: &extended,
         poses: &poses,
@@ -412,7 +415,7 @@ fn a_controller_prepares_again_when_the_scene_changes() {
 #[test]
 fn the_linearised_model_keeps_a_footprint_robot_in_the_circle_round_body_and_disc() {
     let mut sc = scene(vec![]);
-    sc.robot.pair_footprint = Some(smpc_formulations::model::Footprint {
+    sc.robot.pair_footprint = Some(smpc_formulations::Footprint {
         offset_m: 0.025,
         radius_m: 0.0675,
     });

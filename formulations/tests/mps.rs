@@ -4,11 +4,11 @@
 mod common;
 
 use common::scene;
-use smpc_formulations::lp::mps::{from_mps, to_mps};
-use smpc_formulations::lp::LinearModel;
 use smpc_formulations::prelude::*;
-use smpc_formulations::solve::record::{ModelSink, RecordedSolve};
-use smpc_formulations::solve::{solve, LpStatus, SolverOptions};
+use smpc_formulations::LinearModel;
+use smpc_formulations::{from_mps, to_mps};
+use smpc_formulations::{solve, LpStatus, SolverOptions};
+use smpc_formulations::{ModelSink, RecordedSolve};
 use std::sync::{Arc, Mutex};
 
 /// Keeps every recorded model with its status and objective.
@@ -47,7 +47,7 @@ fn record(settings: MilpSettings, samples: usize) -> Vec<(LinearModel, LpStatus,
             })
             .expect("plan");
         for (i, p) in poses.iter_mut().enumerate() {
-            *p = smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
+            *p = smpc_formulations::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s);
         }
     }
     let models = keep.0.lock().expect("models").clone();

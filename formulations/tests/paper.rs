@@ -1,8 +1,8 @@
 //! The paper's method as published (`pol`) and its DVZ baseline on the same search move as the
 //! paper's figures show: a robot that does not face its reference turns and drives to it.
 
-use smpc_formulations::milp::PolSettings;
 use smpc_formulations::prelude::*;
+use smpc_formulations::PolSettings;
 
 /// The paper's scene for one robot: the `paper` modes, no obstacles.
 fn paper_scene() -> Scene {

@@ -4,8 +4,8 @@
 mod common;
 use common::{assert_plan_is_safe, closed_loop, linearised, scene};
 
-use smpc_formulations::modes::STOP;
 use smpc_formulations::prelude::*;
+use smpc_formulations::STOP;
 
 /// Mode indices of the `extended` preset.
 const SPIN_CCW: usize = 1;
@@ -273,14 +273,20 @@ fn a_build_past_its_deadline_gives_up() {
     };
     use smpc_formulations::milp::{enumerated, linearised as lin};
     let disjunctive = FacetStrategy::Disjunctive;
-    let prepared = Prepared::new(&MilpSettings::default(), disjunctive, &sc).expect("valid");
+    let prepared = Prepared::new(
+        &MilpSettings::default().checked().expect("valid"),
+        disjunctive,
+        &sc,
+    )
+    .expect("valid");
     let past = Deadline::at(std::time::Instant::now());
     let past = Some(&past);
     let built = enumerated::build_until(&problem, None, &prepared, past).expect("valid");
     assert!(built.is_none());
     let unbounded = enumerated::build_until(&problem, None, &prepared, None).expect("valid");
     assert!(unbounded.is_some());
-    let prepared = Prepared::new(&linearised(), disjunctive, &sc).expect("valid");
+    let prepared =
+        Prepared::new(&linearised().checked().expect("valid"), disjunctive, &sc).expect("valid");
     let nominal = vec![vec![STOP; 5]; 4];
     let built = lin::build_until(&problem, &nominal, &prepared, past).expect("valid");
     assert!(built.is_none());
@@ -290,8 +296,8 @@ fn a_build_past_its_deadline_gives_up() {
 
 #[test]
 fn the_exact_check_keeps_the_footprint_discs_apart() {
-    use smpc_formulations::check::{passes_exact_check, standing_clearance};
-    use smpc_formulations::model::RobotPreset;
+    use smpc_formulations::RobotPreset;
+    use smpc_formulations::{passes_exact_check, standing_clearance};
     // head on, bodies 0.19 m apart, discs 0.14 m: three straight steps each leave the bodies
     // clear (0.15 m) and the discs 0.10 m apart, past the 0.135 m the Robotarium 2.1.0 counts
     let poses = [

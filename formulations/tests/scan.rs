@@ -6,10 +6,10 @@ mod common;
 use common::{
     bound_for_the_next, build_enumerated, case, converging_knot, enumerated, exact, scene, Lcg,
 };
-use smpc_formulations::deadline::Deadline;
 use smpc_formulations::milp::enumerated::{scan, SequenceModel};
 use smpc_formulations::prelude::*;
-use smpc_formulations::solve::{solve_highs, LpStatus};
+use smpc_formulations::Deadline;
+use smpc_formulations::{solve_highs, LpStatus};
 use std::time::{Duration, Instant};
 
 fn far_deadline() -> Deadline {
@@ -28,7 +28,7 @@ fn knot(rng: &mut Lcg, robots: usize, pair_rows: PairRows) -> Option<SequenceMod
     let (mut poses, _, _) = case(rng, robots);
     let refs = bound_for_the_next(rng, &mut poses);
     let now: Vec<Point> = poses.iter().map(Pose::point).collect();
-    if !smpc_formulations::problem::fleet_clearance(&sc, &now).is_safe() {
+    if !smpc_formulations::fleet_clearance(&sc, &now).is_safe() {
         return None;
     }
     let problem = Problem {

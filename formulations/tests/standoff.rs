@@ -6,10 +6,10 @@ mod common;
 
 use common::{build_enumerated, case, converging_knot, enumerated, exact, scene, Lcg};
 use smpc_formulations::milp::enumerated::{polish, SequenceModel};
-use smpc_formulations::model::RobotPreset;
-use smpc_formulations::modes::STOP;
 use smpc_formulations::prelude::*;
-use smpc_formulations::solve::solve_highs;
+use smpc_formulations::solve_highs;
+use smpc_formulations::RobotPreset;
+use smpc_formulations::STOP;
 
 /// The obstacles of the star path's scene, seed 1.
 fn star_obstacles() -> Vec<Circle> {
@@ -201,7 +201,7 @@ fn the_polish_leaves_every_robot_at_a_feasible_best_response() {
         )]);
         let (poses, refs, _) = case(&mut rng, 2 + k % 4);
         let now: Vec<Point> = poses.iter().map(Pose::point).collect();
-        if !smpc_formulations::problem::fleet_clearance(&sc, &now).is_safe() {
+        if !smpc_formulations::fleet_clearance(&sc, &now).is_safe() {
             continue;
         }
         let problem = Problem {

@@ -2,6 +2,7 @@
 //! in the layout of the paper's Table I (or Table II for the experiment profile), with its
 //! figures, the paper's own values printed beside ours.
 
+pub mod ablation;
 mod paper;
 pub mod pool;
 pub mod table;
@@ -11,16 +12,16 @@ pub use table::{CompareResult, Eta, PathResult};
 
 use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Method};
 use crate::error::{Error, Result};
+use crate::output::plot;
 use crate::output::{write_json, write_run};
-use crate::paths::PathKind;
-use crate::plant::{PlantKind, Profile};
-use crate::plot;
+use crate::scenario::paths::PathKind;
 use crate::scenario::{GeneratorSettings, Scenario};
+use crate::sim::plant::{PlantKind, Profile};
 use crate::sim::SimOutput;
 use clap::Args;
 use pool::{Job, RunSettings};
-use smpc_formulations::milp::MilpSettings;
-use smpc_formulations::solve::SolverKind;
+use smpc_formulations::MilpSettings;
+use smpc_formulations::SolverKind;
 use std::path::{Path, PathBuf};
 
 /// `smpc compare` options.
@@ -144,7 +145,7 @@ fn slug(label: &str) -> String {
 }
 
 fn check_args(args: &CompareArgs) -> Result<()> {
-    crate::console::check_duration(args.runs.duration_s)?;
+    crate::cli::console::check_duration(args.runs.duration_s)?;
     if args.runs.paths.is_empty() || args.controllers.is_empty() || args.solvers.is_empty() {
         return Err(Error::invalid(
             "paths/controllers/solvers",
@@ -158,10 +159,10 @@ fn check_args(args: &CompareArgs) -> Result<()> {
 }
 
 /// The robot of the runs: the profile's, or on the Robotarium's simulator its own (2.1.0's).
-fn robot_of(args: &CompareArgs) -> smpc_formulations::model::RobotPreset {
+fn robot_of(args: &CompareArgs) -> smpc_formulations::RobotPreset {
     match args.plant {
         PlantKind::Ours => args.profile.robot(),
-        PlantKind::Robotarium => smpc_formulations::model::RobotPreset::Robotarium21,
+        PlantKind::Robotarium => smpc_formulations::RobotPreset::Robotarium21,
     }
 }
 
@@ -187,7 +188,7 @@ fn robotarium_runs(args: &CompareArgs) -> Result<Option<pool::RobotariumRuns>> {
     }
     Ok(Some(pool::RobotariumRuns {
         python: args.python.clone(),
-        url: crate::client::spawn_local_server()?,
+        url: crate::service::client::spawn_local_server()?,
     }))
 }
 

@@ -3,11 +3,11 @@
 
 use crate::controllers::Method;
 use crate::error::{Error, Result};
-use crate::paths::PathKind;
-use crate::plant::Profile;
-use crate::remote::RemoteController;
-use crate::robotarium::RobotariumPlant;
+use crate::scenario::paths::PathKind;
 use crate::scenario::Scenario;
+use crate::service::remote::RemoteController;
+use crate::sim::plant::Profile;
+use crate::sim::robotarium::RobotariumPlant;
 use crate::sim::{controller_scenario, simulate, simulate_on, SimOptions, SimOutput};
 use indicatif::MultiProgress;
 use std::collections::VecDeque;
@@ -103,7 +103,7 @@ pub fn run_all(
     };
     let queue = Mutex::new(jobs.iter().cloned().enumerate().collect::<VecDeque<_>>());
     let multi = MultiProgress::new();
-    if !crate::console::is_interactive() {
+    if !crate::cli::console::is_interactive() {
         multi.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let (tx, rx) = mpsc::channel::<(usize, Result<SimOutput>)>();
@@ -123,7 +123,7 @@ pub fn run_all(
                         break;
                     };
                     let label = format!("{} {}", job.path, job.method.label);
-                    let pb = multi.add(crate::console::progress_bar(&label));
+                    let pb = multi.add(crate::cli::console::progress_bar(&label));
                     let out = run_job(&job, scenario, settings, &pb);
                     pb.finish_and_clear();
                     if tx.send((k, out)).is_err() {

@@ -4,7 +4,7 @@
 
 use super::paper::{eta_pct, PaperRow, PaperTable};
 use crate::controllers::ControllerKind;
-use crate::metrics::Metrics;
+use crate::sim::metrics::Metrics;
 use serde::Serialize;
 use std::fmt::Write as _;
 

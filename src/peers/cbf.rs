@@ -9,11 +9,11 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
 };
 use serde::{Deserialize, Serialize};
-use smpc_formulations::controller::Controller;
-use smpc_formulations::error::check_positive;
-use smpc_formulations::model::{Point, Pose};
-use smpc_formulations::problem::{Problem, Scene};
-use smpc_formulations::report::{ModelSize, Plan, SolveReport, SolveStatus};
+use smpc_formulations::check_positive;
+use smpc_formulations::Controller;
+use smpc_formulations::{ModelSize, Plan, SolveReport, SolveStatus};
+use smpc_formulations::{Point, Pose};
+use smpc_formulations::{Problem, Scene};
 use std::time::Instant;
 
 /// Settings of the `cbf` peer; defaults are the Robotarium's (simulator 2.1.0).

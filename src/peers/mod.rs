@@ -11,7 +11,7 @@ pub use cbf::{CbfController, CbfSettings};
 pub use orca::{OrcaController, OrcaSettings};
 
 use crate::error::Result;
-use smpc_formulations::controller::Controller;
+use smpc_formulations::Controller;
 
 /// A peer and its settings.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,12 +7,12 @@ use super::unicycle::{direct_plan, Projection, Vec2};
 use crate::error::Result;
 use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::controller::Controller;
-use smpc_formulations::error::{check_non_negative, check_positive, check_range};
-use smpc_formulations::geometry::{circumradius, Arena, Circle};
-use smpc_formulations::model::Unicycle;
-use smpc_formulations::problem::{Problem, Scene};
-use smpc_formulations::report::{Plan, SolveReport, SolveStatus};
+use smpc_formulations::Controller;
+use smpc_formulations::Unicycle;
+use smpc_formulations::{check_non_negative, check_positive, check_range};
+use smpc_formulations::{circumradius, Arena, Circle};
+use smpc_formulations::{Plan, SolveReport, SolveStatus};
+use smpc_formulations::{Problem, Scene};
 use std::borrow::Cow;
 use std::time::Instant;
 

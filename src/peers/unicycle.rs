@@ -1,9 +1,9 @@
 //! A unicycle seen as a single integrator: the point a fixed distance ahead of its centre
 //! moves with any velocity the robot is given, through v and omega (docs/peers.md, section 1).
 
-use smpc_formulations::model::{euler_step, Pose, RobotParams, Unicycle, WheelSpeeds};
-use smpc_formulations::problem::Problem;
-use smpc_formulations::report::{Plan, SolveReport};
+use smpc_formulations::Problem;
+use smpc_formulations::{euler_step, Pose, RobotParams, Unicycle, WheelSpeeds};
+use smpc_formulations::{Plan, SolveReport};
 
 /// A 2-vector (m or m/s).
 pub type Vec2 = nalgebra::Vector2<f64>;

@@ -4,11 +4,11 @@
 pub mod record;
 pub mod replay;
 
-use crate::console::say;
+use crate::cli::console::say;
 use crate::error::{Error, Result};
 use crate::output::write_json;
 use clap::Args;
-use smpc_formulations::solve::SolverKind;
+use smpc_formulations::SolverKind;
 use std::path::PathBuf;
 
 /// `smpc solvers` options.
@@ -32,9 +32,9 @@ pub struct SolversArgs {
 }
 
 fn check(args: &SolversArgs) -> Result<()> {
-    smpc_formulations::error::check_positive("time_limit_s", args.time_limit_s)?;
+    smpc_formulations::check_positive("time_limit_s", args.time_limit_s)?;
     if let Some(g) = args.mip_rel_gap {
-        smpc_formulations::error::check_non_negative("mip_rel_gap", g)?;
+        smpc_formulations::check_non_negative("mip_rel_gap", g)?;
     }
     if args.solvers.is_empty() {
         return Err(Error::invalid("solvers", "needs at least one backend"));
@@ -48,7 +48,7 @@ fn check(args: &SolversArgs) -> Result<()> {
 /// Runs `smpc solvers`: prints the table, writes it and its JSON.
 pub fn run(args: &SolversArgs) -> Result<()> {
     check(args)?;
-    let pb = crate::console::progress_bar("models");
+    let pb = crate::cli::console::progress_bar("models");
     let result = replay::replay(
         &args.models,
         &args.solvers,

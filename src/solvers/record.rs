@@ -4,9 +4,9 @@
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::lp::mps::to_mps;
-use smpc_formulations::lp::LinearModel;
-use smpc_formulations::solve::record::{ModelSink, RecordedSolve};
+use smpc_formulations::to_mps;
+use smpc_formulations::LinearModel;
+use smpc_formulations::{ModelSink, RecordedSolve};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Sender};

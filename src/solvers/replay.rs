@@ -3,11 +3,11 @@
 
 use super::record::{read_index, RecordedModel};
 use crate::error::{Error, Result};
-use crate::metrics::percentile;
+use crate::sim::metrics::percentile;
 use serde::Serialize;
-use smpc_formulations::lp::mps::from_mps;
-use smpc_formulations::lp::LinearModel;
-use smpc_formulations::solve::{solve, LpStatus, SolverKind, SolverOptions, FEASIBLE};
+use smpc_formulations::from_mps;
+use smpc_formulations::LinearModel;
+use smpc_formulations::{solve, LpStatus, SolverKind, SolverOptions, FEASIBLE};
 use std::path::Path;
 
 /// The absolute slack of every gap check (HiGHS's default absolute MIP gap).

@@ -1,7 +1,9 @@
 //! The virtual zone's sensor model: beams with saturated range readings to circles and
 //! walls, and the intrusion I of the paper's Section IV-A.
 
-use crate::geometry::{Arena, Circle};
+use crate::geometry::Arena;
+#[cfg(test)]
+use crate::geometry::Circle;
 use crate::model::Point;
 
 /// Intrusion of a reading: (r_vz - r_s + r) / (r_s - r), 0 at the zone's edge, growing
@@ -51,7 +53,9 @@ pub(crate) fn ray_box(p: &Point, u: (f64, f64), a: &Arena) -> f64 {
 }
 
 /// I_i: the intrusion integral over `beams` (unit directions) of a robot at `p`, with the
-/// obstacles, the walls and the other robots (`others`, circles of the robot radius) in view.
+/// obstacles, the walls and the other robots (`others`, circles of the robot radius) in view
+/// (the search reads its beams per sample instead; this is the definition its tests hold it to).
+#[cfg(test)]
 pub fn intrusion(
     p: &Point,
     radius_m: f64,
@@ -93,15 +97,6 @@ pub fn intrusion(
             }
             beam_intrusion(r_s, radius_m, zone_m) * d_alpha
         })
-        .sum()
-}
-
-/// The intrusion integral of a robot from its beams' readings (`readings[k]` along beam k).
-pub fn intrusion_of_readings(readings: &[f64], radius_m: f64, zone_m: f64) -> f64 {
-    let d_alpha = std::f64::consts::TAU / readings.len().max(1) as f64;
-    readings
-        .iter()
-        .map(|&r_s| beam_intrusion(r_s, radius_m, zone_m) * d_alpha)
         .sum()
 }
 

@@ -11,8 +11,7 @@
 mod intrusion;
 mod search;
 
-pub use intrusion::{beam_intrusion, beams, intrusion, intrusion_of_readings, CONTACT_INTRUSION};
-
+use crate::checked::{Checked, Settings};
 use crate::controller::Controller;
 use crate::deadline::Deadline;
 use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
@@ -75,9 +74,9 @@ impl Default for DvzSettings {
     }
 }
 
-impl DvzSettings {
+impl Settings for DvzSettings {
     /// Checks every field.
-    pub fn validate(&self) -> Result<()> {
+    fn validate(&self) -> Result<()> {
         check_range("settings.horizon", self.horizon, 1, MAX_HORIZON)?;
         check_range("settings.n_beam", self.n_beam, 4, 360)?;
         check_positive("settings.zone_radius_m", self.zone_radius_m)?;
@@ -95,14 +94,8 @@ impl DvzSettings {
         crate::sequences::check_move_blocks(&self.move_blocks, self.horizon)
     }
 
-    /// The move block of every step.
-    pub fn block_of_step(&self) -> Vec<usize> {
-        crate::sequences::block_of_step(self.horizon, &self.move_blocks)
-    }
-
-    /// Checks the settings against a scene: the number of sequences per robot.
-    pub fn validate_for(&self, scene: &Scene) -> Result<()> {
-        self.validate()?;
+    /// The number of sequences per robot that the scene's modes give.
+    fn fits(&self, scene: &Scene) -> Result<()> {
         let blocks = crate::sequences::block_count(&self.block_of_step());
         if sequence_count(scene.modes.len(), blocks).is_none() {
             return Err(Error::invalid(
@@ -117,23 +110,34 @@ impl DvzSettings {
     }
 }
 
+impl DvzSettings {
+    /// The move block of every step.
+    pub fn block_of_step(&self) -> Vec<usize> {
+        crate::sequences::block_of_step(self.horizon, &self.move_blocks)
+    }
+}
+
 /// The DVZ controller. It keeps the candidates prepared for the scene and its last plan.
 #[derive(Debug, Clone)]
 pub struct DvzController {
-    settings: DvzSettings,
+    settings: Checked<DvzSettings>,
     prepared: Option<search::Candidates>,
     last: Option<Vec<Vec<usize>>>,
 }
 
 impl DvzController {
-    /// A controller with validated settings.
+    /// A controller with the settings checked (refused with the first bad field).
     pub fn new(settings: DvzSettings) -> Result<Self> {
-        settings.validate()?;
-        Ok(Self {
+        Ok(Self::from_checked(settings.checked()?))
+    }
+
+    /// A controller with checked settings.
+    pub fn from_checked(settings: Checked<DvzSettings>) -> Self {
+        Self {
             settings,
             prepared: None,
             last: None,
-        })
+        }
     }
 
     /// Searches the candidates by `budget`; past it before every robot has its own best

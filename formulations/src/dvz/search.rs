@@ -5,6 +5,7 @@
 
 use super::intrusion::{beam_intrusion, ray_box, ray_circle};
 use super::DvzSettings;
+use crate::checked::Checked;
 use crate::deadline::Deadline;
 use crate::error::Result;
 use crate::geometry::Circle;
@@ -24,8 +25,8 @@ pub(crate) struct Candidates {
 
 impl Candidates {
     /// The candidates of `settings` for `scene`.
-    pub(crate) fn new(settings: &DvzSettings, scene: &Scene) -> Result<Self> {
-        settings.validate_for(scene)?;
+    pub(crate) fn new(settings: &Checked<DvzSettings>, scene: &Scene) -> Result<Self> {
+        settings.fits(scene)?;
         let block_of_step = settings.block_of_step();
         let m = scene.modes.len();
         let sequences = candidate_sequences(
@@ -38,7 +39,7 @@ impl Candidates {
             scene: scene.clone(),
             sequences,
             steps: ModeStep::of_modes(scene, settings.exact_arcs),
-            beams: super::beams(settings.n_beam),
+            beams: super::intrusion::beams(settings.n_beam),
         })
     }
 
@@ -403,6 +404,7 @@ fn joint_cost(sample: &Sample<'_>, choice: &[usize]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::checked::Settings;
     use crate::model::{Footprint, RobotParams};
 
     fn far_future() -> std::time::Instant {
@@ -416,7 +418,8 @@ mod tests {
             zone_radius_m: 0.15,
             ..DvzSettings::default()
         };
-        let candidates = Candidates::new(&settings, &scene).expect("candidates");
+        let candidates = Candidates::new(&settings.clone().checked().expect("valid"), &scene)
+            .expect("candidates");
         let x = 2.0 * robot.radius_m + gap_m;
         let poses = [
             Pose::new(0.0, 0.0, 0.0),

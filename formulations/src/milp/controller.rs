@@ -7,6 +7,7 @@ use super::paper::PolSettings;
 use super::prepared::Prepared;
 use super::settings::{FacetStrategy, MilpSettings};
 use crate::check::{predicted_cost, rollout_fleet};
+use crate::checked::{Checked, Settings};
 use crate::controller::Controller;
 use crate::deadline::Deadline;
 use crate::error::Result;
@@ -21,10 +22,10 @@ use std::time::{Duration, Instant};
 /// what it prepared for the scene.
 #[derive(Debug, Clone)]
 pub struct MilpController {
-    settings: MilpSettings,
+    settings: Checked<MilpSettings>,
     facets: FacetStrategy,
     /// `pol`: its settings, which give the MILP settings for the scene's mode count.
-    pol: Option<PolSettings>,
+    pol: Option<Checked<PolSettings>>,
     prepared: Option<Prepared>,
     last: Option<Vec<Vec<usize>>>,
     /// Where every solve is recorded, when it is.
@@ -32,35 +33,44 @@ pub struct MilpController {
 }
 
 impl MilpController {
-    /// The `milp` controller (disjunctive facets) with validated settings.
+    /// The `milp` controller (disjunctive facets), the settings checked (refused with the
+    /// first bad field).
     pub fn new(settings: MilpSettings) -> Result<Self> {
         Self::with_facets(settings, FacetStrategy::Disjunctive)
     }
 
-    /// A controller with validated settings and the given facet strategy.
+    /// A controller with the given facet strategy, the settings checked.
     pub fn with_facets(settings: MilpSettings, facets: FacetStrategy) -> Result<Self> {
-        settings.validate()?;
-        Ok(Self {
+        Ok(Self::from_checked(settings.checked()?, facets))
+    }
+
+    /// A controller with checked settings and the given facet strategy.
+    pub fn from_checked(settings: Checked<MilpSettings>, facets: FacetStrategy) -> Self {
+        Self {
             settings,
             facets,
             pol: None,
             prepared: None,
             last: None,
             sink: None,
-        })
+        }
     }
 
-    /// The paper's method as published (`pol`), with validated settings.
+    /// The paper's method as published (`pol`), the settings checked.
     pub fn pol(settings: PolSettings) -> Result<Self> {
-        settings.validate()?;
-        Ok(Self {
-            settings: settings.milp(3),
+        Ok(Self::pol_from_checked(settings.checked()?))
+    }
+
+    /// The paper's method as published (`pol`) with checked settings.
+    pub fn pol_from_checked(settings: Checked<PolSettings>) -> Self {
+        Self {
+            settings: Checked::derived(settings.milp(3)),
             facets: FacetStrategy::Disjunctive,
             pol: Some(settings),
             prepared: None,
             last: None,
             sink: None,
-        })
+        }
     }
 
     /// The settings in force.
@@ -74,7 +84,7 @@ impl MilpController {
             Some(p) if p.fits(scene) => Ok(p),
             _ => {
                 if let Some(pol) = &self.pol {
-                    self.settings = pol.milp(scene.modes.len());
+                    self.settings = Checked::derived(pol.milp(scene.modes.len()));
                 }
                 let mut prepared = Prepared::new(&self.settings, self.facets, scene)?;
                 prepared.sink = self.sink.clone();

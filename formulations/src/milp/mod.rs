@@ -11,7 +11,7 @@ pub mod linearised;
 mod paper;
 mod parallel;
 mod prepared;
-pub mod settings;
+mod settings;
 mod solve_call;
 mod solve_linearised;
 

@@ -6,7 +6,9 @@
 //! the solver's budget are settings.
 
 use super::settings::{EnumeratedSettings, Formulation, MilpSettings, PairRows};
+use crate::checked::Settings;
 use crate::error::Result;
+use crate::problem::Scene;
 use crate::sequences::MAX_SEQUENCES;
 use crate::solve::SolverKind;
 use serde::{Deserialize, Serialize};
@@ -113,9 +115,16 @@ impl PolSettings {
             .map(|b| n / blocks + usize::from(b >= blocks - n % blocks))
             .collect()
     }
+}
 
+impl Settings for PolSettings {
     /// Checks every field (through the MILP settings it gives).
-    pub fn validate(&self) -> Result<()> {
+    fn validate(&self) -> Result<()> {
         self.milp(3).validate()
+    }
+
+    /// The MILP settings it gives for the scene's modes fit the scene.
+    fn fits(&self, scene: &Scene) -> Result<()> {
+        self.milp(scene.modes.len()).fits(scene)
     }
 }

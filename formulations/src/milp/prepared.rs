@@ -2,6 +2,7 @@
 //! the validated settings, the facet normals, the move blocks, the enumerated sequences and
 //! every mode's step.
 
+use crate::checked::Checked;
 use crate::error::Result;
 use crate::geometry::facet_normals;
 use crate::milp::settings::{FacetStrategy, Formulation, MilpSettings};
@@ -17,7 +18,7 @@ use nalgebra::Vector2;
 /// the sample time decide the sequences' steps; the obstacles decide the proximity check).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prepared {
-    settings: MilpSettings,
+    settings: Checked<MilpSettings>,
     facets: FacetStrategy,
     scene: Scene,
     /// Facet normals h_nu of the collision polygons (12).
@@ -46,9 +47,14 @@ pub struct Prepared {
 }
 
 impl Prepared {
-    /// Validates `settings` for `scene` and prepares what every sample reuses.
-    pub fn new(settings: &MilpSettings, facets: FacetStrategy, scene: &Scene) -> Result<Self> {
-        settings.validate_for(scene)?;
+    /// Checks that `settings` fit `scene` (and the scene itself, once) and prepares what
+    /// every sample reuses.
+    pub fn new(
+        settings: &Checked<MilpSettings>,
+        facets: FacetStrategy,
+        scene: &Scene,
+    ) -> Result<Self> {
+        settings.fits(scene)?;
         scene.validate()?;
         let block_of_step = settings.block_of_step();
         let m = scene.modes.len();
@@ -173,14 +179,19 @@ pub(crate) fn place(start: &Pose, origin: &[Pose], out: &mut Vec<Pose>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::checked::Settings;
     use crate::geometry::Circle;
     use crate::model::RobotParams;
 
     #[test]
     fn a_placed_origin_rollout_is_the_rollout_from_the_pose() {
         let scene = Scene::robotarium(RobotParams::default(), vec![Circle::new(0.3, 0.2, 0.1)]);
-        let p = Prepared::new(&MilpSettings::default(), FacetStrategy::Disjunctive, &scene)
-            .expect("prepared");
+        let p = Prepared::new(
+            &MilpSettings::default().checked().expect("valid"),
+            FacetStrategy::Disjunctive,
+            &scene,
+        )
+        .expect("prepared");
         assert_eq!(p.origin_rollouts.len(), p.sequences.len());
         let mut placed = Vec::new();
         let mut direct = Vec::new();

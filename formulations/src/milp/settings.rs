@@ -2,6 +2,7 @@
 //! solver and budget) and one [`Formulation`] with the settings only it reads. Validated
 //! once, when a [`crate::milp::Prepared`] is made for a scene.
 
+use crate::checked::Settings;
 use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
 use crate::problem::Scene;
 use crate::sequences::{block_count, block_of_step, check_move_blocks, sequence_count};
@@ -250,9 +251,9 @@ impl Default for MilpSettings {
 /// Most threads a call may solve groups on.
 pub const MAX_GROUP_THREADS: usize = 256;
 
-impl MilpSettings {
+impl Settings for MilpSettings {
     /// Checks every field that needs no scene; names in errors are prefixed with `settings.`.
-    pub fn validate(&self) -> Result<()> {
+    fn validate(&self) -> Result<()> {
         check_range("settings.horizon", self.horizon, 1, MAX_HORIZON)?;
         check_range("settings.n_pol", self.n_pol, 3, 64)?;
         check_positive("settings.proximity_radius_m", self.proximity_radius_m)?;
@@ -271,6 +272,36 @@ impl MilpSettings {
         self.validate_formulation()
     }
 
+    /// The enumerated model's sequence count, and r_prx covering every agent a robot can
+    /// reach within the horizon.
+    fn fits(&self, scene: &Scene) -> Result<()> {
+        if let Formulation::Enumerated(_) = self.formulation {
+            let blocks = self.blocks();
+            let m = scene.modes.len();
+            if sequence_count(m, blocks).is_none() {
+                return Err(Error::invalid(
+                    "settings.move_blocks",
+                    format!(
+                        "{m} modes over {blocks} blocks give more than {MAX_SEQUENCES} sequences per robot; use fewer blocks or the linearised formulation"
+                    ),
+                ));
+            }
+        }
+        let needed = self.proximity_needed_m(scene);
+        if self.proximity_radius_m < needed {
+            return Err(Error::invalid(
+                "settings.proximity_radius_m",
+                format!(
+                    "{} m is too small for this scene and horizon: agents within reach could be missed; use at least {needed:.3} m",
+                    self.proximity_radius_m
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl MilpSettings {
     fn validate_solver(&self) -> Result<()> {
         self.solver.check_built("settings.solver")?;
         check_range("settings.threads", self.threads as usize, 1, 64)?;
@@ -338,35 +369,6 @@ impl MilpSettings {
         let reach_max = 2.0 * (self.horizon as f64 * scene.sample_time_s * v_max) * 1.5;
         let widest = scene.obstacles.iter().map(|o| o.radius_m).fold(r, f64::max);
         crate::geometry::circumradius(r + widest + margin, self.n_pol) + reach_max
-    }
-
-    /// Checks the settings against a scene: the enumerated model's sequence count, and r_prx
-    /// covering every agent a robot can reach within the horizon.
-    pub fn validate_for(&self, scene: &Scene) -> Result<()> {
-        self.validate()?;
-        if let Formulation::Enumerated(_) = self.formulation {
-            let blocks = self.blocks();
-            let m = scene.modes.len();
-            if sequence_count(m, blocks).is_none() {
-                return Err(Error::invalid(
-                    "settings.move_blocks",
-                    format!(
-                        "{m} modes over {blocks} blocks give more than {MAX_SEQUENCES} sequences per robot; use fewer blocks or the linearised formulation"
-                    ),
-                ));
-            }
-        }
-        let needed = self.proximity_needed_m(scene);
-        if self.proximity_radius_m < needed {
-            return Err(Error::invalid(
-                "settings.proximity_radius_m",
-                format!(
-                    "{} m is too small for this scene and horizon: agents within reach could be missed; use at least {needed:.3} m",
-                    self.proximity_radius_m
-                ),
-            ));
-        }
-        Ok(())
     }
 
     /// The threads a call solves its groups on: `group_threads`, or one per core.

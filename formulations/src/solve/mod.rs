@@ -10,8 +10,6 @@ pub mod microlp;
 pub mod record;
 
 pub use self::highs::solve_highs;
-#[cfg(feature = "microlp")]
-pub use self::microlp::solve_microlp;
 
 use crate::error::{Error, Result};
 use crate::lp::LinearModel;

@@ -29,7 +29,7 @@ pub fn build_linearised(
     settings: &MilpSettings,
     facets: FacetStrategy,
 ) -> Result<smpc_formulations::milp::linearised::LinearisedModel> {
-    let prepared = Prepared::new(settings, facets, problem.scene)?;
+    let prepared = Prepared::new(&settings.clone().checked()?, facets, problem.scene)?;
     smpc_formulations::milp::linearised::build(problem, nominal, &prepared)
 }
 
@@ -41,7 +41,7 @@ pub fn build_enumerated(
     settings: &MilpSettings,
     facets: FacetStrategy,
 ) -> Result<SequenceModel> {
-    let prepared = Prepared::new(settings, facets, problem.scene)?;
+    let prepared = Prepared::new(&settings.clone().checked()?, facets, problem.scene)?;
     enumerated::build(problem, previous, &prepared)
 }
 
@@ -55,8 +55,8 @@ pub fn scene(obstacles: Vec<Circle>) -> Scene {
 /// along the segments between steps (or gets no closer where the fleet already is closer),
 /// and a plan of one group labelled `fallback_stop` stops every robot.
 pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
-    use smpc_formulations::check::{rollout_fleet, CHECK_TOLERANCE_M};
-    use smpc_formulations::problem::{fleet_clearance, rollout_clearance};
+    use smpc_formulations::{fleet_clearance, rollout_clearance};
+    use smpc_formulations::{rollout_fleet, CHECK_TOLERANCE_M};
     let now = fleet_clearance(sc, &poses.iter().map(Pose::point).collect::<Vec<_>>());
     let rollouts = rollout_fleet(sc, poses, &plan.sequences);
     let along = rollout_clearance(sc, poses, &rollouts);
@@ -71,7 +71,7 @@ pub fn assert_plan_is_safe(sc: &Scene, poses: &[Pose], plan: &Plan) {
         assert!(
             plan.sequences
                 .iter()
-                .all(|s| s.iter().all(|&m| m == smpc_formulations::modes::STOP)),
+                .all(|s| s.iter().all(|&m| m == smpc_formulations::STOP)),
             "fallback_stop with moving sequences {:?}",
             plan.sequences
         );
@@ -110,11 +110,9 @@ pub fn closed_loop(
         let next: Vec<Pose> = poses
             .iter()
             .enumerate()
-            .map(|(i, p)| {
-                smpc_formulations::model::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s)
-            })
+            .map(|(i, p)| smpc_formulations::euler_step(p, &speeds[plan.mode(i)], sc.sample_time_s))
             .collect();
-        let c = smpc_formulations::problem::rollout_clearance(
+        let c = smpc_formulations::rollout_clearance(
             sc,
             poses,
             &next.iter().map(|p| vec![*p]).collect::<Vec<_>>(),
@@ -189,8 +187,8 @@ pub fn case(rng: &mut Lcg, robots: usize) -> (Vec<Pose>, Vec<Point>, Vec<Vec<usi
 
 /// HiGHS solving to optimality: one thread, gap 0, no presolve, 10 s.
 #[allow(dead_code)]
-pub fn exact() -> smpc_formulations::solve::SolverOptions {
-    smpc_formulations::solve::SolverOptions {
+pub fn exact() -> smpc_formulations::SolverOptions {
+    smpc_formulations::SolverOptions {
         threads: 1,
         time_limit_s: 10.0,
         mip_rel_gap: 0.0,

@@ -356,6 +356,7 @@ fn rule_of(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::checked::Settings;
     use crate::milp::prepared::Prepared;
     use crate::milp::settings::{FacetStrategy, Formulation, LinearisedSettings, MilpSettings};
     use crate::model::{Point, Pose, RobotParams};
@@ -378,7 +379,12 @@ mod tests {
             }),
             ..MilpSettings::default()
         };
-        let prepared = Prepared::new(&settings, FacetStrategy::Disjunctive, &scene).expect("ok");
+        let prepared = Prepared::new(
+            &settings.clone().checked().expect("valid"),
+            FacetStrategy::Disjunctive,
+            &scene,
+        )
+        .expect("ok");
         let model = super::super::build(&problem, &[vec![3; 5]], &prepared).expect("model");
         let s = Search::of(&model).expect("a searchable model");
         let mut x = vec![0.0; model.lp.columns.len()];

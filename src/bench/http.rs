@@ -2,18 +2,18 @@
 //! throughput, refusals and deadline misses with many fleets at 30 Hz each, on loopback.
 //! A command that prints figures, not a test.
 
-use crate::client::{fleet_spec, robot_poses, spawn_local_server_with, Http};
-use crate::console::SolveOnArg;
+use crate::cli::console::SolveOnArg;
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
-use crate::metrics::percentile;
-use crate::paths::PathKind;
-use crate::plant::{Plant, PlantSettings};
+use crate::scenario::paths::PathKind;
 use crate::scenario::{GeneratorSettings, Scenario};
+use crate::service::client::{fleet_spec, robot_poses, spawn_local_server_with, Http};
+use crate::sim::metrics::percentile;
+use crate::sim::plant::{Plant, PlantSettings};
 use clap::Args;
 use smpc_api::types::{FleetSpec, StepRequest};
-use smpc_formulations::milp::MilpSettings;
-use smpc_formulations::model::WheelSpeeds;
+use smpc_formulations::MilpSettings;
+use smpc_formulations::WheelSpeeds;
 use std::time::{Duration, Instant};
 
 /// `smpc bench-http` options.
@@ -191,7 +191,7 @@ pub(crate) fn drive_fleets(
 
 /// Runs the benchmark and prints its table.
 pub fn run(args: &BenchHttpArgs) -> Result<()> {
-    crate::console::check_duration(args.duration_s)?;
+    crate::cli::console::check_duration(args.duration_s)?;
 
     let url = match &args.server {
         Some(u) => u.clone(),
@@ -205,7 +205,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         &scenario,
         &controller_spec(args.controller, &MilpSettings::default())?,
     );
-    crate::console::say(&format!(
+    crate::cli::console::say(&format!(
         "{} fleets of 5 robots at 30 Hz on {url}, {} s each; {}\n",
         args.controller.as_str(),
         args.duration_s,
@@ -239,10 +239,10 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
     };
     let (hot50, hot99) = floor(300, None)?;
     let (paced50, paced99) = floor(90, Some(Duration::from_secs_f64(1.0 / 30.0)))?;
-    crate::console::say(&format!(
+    crate::cli::console::say(&format!(
         "Transport floor, GET /healthz on one keep-alive connection (no solve): back to back p50 {hot50:.3} ms, p99 {hot99:.3} ms; one every 33 ms (threads idle in between) p50 {paced50:.3} ms, p99 {paced99:.3} ms\n"
     ))?;
-    crate::console::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
+    crate::cli::console::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
     let mut single = None;
     for &f in &args.fleets {
         let t0 = Instant::now();
@@ -255,7 +255,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
             .zip(&all.server_s)
             .map(|(a, b)| a - b)
             .collect();
-        crate::console::say(&format!(
+        crate::cli::console::say(&format!(
             "| {f} | {} | {:.0} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
             all.round_trip_s.len(),
             all.round_trip_s.len() as f64 / wall,
@@ -273,7 +273,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         }
     }
     if let Some(o) = single {
-        crate::console::say(&format!(
+        crate::cli::console::say(&format!(
             "\nOne fleet: the round trip adds {o:.3} ms at p50 to the solve (client serialising and parsing included); {paced50:.3} ms of it is the paced transport floor above, {:.3} ms the rest (JSON on both sides, routing, session, hand-offs)",
             o - paced50
         ))?;

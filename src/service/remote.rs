@@ -7,16 +7,16 @@
 //! fleet again from the spec, the robots' poses now and the reference indices of the last
 //! reply, and steps on. Until that works every robot is told to stop, and the report says
 //! `server_unavailable`; [`RemoteController::outages`] counts both. A reply that takes longer
-//! than [`crate::client::STEP_TIMEOUT`] counts as lost too: a fleet is not kept waiting.
+//! than [`crate::service::client::STEP_TIMEOUT`] counts as lost too: a fleet is not kept waiting.
 
-use crate::client::{fleet_spec, parse, robot_poses, Http};
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
+use crate::service::client::{fleet_spec, parse, robot_poses, Http};
 use smpc_api::types::{FleetSpec, StepRequest, StepResponse};
-use smpc_formulations::controller::Controller;
-use smpc_formulations::problem::Problem;
-use smpc_formulations::report::Plan;
-use smpc_formulations::spec::ControllerSpec;
+use smpc_formulations::Controller;
+use smpc_formulations::ControllerSpec;
+use smpc_formulations::Plan;
+use smpc_formulations::Problem;
 
 /// What the client went through while the service was away.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -3,9 +3,9 @@
 //! (`scripts/robotarium_plant.py`, built into the binary), driven sample by sample.
 
 use crate::error::{Error, Result};
-use crate::plant::Dynamics;
+use crate::sim::plant::Dynamics;
 use serde::Deserialize;
-use smpc_formulations::model::{Pose, RobotParams, WheelSpeeds};
+use smpc_formulations::{Pose, RobotParams, WheelSpeeds};
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
@@ -14,7 +14,7 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::Duration;
 
 /// The bridge script, run with `python -c`.
-const BRIDGE: &str = include_str!("../scripts/robotarium_plant.py");
+const BRIDGE: &str = include_str!("../../scripts/robotarium_plant.py");
 /// How long the simulator may take to drive the robots from its chargers to the starts.
 pub const INIT_TIMEOUT: Duration = Duration::from_secs(120);
 /// How long one step may take.

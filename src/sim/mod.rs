@@ -1,17 +1,21 @@
 //! The closed-loop simulator: measure, update references, call the controller, apply the
 //! modes' wheel speeds to the plant, check safety along the motion, record.
 
+pub mod metrics;
+pub mod plant;
+pub mod robotarium;
+
 use crate::error::Result;
-use crate::metrics::{Metrics, Recorder, RunInfo};
-use crate::plant::{Dynamics, Plant, PlantSettings, Profile};
+use crate::scenario::tracks::tracks_of;
 use crate::scenario::Scenario;
-use crate::tracks::tracks_of;
+use crate::sim::metrics::{Metrics, Recorder, RunInfo};
+use crate::sim::plant::{Dynamics, Plant, PlantSettings, Profile};
 use indicatif::ProgressBar;
-use smpc_formulations::controller::Controller;
-use smpc_formulations::model::{Point, Pose, WheelSpeeds};
-use smpc_formulations::modes::ModeLibrary;
-use smpc_formulations::problem::{Problem, Scene};
-use smpc_formulations::reference::{Advance, ReferencePath};
+use smpc_formulations::Controller;
+use smpc_formulations::ModeLibrary;
+use smpc_formulations::{Advance, ReferencePath};
+use smpc_formulations::{Point, Pose, WheelSpeeds};
+use smpc_formulations::{Problem, Scene};
 use std::time::Instant;
 
 /// Options of one run.
@@ -86,7 +90,7 @@ pub fn controller_scene(scenario: &Scenario, profile: Profile) -> Scene {
                 .modes
                 .modes
                 .iter()
-                .map(|m| smpc_formulations::modes::Mode {
+                .map(|m| smpc_formulations::Mode {
                     name: m.name.clone(),
                     wheels: m.wheels.scaled(0.5),
                 })

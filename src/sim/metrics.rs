@@ -2,11 +2,9 @@
 //! checked on the plant's true circles at every sub-step, along the motion between them.
 
 use serde::{Deserialize, Serialize};
-use smpc_formulations::geometry::{
-    moving_points_min_distance, segment_point_distance, Arena, Circle,
-};
-use smpc_formulations::model::Point;
-use smpc_formulations::report::SolveReport;
+use smpc_formulations::Point;
+use smpc_formulations::SolveReport;
+use smpc_formulations::{moving_points_min_distance, segment_point_distance, Arena, Circle};
 use std::collections::BTreeMap;
 
 /// The metrics of one run (`metrics.json`).
@@ -149,7 +147,7 @@ pub struct Recorder {
     min_rob: f64,
     min_wall: f64,
     travelled: Vec<f64>,
-    pair_footprint: Option<smpc_formulations::model::Footprint>,
+    pair_footprint: Option<smpc_formulations::Footprint>,
     pairs_too_close: u64,
     progress: Vec<Progress>,
     longest_wait: usize,
@@ -195,16 +193,13 @@ impl Recorder {
     }
 
     /// The recorder that also counts the pairs whose `footprint` discs meet.
-    pub fn with_pair_footprint(
-        mut self,
-        footprint: Option<smpc_formulations::model::Footprint>,
-    ) -> Self {
+    pub fn with_pair_footprint(mut self, footprint: Option<smpc_formulations::Footprint>) -> Self {
         self.pair_footprint = footprint;
         self
     }
 
     /// Counts the robot pairs whose pair discs meet at these poses (one sample).
-    pub fn pair_discs(&mut self, poses: &[smpc_formulations::model::Pose]) {
+    pub fn pair_discs(&mut self, poses: &[smpc_formulations::Pose]) {
         let Some(f) = self.pair_footprint else {
             return;
         };
@@ -363,7 +358,7 @@ impl Recorder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use smpc_formulations::report::SolveStatus;
+    use smpc_formulations::SolveStatus;
 
     #[test]
     fn a_crossing_between_samples_is_caught() {
@@ -465,7 +460,7 @@ mod tests {
 
     #[test]
     fn pair_discs_are_counted_as_the_robotarium_counts_them() {
-        use smpc_formulations::model::{Footprint, Pose};
+        use smpc_formulations::{Footprint, Pose};
         let footprint = Footprint {
             offset_m: 0.025,
             radius_m: 0.0675,

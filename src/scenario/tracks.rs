@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::scenario::Scenario;
-pub use smpc_formulations::tracks::Tracks;
+pub use smpc_formulations::Tracks;
 
 /// The paths of `scenario` preprocessed for robots of `robot_radius_m` (path 0 its
 /// `path_points`, path t + 1 its `tracks[t]`), and a tracker per robot at its initial index

@@ -3,8 +3,8 @@
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::geometry::Arena;
-use smpc_formulations::model::Point;
+use smpc_formulations::Arena;
+use smpc_formulations::Point;
 use std::f64::consts::{PI, TAU};
 
 /// One of the paper's paths.

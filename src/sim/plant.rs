@@ -5,7 +5,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr_lite::gaussian;
 use serde::{Deserialize, Serialize};
-use smpc_formulations::model::{exact_step, Pose, RobotParams, WheelSpeeds};
+use smpc_formulations::{exact_step, Pose, RobotParams, WheelSpeeds};
 
 /// Which setting a run reproduces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum, Default)]
@@ -23,10 +23,10 @@ pub enum Profile {
 impl Profile {
     /// The robot a profile runs by default: the Robotarium's current one (simulator 2.1.0)
     /// for the experiment profile, the snapshot's for the simulation profile.
-    pub fn robot(&self) -> smpc_formulations::model::RobotPreset {
+    pub fn robot(&self) -> smpc_formulations::RobotPreset {
         match self {
-            Profile::Simulation => smpc_formulations::model::RobotPreset::Snapshot,
-            Profile::Experiment => smpc_formulations::model::RobotPreset::Robotarium21,
+            Profile::Simulation => smpc_formulations::RobotPreset::Snapshot,
+            Profile::Experiment => smpc_formulations::RobotPreset::Robotarium21,
         }
     }
 
@@ -101,7 +101,7 @@ mod rand_distr_lite {
 }
 
 /// What the closed loop drives: measured poses out, wheel speeds in. Our own simulated fleet
-/// ([`Plant`]) or the Robotarium's simulator (`crate::robotarium::RobotariumPlant`).
+/// ([`Plant`]) or the Robotarium's simulator (`crate::sim::robotarium::RobotariumPlant`).
 pub trait Dynamics {
     /// The poses as measured now.
     fn measure(&mut self) -> crate::Result<Vec<Pose>>;

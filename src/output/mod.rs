@@ -1,7 +1,8 @@
 //! Writing a run's files: metrics.json, trajectory.csv, scenario.json and the figures.
 
+pub mod plot;
+
 use crate::error::{Error, Result};
-use crate::plot;
 use crate::sim::SimOutput;
 use std::io::Write;
 use std::path::Path;

@@ -1,14 +1,14 @@
 //! The HTTP client side of the service: one keep-alive HTTP/1.1 connection ([`Http`]), the
 //! wire format of a scenario, and an in-process server for tests and benches. The fleet
-//! client that plans through the service is [`crate::remote`].
+//! client that plans through the service is [`crate::service::remote`].
 
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
 use serde::Serialize;
 use serde_json::Value;
 use smpc_api::types::{FleetSpec, ModesSpec, RobotPose, TrackSpec};
-use smpc_formulations::model::Pose;
-use smpc_formulations::spec::ControllerSpec;
+use smpc_formulations::ControllerSpec;
+use smpc_formulations::Pose;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 

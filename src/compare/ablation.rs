@@ -6,13 +6,13 @@ use crate::compare::pool::{self, Job, RunSettings};
 use crate::compare::{scenarios, write_path, RunsArgs};
 use crate::controllers::{pol_settings, ControllerKind, Departures, Method};
 use crate::error::{Error, Result};
-use crate::metrics::Metrics;
+use crate::output::plot::{write_steps, Series};
 use crate::output::write_json;
-use crate::plant::Profile;
-use crate::plot::{write_steps, Series};
+use crate::sim::metrics::Metrics;
+use crate::sim::plant::Profile;
 use clap::Args;
 use serde::Serialize;
-use smpc_formulations::milp::MilpSettings;
+use smpc_formulations::MilpSettings;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -58,7 +58,7 @@ pub fn steps() -> Result<Vec<Method>> {
 
 /// Runs the ablation and writes its files; returns the table as Markdown.
 pub fn run(args: &AblationArgs) -> Result<String> {
-    crate::console::check_duration(args.runs.duration_s)?;
+    crate::cli::console::check_duration(args.runs.duration_s)?;
     if args.runs.paths.is_empty() {
         return Err(Error::invalid("paths", "needs at least one entry"));
     }

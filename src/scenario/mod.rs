@@ -1,16 +1,19 @@
 //! Scenarios: a path, obstacles and robot starts, generated from a seed (ChaCha, the same on
 //! every machine), saved to and loaded from JSON with validation naming the field.
 
+pub mod paths;
+pub mod tracks;
+
 use crate::error::{Error, Result};
-use crate::paths::{sample_path, PathKind};
+use crate::scenario::paths::{sample_path, PathKind};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use smpc_formulations::geometry::{Arena, Circle};
-use smpc_formulations::model::{Point, Pose, RobotParams, RobotPreset};
-use smpc_formulations::modes::{ModeLibrary, ModePreset};
-use smpc_formulations::problem::Scene;
-use smpc_formulations::reference::{ReferencePath, ReferenceSettings};
+use smpc_formulations::Scene;
+use smpc_formulations::{Arena, Circle};
+use smpc_formulations::{ModeLibrary, ModePreset};
+use smpc_formulations::{Point, Pose, RobotParams, RobotPreset};
+use smpc_formulations::{ReferencePath, ReferenceSettings};
 
 /// Parameters of the scenario generator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
