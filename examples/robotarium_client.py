@@ -35,10 +35,12 @@ ERROR_KEYS = ("robots_too_close", "robots_outside_boundaries", "exceeded_actuato
               "collision", "boundary", "actuator")
 
 
+# >>> homing
 # The simulator 2.1.0's initialisation leaves each robot within 0.05 m and 0.2 rad of its
 # start (the 2019 snapshot puts it there); the rest of the way is driven here, to within
-# these (m, rad), slowly, in at most HOME_STEPS steps: the homing of
-# scripts/robotarium_plant.py, repeated because this script is submitted alone.
+# these (m, rad), slowly, in at most HOME_STEPS steps (docs/decisions.md, "Homing"). This
+# script is submitted alone, so the homing is written here; the plant bridge
+# (scripts/robotarium_plant.py) runs this same block, which the smpc binary puts into it.
 HOME_POSITION_M = 0.002
 HOME_ROTATION_RAD = 0.01
 HOME_STEPS = 900
@@ -81,6 +83,7 @@ def home(r, initial):
         r.step()
         x = r.get_poses()
     return x
+# <<< homing
 
 
 def simulator_version():

@@ -18,15 +18,9 @@ sys.stdout = sys.stderr
 import numpy as np  # noqa: E402
 import rps.robotarium as robotarium  # noqa: E402
 
-# The simulator 2.1.0's initialisation leaves each robot within 0.05 m and 0.2 rad of its
-# start (the 2019 snapshot puts it there); the bridge drives the rest of the way, to within
-# these (m, rad), slowly, in at most HOME_STEPS steps (docs/decisions.md, "Homing").
-HOME_POSITION_M = 0.002
-HOME_ROTATION_RAD = 0.01
-HOME_STEPS = 900
-HOME_SPEED_MPS = 0.05
-HOME_TURN_RAD_S = 1.0
-
+# the homing (HOME_*, wrap, homing_command, home): the smpc binary puts the block of
+# examples/robotarium_client.py that it marks here, so that it is written once
+# <homing>
 
 KEYS_21 = ("robots_too_close", "robots_outside_boundaries", "exceeded_actuator_limits")
 KEYS_SNAPSHOT = ("collision", "boundary", "actuator")
@@ -39,43 +33,6 @@ def send(obj):
 
 def poses(r):
     return {"poses": r.get_poses().T.tolist()}
-
-
-def wrap(a):
-    return np.arctan2(np.sin(a), np.cos(a))
-
-
-def homing_command(x, goal, approaching):
-    """v, omega (2 x n) that take poses `x` towards `goal`: a robot still `approaching` drives
-    to its point (backwards when the point is behind it), then turns to its heading; a robot
-    that drifts 2 HOME_POSITION_M off its point approaches again. Updates `approaching`."""
-    d = goal[:2] - x[:2]
-    dist = np.hypot(d[0], d[1])
-    approaching |= dist > 2 * HOME_POSITION_M
-    approaching &= dist > HOME_POSITION_M
-    bearing = wrap(np.arctan2(d[1], d[0]) - x[2])
-    backwards = np.abs(bearing) > np.pi / 2
-    bearing = np.where(backwards, wrap(bearing - np.pi), bearing)
-    v = np.where(backwards, -1.0, 1.0) * np.minimum(2.0 * dist * np.cos(bearing), HOME_SPEED_MPS)
-    omega = np.where(approaching, 2.0 * bearing, 2.0 * wrap(goal[2] - x[2]))
-    v = np.where(approaching, v, 0.0)
-    return np.vstack([v, np.clip(omega, -HOME_TURN_RAD_S, HOME_TURN_RAD_S)])
-
-
-def home(r, initial):
-    """Drives the robots from where the simulator's initialisation left them to `initial`;
-    returns the last poses read."""
-    n = initial.shape[1]
-    approaching = np.ones(n, dtype=bool)
-    x = r.get_poses()
-    for _ in range(HOME_STEPS):
-        dist = np.hypot(*(initial[:2] - x[:2]))
-        if np.all(dist <= HOME_POSITION_M) and np.all(np.abs(wrap(initial[2] - x[2])) <= HOME_ROTATION_RAD):
-            break
-        r.set_velocities(np.arange(n), homing_command(x, initial, approaching))
-        r.step()
-        x = r.get_poses()
-    return x
 
 
 def main():

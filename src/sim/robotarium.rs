@@ -13,8 +13,30 @@ use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::Duration;
 
-/// The bridge script, run with `python -c`.
+/// The bridge script, run with `python -c` once the homing is put in its place.
 const BRIDGE: &str = include_str!("../../scripts/robotarium_plant.py");
+/// The Robotarium client, which holds the homing both run (it is submitted alone).
+const CLIENT: &str = include_str!("../../examples/robotarium_client.py");
+/// Where the bridge takes the homing, and the client's marks round it.
+const HOMING_SLOT: &str = "# <homing>\n";
+const HOMING_START: &str = "# >>> homing\n";
+const HOMING_END: &str = "# <<< homing\n";
+
+/// The bridge with the client's homing block in its place.
+fn bridge_source() -> Result<String> {
+    let block = CLIENT
+        .split_once(HOMING_START)
+        .and_then(|(_, rest)| rest.split_once(HOMING_END))
+        .map(|(block, _)| block)
+        .ok_or_else(|| Error::invalid("plant", "the client's homing block is not marked"))?;
+    if !BRIDGE.contains(HOMING_SLOT) {
+        return Err(Error::invalid(
+            "plant",
+            "the bridge has no place for the homing",
+        ));
+    }
+    Ok(BRIDGE.replacen(HOMING_SLOT, block, 1))
+}
 /// How long the simulator may take to drive the robots from its chargers to the starts.
 pub const INIT_TIMEOUT: Duration = Duration::from_secs(120);
 /// How long one step may take.
@@ -45,7 +67,7 @@ impl RobotariumPlant {
     /// a run can be repeated.
     pub fn start(python: &Path, starts: &[Pose], robot: RobotParams, seed: u64) -> Result<Self> {
         let mut child = Command::new(python)
-            .args(["-c", BRIDGE])
+            .args(["-c", &bridge_source()?])
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -191,5 +213,19 @@ impl Drop for RobotariumPlant {
             let _ = self.child.kill();
         }
         let _ = self.child.wait();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bridge_runs_the_clients_homing() {
+        let source = bridge_source().expect("both files marked");
+        assert!(!source.contains(HOMING_SLOT));
+        for name in ["def homing_command(", "def home(", "HOME_STEPS = "] {
+            assert_eq!(source.matches(name).count(), 1, "{name}");
+        }
     }
 }
