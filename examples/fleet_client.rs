@@ -49,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let scenario = Scenario::generate(path, seed, &GeneratorSettings::default())?;
     let spec = controller_spec(kind, &MilpSettings::default())?;
     let mut remote = RemoteController::new(&url, &scenario, &spec)?;
-    let pb = smpc::cli::console::progress_bar(&format!("{path} via {url}"));
+    let pb = smpc::console::progress_bar(&format!("{path} via {url}"));
     let run = simulate(
         &scenario,
         &mut remote,

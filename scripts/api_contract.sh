@@ -6,6 +6,7 @@
 #   bash scripts/api_contract.sh [--max-examples 300] [--seed 1]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/local_server.sh
 max_examples=300; seed=1
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -24,14 +25,7 @@ out=target/api-contract
 mkdir -p "$out"
 key=$(python3 -c 'import secrets; print(secrets.token_hex(16))')
 printf '%s\n' "$key" > "$out/keys.txt"
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
-./target/release/smpc serve --addr "127.0.0.1:$port" --api-key-file "$out/keys.txt" > "$out/server.log" 2>&1 &
-server=$!
-trap 'kill $server 2>/dev/null || true' EXIT
-for _ in $(seq 1 50); do
-  if python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/healthz')" 2>/dev/null; then break; fi
-  sleep 0.1
-done
+start_local_server "$out/server.log" --api-key-file "$out/keys.txt"
 url="http://127.0.0.1:$port"
 "$venv/bin/python" api/contract/responses.py --url "$url" --key "$key" --spec api/openapi.yaml
 # bounded: a run that does not end within 30 minutes fails

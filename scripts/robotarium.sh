@@ -12,6 +12,7 @@
 # `robotarium-2.1` (wheel base 0.11 m) for 2.1.0, `snapshot` (0.105 m) for the snapshot.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/local_server.sh
 simulator=2.1; path=ellipse; seed=1; duration=200; controller=milp; setup_only=false
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -54,14 +55,7 @@ if $setup_only; then
   exit 0
 fi
 cargo build --release -q
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
-./target/release/smpc serve --addr "127.0.0.1:$port" > target/robotarium-server.log 2>&1 &
-server=$!
-trap 'kill $server 2>/dev/null || true' EXIT
-for _ in $(seq 1 50); do
-  if python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/healthz')" 2>/dev/null; then break; fi
-  sleep 0.1
-done
+start_local_server target/robotarium-server.log
 scenario=target/robotarium-scenario.json
 ./target/release/smpc scenario --path "$path" --seed "$seed" --robot "$robot" > "$scenario"
 # bounded: the simulator's own initialisation loops until the robots reach their starts

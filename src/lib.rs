@@ -5,13 +5,15 @@
 //! plant, the run's metrics), `controllers` (what a run or a table can run, by name),
 //! `peers/` (ORCA, CBF), `service/` (the HTTP client, the remote controller, replicas behind
 //! HAProxy), `compare/` (the paper's tables, the ablation), `bench/`, `solvers/` (replay of
-//! recorded models), `output/` (a run's files and figures) and `cli/` (one file a command).
+//! recorded models), `output/` (a run's files and figures), `console` (what every command
+//! prints: messages, progress bars, argument checks) and `cli/` (one file a command).
 //! The optimiser itself is the `smpc-formulations` crate.
 #![deny(missing_docs)]
 
 pub mod bench;
 pub mod cli;
 pub mod compare;
+pub mod console;
 pub mod controllers;
 pub mod error;
 pub mod output;

@@ -242,7 +242,7 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
         &controller_spec(ControllerKind::Milp, &MilpSettings::default())?,
     );
     let big = largest_problem();
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "{good_fleets} well-behaved milp fleets of 5 robots at 30 Hz for {duration_s} s beside {abusers} clients looping on the largest accepted problem ({} KB) and {abusers} holding {LORIS_PER_THREAD} slow-loris and {IDLE_PER_THREAD} idle connections each; smpc serve with its defaults on {url}\n",
         big.to_string().len() / 1024
     ))?;
@@ -281,8 +281,8 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
         )
     };
     let sent = all.round_trip_s.len() as u64 + all.refused + all.server_errors;
-    crate::cli::console::say("| well-behaved steps | answered | refused (4xx/503) | 5xx | deadline missed | round trip p50 ms | p99 ms | abuser solves answered | abuser connections opened | server peak RSS MB |\n|---|---|---|---|---|---|---|---|---|---|")?;
-    crate::cli::console::say(&format!(
+    crate::console::say("| well-behaved steps | answered | refused (4xx/503) | 5xx | deadline missed | round trip p50 ms | p99 ms | abuser solves answered | abuser connections opened | server peak RSS MB |\n|---|---|---|---|---|---|---|---|---|---|")?;
+    crate::console::say(&format!(
         "| {sent} | {} | {} ({:.2} %) | {} | {} | {:.3} | {:.3} | {} | {} | {:.0} |",
         all.round_trip_s.len(),
         all.refused,
@@ -301,7 +301,7 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
     let before = server.memory_mb("VmRSS:");
     let t0 = Instant::now();
     let (h50, h99) = churn(&url, 20_000)?;
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "\nAfter 20 000 session creations (each deleted; {:.1} s): GET /healthz p50 {h50:.3} ms, p99 {h99:.3} ms; server RSS {before:.0} MB before, {:.0} MB after, peak {:.0} MB",
         t0.elapsed().as_secs_f64(),
         server.memory_mb("VmRSS:"),
@@ -309,7 +309,7 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
     ))?;
     let count = 2_000;
     let (alive, after) = big_sessions(&server, count)?;
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "{count} sessions with a {}-point path each: server RSS {alive:.0} MB with all alive, {after:.0} MB {RELEASE_WAIT_S} s after they were deleted",
         smpc_api::types::MAX_PATH_POINTS
     ))?;

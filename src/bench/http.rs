@@ -2,7 +2,7 @@
 //! throughput, refusals and deadline misses with many fleets at 30 Hz each, on loopback.
 //! A command that prints figures, not a test.
 
-use crate::cli::console::SolveOnArg;
+use crate::console::SolveOnArg;
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
 use crate::scenario::paths::PathKind;
@@ -191,7 +191,7 @@ pub(crate) fn drive_fleets(
 
 /// Runs the benchmark and prints its table.
 pub fn run(args: &BenchHttpArgs) -> Result<()> {
-    crate::cli::console::check_duration(args.duration_s)?;
+    crate::console::check_duration(args.duration_s)?;
 
     let url = match &args.server {
         Some(u) => u.clone(),
@@ -205,7 +205,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         &scenario,
         &controller_spec(args.controller, &MilpSettings::default())?,
     );
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "{} fleets of 5 robots at 30 Hz on {url}, {} s each; {}\n",
         args.controller.as_str(),
         args.duration_s,
@@ -239,10 +239,10 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
     };
     let (hot50, hot99) = floor(300, None)?;
     let (paced50, paced99) = floor(90, Some(Duration::from_secs_f64(1.0 / 30.0)))?;
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "Transport floor, GET /healthz on one keep-alive connection (no solve): back to back p50 {hot50:.3} ms, p99 {hot99:.3} ms; one every 33 ms (threads idle in between) p50 {paced50:.3} ms, p99 {paced99:.3} ms\n"
     ))?;
-    crate::cli::console::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
+    crate::console::say("| fleets | steps answered | steps/s | refused (503) | deadline missed | round trip > 33 ms | round trip p50 ms | p99 ms | server call p50 ms | p99 ms | HTTP overhead p50 ms |\n|---|---|---|---|---|---|---|---|---|---|---|")?;
     let mut single = None;
     for &f in &args.fleets {
         let t0 = Instant::now();
@@ -255,7 +255,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
             .zip(&all.server_s)
             .map(|(a, b)| a - b)
             .collect();
-        crate::cli::console::say(&format!(
+        crate::console::say(&format!(
             "| {f} | {} | {:.0} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
             all.round_trip_s.len(),
             all.round_trip_s.len() as f64 / wall,
@@ -273,7 +273,7 @@ pub fn run(args: &BenchHttpArgs) -> Result<()> {
         }
     }
     if let Some(o) = single {
-        crate::cli::console::say(&format!(
+        crate::console::say(&format!(
             "\nOne fleet: the round trip adds {o:.3} ms at p50 to the solve (client serialising and parsing included); {paced50:.3} ms of it is the paced transport floor above, {:.3} ms the rest (JSON on both sides, routing, session, hand-offs)",
             o - paced50
         ))?;

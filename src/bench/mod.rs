@@ -167,7 +167,7 @@ fn run_one(
         ..base
     };
     let mut controller = make_controller(args.controller, &settings)?;
-    let pb = crate::cli::console::progress_bar(&case);
+    let pb = crate::console::progress_bar(&case);
     let run = simulate(
         scenario,
         controller.as_mut(),
@@ -185,10 +185,10 @@ fn run_one(
 
 /// Runs the benchmark and prints the tables.
 pub fn run(args: &BenchArgs) -> Result<()> {
-    crate::cli::console::check_duration(args.duration_s)?;
+    crate::console::check_duration(args.duration_s)?;
     let g = GeneratorSettings::default();
     let d = MilpSettings::default();
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "{} on {} group thread(s) of {} HiGHS thread each, time limit {} ms per call, {} s closed loop per row\n",
         args.controller.as_str(),
         MilpSettings { group_threads: args.group_threads, ..d.clone() }.group_workers(),
@@ -197,34 +197,34 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         args.duration_s
     ))?;
     let mut rows = Vec::new();
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "Per path (5 robots, 6 obstacles, N = 5):\n{HEADER}"
     ))?;
     for path in PathKind::ALL {
         let s = Scenario::generate(path, args.seed, &g)?;
         let r = run_one(path.to_string(), &s, args, 5, d.time_limit_s)?;
-        crate::cli::console::say(&row_line(&r))?;
+        crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "\nGrowth with N (ellipse, 5 robots; r_prx raised to cover the longer reach):\n{HEADER}"
     ))?;
     let ellipse = Scenario::generate(PathKind::Ellipse, args.seed, &g)?;
     for &n in &args.horizons {
         let r = run_one(format!("N={n}"), &ellipse, args, n, d.time_limit_s)?;
-        crate::cli::console::say(&row_line(&r))?;
+        crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
-    crate::cli::console::say(&format!("\nGrowth with the fleet (tiles of the paper's ellipse scene, seeds 1, 2, ..., five robots and six obstacles each, a copy of the path of its own, joined wall to wall; N = 5; a call's budget is one sample, T):\n{HEADER}"))?;
+    crate::console::say(&format!("\nGrowth with the fleet (tiles of the paper's ellipse scene, seeds 1, 2, ..., five robots and six obstacles each, a copy of the path of its own, joined wall to wall; N = 5; a call's budget is one sample, T):\n{HEADER}"))?;
     for &n in &args.robots {
         let s = Scenario::tiled(PathKind::Ellipse, args.seed, n, &g)?;
         let r = run_one(format!("robots={n}"), &s, args, 5, s.sample_time_s)?;
-        crate::cli::console::say(&row_line(&r))?;
+        crate::console::say(&row_line(&r))?;
         rows.push(r);
     }
     let jitter = (args.jitter_s > 0.0).then(|| platform_jitter(args.jitter_s));
     if let Some(j) = &jitter {
-        crate::cli::console::say(&format!(
+        crate::console::say(&format!(
             "\nPlatform jitter (the same ~{:.2} ms of arithmetic, {} times over {} s, no solver): p50 {:.3} ms, p99 {:.3} ms, p99.9 {:.3} ms, max {:.3} ms; {} chunks took over 2 ms longer than the median. A call's max cannot be kept below the machine's own stalls.",
             j.p50_ms, j.chunks, args.jitter_s, j.p50_ms, j.p99_ms, j.p999_ms, j.max_ms, j.over_2ms
         ))?;
@@ -233,7 +233,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         std::fs::create_dir_all(dir)
             .map_err(|e| crate::error::Error::io(format!("creating {}", dir.display()), e))?;
         write_json(&dir.join("bench.json"), &rows)?;
-        crate::cli::console::say(&format!("\nwrote {}", dir.join("bench.json").display()))?;
+        crate::console::say(&format!("\nwrote {}", dir.join("bench.json").display()))?;
         if let Some(j) = &jitter {
             write_json(&dir.join("jitter.json"), j)?;
         }

@@ -39,11 +39,11 @@ fn load(url: &str, scenario: &Scenario, fleets: usize, duration_s: f64) -> Resul
 
 /// Runs the benchmark and prints its table.
 pub fn run(args: &BenchReplicasArgs) -> Result<()> {
-    crate::cli::console::check_duration(args.duration_s)?;
+    crate::console::check_duration(args.duration_s)?;
     let smpc = std::env::current_exe().map_err(|e| Error::io("finding the smpc binary", e))?;
     let scenario = Scenario::generate(PathKind::Ellipse, 1, &GeneratorSettings::default())?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "milp fleets of 5 robots at 30 Hz through HAProxy, {} s each; replica k pinned to core k with one solver slot; the load generator and HAProxy share the machine's {cores} cores with them\n\n| replicas | fleets | steps answered | refused | round trip p50 ms | p99 ms | served (p99 <= 33 ms, refused <= 1 %) |\n|---|---|---|---|---|---|---|",
         args.duration_s
     ))?;
@@ -63,7 +63,7 @@ pub fn run(args: &BenchReplicasArgs) -> Result<()> {
             if ok {
                 served = served.max(f);
             }
-            crate::cli::console::say(&format!(
+            crate::console::say(&format!(
                 "| {r} | {f} | {} | {:.2} % | {p50:.2} | {p99:.2} | {} |",
                 all.round_trip_s.len(),
                 100.0 * refused,
@@ -74,9 +74,9 @@ pub fn run(args: &BenchReplicasArgs) -> Result<()> {
         let _ = std::fs::remove_dir_all(&dir);
         summary.push((r, served));
     }
-    crate::cli::console::say("\n| replicas | fleets served | per replica core |\n|---|---|---|")?;
+    crate::console::say("\n| replicas | fleets served | per replica core |\n|---|---|---|")?;
     for (r, served) in summary {
-        crate::cli::console::say(&format!(
+        crate::console::say(&format!(
             "| {r} | {served} | {:.1} |",
             served as f64 / r as f64
         ))?;

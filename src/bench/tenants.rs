@@ -52,7 +52,7 @@ pub fn run(attackers: usize, duration_s: f64) -> Result<()> {
         &controller_spec(ControllerKind::Milp, &MilpSettings::default())?,
     );
     let heavy = heaviest_dvz();
-    crate::cli::console::say(&format!(
+    crate::console::say(&format!(
         "one milp fleet of {LEGITIMATE_ROBOTS} robots at 30 Hz for {duration_s} s (key 0) beside {attackers} clients (keys 1..={attackers}) looping on /v1/solve with DVZ, {} robots, {} obstacles; smpc serve with its defaults on {url}\n",
         smpc_api::types::MAX_ROBOTS,
         smpc_api::types::MAX_OBSTACLES
@@ -75,8 +75,8 @@ pub fn run(attackers: usize, duration_s: f64) -> Result<()> {
     let sent = answered + stats.refused + stats.server_errors;
     let in_time = answered - stats.deadline_missed;
     let ms: Vec<f64> = stats.round_trip_s.iter().map(|x| x * 1e3).collect();
-    crate::cli::console::say("| legitimate steps | answered with a plan in time | refused (4xx/503) | 5xx | deadline missed | round trip p50 ms | p99 ms | attacker solves answered | attacker solves refused | server peak RSS MB |\n|---|---|---|---|---|---|---|---|---|---|")?;
-    crate::cli::console::say(&format!(
+    crate::console::say("| legitimate steps | answered with a plan in time | refused (4xx/503) | 5xx | deadline missed | round trip p50 ms | p99 ms | attacker solves answered | attacker solves refused | server peak RSS MB |\n|---|---|---|---|---|---|---|---|---|---|")?;
+    crate::console::say(&format!(
         "| {sent} | {in_time} ({:.1} %) | {} | {} | {} | {:.3} | {:.3} | {} | {} | {:.0} |",
         100.0 * in_time as f64 / sent.max(1) as f64,
         stats.refused,

@@ -2,13 +2,12 @@
 //! MILP's flags that several commands share; the other commands' arguments live beside
 //! their code (`bench/`, `compare/`, `solvers/`).
 
-pub mod console;
 pub mod milp_args;
 pub mod serve;
 pub mod simulate;
 pub mod source;
 
-use crate::cli::console::{check_duration, say};
+use crate::console::{check_duration, say};
 use crate::error::Result;
 use clap::{Args, Parser, Subcommand};
 pub use milp_args::MilpArgs;

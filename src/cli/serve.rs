@@ -1,6 +1,6 @@
 //! `smpc serve`: the HTTP service, its flags and its shutdown.
 
-use crate::cli::console::{say, SolveOnArg};
+use crate::console::{say, SolveOnArg};
 use crate::error::{Error, Result};
 use clap::Args;
 use std::path::PathBuf;

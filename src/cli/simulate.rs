@@ -1,8 +1,8 @@
 //! `smpc simulate`: one controller in closed loop on one scenario, its files and summary.
 
-use crate::cli::console::{check_duration, progress_bar, say};
 use crate::cli::milp_args::MilpArgs;
 use crate::cli::source::ScenarioSource;
+use crate::console::{check_duration, progress_bar, say};
 use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Method, Runs};
 use crate::error::{Error, Result};
 use crate::output::write_run;

@@ -58,7 +58,7 @@ pub fn steps() -> Result<Vec<Method>> {
 
 /// Runs the ablation and writes its files; returns the table as Markdown.
 pub fn run(args: &AblationArgs) -> Result<String> {
-    crate::cli::console::check_duration(args.runs.duration_s)?;
+    crate::console::check_duration(args.runs.duration_s)?;
     if args.runs.paths.is_empty() {
         return Err(Error::invalid("paths", "needs at least one entry"));
     }

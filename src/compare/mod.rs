@@ -145,7 +145,7 @@ fn slug(label: &str) -> String {
 }
 
 fn check_args(args: &CompareArgs) -> Result<()> {
-    crate::cli::console::check_duration(args.runs.duration_s)?;
+    crate::console::check_duration(args.runs.duration_s)?;
     if args.runs.paths.is_empty() || args.controllers.is_empty() || args.solvers.is_empty() {
         return Err(Error::invalid(
             "paths/controllers/solvers",

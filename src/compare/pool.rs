@@ -103,7 +103,7 @@ pub fn run_all(
     };
     let queue = Mutex::new(jobs.iter().cloned().enumerate().collect::<VecDeque<_>>());
     let multi = MultiProgress::new();
-    if !crate::cli::console::is_interactive() {
+    if !crate::console::is_interactive() {
         multi.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let (tx, rx) = mpsc::channel::<(usize, Result<SimOutput>)>();
@@ -123,7 +123,7 @@ pub fn run_all(
                         break;
                     };
                     let label = format!("{} {}", job.path, job.method.label);
-                    let pb = multi.add(crate::cli::console::progress_bar(&label));
+                    let pb = multi.add(crate::console::progress_bar(&label));
                     let out = run_job(&job, scenario, settings, &pb);
                     pb.finish_and_clear();
                     if tx.send((k, out)).is_err() {

@@ -4,7 +4,7 @@
 pub mod record;
 pub mod replay;
 
-use crate::cli::console::say;
+use crate::console::say;
 use crate::error::{Error, Result};
 use crate::output::write_json;
 use clap::Args;
@@ -48,7 +48,7 @@ fn check(args: &SolversArgs) -> Result<()> {
 /// Runs `smpc solvers`: prints the table, writes it and its JSON.
 pub fn run(args: &SolversArgs) -> Result<()> {
     check(args)?;
-    let pb = crate::cli::console::progress_bar("models");
+    let pb = crate::console::progress_bar("models");
     let result = replay::replay(
         &args.models,
         &args.solvers,
