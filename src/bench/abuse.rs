@@ -4,7 +4,7 @@
 //! creations. Prints what the well-behaved fleets saw and the server's memory. A command
 //! that prints figures, not a test; every loop is bounded by the duration.
 
-use crate::bench::http::{drive, FleetStats};
+use crate::bench::http::{drive, joined, FleetStats};
 use crate::controllers::{controller_spec, ControllerKind};
 use crate::error::{Error, Result};
 use crate::scenario::paths::PathKind;
@@ -249,7 +249,7 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
     let stop = AtomicBool::new(false);
     let (answers, opened) = ([AtomicU64::new(0), AtomicU64::new(0)], AtomicU64::new(0));
     let mut peak_rss = 0.0f64;
-    let good: Vec<Result<FleetStats>> = std::thread::scope(|s| {
+    let good: Result<FleetStats> = std::thread::scope(|s| {
         for _ in 0..abusers {
             s.spawn(|| hammer(&url, None, &big, &stop, &answers));
             s.spawn(|| hold(&addr, &stop, &opened));
@@ -262,18 +262,9 @@ pub fn run(abusers: usize, good_fleets: usize, duration_s: f64) -> Result<()> {
             std::thread::sleep(Duration::from_millis(100));
         }
         stop.store(true, Ordering::Relaxed);
-        fleets
-            .into_iter()
-            .map(|f| {
-                f.join()
-                    .unwrap_or_else(|_| Err(Error::invalid("bench", "a fleet thread panicked")))
-            })
-            .collect()
+        joined(fleets)
     });
-    let mut all = FleetStats::default();
-    for r in good {
-        all.absorb(r?);
-    }
+    let all = good?;
     let ms = |q: f64| {
         percentile(
             &all.round_trip_s.iter().map(|x| x * 1e3).collect::<Vec<_>>(),

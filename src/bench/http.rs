@@ -170,21 +170,24 @@ pub(crate) fn drive_fleets(
     fleets: usize,
     duration_s: f64,
 ) -> Result<FleetStats> {
-    let results: Vec<Result<FleetStats>> = std::thread::scope(|s| {
+    std::thread::scope(|s| {
         let handles: Vec<_> = (0..fleets)
             .map(|_| s.spawn(|| drive(url, scenario, spec, duration_s)))
             .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(Error::invalid("bench", "a client thread panicked")))
-            })
-            .collect()
-    });
+        joined(handles)
+    })
+}
+
+/// The fleets' statistics together, once every fleet's thread has ended.
+pub(crate) fn joined(
+    handles: Vec<std::thread::ScopedJoinHandle<'_, Result<FleetStats>>>,
+) -> Result<FleetStats> {
     let mut all = FleetStats::default();
-    for r in results {
-        all.absorb(r?);
+    for h in handles {
+        let stats = h
+            .join()
+            .unwrap_or_else(|_| Err(Error::invalid("bench", "a fleet thread panicked")))?;
+        all.absorb(stats);
     }
     Ok(all)
 }

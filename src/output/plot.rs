@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::sim::SimOutput;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -84,6 +85,53 @@ fn star_points(x: f64, y: f64, r: f64) -> Vec<(f64, f64)> {
 type DrawResult<DB> =
     std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+/// The chart every figure draws on: an x-y chart on `area`.
+type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// What sets a figure's chart apart: its caption and size, its axes and their names, and
+/// the colour of its light grid lines (the library's own when `None`).
+struct ChartLayout<'t> {
+    caption: (&'t str, u32),
+    y_label_px: u32,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    descs: (&'t str, &'t str),
+    light_lines: Option<RGBColor>,
+}
+
+/// An x-y chart on `area` with its caption, label areas and mesh drawn.
+fn xy_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    layout: ChartLayout<'_>,
+) -> std::result::Result<XyChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(layout.caption.0, ("sans-serif", layout.caption.1))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(layout.y_label_px)
+        .build_cartesian_2d(layout.x, layout.y)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(layout.descs.0).y_desc(layout.descs.1);
+    if let Some(c) = layout.light_lines {
+        mesh.light_line_style(c);
+    }
+    mesh.draw()?;
+    Ok(chart)
+}
+
+/// The legend of the labelled series, on a white card with a black border.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    position: Option<SeriesLabelPosition>,
+) -> DrawResult<DB> {
+    let mut labels = chart.configure_series_labels();
+    labels.background_style(WHITE.mix(0.8)).border_style(BLACK);
+    if let Some(p) = position {
+        labels.position(p);
+    }
+    labels.draw()
+}
+
 fn draw_trajectories<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     run: &SimOutput,
@@ -91,18 +139,17 @@ fn draw_trajectories<DB: DrawingBackend>(
 ) -> DrawResult<DB> {
     let s = &run.scenario;
     let a = s.arena;
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 20))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(45)
-        .build_cartesian_2d(a.x_min_m..a.x_max_m, a.y_min_m..a.y_max_m)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()?;
+    let mut chart = xy_chart(
+        area,
+        ChartLayout {
+            caption: (title, 20),
+            y_label_px: 45,
+            x: a.x_min_m..a.x_max_m,
+            y: a.y_min_m..a.y_max_m,
+            descs: ("x (m)", "y (m)"),
+            light_lines: Some(RGBColor(235, 235, 235)),
+        },
+    )?;
     // reference paths: all points (dashed look via small dots), kept points joined
     for path in std::iter::once(&run.path).chain(&run.other_paths) {
         let mut ring: Vec<(f64, f64)> = path.points.iter().map(|p| (p.x_m, p.y_m)).collect();
@@ -154,13 +201,7 @@ fn draw_trajectories<DB: DrawingBackend>(
             )))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart, Some(SeriesLabelPosition::UpperRight))
 }
 
 fn draw_costs<DB: DrawingBackend>(
@@ -178,17 +219,17 @@ fn draw_costs<DB: DrawingBackend>(
         .flat_map(|r| r.costs.iter().copied())
         .fold(0.1, f64::max)
         * 1.05;
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 20))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(50)
-        .build_cartesian_2d(0.0..t_max, 0.0..j_max)?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc("J_k (m)")
-        .draw()?;
+    let mut chart = xy_chart(
+        area,
+        ChartLayout {
+            caption: (title, 20),
+            y_label_px: 50,
+            x: 0.0..t_max,
+            y: 0.0..j_max,
+            descs: ("t (s)", "J_k (m)"),
+            light_lines: None,
+        },
+    )?;
     for (k, run) in runs.iter().enumerate() {
         let c = robot_colour(k);
         let mean = run.metrics.mean_cost;
@@ -207,12 +248,7 @@ fn draw_costs<DB: DrawingBackend>(
             c.mix(0.6).stroke_width(1),
         )))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart, None)
 }
 
 fn panels<DB: DrawingBackend>(
@@ -294,17 +330,17 @@ fn draw_steps<DB: DrawingBackend>(
         .flat_map(|s| s.values.iter().copied())
         .fold(0.1, f64::max)
         * 1.1;
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(50)
-        .build_cartesian_2d(0.0..(steps - 1) as f64, 0.0..y_max)?;
-    chart
-        .configure_mesh()
-        .x_desc("departures added (0: pol ... last: milp)")
-        .y_desc(y_desc)
-        .draw()?;
+    let mut chart = xy_chart(
+        area,
+        ChartLayout {
+            caption: (title, 18),
+            y_label_px: 50,
+            x: 0.0..(steps - 1) as f64,
+            y: 0.0..y_max,
+            descs: ("departures added (0: pol ... last: milp)", y_desc),
+            light_lines: None,
+        },
+    )?;
     for (k, s) in series.iter().enumerate() {
         let c = robot_colour(k);
         chart
@@ -315,12 +351,7 @@ fn draw_steps<DB: DrawingBackend>(
             .label(s.name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart, None)
 }
 
 /// Writes `<stem>.svg` and `<stem>.png`: one panel per quantity, a line per path, the
