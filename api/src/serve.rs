@@ -21,7 +21,7 @@ use tower::Service;
 pub const SHUTDOWN_GRACE_S: f64 = 0.5;
 
 /// Serves the app on `listener` until SIGINT or SIGTERM; then stops accepting, lets the
-/// requests in flight finish for at most the request deadline plus [`SHUTDOWN_GRACE_S`], and
+/// requests in flight finish for at most the request deadline plus `SHUTDOWN_GRACE_S`, and
 /// returns. Idle sessions are dropped every few seconds meanwhile.
 pub async fn serve(listener: TcpListener, state: AppState) -> std::io::Result<()> {
     serve_until(listener, state, shutdown_signal()).await

@@ -193,7 +193,7 @@ pub fn robot_clearance(scene: &Scene, positions: &[Point], i: usize) -> Clearanc
     swept_robot_clearance(scene, positions, positions, i)
 }
 
-/// Clearance of the whole fleet: the minimum over robots (see [`swept_clearance`]).
+/// Clearance of the whole fleet: the minimum over robots (the swept clearance of each robot).
 pub fn fleet_clearance(scene: &Scene, positions: &[Point]) -> Clearance {
     swept_clearance(scene, positions, positions)
 }

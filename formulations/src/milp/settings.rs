@@ -93,7 +93,7 @@ impl Default for EnumeratedSettings {
 pub const SCAN_NODES: usize = 0;
 
 /// The most assignments per robot the linearised formulation's search evaluates: as many as
-/// the enumerated formulation's sequences (both m^blocks, [`sequence_count`]).
+/// the enumerated formulation's sequences (both m^blocks, `sequence_count`).
 pub const MAX_ASSIGNMENTS: usize = MAX_SEQUENCES;
 
 /// Settings only the linearised formulation reads.

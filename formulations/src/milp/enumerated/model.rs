@@ -17,7 +17,7 @@ pub struct Candidate {
     pub stage_cost: f64,
     /// Terminal cost-to-go (m).
     pub cost_to_go: f64,
-    /// [`tie_break`]: breaks ties in favour of acting now (m).
+    /// `tie_break`: breaks ties in favour of acting now (m).
     pub tie_break: f64,
 }
 
