@@ -5,8 +5,9 @@ use crate::error::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 
-/// `--solve-on` values.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+/// `--solve-on` values (named as the service's settings name them).
+#[derive(Debug, Clone, Copy, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum SolveOnArg {
     /// The thread that read the request.
     RequestThread,

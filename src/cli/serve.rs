@@ -3,6 +3,7 @@
 use crate::console::{say, SolveOnArg};
 use crate::error::{Error, Result};
 use clap::Args;
+use serde::Serialize;
 use std::path::PathBuf;
 
 /// `smpc serve`.
@@ -11,6 +12,22 @@ pub struct ServeArgs {
     /// Address to listen on.
     #[arg(long, default_value = "127.0.0.1:8080")]
     pub addr: String,
+    /// API keys, one a line: every `/v1` request then needs `Authorization: Bearer KEY`, and
+    /// a session answers only to the key that created it.
+    #[arg(long)]
+    pub api_key_file: Option<PathBuf>,
+    /// Allow serving without API keys on an address other than loopback.
+    #[arg(long)]
+    pub insecure_no_auth: bool,
+    /// The service's settings; each one not given keeps its default.
+    #[command(flatten)]
+    pub service: ServiceFlags,
+}
+
+/// The flags of `smpc serve` that set the service's settings, one a field of
+/// `smpc_api::ServiceSettings` by the same name (a test holds the two to the same fields).
+#[derive(Debug, Default, Args, Serialize)]
+pub struct ServiceFlags {
     /// Solves at once (default: one per core).
     #[arg(long)]
     pub max_concurrent_solves: Option<usize>,
@@ -25,15 +42,8 @@ pub struct ServeArgs {
     pub session_idle_s: Option<f64>,
     /// Which thread runs a solve: the one that read the request (lower latency; the reply
     /// waits for the solve) or tokio's blocking pool (the reply leaves at the deadline).
-    #[arg(long, value_enum, default_value = "request-thread")]
-    pub solve_on: SolveOnArg,
-    /// API keys, one a line: every `/v1` request then needs `Authorization: Bearer KEY`, and
-    /// a session answers only to the key that created it.
-    #[arg(long)]
-    pub api_key_file: Option<PathBuf>,
-    /// Allow serving without API keys on an address other than loopback.
-    #[arg(long)]
-    pub insecure_no_auth: bool,
+    #[arg(long, value_enum)]
+    pub solve_on: Option<SolveOnArg>,
     /// Live sessions in all (429 beyond).
     #[arg(long)]
     pub max_sessions: Option<usize>,
@@ -76,35 +86,17 @@ pub struct ServeArgs {
 
 impl ServeArgs {
     /// The service settings these flags ask for, defaults elsewhere.
-    fn settings(&self) -> smpc_api::ServiceSettings {
-        let d = smpc_api::ServiceSettings::default();
-        smpc_api::ServiceSettings {
-            max_concurrent_solves: self
-                .max_concurrent_solves
-                .unwrap_or(d.max_concurrent_solves),
-            request_deadline_s: self.request_deadline_s.unwrap_or(d.request_deadline_s),
-            queue_wait_s: self.queue_wait_s.unwrap_or(d.queue_wait_s),
-            session_idle_s: self.session_idle_s.unwrap_or(d.session_idle_s),
-            solve_on: self.solve_on.into(),
-            max_sessions: self.max_sessions.unwrap_or(d.max_sessions),
-            max_sessions_per_key: self.max_sessions_per_key.unwrap_or(d.max_sessions_per_key),
-            max_connections: self.max_connections.unwrap_or(d.max_connections),
-            max_connections_per_client: self
-                .max_connections_per_client
-                .unwrap_or(d.max_connections_per_client),
-            header_read_timeout_s: self
-                .header_read_timeout_s
-                .unwrap_or(d.header_read_timeout_s),
-            body_read_timeout_s: self.body_read_timeout_s.unwrap_or(d.body_read_timeout_s),
-            body_limit_bytes: self.body_limit_bytes.unwrap_or(d.body_limit_bytes),
-            max_id_chars: self.max_id_chars.unwrap_or(d.max_id_chars),
-            max_mode_name_chars: self.max_mode_name_chars.unwrap_or(d.max_mode_name_chars),
-            reserved_light_solves: self
-                .reserved_light_solves
-                .unwrap_or(d.reserved_light_solves),
-            light_work_max: self.light_work_max.unwrap_or(d.light_work_max),
-            replica_tag: self.replica_tag.clone().unwrap_or(d.replica_tag),
+    fn settings(&self) -> Result<smpc_api::ServiceSettings> {
+        let internal = |e: serde_json::Error| Error::invalid("serve", e.to_string());
+        let mut settings =
+            serde_json::to_value(smpc_api::ServiceSettings::default()).map_err(internal)?;
+        if let (Some(all), serde_json::Value::Object(given)) = (
+            settings.as_object_mut(),
+            serde_json::to_value(&self.service).map_err(internal)?,
+        ) {
+            all.extend(given.into_iter().filter(|(_, v)| !v.is_null()));
         }
+        serde_json::from_value(settings).map_err(internal)
     }
 
     /// The API keys of `--api-key-file`, or none.
@@ -141,7 +133,7 @@ fn require_loopback(addr: &str) -> Result<()> {
 pub fn serve(a: &ServeArgs) -> Result<()> {
     let keys = a.keys()?;
     let open = !keys.required();
-    let state = smpc_api::AppState::with_keys(a.settings(), keys)
+    let state = smpc_api::AppState::with_keys(a.settings()?, keys)
         .map_err(|e| Error::invalid("serve", e.to_string()))?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
@@ -165,4 +157,42 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
     // a solve still running on the blocking pool is not waited for past this
     rt.shutdown_timeout(std::time::Duration::from_millis(200));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_service_setting_has_its_flag() {
+        let keys = |v: serde_json::Value| -> Vec<String> {
+            let mut k: Vec<String> = v.as_object().expect("an object").keys().cloned().collect();
+            k.sort();
+            k
+        };
+        let flags = keys(serde_json::to_value(ServiceFlags::default()).expect("flags"));
+        let settings =
+            keys(serde_json::to_value(smpc_api::ServiceSettings::default()).expect("settings"));
+        assert_eq!(flags, settings);
+    }
+
+    #[test]
+    fn a_flag_given_sets_its_setting_and_the_rest_keep_their_defaults() {
+        let args = ServeArgs {
+            addr: "127.0.0.1:0".into(),
+            api_key_file: None,
+            insecure_no_auth: false,
+            service: ServiceFlags {
+                max_sessions: Some(7),
+                solve_on: Some(SolveOnArg::BlockingPool),
+                ..Default::default()
+            },
+        };
+        let s = args.settings().expect("settings");
+        let d = smpc_api::ServiceSettings::default();
+        assert_eq!(s.max_sessions, 7);
+        assert_eq!(s.solve_on, smpc_api::SolveOn::BlockingPool);
+        assert_eq!(s.request_deadline_s, d.request_deadline_s);
+        assert_eq!(s.replica_tag, d.replica_tag);
+    }
 }
