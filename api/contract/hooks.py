@@ -14,6 +14,9 @@ from schemathesis import GenerationMode
 
 ROBOT_DEFAULTS = {"radius_m": 0.055, "wheel_speed_max_mps": 0.2}
 MAX_PATH_POINTS = 2000
+MAX_SEQUENCES = 4096
+PRESET_MODES = {"paper": 3, "extended": 6}
+MILP_KINDS = {"pol", "milp", "fixed-facet"}
 FLEET_BODIES = {"createFleet": lambda body: body, "solve": lambda body: body.get("fleet")}
 
 
@@ -35,17 +38,41 @@ def _order_arena(arena):
             arena[low], arena[high] = _ordered(a, b)
 
 
+def _unused(name, taken, stem):
+    """`name`, or `stem-0`, `stem-1`, ... the first not in `taken`; then taken too."""
+    n = 0
+    while name in taken:
+        name, n = f"{stem}-{n}", n + 1
+    taken.add(name)
+    return name
+
+
+def _part(fleet, key):
+    """The object `fleet[key]`, or an empty one when it is not given (its defaults hold)."""
+    value = fleet.get(key)
+    return value if isinstance(value, dict) else {}
+
+
+def _grown_m(fleet):
+    """How far beyond its radius an obstacle keeps a reference point: robot radius and inflation."""
+    return _number(_part(fleet, "robot").get("radius_m"), ROBOT_DEFAULTS["radius_m"]) + _number(
+        _part(fleet, "reference").get("inflation_m"), 0.0
+    )
+
+
+def _inside(point, obstacle, grown_m):
+    """The point lies within the obstacle grown by `grown_m`."""
+    dx = _number(point.get("x_m"), 0.0) - _number(obstacle.get("x_m"), 0.0)
+    dy = _number(point.get("y_m"), 0.0) - _number(obstacle.get("y_m"), 0.0)
+    return math.hypot(dx, dy) <= _number(obstacle.get("radius_m"), 0.0) + grown_m
+
+
 def _unique_ids(robots):
     """Renames a repeated id to one not used yet (printable ASCII, as the document asks)."""
     seen = set()
     for i, robot in enumerate(robots):
-        if not isinstance(robot, dict) or not isinstance(robot.get("id"), str):
-            continue
-        name, n = robot["id"], 0
-        while name in seen:
-            name, n = f"r{i}-{n}", n + 1
-        robot["id"] = name
-        seen.add(name)
+        if isinstance(robot, dict) and isinstance(robot.get("id"), str):
+            robot["id"] = _unused(robot["id"], seen, f"r{i}")
     return seen
 
 
@@ -71,8 +98,9 @@ def _modes_within_the_robot(fleet):
     library = fleet.get("modes")
     if not isinstance(library, dict) or not isinstance(library.get("modes"), list):
         return
-    robot = fleet.get("robot") if isinstance(fleet.get("robot"), dict) else {}
-    limit = _number(robot.get("wheel_speed_max_mps"), ROBOT_DEFAULTS["wheel_speed_max_mps"])
+    limit = _number(
+        _part(fleet, "robot").get("wheel_speed_max_mps"), ROBOT_DEFAULTS["wheel_speed_max_mps"]
+    )
     names = set()
     for k, mode in enumerate(library["modes"]):
         if not isinstance(mode, dict):
@@ -83,11 +111,7 @@ def _modes_within_the_robot(fleet):
                 speed = _number(wheels.get(side), 0.0)
                 wheels[side] = 0.0 if k == 0 else max(-limit, min(limit, speed))
         if isinstance(mode.get("name"), str):
-            name, n = mode["name"], 0
-            while name in names:
-                name, n = f"m{k}-{n}", n + 1
-            mode["name"] = name
-            names.add(name)
+            mode["name"] = _unused(mode["name"], names, f"m{k}")
 
 
 def _paths_clear_somewhere(fleet):
@@ -102,20 +126,8 @@ def _clear_of_obstacles(fleet, first):
     obstacles = fleet.get("obstacles")
     if not isinstance(obstacles, list):
         return
-    robot = fleet.get("robot") if isinstance(fleet.get("robot"), dict) else {}
-    reference = fleet.get("reference") if isinstance(fleet.get("reference"), dict) else {}
-    grown = _number(robot.get("radius_m"), ROBOT_DEFAULTS["radius_m"]) + _number(
-        reference.get("inflation_m"), 0.0
-    )
-    x, y = _number(first.get("x_m"), 0.0), _number(first.get("y_m"), 0.0)
-
-    def covers(o):
-        if not isinstance(o, dict):
-            return False
-        dx, dy = x - _number(o.get("x_m"), 0.0), y - _number(o.get("y_m"), 0.0)
-        return math.hypot(dx, dy) <= _number(o.get("radius_m"), 0.0) + grown
-
-    fleet["obstacles"] = [o for o in obstacles if not covers(o)]
+    grown = _grown_m(fleet)
+    fleet["obstacles"] = [o for o in obstacles if not (isinstance(o, dict) and _inside(first, o, grown))]
 
 
 def _tracks_within_bounds(fleet):
@@ -134,9 +146,6 @@ def _tracks_within_bounds(fleet):
     fleet["tracks"] = kept
 
 
-PRESET_MODES = {"paper": 3, "extended": 6}
-
-
 def _modes_count(fleet):
     modes = fleet.get("modes", "extended")
     if isinstance(modes, dict) and isinstance(modes.get("modes"), list):
@@ -146,22 +155,13 @@ def _modes_count(fleet):
 
 def _kept_points(fleet, path):
     """How many points of a path stay references (outside every grown obstacle)."""
-    robot = fleet.get("robot") if isinstance(fleet.get("robot"), dict) else {}
-    reference = fleet.get("reference") if isinstance(fleet.get("reference"), dict) else {}
-    grown = _number(robot.get("radius_m"), ROBOT_DEFAULTS["radius_m"]) + _number(
-        reference.get("inflation_m"), 0.0
-    )
+    grown = _grown_m(fleet)
     obstacles = [o for o in fleet.get("obstacles") or [] if isinstance(o, dict)]
-
-    def clear(p):
-        x, y = _number(p.get("x_m"), 0.0), _number(p.get("y_m"), 0.0)
-        return all(
-            math.hypot(x - _number(o.get("x_m"), 0.0), y - _number(o.get("y_m"), 0.0))
-            > _number(o.get("radius_m"), 0.0) + grown
-            for o in obstacles
-        )
-
-    return sum(1 for p in path if isinstance(p, dict) and clear(p))
+    return sum(
+        1
+        for p in path
+        if isinstance(p, dict) and not any(_inside(p, o, grown) for o in obstacles)
+    )
 
 
 def _path_of_each_robot(fleet):
@@ -198,14 +198,9 @@ def _sequences_of_the_fleet(body, fleet):
     ]
 
 
-MAX_SEQUENCES = 4096
-MILP_KINDS = {"pol", "milp", "fixed-facet"}
-
-
 def _top_speed(fleet):
     """The fastest forward speed of the fleet's modes (m/s)."""
-    robot = fleet.get("robot") if isinstance(fleet.get("robot"), dict) else {}
-    v = _number(robot.get("wheel_speed_max_mps"), ROBOT_DEFAULTS["wheel_speed_max_mps"])
+    v = _number(_part(fleet, "robot").get("wheel_speed_max_mps"), ROBOT_DEFAULTS["wheel_speed_max_mps"])
     modes = fleet.get("modes", "extended")
     if modes == "paper":
         return 0.95 * v
@@ -236,8 +231,7 @@ def _blocks_within(controller, horizon, modes):
 
 def _proximity_covering(controller, fleet):
     """r_prx at least what two robots can close within the horizon plus the widest obstacle."""
-    robot = fleet.get("robot") if isinstance(fleet.get("robot"), dict) else {}
-    r = _number(robot.get("radius_m"), ROBOT_DEFAULTS["radius_m"])
+    r = _number(_part(fleet, "robot").get("radius_m"), ROBOT_DEFAULTS["radius_m"])
     period = _number(fleet.get("sample_time_s"), 0.033)
     v = _top_speed(fleet)
     horizon = _number(controller.get("horizon"), 5)

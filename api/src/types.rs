@@ -247,7 +247,7 @@ fn invalid(field: impl Into<String>, problem: impl Into<String>) -> ApiError {
 }
 
 /// A formulation error whose field starts with `from`, named by the request's `to` instead.
-fn renamed(from: &'static str, to: &'static str) -> impl Fn(smpc_formulations::Error) -> ApiError {
+fn renamed<'a>(from: &'a str, to: &'a str) -> impl Fn(smpc_formulations::Error) -> ApiError + 'a {
     move |e| match e {
         smpc_formulations::Error::InvalidField { field, problem } => match field.strip_prefix(from)
         {
@@ -341,12 +341,7 @@ impl FleetSpec {
                 self.robot.radius_m,
                 self.reference.inflation_m,
             )
-            .map_err(|e| match e {
-                smpc_formulations::Error::InvalidField { field: f, problem } => {
-                    invalid(f.replacen("path", field, 1), problem)
-                }
-                other => other.into(),
-            })
+            .map_err(renamed("path", field))
         };
         let mut paths = vec![preprocess(&self.path, "path")?];
         for (t, track) in self.tracks.iter().enumerate() {

@@ -191,16 +191,7 @@ fn place_obstacles(
         ));
     }
     let gap = settings.obstacle_gap_m;
-    let mut obstacles: Vec<Circle> = Vec::new();
-    let mut tries = 0;
-    while obstacles.len() < settings.obstacles {
-        tries += 1;
-        if tries > TRIES {
-            return Err(Error::invalid(
-                "obstacles",
-                format!("could not place {} obstacles", settings.obstacles),
-            ));
-        }
+    place(settings.obstacles, "obstacles", |obstacles: &[Circle]| {
         let rad = rng.gen_range(r_lo..=r_hi);
         let lo_x = arena.x_min_m + rad + gap;
         let hi_x = arena.x_max_m - rad - gap;
@@ -220,11 +211,8 @@ fn place_obstacles(
         let near_path = path_points
             .iter()
             .any(|p| p.distance(&c.centre()) < c.radius_m + 2.0 * gap);
-        if apart && near_path {
-            obstacles.push(c);
-        }
-    }
-    Ok(obstacles)
+        Ok((apart && near_path).then_some(c))
+    })
 }
 
 /// The robots' starts of a generated scene, drawn from `rng` after the obstacles: clear of
@@ -237,16 +225,7 @@ fn place_starts(
     obstacles: &[Circle],
 ) -> Result<Vec<Pose>> {
     let clear = settings.start_clearance_m;
-    let mut starts: Vec<Pose> = Vec::new();
-    let mut tries = 0;
-    while starts.len() < settings.robots {
-        tries += 1;
-        if tries > TRIES {
-            return Err(Error::invalid(
-                "robots",
-                format!("could not place {} robots", settings.robots),
-            ));
-        }
+    place(settings.robots, "robots", |starts: &[Pose]| {
         let m = robot.radius_m + clear;
         let p = Pose::new(
             rng.gen_range(arena.x_min_m + m..arena.x_max_m - m),
@@ -260,9 +239,32 @@ fn place_starts(
         let ok_rob = starts
             .iter()
             .all(|q| q.point().distance(&p.point()) > spacing);
-        if ok_obs && ok_rob {
-            starts.push(p);
+        Ok((ok_obs && ok_rob).then_some(p))
+    })
+}
+
+/// `count` things drawn one after the other by `draw`, which sees those kept so far and
+/// answers the next one or `None` to draw again; at most [`TRIES`] draws (else an error
+/// naming `field`).
+fn place<T>(
+    count: usize,
+    field: &str,
+    mut draw: impl FnMut(&[T]) -> Result<Option<T>>,
+) -> Result<Vec<T>> {
+    let mut kept = Vec::with_capacity(count);
+    for _ in 0..TRIES {
+        if kept.len() == count {
+            break;
+        }
+        if let Some(t) = draw(&kept)? {
+            kept.push(t);
         }
     }
-    Ok(starts)
+    if kept.len() < count {
+        return Err(Error::invalid(
+            field,
+            format!("could not place {count} {field}"),
+        ));
+    }
+    Ok(kept)
 }
