@@ -68,6 +68,9 @@ paths:
             DeleteFleet:
               operationId: deleteFleet
               parameters: {id: "$response.body#/id"}
+            PutObstacles:
+              operationId: putObstacles
+              parameters: {id: "$response.body#/id"}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "408": {$ref: "#/components/responses/Error"}
@@ -113,6 +116,8 @@ paths:
               robots:
                 - {id: r0, x_m: -1.0, y_m: -0.5, theta_rad: 0.0}
                 - {id: r1, x_m: 1.0, y_m: 0.5, theta_rad: 3.14}
+              agents:
+                - {id: person-7, x_m: 0.0, y_m: -0.5, vx_mps: -0.2, vy_mps: 0.0, radius_m: 0.1}
       responses:
         "200":
           description: Commands and the solve report.
@@ -127,6 +132,36 @@ paths:
         "422": {$ref: "#/components/responses/Error"}
         "500": {$ref: "#/components/responses/Error"}
         "503": {$ref: "#/components/responses/Saturated"}
+  /v1/fleets/{id}/obstacles:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+    put:
+      operationId: putObstacles
+      summary: Replace the fleet's static obstacles while it runs (waits for a step in flight); the next step plans round the new ones.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/ObstaclesSpec"}
+            example:
+              obstacles:
+                - {x_m: 0.0, y_m: 0.0, radius_m: 0.1}
+              polygons:
+                - vertices:
+                    - {x_m: 0.5, y_m: -0.3}
+                    - {x_m: 0.54, y_m: -0.3}
+                    - {x_m: 0.54, y_m: 0.3}
+                    - {x_m: 0.5, y_m: 0.3}
+      responses:
+        "204": {description: Replaced.}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/Error"}
+        "408": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "415": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /v1/solve:
     post:
       operationId: solve
@@ -230,6 +265,32 @@ components:
         x_m: {type: number, minimum: -1000000, maximum: 1000000}
         y_m: {type: number, minimum: -1000000, maximum: 1000000}
         radius_m: {type: number, exclusiveMinimum: 0, maximum: 1000000}
+    Polygon:
+      type: object
+      description: "A convex polygonal obstacle (a wall is a thin rectangle): its vertices counter-clockwise, no vertex repeated, no three in a line (422 naming polygons[j].vertices[k] at the first vertex where the sides do not turn left)."
+      additionalProperties: false
+      required: [vertices]
+      properties:
+        vertices: {type: array, minItems: 3, maxItems: 64, items: {$ref: "#/components/schemas/Point"}}
+    MovingAgent:
+      type: object
+      description: "A person, cart or other fleet's robot as measured this sample: not controlled, predicted at constant velocity, its disc grown by the fleet's agent_growth_mps per second of look-ahead. Its speed (the length of the velocity) at most 5 m/s (422 naming agents[k].vx_mps otherwise)."
+      additionalProperties: false
+      required: [x_m, y_m, vx_mps, vy_mps, radius_m]
+      properties:
+        id: {type: string, maxLength: 64, default: "", description: "The caller's name for it; it may differ from one step to the next."}
+        x_m: {type: number, minimum: -1000000, maximum: 1000000}
+        y_m: {type: number, minimum: -1000000, maximum: 1000000}
+        vx_mps: {type: number, minimum: -5, maximum: 5}
+        vy_mps: {type: number, minimum: -5, maximum: 5}
+        radius_m: {type: number, minimum: 0.001, maximum: 2}
+    ObstaclesSpec:
+      type: object
+      description: "The fleet's static obstacles, replacing the ones it has (either list may be empty); checked as at creation, and the controller must still fit the scene (422 naming controller.proximity_radius_m otherwise). The reference paths keep the points they kept; the stall rule sees the new obstacles."
+      additionalProperties: false
+      properties:
+        obstacles: {type: array, maxItems: 240, items: {$ref: "#/components/schemas/Circle"}}
+        polygons: {type: array, maxItems: 64, items: {$ref: "#/components/schemas/Polygon"}}
     RobotPose:
       type: object
       additionalProperties: false
@@ -351,6 +412,8 @@ components:
         mip_rel_gap: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.02}
         mip_start: {type: boolean, default: true}
         formulation: {$ref: "#/components/schemas/Formulation"}
+        agent_lookahead_s: {type: number, minimum: 0, maximum: 10, default: 1.5, description: "How far along a moving agent's predicted path a robot keeps clear at every step (s)"}
+        agent_cost_per_m: {type: number, minimum: 0, maximum: 10000, default: 10, description: "Cost per metre a robot falls short of an agent's path where standing still cannot keep it clear"}
     DvzSpec:
       type: object
       required: [kind]
@@ -421,7 +484,9 @@ components:
         sample_time_s: {type: number, minimum: 0.001, maximum: 10, default: 0.033}
         arena: {$ref: "#/components/schemas/Arena"}
         obstacles: {type: array, maxItems: 240, items: {$ref: "#/components/schemas/Circle"}}
-        path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}, description: "The reference path; at least one point farther from every obstacle's centre than its radius plus the robot's radius plus reference.inflation_m (422 naming path otherwise)."}
+        polygons: {type: array, maxItems: 64, items: {$ref: "#/components/schemas/Polygon"}}
+        agent_growth_mps: {type: number, minimum: 0, maximum: 5, default: 0.1, description: "How fast a moving agent's predicted disc grows with the look-ahead (m/s)"}
+        path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}, description: "The reference path; at least one point farther from every obstacle's centre than its radius plus the robot's radius plus reference.inflation_m, and from every polygon than the robot's radius plus reference.inflation_m (422 naming path otherwise)."}
         reference: {$ref: "#/components/schemas/ReferenceSettings"}
         controller: {$ref: "#/components/schemas/ControllerSpec"}
         robots: {type: array, minItems: 1, maxItems: 200, items: {$ref: "#/components/schemas/RobotPose"}, description: "Each id once (422 naming robots[i].id for a repeated one); the starts apart from each other and from the obstacles."}
@@ -474,6 +539,7 @@ components:
       properties:
         sample: {type: integer, minimum: 0, maximum: 9007199254740991, description: "The sample's number k (at most 2^53 - 1, the largest integer a JSON number holds exactly)"}
         robots: {type: array, items: {$ref: "#/components/schemas/RobotPose"}, description: "Every robot of the fleet once, matched by id in any order (422 naming robots or robots[i].id otherwise)."}
+        agents: {type: array, maxItems: 64, items: {$ref: "#/components/schemas/MovingAgent"}, description: "The moving agents measured this sample (people, carts); none when absent."}
     RobotCommand:
       type: object
       additionalProperties: false
@@ -534,6 +600,7 @@ components:
         sample: {type: integer, minimum: 0, maximum: 9007199254740991}
         ref_indices: {type: [array, "null"], items: {type: integer, minimum: 0}, description: "As handed back by the previous call: one per robot, each below its path's kept points (422 naming ref_indices or ref_indices[i] otherwise)."}
         last_trajectory: {type: [array, "null"], items: {type: array, items: {type: integer, minimum: 0}}, description: "As handed back by the previous call: one mode sequence per robot over the horizon, each mode an index into the fleet's modes (422 naming last_trajectory otherwise)."}
+        agents: {type: array, maxItems: 64, items: {$ref: "#/components/schemas/MovingAgent"}, description: "The moving agents measured this sample."}
     SolveResponse:
       type: object
       additionalProperties: false

@@ -11,6 +11,7 @@ fn main() -> Result<()> {
     let mut mpc = MilpController::new(MilpSettings::default())?;
     for k in 0..400 {
         let plan = mpc.plan(&Problem {
+            agents: &[],
             scene: &scene,
             poses: &poses,
             references: &reference,

@@ -6,8 +6,10 @@
 //! ```sh
 //! cargo run --release -- serve --addr 127.0.0.1:8080 &
 //! cargo run --release --example fleet_client -- --server http://127.0.0.1:8080 --path star --duration-s 30
+//! cargo run --release --example fleet_client -- --walkers 5 --walker-kind cv
 //! ```
-//! Without `--server` it starts a server in process on a free loopback port.
+//! Without `--server` it starts a server in process on a free loopback port. With
+//! `--walkers N` seeded walkers cross the arena and every step sends them as `agents`.
 
 use clap::ValueEnum;
 use smpc::controllers::{controller_spec, ControllerKind};
@@ -16,6 +18,7 @@ use smpc::scenario::{GeneratorSettings, Scenario};
 use smpc::service::client::spawn_local_server;
 use smpc::service::remote::RemoteController;
 use smpc::sim::plant::Profile;
+use smpc::sim::walkers::{WalkerKind, WalkerSettings};
 use smpc::sim::{simulate, SimOptions};
 use smpc_formulations::MilpSettings;
 
@@ -49,13 +52,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let scenario = Scenario::generate(path, seed, &GeneratorSettings::default())?;
     let spec = controller_spec(kind, &MilpSettings::default())?;
     let mut remote = RemoteController::new(&url, &scenario, &spec)?;
+    let mut options = SimOptions::new(Profile::Simulation, duration_s);
+    if let Some(count) = arg(&args, "--walkers").map(|s| s.parse()).transpose()? {
+        let kind = <WalkerKind as ValueEnum>::from_str(
+            &arg(&args, "--walker-kind").unwrap_or_else(|| "cv".into()),
+            true,
+        )?;
+        options.walkers = Some(WalkerSettings::new(kind, count, seed));
+    }
     let pb = smpc::console::progress_bar(&format!("{path} via {url}"));
-    let run = simulate(
-        &scenario,
-        &mut remote,
-        &SimOptions::new(Profile::Simulation, duration_s),
-        Some(&pb),
-    )?;
+    let run = simulate(&scenario, &mut remote, &options, Some(&pb))?;
     pb.finish_and_clear();
     remote.close()?;
     let m = &run.metrics;

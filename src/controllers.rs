@@ -104,12 +104,15 @@ pub enum Departure {
     Margin,
     /// Best responses after every solve (a robot's gain within the MIP gap not left standing).
     Polish,
+    /// Moving agents' paths kept clear over a look-ahead, as a cost, beyond their discs at the
+    /// steps (no effect without agents).
+    AgentPaths,
     /// Every departure above.
     All,
 }
 
 /// Every departure, in the order the ablation adds them.
-pub const DEPARTURES: [Departure; 10] = [
+pub const DEPARTURES: [Departure; 11] = [
     Departure::StopMode,
     Departure::CostSteps,
     Departure::Circles,
@@ -120,6 +123,7 @@ pub const DEPARTURES: [Departure; 10] = [
     Departure::StallRule,
     Departure::Margin,
     Departure::Polish,
+    Departure::AgentPaths,
 ];
 
 impl Departure {
@@ -136,6 +140,7 @@ impl Departure {
             Departure::StallRule => "stall-rule",
             Departure::Margin => "margin",
             Departure::Polish => "polish",
+            Departure::AgentPaths => "agent-paths",
             Departure::All => "all",
         }
     }
@@ -244,6 +249,10 @@ impl Departures {
         }
         if self.has(Departure::Polish) {
             e.polish = our_e.polish;
+        }
+        if self.has(Departure::AgentPaths) {
+            s.agent_lookahead_s = ours.agent_lookahead_s;
+            s.agent_cost_per_m = ours.agent_cost_per_m;
         }
         s.formulation = Formulation::Enumerated(e);
         s

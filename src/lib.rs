@@ -15,6 +15,7 @@ pub mod cli;
 pub mod compare;
 pub mod console;
 pub mod controllers;
+pub mod crowd;
 pub mod error;
 pub mod output;
 pub mod peers;
@@ -22,5 +23,6 @@ pub mod scenario;
 pub mod service;
 pub mod sim;
 pub mod solvers;
+pub mod workers;
 
 pub use error::{Error, Result};

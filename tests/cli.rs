@@ -200,3 +200,68 @@ fn the_robotarium_21_robot_is_a_profile_and_the_experiments_default() {
         assert_eq!(sc["robot"]["inter_wheel_m"], base, "{profile}");
     }
 }
+
+#[test]
+fn crowd_writes_its_summary_table_and_figure_and_refuses_bad_flags() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = smpc()
+        .args([
+            "crowd",
+            "--episodes",
+            "1",
+            "--robots",
+            "2",
+            "--walkers",
+            "2",
+        ])
+        .args([
+            "--controllers",
+            "milp,orca",
+            "--time-limit-s",
+            "1",
+            "--seed",
+            "3",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.path().join("crowd.json")).expect("crowd.json");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    for name in ["milp", "orca"] {
+        let c = &v["controllers"][name];
+        for key in [
+            "episodes",
+            "success_rate",
+            "robot_at_fault_collisions",
+            "collisions",
+            "timeouts",
+            "mean_time_to_goal_s",
+            "min_separation_m",
+            "p50_ms",
+            "p99_ms",
+        ] {
+            assert!(c.get(key).is_some(), "{name}: no {key} in {c}");
+        }
+        assert_eq!(c["episodes"], 1);
+        assert!(v["episodes"][name][0]["call_ms"]
+            .as_array()
+            .is_some_and(|a| !a.is_empty()));
+    }
+    assert!(dir.path().join("crowd.md").exists() && dir.path().join("crowd_episode.svg").exists());
+    for (flag, value) in [("--episodes", "0"), ("--robots", "21"), ("--walkers", "51")] {
+        let out = smpc()
+            .args(["crowd", flag, value, "--out"])
+            .arg(dir.path())
+            .output()
+            .expect("run");
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flag.trim_start_matches("--")), "{flag}: {err}");
+    }
+}

@@ -170,13 +170,13 @@ fn the_ablation_goes_from_pol_to_milp_one_departure_at_a_time() {
     )
     .expect("parse");
     let steps = json["steps"].as_array().expect("steps");
-    assert_eq!(steps.len(), 11);
+    assert_eq!(steps.len(), 12);
     assert_eq!(steps[0], "pol");
     assert_eq!(steps[1], "pol+stop-mode");
     assert_eq!(steps[3], "pol+stop-mode+cost-steps+circles");
-    assert!(steps[10].as_str().unwrap_or("").starts_with("milp"));
+    assert!(steps[11].as_str().unwrap_or("").starts_with("milp"));
     let runs = json["paths"][0][1].as_array().expect("runs");
-    assert_eq!(runs.len(), 11);
+    assert_eq!(runs.len(), 12);
     let md = std::fs::read_to_string(tmp.path().join("ablation.md")).expect("md");
     assert!(md.contains("| ellipse | 0: pol |"), "{md}");
     assert!(tmp.path().join("ablation.png").exists());

@@ -139,6 +139,7 @@ fn a_busy_service_makes_the_client_stop() {
     let refs: Vec<Point> = scenario.starts.iter().map(|p| p.point()).collect();
     let plan = remote
         .plan(&Problem {
+            agents: &[],
             scene: &scene,
             poses: &scenario.starts,
             references: &refs,

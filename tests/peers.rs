@@ -43,6 +43,7 @@ fn drive_with(
     let (mut pair, mut obstacle, mut wall) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for _ in 0..samples {
         let problem = Problem {
+            agents: &[],
             scene,
             poses: &poses,
             references,

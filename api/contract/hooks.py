@@ -18,6 +18,9 @@ MAX_SEQUENCES = 4096
 PRESET_MODES = {"paper": 3, "extended": 6}
 MILP_KINDS = {"pol", "milp", "fixed-facet"}
 FLEET_BODIES = {"createFleet": lambda body: body, "solve": lambda body: body.get("fleet")}
+MAX_AGENT_SPEED_MPS = 5.0
+# a generated polygon is replaced by a square this wide about its first vertex
+POLYGON_SIDE_M = 0.02
 
 
 def _ordered(lower, upper):
@@ -268,6 +271,65 @@ def _controller_fits_the_scene(fleet):
         _proximity_covering(controller, fleet)
 
 
+def _square_at(polygon):
+    """The counter-clockwise square of POLYGON_SIDE_M about the polygon's first vertex."""
+    vertices = polygon.get("vertices") if isinstance(polygon, dict) else None
+    first = vertices[0] if isinstance(vertices, list) and vertices and isinstance(vertices[0], dict) else {}
+    h = POLYGON_SIDE_M / 2
+    x = max(-1e6 + h, min(1e6 - h, _number(first.get("x_m"), 0.0)))
+    y = max(-1e6 + h, min(1e6 - h, _number(first.get("y_m"), 0.0)))
+    return {"vertices": [
+        {"x_m": x - h, "y_m": y - h}, {"x_m": x + h, "y_m": y - h},
+        {"x_m": x + h, "y_m": y + h}, {"x_m": x - h, "y_m": y + h},
+    ]}
+
+
+def _convex_polygons(holder, clear_of=(), grown_m=0.0):
+    """Every polygon a small square (convex, counter-clockwise, as the document asks), none
+    within `grown_m` (and its own size) of a point of `clear_of` (the paths' points)."""
+    polygons = holder.get("polygons")
+    if not isinstance(polygons, list):
+        return
+    kept = []
+    for polygon in polygons:
+        square = _square_at(polygon)
+        corner = square["vertices"][0]
+        cx, cy = corner["x_m"] + POLYGON_SIDE_M / 2, corner["y_m"] + POLYGON_SIDE_M / 2
+        near = any(
+            math.hypot(_number(p.get("x_m"), 0.0) - cx, _number(p.get("y_m"), 0.0) - cy) <= grown_m + POLYGON_SIDE_M
+            for p in clear_of
+            if isinstance(p, dict)
+        )
+        if not near:
+            kept.append(square)
+    holder["polygons"] = kept
+
+
+def _fleet_points(fleet):
+    paths = [fleet.get("path")] + [t.get("path") for t in fleet.get("tracks") or [] if isinstance(t, dict)]
+    return [p for path in paths if isinstance(path, list) for p in path]
+
+
+def _agents_within_speed(body):
+    """Every agent's speed (the length of its velocity) at most 5 m/s."""
+    for agent in body.get("agents") or []:
+        if not isinstance(agent, dict):
+            continue
+        vx, vy = _number(agent.get("vx_mps"), 0.0), _number(agent.get("vy_mps"), 0.0)
+        speed = math.hypot(vx, vy)
+        if speed > MAX_AGENT_SPEED_MPS:
+            scale = 0.99 * MAX_AGENT_SPEED_MPS / speed
+            agent["vx_mps"], agent["vy_mps"] = vx * scale, vy * scale
+
+
+def _obstacles_the_fleet_fits(body, radius_m):
+    """New circles no wider than the fleet's robot: its proximity radius covered the widest of
+    its robot and its obstacles at creation, so the controller still fits the scene."""
+    for o in body.get("obstacles") or []:
+        if isinstance(o, dict) and _number(o.get("radius_m"), 0.0) > radius_m:
+            o["radius_m"] = radius_m
+
+
 def _positive(case):
     return case.meta is not None and case.meta.generation.mode == GenerationMode.POSITIVE
 
@@ -280,6 +342,10 @@ def _operation_id(context):
 def map_case(context, case):
     if not _positive(case):
         return case
+    if isinstance(case.body, dict) and _operation_id(context) in ("stepFleet", "solve"):
+        _agents_within_speed(case.body)
+    if isinstance(case.body, dict) and _operation_id(context) == "putObstacles":
+        _convex_polygons(case.body)
     fleet_of = FLEET_BODIES.get(_operation_id(context))
     if fleet_of is None or not isinstance(case.body, dict):
         return case
@@ -293,6 +359,7 @@ def map_case(context, case):
     _tracks_name_fleet_robots(fleet, ids)
     _modes_within_the_robot(fleet)
     _paths_clear_somewhere(fleet)
+    _convex_polygons(fleet, _fleet_points(fleet), _grown_m(fleet))
     _controller_fits_the_scene(fleet)
     _indices_within_paths(fleet, fleet)
     if fleet is not case.body:
@@ -301,7 +368,8 @@ def map_case(context, case):
     return case
 
 
-# the robot ids of every fleet created, by fleet id: a step names the robots of its fleet
+# the robot ids and robot radius of every fleet created, by fleet id: a step names the robots
+# of its fleet, new obstacles fit its controller
 CREATED = {}
 
 
@@ -309,16 +377,23 @@ CREATED = {}
 def after_call(context, case, response):
     if _operation_id(context) == "createFleet" and response.status_code == 201:
         robots = case.body.get("robots") if isinstance(case.body, dict) else None
-        CREATED[response.json()["id"]] = [r["id"] for r in robots or []]
+        radius = _number(_part(case.body, "robot").get("radius_m"), ROBOT_DEFAULTS["radius_m"])
+        CREATED[response.json()["id"]] = ([r["id"] for r in robots or []], radius)
 
 
 @schemathesis.hook
 def before_call(context, case, kwargs):
-    """A positive step of a fleet created here carries every robot of that fleet once."""
-    if _operation_id(context) != "stepFleet" or not _positive(case):
+    """A positive step of a fleet created here carries every robot of that fleet once; its
+    new obstacles fit the fleet's controller."""
+    if not _positive(case) or not isinstance(case.body, dict):
         return
-    ids = CREATED.get((case.path_parameters or {}).get("id"))
-    if ids is None or not isinstance(case.body, dict) or not isinstance(case.body.get("robots"), list):
+    created = CREATED.get((case.path_parameters or {}).get("id"))
+    if _operation_id(context) == "putObstacles" and created is not None:
+        _obstacles_the_fleet_fits(case.body, created[1])
+    if _operation_id(context) != "stepFleet" or created is None:
+        return
+    ids = created[0]
+    if not isinstance(case.body.get("robots"), list):
         return
     generated = [r for r in case.body["robots"] if isinstance(r, dict)]
     pose = {"x_m": 0.0, "y_m": 0.0, "theta_rad": 0.0}

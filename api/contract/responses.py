@@ -87,6 +87,20 @@ def main():
     wrong["robots"] = wrong["robots"][:1]
     c.call(422, "POST", fleet_path + "/step", body=wrong)
     c.call(404, "POST", "/v1/fleets/no-such-fleet/step", body=step)
+    fast = copy.deepcopy(step)
+    fast["agents"][0].update(vx_mps=4.0, vy_mps=4.0)
+    refused = c.call(422, "POST", fleet_path + "/step", body=fast).json()
+    if refused["error"]["field"] != "agents[0].vx_mps":
+        sys.exit(f"api contract: the agent at 5.7 m/s named {refused['error']['field']!r}")
+
+    obstacles = example(spec, "/v1/fleets/{id}/obstacles", "put")
+    c.call(204, "PUT", fleet_path + "/obstacles", body=obstacles)
+    c.call(404, "PUT", "/v1/fleets/no-such-fleet/obstacles", body=obstacles)
+    clockwise = copy.deepcopy(obstacles)
+    clockwise["polygons"][0]["vertices"].reverse()
+    refused = c.call(422, "PUT", fleet_path + "/obstacles", body=clockwise).json()
+    if refused["error"]["field"] != "polygons[0].vertices[1]":
+        sys.exit(f"api contract: the clockwise polygon named {refused['error']['field']!r}")
 
     solve = example(spec, "/v1/solve")
     first = c.call(200, "POST", "/v1/solve", body=solve).json()
@@ -98,7 +112,7 @@ def main():
 
     c.call(204, "DELETE", fleet_path)
     c.call(404, "DELETE", fleet_path)
-    print(f"api contract: {c.checked} responses of 7 operations match api/openapi.yaml (openapi-core)")
+    print(f"api contract: {c.checked} responses of 8 operations match api/openapi.yaml (openapi-core)")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ pub mod types;
 use auth::ApiKeys;
 use axum::extract::DefaultBodyLimit;
 use axum::middleware;
-use axum::routing::{get, post};
+use axum::routing::{get, post, put};
 use axum::Router;
 pub use error::{ApiError, Result};
 pub use extract::{parse_json, ApiJson};
@@ -189,6 +189,7 @@ pub fn app(state: AppState) -> Router {
             get(routes::get_fleet).delete(routes::delete_fleet),
         )
         .route("/v1/fleets/{id}/step", post(routes::step_fleet))
+        .route("/v1/fleets/{id}/obstacles", put(routes::put_obstacles))
         .route("/v1/solve", post(routes::solve_stateless))
         .route_layer(middleware::from_fn_with_state(
             state.clone(),

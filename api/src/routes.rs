@@ -6,7 +6,8 @@ use crate::error::{ApiError, Result};
 use crate::extract::ApiJson;
 use crate::session::{answer, Handle, Reply, Session};
 use crate::types::{
-    FleetCreated, FleetSpec, FleetStatus, SolveRequest, SolveResponse, StepRequest, StepResponse,
+    check_agents, FleetCreated, FleetSpec, FleetStatus, ObstaclesSpec, SolveRequest, SolveResponse,
+    StepRequest, StepResponse,
 };
 use crate::AppState;
 use axum::extract::{MatchedPath, Path, Request, State};
@@ -141,6 +142,25 @@ pub(crate) async fn delete_fleet(
     }
 }
 
+/// `PUT /v1/fleets/{id}/obstacles`: replaces the fleet's static obstacles (waits for a step
+/// in flight).
+pub(crate) async fn put_obstacles(
+    State(state): State<AppState>,
+    Extension(caller): Extension<Caller>,
+    Path(id): Path<String>,
+    ApiJson(spec): ApiJson<ObstaclesSpec>,
+) -> Result<StatusCode> {
+    let h = state.store().get(&id, caller.0)?;
+    // checked before the session's lock, so that a bad body never waits on a step
+    h.fleet.with_obstacles(&spec)?;
+    let mut s = h
+        .session
+        .lock()
+        .map_err(|_| ApiError::Internal("a session's lock is poisoned".into()))?;
+    s.replace_obstacles(&spec)?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
 /// The all-stop reply to a step, with the fleet's last references.
 fn stop_reply(h: &Handle, req: &StepRequest, elapsed_s: f64, why: Reply) -> StepResponse {
     let poses = h.fleet.poses(&req.robots).unwrap_or_default();
@@ -171,8 +191,9 @@ pub(crate) async fn step_fleet(
     let mut cancel = CancelOnDrop::new();
     let deadline = Deadline::cancellable(state.plan_by(arrived), cancel.flag.clone());
     let h = state.store().get(&id, caller.0)?;
-    // validate the poses before taking a solver slot
+    // validate the poses and agents before taking a solver slot
     h.fleet.poses(&req.robots)?;
+    check_agents(&req.agents)?;
     // the previous step of this fleet is still solving: answer stop at once rather than
     // queue behind it
     if matches!(
@@ -186,7 +207,7 @@ pub(crate) async fn step_fleet(
     let work_h = h.clone();
     let work_req = req.clone();
     let asker = Asker {
-        light: h.fleet.work() <= state.settings().light_work_max,
+        light: h.fleet.work(req.agents.len()) <= state.settings().light_work_max,
         owner: caller.0,
     };
     let ((resp, busy), missed) = solve_with_deadline(
@@ -218,7 +239,7 @@ fn step_unless_busy(
             if let Some(flag) = &deadline.cancel {
                 h.solving(flag);
             }
-            s.step(req.sample, &req.robots, deadline)
+            s.step(req.sample, &req.robots, &req.agents, deadline)
                 .map(|r| (r, false))
         }
         Err(std::sync::TryLockError::WouldBlock) => {
@@ -264,9 +285,10 @@ pub(crate) async fn solve_stateless(
     let fleet = session.fleet.clone();
     let n = fleet.ids.len();
     let robots = req.fleet.robots.clone();
+    let agents = req.agents.clone();
     let sample = req.sample;
     let asker = Asker {
-        light: fleet.work() <= state.settings().light_work_max,
+        light: fleet.work(req.agents.len()) <= state.settings().light_work_max,
         owner: caller.0,
     };
     let (resp, missed) = solve_with_deadline(
@@ -274,7 +296,7 @@ pub(crate) async fn solve_stateless(
         arrived,
         asker,
         move || {
-            let step = session.step(sample, &robots, &deadline)?;
+            let step = session.step(sample, &robots, &agents, &deadline)?;
             Ok(SolveResponse {
                 step,
                 ref_indices: session.trackers.indices(),

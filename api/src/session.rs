@@ -3,10 +3,12 @@
 
 use crate::error::{ApiError, Result};
 use crate::types::{
-    Effective, Fleet, FleetSpec, RequestLimits, RobotCommand, RobotPose, StepResponse,
+    check_agents, Effective, Fleet, FleetSpec, ObstaclesSpec, RequestLimits, RobotCommand,
+    RobotPose, StepResponse,
 };
 use smpc_formulations::Controller;
 use smpc_formulations::Deadline;
+use smpc_formulations::MovingAgent;
 use smpc_formulations::Plan;
 use smpc_formulations::Point;
 use smpc_formulations::Problem;
@@ -26,6 +28,8 @@ pub struct Session {
     pub controller: Box<dyn Controller>,
     /// The robots' reference trackers, each on its own path.
     pub trackers: Tracks,
+    /// The scene in force: the fleet's, with its static obstacles as last replaced.
+    pub scene: smpc_formulations::Scene,
     /// Steps served.
     pub steps: u64,
 }
@@ -58,12 +62,27 @@ impl Session {
             .zip(trackers.references())
             .collect();
         Ok(Self {
+            scene: fleet.scene.clone(),
             fleet: Arc::new(fleet),
             refs: Arc::new(Mutex::new(refs)),
             controller,
             trackers,
             steps: 0,
         })
+    }
+
+    /// Replaces the static obstacles (checked first): the controller plans round the new
+    /// ones from the next step on, and the stall rule sees them.
+    pub fn replace_obstacles(&mut self, spec: &ObstaclesSpec) -> Result<()> {
+        let scene = self.fleet.with_obstacles(spec)?;
+        self.trackers.see_obstacles(
+            &scene.obstacles,
+            &scene.polygons,
+            scene.robot.radius_m,
+            self.fleet.reference.inflation_m,
+        );
+        self.scene = scene;
+        Ok(())
     }
 
     /// The settings in force.
@@ -87,15 +106,18 @@ impl Session {
         &mut self,
         sample: u64,
         robots: &[RobotPose],
+        agents: &[MovingAgent],
         deadline: &Deadline,
     ) -> Result<StepResponse> {
         let poses = self.fleet.poses(robots)?;
+        check_agents(agents)?;
         let positions: Vec<Point> = poses.iter().map(|p| p.point()).collect();
         self.trackers.update(&positions, &self.fleet.reference);
         let references = self.trackers.references();
         let plan = self.controller.plan_until(
             &Problem {
-                scene: &self.fleet.scene,
+                agents,
+                scene: &self.scene,
                 poses: &poses,
                 references: &references,
             },

@@ -7,7 +7,7 @@ use smpc_formulations::MilpSettings;
 use smpc_formulations::Scene;
 use smpc_formulations::SolveReport;
 use smpc_formulations::Tracks;
-use smpc_formulations::{Arena, Circle};
+use smpc_formulations::{Arena, Circle, MovingAgent, Polygon, AGENT_GROWTH_MPS};
 use smpc_formulations::{Checked, Settings};
 use smpc_formulations::{ModeLibrary, ModePreset};
 use smpc_formulations::{Point, Pose, RobotParams};
@@ -18,6 +18,10 @@ use smpc_formulations::{ReferencePath, ReferenceSettings};
 pub const MAX_ROBOTS: usize = 200;
 /// Most obstacles (six for every five robots, as in the paper's scene).
 pub const MAX_OBSTACLES: usize = 240;
+/// Most polygonal obstacles a fleet may have.
+pub const MAX_FLEET_POLYGONS: usize = 64;
+/// Most moving agents one step may carry.
+pub const MAX_STEP_AGENTS: usize = 64;
 /// Most reference points (README "Security model": with `max_sessions` sessions it bounds
 /// the memory sessions can take).
 pub const MAX_PATH_POINTS: usize = 2_000;
@@ -141,6 +145,12 @@ pub struct FleetSpec {
     /// Circular obstacles.
     #[serde(default)]
     pub obstacles: Vec<Circle>,
+    /// Convex polygonal obstacles (walls, shelves), vertices counter-clockwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygons: Vec<Polygon>,
+    /// How fast a moving agent's predicted disc grows with the look-ahead (m/s).
+    #[serde(default = "default_agent_growth")]
+    pub agent_growth_mps: f64,
     /// The closed reference path, in order.
     pub path: Vec<Point>,
     /// Reference logic (epsilon, stall rule).
@@ -174,6 +184,10 @@ pub struct TrackSpec {
 
 fn default_sample_time() -> f64 {
     0.033
+}
+
+fn default_agent_growth() -> f64 {
+    AGENT_GROWTH_MPS
 }
 
 /// A validated fleet: the scene, the preprocessed paths, the robot ids, the controller spec.
@@ -230,12 +244,13 @@ impl Fleet {
         path.points[k % path.len().max(1)]
     }
 
-    /// A measure of one step's work: robots x horizon x (obstacles + robots), what the
-    /// candidate checks of every formulation grow with.
-    pub fn work(&self) -> usize {
+    /// A measure of one step's work with `agents` moving agents: robots x horizon x
+    /// (obstacles + polygons + agents + robots), what the candidate checks of every
+    /// formulation grow with.
+    pub fn work(&self, agents: usize) -> usize {
         let n = self.ids.len();
         let horizon = horizon_of(&self.controller).unwrap_or(1);
-        n * horizon * (self.scene.obstacles.len() + n)
+        n * horizon * (self.scene.obstacles.len() + self.scene.polygons.len() + agents + n)
     }
 }
 
@@ -278,6 +293,63 @@ fn time_limit_of(spec: &ControllerSpec) -> Option<f64> {
     }
 }
 
+/// Checks how many obstacles and polygons a fleet has.
+fn check_obstacle_counts(obstacles: &[Circle], polygons: &[Polygon]) -> Result<()> {
+    if obstacles.len() > MAX_OBSTACLES {
+        return Err(invalid(
+            "obstacles",
+            format!("at most {MAX_OBSTACLES}, got {}", obstacles.len()),
+        ));
+    }
+    if polygons.len() > MAX_FLEET_POLYGONS {
+        return Err(invalid(
+            "polygons",
+            format!("at most {MAX_FLEET_POLYGONS}, got {}", polygons.len()),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a step's moving agents: at most [`MAX_STEP_AGENTS`], each valid (named
+/// `agents[k].<field>`).
+pub fn check_agents(agents: &[MovingAgent]) -> Result<()> {
+    if agents.len() > MAX_STEP_AGENTS {
+        return Err(invalid(
+            "agents",
+            format!("at most {MAX_STEP_AGENTS}, got {}", agents.len()),
+        ));
+    }
+    Ok(smpc_formulations::validate_agents("agents", agents)?)
+}
+
+/// `PUT /v1/fleets/{id}/obstacles`: the fleet's static obstacles, replacing the ones it has.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstaclesSpec {
+    /// Circular obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<Circle>,
+    /// Convex polygonal obstacles, vertices counter-clockwise.
+    #[serde(default)]
+    pub polygons: Vec<Polygon>,
+}
+
+impl Fleet {
+    /// The fleet's scene with `spec`'s obstacles, checked: the counts, every obstacle, and the
+    /// controller's fit to the new scene.
+    pub fn with_obstacles(&self, spec: &ObstaclesSpec) -> Result<Scene> {
+        check_obstacle_counts(&spec.obstacles, &spec.polygons)?;
+        let scene = Scene {
+            obstacles: spec.obstacles.clone(),
+            polygons: spec.polygons.clone(),
+            ..self.scene.clone()
+        };
+        scene.validate()?;
+        self.controller.fits(&scene).map_err(controller_field)?;
+        Ok(scene)
+    }
+}
+
 /// Checks the mode library's size and names.
 fn check_modes(modes: &ModeLibrary, limits: &RequestLimits) -> Result<()> {
     if modes.len() > MAX_MODES {
@@ -308,12 +380,7 @@ impl FleetSpec {
                 format!("at most {MAX_ROBOTS} robots, got {}", self.robots.len()),
             ));
         }
-        if self.obstacles.len() > MAX_OBSTACLES {
-            return Err(invalid(
-                "obstacles",
-                format!("at most {MAX_OBSTACLES}, got {}", self.obstacles.len()),
-            ));
-        }
+        check_obstacle_counts(&self.obstacles, &self.polygons)?;
         self.check_path_sizes()?;
         self.robot.validate("robot.")?;
         let modes = match &self.modes {
@@ -327,6 +394,8 @@ impl FleetSpec {
             sample_time_s: self.sample_time_s,
             arena: self.arena,
             obstacles: self.obstacles.clone(),
+            polygons: self.polygons.clone(),
+            agent_growth_mps: self.agent_growth_mps,
         };
         // a library's modes are `modes.modes[k]` in the request
         scene.validate().map_err(renamed("modes", "modes.modes"))?;
@@ -338,6 +407,7 @@ impl FleetSpec {
             ReferencePath::preprocess(
                 points,
                 &self.obstacles,
+                &self.polygons,
                 self.robot.radius_m,
                 self.reference.inflation_m,
             )
@@ -590,6 +660,10 @@ pub struct StepRequest {
     pub sample: u64,
     /// Every robot's measured pose.
     pub robots: Vec<RobotPose>,
+    /// The moving agents (people, carts) measured this sample; they may differ from one
+    /// step to the next.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub agents: Vec<MovingAgent>,
 }
 
 /// One robot's command.
@@ -653,6 +727,9 @@ pub struct SolveRequest {
     /// The last trajectory handed back last time (warm start).
     #[serde(default)]
     pub last_trajectory: Option<Vec<Vec<usize>>>,
+    /// The moving agents measured this sample.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub agents: Vec<MovingAgent>,
 }
 
 /// The answer to `POST /v1/solve`.

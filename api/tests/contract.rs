@@ -6,7 +6,7 @@
 
 use serde::de::{self, Deserialize, Visitor};
 use serde_json::Value;
-use smpc_api::types::{FleetSpec, RobotPose, SolveRequest, StepRequest, TrackSpec};
+use smpc_api::types::{FleetSpec, ObstaclesSpec, RobotPose, SolveRequest, StepRequest, TrackSpec};
 use smpc_formulations::prelude::*;
 
 /// A deserializer that answers nothing and records the field names a derived struct asks for.
@@ -117,6 +117,15 @@ fn request_objects() -> Vec<(&'static str, Vec<String>)> {
         ),
         ("/components/schemas/Point", fields_of::<Point>()),
         ("/components/schemas/Circle", fields_of::<Circle>()),
+        ("/components/schemas/Polygon", fields_of::<Polygon>()),
+        (
+            "/components/schemas/MovingAgent",
+            fields_of::<MovingAgent>(),
+        ),
+        (
+            "/components/schemas/ObstaclesSpec",
+            fields_of::<ObstaclesSpec>(),
+        ),
         ("/components/schemas/Arena", fields_of::<Arena>()),
         (
             "/components/schemas/RobotParams",

@@ -226,6 +226,15 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         ("track of one point", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": [{"x_m": 0.0, "y_m": 0.0}], "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].path")),
         ("track point not finite", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}])).replace("\"tracks\":[{\"path\":[{", "\"tracks\":[{\"path\":[{\"x_m\":1e999,\"y_m\":0.0},{"), StatusCode::BAD_REQUEST, None),
         ("a fleet's field in a stateless solve", "/v1/solve", json!({"fleet": with(&|v| v["robot"] = json!({"radius_m": -0.1})).parse::<Value>().expect("json")}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("fleet.robot.radius_m")),
+        ("a clockwise polygon", "/v1/fleets", with(&|v| v["polygons"] = json!([{"vertices": [{"x_m": 0.0, "y_m": 0.0}, {"x_m": 0.0, "y_m": 0.2}, {"x_m": 0.2, "y_m": 0.2}, {"x_m": 0.2, "y_m": 0.0}]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("polygons[0].vertices[1]")),
+        ("a polygon not convex", "/v1/fleets", with(&|v| v["polygons"] = json!([{"vertices": [{"x_m": 0.0, "y_m": 0.0}, {"x_m": 0.4, "y_m": 0.0}, {"x_m": 0.2, "y_m": 0.1}, {"x_m": 0.4, "y_m": 0.4}, {"x_m": 0.0, "y_m": 0.4}]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("polygons[0].vertices[2]")),
+        ("a polygon of two vertices", "/v1/fleets", with(&|v| v["polygons"] = json!([{"vertices": [{"x_m": 0.0, "y_m": 0.0}, {"x_m": 0.4, "y_m": 0.0}]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("polygons[0].vertices")),
+        ("too many polygons", "/v1/fleets", with(&|v| v["polygons"] = json!(vec![json!({"vertices": [{"x_m": 0.0, "y_m": 0.0}, {"x_m": 0.1, "y_m": 0.0}, {"x_m": 0.0, "y_m": 0.1}]}); smpc_api::types::MAX_FLEET_POLYGONS + 1])), StatusCode::UNPROCESSABLE_ENTITY, Some("polygons")),
+        ("an agent faster than a runner", &step, json!({"sample": 1, "robots": poses(2, 0.0), "agents": [{"x_m": 0.0, "y_m": 0.0, "vx_mps": 9.0, "vy_mps": 0.0, "radius_m": 0.1}]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("agents[0].vx_mps")),
+        ("an agent of no size", &step, json!({"sample": 1, "robots": poses(2, 0.0), "agents": [{"x_m": 0.0, "y_m": 0.0, "vx_mps": 0.0, "vy_mps": 0.0, "radius_m": 0.0}]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("agents[0].radius_m")),
+        ("too many agents", &step, json!({"sample": 1, "robots": poses(2, 0.0), "agents": vec![json!({"x_m": 0.0, "y_m": 0.0, "vx_mps": 0.0, "vy_mps": 0.0, "radius_m": 0.1}); smpc_api::types::MAX_STEP_AGENTS + 1]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("agents")),
+        ("an unknown key in an agent", &step, json!({"sample": 1, "robots": poses(2, 0.0), "agents": [{"x_m": 0.0, "y_m": 0.0, "vx_mps": 0.0, "vy_mps": 0.0, "radius_m": 0.1, "mood": "hurried"}]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("agents[0].mood")),
+        ("an agent in a stateless solve", "/v1/solve", json!({"fleet": fleet(2, json!({"kind": "greedy"})), "agents": [{"x_m": 0.0, "y_m": f64::MAX, "vx_mps": 0.0, "vy_mps": 0.0, "radius_m": 0.1}]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("agents[0].y_m")),
         ("ref index past a track", "/v1/solve", json!({"fleet": with_lane(), "ref_indices": [30, 30]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("ref_indices[1]")),
     ];
     for (name, uri, body, want, field) in cases {
@@ -236,6 +245,83 @@ async fn bad_input_is_a_4xx_naming_the_field() {
             assert_eq!(v["error"]["field"].as_str(), Some(f), "{name}: {v}");
         }
     }
+}
+
+/// A lone robot at the origin heading +x towards a reference far ahead, and what its first
+/// command is with `agents` (an agent body of the step).
+async fn first_command(r: &axum::Router, id: &str, k: u64, agents: Value) -> Value {
+    let body = json!({
+        "sample": k,
+        "robots": [{"id": "r0", "x_m": -0.6, "y_m": 0.0, "theta_rad": 0.0}],
+        "agents": agents,
+    });
+    let (s, v, _) = call(
+        r,
+        Method::POST,
+        &format!("/v1/fleets/{id}/step"),
+        Some(body.to_string()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::OK, "{v}");
+    v["robots"][0].clone()
+}
+
+fn lone_robot() -> Value {
+    let path: Vec<Value> = (0..12)
+        .map(|k| json!({"x_m": -0.3 + 0.1 * k as f64, "y_m": 0.0}))
+        .collect();
+    json!({
+        "path": path,
+        "robots": [{"id": "r0", "x_m": -0.6, "y_m": 0.0, "theta_rad": 0.0}],
+    })
+}
+
+#[tokio::test]
+async fn a_step_plans_round_its_agents_and_the_obstacles_can_be_replaced() {
+    let r = router(ServiceSettings::default());
+    let id = create(&r, lone_robot()).await;
+    let free = first_command(&r, &id, 0, json!([])).await;
+    assert_eq!(free["mode_name"], "straight", "{free}");
+    // a walker right ahead, coming at it: not straight on into it
+    let walker = json!([{"id": "w", "x_m": -0.35, "y_m": 0.0, "vx_mps": -0.25, "vy_mps": 0.0, "radius_m": 0.1}]);
+    let met = first_command(&r, &id, 1, walker.clone()).await;
+    assert_ne!(met["mode_name"], "straight", "{met}");
+    // the same walker walking away is no reason to stop
+    let away = json!([{"id": "w", "x_m": -0.2, "y_m": 0.0, "vx_mps": 0.25, "vy_mps": 0.0, "radius_m": 0.1}]);
+    let follows = first_command(&r, &id, 2, away).await;
+    assert_eq!(follows["mode_name"], "straight", "{follows}");
+    // a wall put across its way while it runs
+    let uri = format!("/v1/fleets/{id}/obstacles");
+    let wall = json!({"polygons": [{"vertices": [
+        {"x_m": -0.5, "y_m": -0.3}, {"x_m": -0.46, "y_m": -0.3},
+        {"x_m": -0.46, "y_m": 0.3}, {"x_m": -0.5, "y_m": 0.3}]}]});
+    let (s, v, _) = call(&r, Method::PUT, &uri, Some(wall.to_string())).await;
+    assert_eq!(s, StatusCode::NO_CONTENT, "{v}");
+    let blocked = first_command(&r, &id, 3, json!([])).await;
+    assert_ne!(blocked["mode_name"], "straight", "{blocked}");
+    let bad = json!({"polygons": [{"vertices": [{"x_m": 0.0, "y_m": 0.0}, {"x_m": 0.0, "y_m": 0.1}, {"x_m": 0.1, "y_m": 0.0}]}]});
+    let (s, v, _) = call(&r, Method::PUT, &uri, Some(bad.to_string())).await;
+    assert_eq!(
+        (s, v["error"]["field"].as_str()),
+        (
+            StatusCode::UNPROCESSABLE_ENTITY,
+            Some("polygons[0].vertices[1]")
+        ),
+        "{v}"
+    );
+    let (s, _, _) = call(
+        &r,
+        Method::PUT,
+        "/v1/fleets/nope/obstacles",
+        Some("{}".into()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
+    // cleared again: forward
+    let (s, _, _) = call(&r, Method::PUT, &uri, Some("{}".into())).await;
+    assert_eq!(s, StatusCode::NO_CONTENT);
+    let clear = first_command(&r, &id, 4, json!([])).await;
+    assert_eq!(clear["mode_name"], "straight", "{clear}");
 }
 
 #[tokio::test]
@@ -644,6 +730,17 @@ async fn the_examples_of_the_openapi_document_are_accepted() {
     )
     .await;
     assert_eq!(s, StatusCode::OK, "{solved}");
+    let put = doc["paths"]["/v1/fleets/{id}/obstacles"]["put"]["requestBody"]["content"]
+        ["application/json"]["example"]
+        .clone();
+    let (s, replaced, _) = call(
+        &r,
+        Method::PUT,
+        &format!("/v1/fleets/{id}/obstacles"),
+        Some(put.to_string()),
+    )
+    .await;
+    assert_eq!(s, StatusCode::NO_CONTENT, "{replaced}");
     // and every link of a created fleet names an operation of the document
     let links = &doc["paths"]["/v1/fleets"]["post"]["responses"]["201"]["links"];
     let operations: Vec<&Value> = doc["paths"]
@@ -659,7 +756,7 @@ async fn the_examples_of_the_openapi_document_are_accepted() {
             "link {name} names no operation"
         );
     }
-    assert_eq!(links.as_object().map(|l| l.len()), Some(3));
+    assert_eq!(links.as_object().map(|l| l.len()), Some(4));
 }
 
 #[tokio::test]

@@ -1,6 +1,6 @@
 //! The exact check every plan passes before it is sent (`docs/formulation.md`, section 7):
-//! the sequences rolled through the model (7) keep a tolerance on the true circles and walls
-//! along the segments between steps.
+//! the sequences rolled through the model (7) keep a tolerance on the true circles, polygons
+//! and walls along the segments between steps, and clear of the moving agents' predictions.
 
 use crate::model::{Point, Pose};
 use crate::problem::{fleet_clearance, rollout_clearance, Clearance, Problem, Scene};
@@ -62,4 +62,24 @@ pub fn passes_exact_check(
 ) -> bool {
     let rollouts = rollout_fleet(problem.scene, problem.poses, sequences);
     rollout_clearance(problem.scene, problem.poses, &rollouts).keeps(now, CHECK_TOLERANCE_M)
+        && rollouts_keep_agents(problem, &rollouts)
+}
+
+/// Every robot's rollout keeps clear of the moving agents' predicted discs
+/// ([`crate::agents::keeps_agents`] with [`CHECK_TOLERANCE_M`]).
+pub fn rollouts_keep_agents(problem: &Problem<'_>, rollouts: &[Vec<Pose>]) -> bool {
+    let scene = problem.scene;
+    problem.agents.is_empty()
+        || problem.poses.iter().zip(rollouts).all(|(start, poses)| {
+            let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
+            crate::agents::keeps_agents(
+                problem.agents,
+                scene.robot.radius_m,
+                scene.agent_growth_mps,
+                scene.sample_time_s,
+                &start.point(),
+                &positions,
+                CHECK_TOLERANCE_M,
+            )
+        })
 }

@@ -20,7 +20,7 @@
 //! let settings = MilpSettings::default().checked()?; // refused here, naming a bad field
 //! let mut mpc = MilpController::from_checked(settings, FacetStrategy::Disjunctive);
 //! let (poses, refs) = ([Pose::new(-0.5, 0.0, 0.0)], [Point::new(0.5, 0.0)]);
-//! let plan = mpc.plan(&Problem { scene: &scene, poses: &poses, references: &refs })?;
+//! let plan = mpc.plan(&Problem { scene: &scene, poses: &poses, references: &refs, agents: &[] })?;
 //! assert_eq!(plan.report.status, SolveStatus::Optimal);
 //! println!("mode {} of {}", plan.mode(0), scene.modes.len());
 //! # Ok::<(), smpc_formulations::Error>(())
@@ -29,6 +29,7 @@
 // every type a public signature reaches is named in the surface
 #![warn(unnameable_types)]
 
+pub(crate) mod agents;
 pub(crate) mod check;
 pub(crate) mod checked;
 pub(crate) mod controller;
@@ -41,6 +42,7 @@ pub(crate) mod lp;
 pub mod milp;
 pub(crate) mod model;
 pub(crate) mod modes;
+pub(crate) mod polygon;
 pub(crate) mod problem;
 pub(crate) mod reference;
 pub(crate) mod report;
@@ -67,8 +69,14 @@ pub use geometry::{
     circumradius, facet_normals, moving_points_min_distance, segment_point_distance, Arena, Circle,
 };
 pub use problem::{
-    check_sequences, fleet_clearance, robot_clearance, rollout_clearance, Clearance, Problem, Scene,
+    check_sequences, fleet_clearance, polygons_clearance, robot_clearance, rollout_clearance,
+    Clearance, Problem, Scene, AGENT_GROWTH_MPS, MAX_POLYGONS,
 };
+// the world that moves and the walls: moving agents, convex polygons
+pub use agents::{
+    keeps_agents, validate_agents, MovingAgent, MAX_AGENTS, MAX_AGENT_RADIUS_M, MAX_AGENT_SPEED_MPS,
+};
+pub use polygon::{Facet, Polygon, MAX_POLYGON_VERTICES};
 // reference tracking: the path (8), the index (9), the epsilon update; several paths
 pub use reference::{Advance, ReferencePath, ReferenceSettings, ReferenceTracker};
 pub use tracks::Tracks;
@@ -84,7 +92,9 @@ pub use milp::{
 pub use report::{ModelSize, Plan, SolveReport, SolveStatus};
 pub use spec::ControllerSpec;
 // the exact check every accepted plan passes
-pub use check::{passes_exact_check, rollout_fleet, standing_clearance, CHECK_TOLERANCE_M};
+pub use check::{
+    passes_exact_check, rollout_fleet, rollouts_keep_agents, standing_clearance, CHECK_TOLERANCE_M,
+};
 // linear models, MPS files and the solver backends
 pub use lp::mps::{from_mps, to_mps};
 pub use lp::{Column, LinearModel, Row, RowKind};
@@ -95,6 +105,7 @@ pub use error::{check_non_negative, check_positive, check_range, Error, Result};
 
 /// The names most users need.
 pub mod prelude {
+    pub use crate::agents::MovingAgent;
     pub use crate::checked::{Checked, Settings};
     pub use crate::controller::Controller;
     pub use crate::deadline::Deadline;
@@ -108,6 +119,7 @@ pub mod prelude {
     };
     pub use crate::model::{Footprint, Point, Pose, RobotParams, Unicycle, WheelSpeeds};
     pub use crate::modes::{Mode, ModeLibrary, ModePreset};
+    pub use crate::polygon::Polygon;
     pub use crate::problem::{Problem, Scene};
     pub use crate::reference::{ReferencePath, ReferenceSettings, ReferenceTracker};
     pub use crate::report::{Plan, SolveReport, SolveStatus};

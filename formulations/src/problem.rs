@@ -1,10 +1,12 @@
 //! The typed problem: the scene (robot, modes, arena, obstacles, sample time) and one
 //! sample's fleet state (measured poses and current references).
 
+use crate::agents::{validate_agents, MovingAgent, MAX_AGENT_SPEED_MPS};
 use crate::error::{check_between, Error, Result};
 use crate::geometry::{Arena, Circle};
 use crate::model::{Point, Pose, RobotParams};
 use crate::modes::ModeLibrary;
+use crate::polygon::Polygon;
 use serde::{Deserialize, Serialize};
 
 /// What stays fixed over a run: the robots, their modes, the arena and the obstacles.
@@ -21,7 +23,24 @@ pub struct Scene {
     pub arena: Arena,
     /// Static circular obstacles.
     pub obstacles: Vec<Circle>,
+    /// Static convex polygonal obstacles (walls, shelves).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygons: Vec<Polygon>,
+    /// How fast a moving agent's predicted disc grows with the look-ahead (m/s): the
+    /// uncertainty of its constant-velocity prediction.
+    #[serde(default = "default_agent_growth_mps")]
+    pub agent_growth_mps: f64,
 }
+
+/// The default growth of an agent's predicted disc (m/s).
+pub const AGENT_GROWTH_MPS: f64 = 0.1;
+
+fn default_agent_growth_mps() -> f64 {
+    AGENT_GROWTH_MPS
+}
+
+/// Most polygonal obstacles a scene may have.
+pub const MAX_POLYGONS: usize = 256;
 
 /// The shortest sample time T a scene may have (s).
 pub const SAMPLE_TIME_MIN_S: f64 = 1e-3;
@@ -38,7 +57,37 @@ impl Scene {
             sample_time_s: 0.033,
             arena: Arena::default(),
             obstacles,
+            polygons: Vec::new(),
+            agent_growth_mps: AGENT_GROWTH_MPS,
         }
+    }
+
+    /// The circular obstacles and each polygon's covering circles: what the heuristics that
+    /// know circles only see (the safety rows and checks use the true polygons).
+    pub fn round_obstacles(&self) -> std::borrow::Cow<'_, [Circle]> {
+        if self.polygons.is_empty() {
+            return std::borrow::Cow::Borrowed(&self.obstacles);
+        }
+        let mut all = self.obstacles.clone();
+        all.extend(self.polygons.iter().flat_map(Polygon::covering_circles));
+        std::borrow::Cow::Owned(all)
+    }
+
+    /// The obstacles as the way round sees them: each circle, and each polygon's covering
+    /// circles, any of which in the way has the way go round the polygon's bounding circle.
+    pub(crate) fn obstructions(&self) -> Vec<crate::way_around::Obstruction> {
+        let mut all: Vec<crate::way_around::Obstruction> =
+            self.obstacles.iter().map(|&c| c.into()).collect();
+        for p in &self.polygons {
+            let corners: std::sync::Arc<[Point]> = p.vertices.clone().into();
+            all.extend(p.covering_circles().into_iter().map(|piece| {
+                crate::way_around::Obstruction {
+                    piece,
+                    corners: Some(corners.clone()),
+                }
+            }));
+        }
+        all
     }
 
     /// Checks every field.
@@ -55,7 +104,21 @@ impl Scene {
         for (j, o) in self.obstacles.iter().enumerate() {
             o.validate(&format!("obstacles[{j}]."))?;
         }
-        Ok(())
+        if self.polygons.len() > MAX_POLYGONS {
+            return Err(Error::invalid(
+                "polygons",
+                format!("holds {}, more than {MAX_POLYGONS}", self.polygons.len()),
+            ));
+        }
+        for (j, p) in self.polygons.iter().enumerate() {
+            p.validate(&format!("polygons[{j}]."))?;
+        }
+        check_between(
+            "agent_growth_mps",
+            self.agent_growth_mps,
+            0.0,
+            MAX_AGENT_SPEED_MPS,
+        )
     }
 }
 
@@ -68,6 +131,8 @@ pub struct Problem<'a> {
     pub poses: &'a [Pose],
     /// Current reference point p_ref_s of each robot.
     pub references: &'a [Point],
+    /// The moving agents as measured this sample (none: `&[]`).
+    pub agents: &'a [MovingAgent],
 }
 
 impl Problem<'_> {
@@ -97,7 +162,7 @@ impl Problem<'_> {
         for (i, r) in self.references.iter().enumerate() {
             r.validate(&format!("references[{i}]."))?;
         }
-        Ok(())
+        validate_agents("agents", self.agents)
     }
 
     /// Checks a plan handed in (when there is one): a sequence of `horizon` modes of the
@@ -209,7 +274,7 @@ pub fn swept_robot_clearance(scene: &Scene, from: &[Point], to: &[Point], i: usi
         .obstacles
         .iter()
         .map(|o| segment_point_distance(a, b, &o.centre()) - r - o.radius_m)
-        .fold(f64::INFINITY, f64::min);
+        .fold(polygons_clearance(scene, a, b), f64::min);
     let robot_m = (0..from.len())
         .filter(|&j| j != i)
         .map(|j| moving_points_min_distance(a, b, &from[j], &to[j]) - 2.0 * r)
@@ -221,6 +286,16 @@ pub fn swept_robot_clearance(scene: &Scene, from: &[Point], to: &[Point], i: usi
         robot_m,
         arena_m,
     }
+}
+
+/// The smallest clearance of a robot moving along the segment `a`-`b` from the scene's
+/// polygons (m), +inf without polygons.
+pub fn polygons_clearance(scene: &Scene, a: &Point, b: &Point) -> f64 {
+    scene
+        .polygons
+        .iter()
+        .map(|p| p.segment_distance(a, b) - scene.robot.radius_m)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Fleets of up to this many robots are checked pair by pair; larger ones on a grid.
@@ -313,6 +388,7 @@ fn swept_clearance_on_grids(
             let c = segment_point_distance(a, b, &obstacles.centres[k]) - r - o.radius_m;
             worst.obstacle_m = worst.obstacle_m.min(c);
         }
+        worst.obstacle_m = worst.obstacle_m.min(polygons_clearance(scene, a, b));
         for j in robots.near_segment(a, b, robot_pad).filter(|&j| j != i) {
             let c = moving_points_min_distance(a, b, &from[j], &to[j]) - 2.0 * r;
             worst.robot_m = worst.robot_m.min(c);

@@ -4,6 +4,7 @@
 use crate::error::{check_positive, Error, Result};
 use crate::geometry::Circle;
 use crate::model::Point;
+use crate::polygon::Polygon;
 use serde::{Deserialize, Serialize};
 
 /// Settings of the reference logic.
@@ -60,6 +61,14 @@ pub struct ReferencePath {
     /// robot to a point is free when it stays outside all of them (the stall rule).
     #[serde(default)]
     pub grown_obstacles: Vec<Circle>,
+    /// The polygonal obstacles; a line is free of one when it keeps `polygon_clearance_m`
+    /// from it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygons: Vec<Polygon>,
+    /// The robot radius and the inflation (m): how far a kept point and a free line keep
+    /// from every polygon.
+    #[serde(default)]
+    pub polygon_clearance_m: f64,
     /// Two robot radii and the inflation: a straight line from a robot to a point is clear
     /// of another robot when it keeps this far from that robot's centre (m; the stall rule).
     #[serde(default)]
@@ -67,13 +76,16 @@ pub struct ReferencePath {
 }
 
 impl ReferencePath {
-    /// (8): keeps the points p with ||p - c_j|| > r + r_obs_j + `inflation_m` for every j.
+    /// (8): keeps the points p with ||p - c_j|| > r + r_obs_j + `inflation_m` for every j,
+    /// and farther than r + `inflation_m` from every polygon.
     pub fn preprocess(
         points: &[Point],
         obstacles: &[Circle],
+        polygons: &[Polygon],
         robot_radius_m: f64,
         inflation_m: f64,
     ) -> Result<Self> {
+        let polygon_clearance_m = robot_radius_m + inflation_m;
         for (k, p) in points.iter().enumerate() {
             p.validate(&format!("path[{k}]."))?;
         }
@@ -82,7 +94,10 @@ impl ReferencePath {
         for (k, p) in points.iter().enumerate() {
             let clear = obstacles
                 .iter()
-                .all(|o| p.distance(&o.centre()) > robot_radius_m + o.radius_m + inflation_m);
+                .all(|o| p.distance(&o.centre()) > robot_radius_m + o.radius_m + inflation_m)
+                && polygons
+                    .iter()
+                    .all(|g| g.signed_distance(p) > polygon_clearance_m);
             if clear {
                 kept.push(*p);
                 source.push(k);
@@ -94,19 +109,36 @@ impl ReferencePath {
                 "every reference point lies inside an obstacle",
             ));
         }
-        let grown_obstacles = obstacles
-            .iter()
-            .map(|o| Circle::new(o.x_m, o.y_m, o.radius_m + robot_radius_m + inflation_m))
-            .collect();
         let (mut points, mut source_index) = (kept, source);
         points.shrink_to_fit();
         source_index.shrink_to_fit();
-        Ok(Self {
+        let mut path = Self {
             points,
             source_index,
-            grown_obstacles,
+            grown_obstacles: Vec::new(),
+            polygons: Vec::new(),
+            polygon_clearance_m,
             robot_clearance_m: 2.0 * robot_radius_m + inflation_m,
-        })
+        };
+        path.see_obstacles(obstacles, polygons, robot_radius_m, inflation_m);
+        Ok(path)
+    }
+
+    /// The obstacles the stall rule's straight lines are tested against, from now on (the
+    /// kept points stay as preprocessed).
+    pub fn see_obstacles(
+        &mut self,
+        obstacles: &[Circle],
+        polygons: &[Polygon],
+        robot_radius_m: f64,
+        inflation_m: f64,
+    ) {
+        self.grown_obstacles = obstacles
+            .iter()
+            .map(|o| Circle::new(o.x_m, o.y_m, o.radius_m + robot_radius_m + inflation_m))
+            .collect();
+        self.polygons = polygons.to_vec();
+        self.polygon_clearance_m = robot_radius_m + inflation_m;
     }
 
     /// Number of kept points.
@@ -141,6 +173,10 @@ impl ReferencePath {
         self.grown_obstacles
             .iter()
             .all(|o| crate::geometry::segment_point_distance(p, q, &o.centre()) > o.radius_m)
+            && self
+                .polygons
+                .iter()
+                .all(|g| g.segment_distance(p, q) > self.polygon_clearance_m)
     }
 
     /// True when the straight line from `crowd[me]` to point `index` keeps
@@ -351,7 +387,7 @@ mod tests {
 
     #[test]
     fn a_fleet_tracker_updates_from_the_second_sample_on() {
-        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &[], &[], 0.055, 0.0).expect("path");
         let settings = ReferenceSettings::default();
         let on_first = [Point::new(0.0, 0.0)];
         let mut fleet = FleetTracker::new(&path, &on_first);
@@ -376,7 +412,7 @@ mod tests {
 
     #[test]
     fn a_robot_exactly_epsilon_away_has_not_reached_its_point() {
-        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &[], &[], 0.055, 0.0).expect("path");
         let settings = ReferenceSettings {
             epsilon_m: 0.05,
             stall_samples: 0,
@@ -396,7 +432,7 @@ mod tests {
 
     #[test]
     fn progress_of_exactly_the_stall_threshold_is_not_progress() {
-        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &[], &[], 0.055, 0.0).expect("path");
         let settings = ReferenceSettings {
             epsilon_m: 0.01,
             stall_samples: 1,
@@ -427,25 +463,26 @@ mod tests {
         // Obstacle at (0.35, 0) radius 0.1, robot radius 0.055: covers |x - 0.35| < 0.155,
         // i.e. the points at 0.2, 0.3, 0.4, 0.5 (0.2 is 0.15 away: covered; 0.5 is 0.15: covered).
         let obs = [Circle::new(0.35, 0.0, 0.1)];
-        let path = ReferencePath::preprocess(&square(), &obs, 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &obs, &[], 0.055, 0.0).expect("path");
         assert_eq!(path.source_index, vec![0, 1, 6, 7]);
         // Boundary: a point exactly at r + r_obs is removed (8) needs strictly greater.
         let pts = [Point::new(0.155, 0.0), Point::new(0.1551, 0.0)];
-        let path = ReferencePath::preprocess(&pts, &[Circle::new(0.0, 0.0, 0.1)], 0.055, 0.0)
+        let path = ReferencePath::preprocess(&pts, &[Circle::new(0.0, 0.0, 0.1)], &[], 0.055, 0.0)
             .expect("path");
         assert_eq!(path.source_index, vec![1]);
     }
 
     #[test]
     fn everything_covered_is_an_error() {
-        let err = ReferencePath::preprocess(&square(), &[Circle::new(0.35, 0.0, 1.0)], 0.055, 0.0)
-            .unwrap_err();
+        let err =
+            ReferencePath::preprocess(&square(), &[Circle::new(0.35, 0.0, 1.0)], &[], 0.055, 0.0)
+                .unwrap_err();
         assert!(err.to_string().contains("path"));
     }
 
     #[test]
     fn initial_index_is_the_nearest_kept_point() {
-        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &[], &[], 0.055, 0.0).expect("path");
         assert_eq!(
             ReferenceTracker::new(&path, &Point::new(0.33, 0.2)).index,
             3
@@ -454,7 +491,7 @@ mod tests {
 
     #[test]
     fn update_advances_and_wraps() {
-        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &[], &[], 0.055, 0.0).expect("path");
         let s = ReferenceSettings::default();
         let mut t = ReferenceTracker::at(7);
         assert_eq!(
@@ -472,7 +509,7 @@ mod tests {
 
     #[test]
     fn stall_rule_moves_on_after_no_progress() {
-        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &[], &[], 0.055, 0.0).expect("path");
         let s = ReferenceSettings {
             stall_samples: 3,
             ..Default::default()
@@ -497,7 +534,7 @@ mod tests {
         // points along y = 0 from x = 0 to 0.7; an obstacle at (0.35, 0.15) hides the points
         // at 0.3 to 0.7 from a robot at (0.1, 0.3), not the first ones
         let obs = [Circle::new(0.35, 0.15, 0.08)];
-        let path = ReferencePath::preprocess(&square(), &obs, 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &obs, &[], 0.055, 0.0).expect("path");
         assert_eq!(path.len(), 8, "no point is covered");
         let robot = Point::new(0.1, 0.3);
         assert!(path.visible(&robot, 1) && !path.visible(&robot, 3) && !path.visible(&robot, 4));
@@ -523,7 +560,7 @@ mod tests {
         // points along y = 0 from x = 0 to 0.7; the robot stalls at (0, -0.3) with its
         // reference at 0.1; another robot stands at (0.28, 0.02), in the straight lines to
         // the points at 0.2 to 0.4 but not to 0.5
-        let path = ReferencePath::preprocess(&square(), &[], 0.055, 0.0).expect("path");
+        let path = ReferencePath::preprocess(&square(), &[], &[], 0.055, 0.0).expect("path");
         let crowd = [Point::new(0.0, -0.3), Point::new(0.28, 0.02)];
         assert!(
             (2..=5).all(|k| path.visible(&crowd[0], k)),

@@ -35,6 +35,19 @@ impl Tracks {
         })
     }
 
+    /// Every path's stall rule sees these obstacles from now on (the kept points stay).
+    pub fn see_obstacles(
+        &mut self,
+        obstacles: &[crate::geometry::Circle],
+        polygons: &[crate::polygon::Polygon],
+        robot_radius_m: f64,
+        inflation_m: f64,
+    ) {
+        for path in &mut self.paths {
+            path.see_obstacles(obstacles, polygons, robot_radius_m, inflation_m);
+        }
+    }
+
     fn build(
         paths: Vec<ReferencePath>,
         path_of: &[usize],
@@ -126,7 +139,8 @@ mod tests {
         // to the points at 0.2 to 0.4 but not to 0.5
         let line: Vec<Point> = (0..8).map(|k| Point::new(k as f64 * 0.1, 0.0)).collect();
         let far: Vec<Point> = (0..8).map(|k| Point::new(k as f64 * 0.1, 0.9)).collect();
-        let path = |pts: &[Point]| ReferencePath::preprocess(pts, &[], 0.055, 0.0).expect("path");
+        let path =
+            |pts: &[Point]| ReferencePath::preprocess(pts, &[], &[], 0.055, 0.0).expect("path");
         let mut tracks = Tracks::at(vec![path(&line), path(&far)], &[0, 1], &[1, 0]);
         let crowd = [Point::new(0.0, -0.3), Point::new(0.28, 0.02)];
         let s = ReferenceSettings {

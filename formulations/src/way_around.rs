@@ -20,6 +20,7 @@ pub fn heading_cost_to_go_weight(
     }
 }
 
+#[cfg(test)]
 /// The shortest way from `from` to `to` round the first obstacle in the way, each obstacle
 /// inflated by `inflate_m` and then circumscribed by its `n_pol`-gon (so that the way clears
 /// the polygon's corners, which the MILP's rows see): its length (m) and the bearing of its
@@ -37,6 +38,42 @@ pub fn way_around_obstacles(
     way_around(from, to, obstacles, &[], inflate_m, n_pol)
 }
 
+/// An obstacle as the way round sees it: `piece` decides whether it is in the way; a piece of
+/// a polygon (one of its covering circles) has the way go round the whole polygon, along the
+/// hull of its corners grown, so that a polygon across the way is gone round whole while one
+/// beside it blocks nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Obstruction {
+    /// What is tested against the way.
+    pub piece: crate::geometry::Circle,
+    /// The corners of the polygon it is a piece of, if it is one.
+    pub corners: Option<std::sync::Arc<[Point]>>,
+}
+
+impl From<crate::geometry::Circle> for Obstruction {
+    fn from(c: crate::geometry::Circle) -> Self {
+        Self {
+            piece: c,
+            corners: None,
+        }
+    }
+}
+
+/// The bearing of the way round `obstructions`: the heading of the terminal heading
+/// cost-to-go.
+pub(crate) fn bearing_around(
+    from: &Point,
+    to: &Point,
+    obstructions: &[Obstruction],
+    inflate_m: f64,
+    n_pol: usize,
+) -> f64 {
+    let rounding = Rounding { inflate_m, n_pol };
+    let blockers = rounding.in_the_way(from, to, 0.0, obstructions, std::iter::empty());
+    way_round(from, to, &blockers).1
+}
+
+#[cfg(test)]
 /// [`way_around_obstacles`] with two kinds of circles: `obstacles`, passed on the shorter
 /// side, and `keep_right` ones (other robots), passed on the right (the circle on the left
 /// of the way), so that two robots meeting head-on both swerve the same way, unless that
@@ -50,7 +87,8 @@ pub fn way_around(
     n_pol: usize,
 ) -> (f64, f64) {
     let rounding = Rounding { inflate_m, n_pol };
-    let blockers = rounding.in_the_way(from, to, 0.0, obstacles, keep_right.iter().copied());
+    let obstacles: Vec<Obstruction> = obstacles.iter().map(|&c| c.into()).collect();
+    let blockers = rounding.in_the_way(from, to, 0.0, &obstacles, keep_right.iter().copied());
     way_round(from, to, &blockers)
 }
 
@@ -75,12 +113,15 @@ impl Rounding {
         from: &Point,
         to: &Point,
         reach_m: f64,
-        obstacles: &[crate::geometry::Circle],
+        obstacles: &[Obstruction],
         robots: impl IntoIterator<Item = crate::geometry::Circle>,
     ) -> Vec<Blocker> {
         obstacles
             .iter()
-            .map(|o| self.blocker(o, false))
+            .map(|o| Blocker {
+                hull: o.corners.as_deref().map(|c| self.grown_hull(c)),
+                ..self.blocker(&o.piece, false)
+            })
             .chain(robots.into_iter().map(|c| self.blocker(&c, true)))
             .filter(|b| b.may_block(from, to, reach_m))
             .collect()
@@ -92,12 +133,27 @@ impl Rounding {
             centre: o.centre(),
             radius_m: crate::geometry::circumradius(o.radius_m + self.inflate_m, self.n_pol),
             keep_right,
+            hull: None,
         }
+    }
+
+    /// A polygon of `corners` grown for the way round: its sides and corner facets moved out
+    /// by the inflation (a little more), as the MILP's facet rows move them, so that the way
+    /// goes round the corners those rows keep.
+    fn grown_hull(&self, corners: &[Point]) -> std::sync::Arc<GrownPolygon> {
+        let polygon = crate::polygon::Polygon::new(corners.to_vec());
+        let facets = polygon.rounded_facets();
+        let grown = crate::polygon::Polygon::grown_corners(&facets, HULL_GROWTH * self.inflate_m);
+        std::sync::Arc::new(GrownPolygon {
+            polygon,
+            hull: convex_hull(&grown),
+            inflate_m: self.inflate_m,
+        })
     }
 }
 
 /// A circle that the way to a reference goes round, already grown ([`Rounding`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Blocker {
     /// Centre.
     pub centre: Point,
@@ -105,7 +161,24 @@ pub struct Blocker {
     pub radius_m: f64,
     /// Passed on the right (another robot) rather than on the shorter side (an obstacle).
     pub keep_right: bool,
+    /// For a piece of a polygon: the polygon grown, gone round instead of the circle.
+    pub hull: Option<std::sync::Arc<GrownPolygon>>,
 }
+
+/// A polygon grown for the way round.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrownPolygon {
+    /// The polygon itself.
+    polygon: crate::polygon::Polygon,
+    /// The hull of its corners grown, counter-clockwise.
+    hull: Vec<Point>,
+    /// The growth of its sides (m).
+    inflate_m: f64,
+}
+
+/// How much more than the inflation a polygon's sides are moved out for the way round: a
+/// robot the rows keep at the inflation lies inside, and is lifted out first.
+const HULL_GROWTH: f64 = 1.05;
 
 impl Blocker {
     /// True when this circle can be in the way from any point within `reach_m` of `from`
@@ -141,14 +214,128 @@ pub fn way_round(from: &Point, to: &Point, blockers: &[Blocker]) -> (f64, f64) {
                 c,
                 radius,
                 b.keep_right,
+                b.hull.as_deref(),
             ))
         })
         .min_by(|a, b| a.0.total_cmp(&b.0));
     let direct = (to.y_m - from.y_m).atan2(to.x_m - from.x_m);
-    let Some((_, c, rho, right)) = blocking else {
+    let Some((_, c, rho, right, hull)) = blocking else {
         return (len, direct);
     };
-    round_circle(from, to, &c, rho, right, direct)
+    hull.and_then(|h| round_hull(from, to, h))
+        .unwrap_or_else(|| round_circle(from, to, &c, rho, right, direct))
+}
+
+/// The shortest way round a grown polygon from `from` to `to`: along the shorter of the two
+/// chains of the hull of both points and its grown corners; (length, bearing of the first
+/// leg). A start within the growth (a robot along the polygon) is first lifted straight out
+/// to it, so that the first leg runs along the side. `None` when `to` lies within the growth.
+fn round_hull(from: &Point, to: &Point, grown: &GrownPolygon) -> Option<(f64, f64)> {
+    if grown.polygon.signed_distance(to) < grown.inflate_m {
+        return None;
+    }
+    let (start, lift_m) = lifted(from, grown)?;
+    let mut cloud = grown.hull.clone();
+    cloud.push(start);
+    cloud.push(*to);
+    let ring = convex_hull(&cloud);
+    let ia = ring.iter().position(|p| *p == start)?;
+    let ib = ring.iter().position(|p| p == to)?;
+    let n = ring.len();
+    let chain = |step: usize| {
+        let (mut k, mut length) = (ia, 0.0);
+        while k != ib {
+            let next = (k + step) % n;
+            length += ring[k].distance(&ring[next]);
+            k = next;
+        }
+        // the first corner on the way not within a hair of the start: a corner the robot
+        // is at gives no bearing
+        let mut k = (ia + step) % n;
+        while k != ib && ring[k].distance(&start) < grown.inflate_m / 4.0 {
+            k = (k + step) % n;
+        }
+        let first = ring[k];
+        (
+            lift_m + length,
+            (first.y_m - start.y_m).atan2(first.x_m - start.x_m),
+        )
+    };
+    let (ccw, cw) = (chain(1), chain(n - 1));
+    Some(if ccw.0 <= cw.0 { ccw } else { cw })
+}
+
+/// `from`, or, when it lies within the grown polygon (a robot along a side), its projection
+/// onto the nearest side of the hull, a hair outside, and how far that is: the way then runs
+/// along that side.
+fn lifted(from: &Point, grown: &GrownPolygon) -> Option<(Point, f64)> {
+    let hull = &grown.hull;
+    let n = hull.len();
+    let side = |k: usize| (hull[k], hull[(k + 1) % n]);
+    let inside = (0..n).all(|k| {
+        let (a, b) = side(k);
+        (b.x_m - a.x_m) * (from.y_m - a.y_m) - (b.y_m - a.y_m) * (from.x_m - a.x_m) >= -1e-12
+    });
+    if !inside {
+        return Some((*from, 0.0));
+    }
+    let nearest = (0..n).min_by(|&x, &y| {
+        let d = |k: usize| {
+            let (a, b) = side(k);
+            crate::geometry::segment_point_distance(&a, &b, from)
+        };
+        d(x).total_cmp(&d(y))
+    })?;
+    let (a, b) = side(nearest);
+    let along = b - a;
+    let len = along.norm();
+    if len <= 0.0 {
+        return None;
+    }
+    let s = ((*from - a).dot(&along) / (len * len)).clamp(0.0, 1.0);
+    // outward: the right of a counter-clockwise side
+    let (nx, ny) = (along.y / len, -along.x / len);
+    let p = Point::new(
+        a.x_m + s * along.x + LIFT_M * nx,
+        a.y_m + s * along.y + LIFT_M * ny,
+    );
+    Some((p, p.distance(from)))
+}
+
+/// How far outside the hull a lifted start is put (m).
+const LIFT_M: f64 = 1e-4;
+
+/// The convex hull of `points`, counter-clockwise, without collinear points (Andrew's
+/// monotone chain).
+fn convex_hull(points: &[Point]) -> Vec<Point> {
+    let mut pts = points.to_vec();
+    pts.sort_by(|a, b| a.x_m.total_cmp(&b.x_m).then(a.y_m.total_cmp(&b.y_m)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: &Point, a: &Point, b: &Point| {
+        (a.x_m - o.x_m) * (b.y_m - o.y_m) - (a.y_m - o.y_m) * (b.x_m - o.x_m)
+    };
+    let mut hull: Vec<Point> = Vec::with_capacity(2 * pts.len());
+    for pass in [false, true] {
+        let start = hull.len();
+        let ordered: Box<dyn Iterator<Item = &Point>> = if pass {
+            Box::new(pts.iter().rev())
+        } else {
+            Box::new(pts.iter())
+        };
+        for p in ordered {
+            while hull.len() >= start + 2
+                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(*p);
+        }
+        hull.pop();
+    }
+    hull
 }
 
 /// The shortest way round the circle of radius `rho` about `c` (tangent, arc, tangent), on
@@ -260,6 +447,7 @@ impl CostToGo {
     }
 }
 
+#[cfg(test)]
 /// The bearing of [`way_around_obstacles`]: the heading of the terminal heading cost-to-go.
 pub fn bearing_around_obstacles(
     from: &Point,
@@ -296,9 +484,10 @@ mod tests {
                     .collect()
             };
             let (obstacles, robots) = (of_kind(false), of_kind(true));
+            let obstacles: Vec<Obstruction> = obstacles.iter().map(|&c| c.into()).collect();
             let all: Vec<Blocker> = obstacles
                 .iter()
-                .map(|o| rounding.blocker(o, false))
+                .map(|o| rounding.blocker(&o.piece, false))
                 .chain(robots.iter().map(|o| rounding.blocker(o, true)))
                 .collect();
             let kept = rounding.in_the_way(&from, &to, reach, &obstacles, robots.iter().copied());

@@ -24,6 +24,7 @@ fn the_search_finds_points_of_the_model_and_the_solvers_optimum() {
             refs = bound_for_the_next(&mut rng, &mut poses);
         }
         let problem = Problem {
+            agents: &[],
             scene: &sc,
             poses: &poses,
             references: &refs,
@@ -121,6 +122,7 @@ fn a_dense_fleet_with_many_assignments_is_searched_within_its_budget() {
     let mut mpc = MilpController::new(settings).expect("controller");
     let t0 = std::time::Instant::now();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,

@@ -37,6 +37,7 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
     let poses = [Pose::new(-0.19, 0.0, 0.0)];
     let refs = [Point::new(0.6, 0.1)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -57,6 +58,7 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
     let poses = [Pose::new(-0.19, 0.0, 0.0), Pose::new(-0.19, 0.2, 0.0)];
     let refs = [Point::new(0.6, 0.1), Point::new(0.6, 0.3)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -130,6 +132,7 @@ fn candidates_are_exact_rollouts_and_clear_the_obstacles() {
 fn conflict_rows_and_facet_binaries_give_the_same_safe_optimum() {
     let (sc, poses, refs) = converging_knot();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -175,6 +178,7 @@ fn the_bound_shortcut_returns_the_solvers_optimum() {
     let poses = [Pose::new(-0.6, 0.0, 0.3), Pose::new(0.7, 0.4, 2.0)];
     let refs = [Point::new(-0.2, 0.4), Point::new(0.2, 0.6)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -213,6 +217,7 @@ fn a_robot_facing_away_turns_and_reaches_its_reference() {
     for k in 0..200 {
         let plan = mpc
             .plan(&Problem {
+                agents: &[],
                 scene: &sc,
                 poses: &[pose],
                 references: &reference,
@@ -241,6 +246,7 @@ fn a_robot_at_its_goal_stops() {
     for _ in 0..400 {
         let plan = mpc
             .plan(&Problem {
+                agents: &[],
                 scene: &sc,
                 poses: &poses,
                 references: &goal,
@@ -267,6 +273,7 @@ fn too_many_sequences_or_no_candidates_name_the_field() {
     let poses = [Pose::new(0.0, 0.0, 0.0)];
     let refs = [Point::new(0.5, 0.0)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -360,6 +367,7 @@ fn fixed_facet_obstacles_are_circles_by_default_and_one_facet_without() {
     let poses = [Pose::new(-0.19, -0.06, 0.9), Pose::new(-0.2, -0.25, 0.3)];
     let refs = [Point::new(0.3, 0.3), Point::new(0.4, -0.2)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -429,6 +437,7 @@ fn robots_with_a_footprint_keep_their_discs_apart_not_only_their_bodies() {
     for _ in 0..150 {
         let plan = mpc
             .plan(&Problem {
+                agents: &[],
                 scene: &sc,
                 poses: &poses,
                 references: &refs,

@@ -49,6 +49,7 @@ fn plan(poses: &[Pose], refs: &[Point], group_threads: usize) -> Plan {
     ]);
     let mut mpc = MilpController::new(settings(group_threads)).expect("controller");
     mpc.plan(&Problem {
+        agents: &[],
         scene: &sc,
         poses,
         references: refs,
@@ -110,6 +111,7 @@ fn a_fleet_of_many_groups_is_planned_on_several_threads_and_stays_apart() {
         })
         .expect("controller");
         let problem = Problem {
+            agents: &[],
             scene: &sc,
             poses: &poses,
             references: &refs,

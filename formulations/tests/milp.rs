@@ -15,6 +15,7 @@ fn linearised_prediction_equals_exact_at_the_nominal_modes() {
     let poses = [Pose::new(0.1, -0.2, 0.4), Pose::new(-0.6, 0.3, -2.0)];
     let refs = [Point::new(0.8, 0.5), Point::new(-1.0, -0.5)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -98,6 +99,7 @@ fn the_chosen_plan_satisfies_every_kept_row() {
         Point::new(-0.5, 0.5),
     ];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -150,6 +152,7 @@ fn all_stop_start_is_feasible_for_the_model() {
     let poses = [Pose::new(-0.212, 0.0, 0.0), Pose::new(-0.212, 0.115, 0.0)];
     let refs = [Point::new(0.6, 0.0), Point::new(0.6, 0.1)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -189,7 +192,7 @@ proptest! {
         let sc = scene(vec![obstacle]);
         let poses = [Pose::new(x, y, th)];
         let refs = [Point::new(0.9, 0.0)];
-        let problem = Problem { scene: &sc, poses: &poses, references: &refs };
+        let problem = Problem { agents: &[], scene: &sc, poses: &poses, references: &refs };
         let model = build_linearised(&problem, &[nominal], &linearised(), FacetStrategy::Disjunctive).expect("model");
         for seq in &seqs {
             let roll = sc.modes.rollout(&poses[0], seq, sc.robot.inter_wheel_m, sc.sample_time_s);
@@ -253,6 +256,7 @@ fn a_start_in_collision_is_a_status_and_the_robot_backs_off() {
     for k in 0..150 {
         let plan = mpc
             .plan(&Problem {
+                agents: &[],
                 scene: &sc,
                 poses: &poses,
                 references: &refs,
@@ -335,6 +339,7 @@ fn bad_settings_and_input_name_the_field() {
             Err(e) => e,
             Ok(mut c) => c
                 .plan(&Problem {
+                    agents: &[],
                     scene: &sc,
                     poses: &poses,
                     references: &refs,
@@ -350,6 +355,7 @@ fn bad_settings_and_input_name_the_field() {
     let nan = [Pose::new(f64::NAN, 0.0, 0.0)];
     let err = mpc
         .plan(&Problem {
+            agents: &[],
             scene: &sc,
             poses: &nan,
             references: &refs,
@@ -362,6 +368,7 @@ fn bad_settings_and_input_name_the_field() {
     assert!(err.to_string().contains("robot.radius_m"), "{err}");
     let err = mpc
         .plan(&Problem {
+            agents: &[],
             scene: &sc,
             poses: &poses,
             references: &[],
@@ -383,6 +390,7 @@ fn a_controller_prepares_again_when_the_scene_changes() {
     for (sc, modes) in [(&extended, 6), (&paper, paper.modes.len()), (&extended, 6)] {
         let plan = mpc
             .plan(&Problem {
+                agents: &[],
                 scene: sc,
                 poses: &poses,
                 references: &refs,
@@ -404,6 +412,7 @@ fn a_controller_prepares_again_when_the_scene_changes() {
     )
     .expect("prepared");
     let problem = Problem {
+        agents: &[],
         scene: &extended,
         poses: &poses,
         references: &refs,
@@ -423,6 +432,7 @@ fn the_linearised_model_keeps_a_footprint_robot_in_the_circle_round_body_and_dis
     let poses = [Pose::new(-0.2, 0.0, 0.0), Pose::new(0.2, 0.0, 0.0)];
     let refs = [Point::new(-0.2, 0.5), Point::new(0.2, 0.5)];
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,

@@ -41,6 +41,7 @@ fn record(settings: MilpSettings, samples: usize) -> Vec<(LinearModel, LpStatus,
     for _ in 0..samples {
         let plan = mpc
             .plan(&Problem {
+                agents: &[],
                 scene: &sc,
                 poses: &poses,
                 references: &refs,

@@ -31,6 +31,7 @@ fn samples_to_reach(
         let poses = [pose];
         let references = [reference];
         let problem = Problem {
+            agents: &[],
             scene: &scene,
             poses: &poses,
             references: &references,
@@ -132,6 +133,7 @@ fn two_robots_at_the_floor_of_their_pair_polygon_still_have_a_plan() {
         Point::new(0.10865018779966851, 0.7992921536210529),
     ];
     let problem = Problem {
+        agents: &[],
         scene: &scene,
         poses: &poses,
         references: &references,

@@ -153,6 +153,7 @@ fn late(formulation: Formulation) -> MilpSettings {
 fn a_late_solve_never_falls_back_to_an_unsafe_previous_plan() {
     let (sc, poses, refs) = facing_an_obstacle();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -173,6 +174,7 @@ fn a_late_solve_never_falls_back_to_an_unsafe_previous_plan() {
 fn a_late_solve_keeps_a_safe_previous_plan_shifted() {
     let (sc, poses, refs) = facing_an_obstacle();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -198,6 +200,7 @@ fn a_late_solve_keeps_a_safe_previous_plan_shifted() {
 fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
     let (sc, poses, refs) = crossing();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -242,6 +245,7 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
 fn a_cancelled_call_gives_up_before_its_time() {
     let (sc, poses, refs) = crossing();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -267,6 +271,7 @@ fn a_cancelled_call_gives_up_before_its_time() {
 fn a_build_past_its_deadline_gives_up() {
     let (sc, poses, refs) = crossing();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -317,6 +322,7 @@ fn the_exact_check_keeps_the_footprint_discs_apart() {
             ..scene(vec![])
         };
         let problem = Problem {
+            agents: &[],
             scene: &sc,
             poses: &poses,
             references: &refs,

@@ -32,6 +32,7 @@ fn knot(rng: &mut Lcg, robots: usize, pair_rows: PairRows) -> Option<SequenceMod
         return None;
     }
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,
@@ -114,6 +115,7 @@ fn a_scan_cut_off_by_its_node_limit_says_so_and_keeps_a_feasible_point() {
 fn the_controller_settles_a_knot_by_the_scan_with_the_solvers_objective() {
     let (sc, poses, refs) = converging_knot();
     let problem = Problem {
+        agents: &[],
         scene: &sc,
         poses: &poses,
         references: &refs,

@@ -44,6 +44,7 @@ fn optimum(problem: &Problem<'_>, candidates_per_robot: usize) -> f64 {
 /// The optima with the default shortlist and with every candidate.
 fn default_and_full_optima(sc: &Scene, poses: &[Pose], refs: &[Point]) -> (f64, f64) {
     let problem = Problem {
+        agents: &[],
         scene: sc,
         poses,
         references: refs,
@@ -64,6 +65,7 @@ fn plan_with(settings: MilpSettings, sc: &Scene, poses: &[Pose], refs: &[Point])
     };
     let mut mpc = MilpController::new(settings).expect("controller");
     mpc.plan(&Problem {
+        agents: &[],
         scene: sc,
         poses,
         references: refs,
@@ -205,6 +207,7 @@ fn the_polish_leaves_every_robot_at_a_feasible_best_response() {
             continue;
         }
         let problem = Problem {
+            agents: &[],
             scene: &sc,
             poses: &poses,
             references: &refs,

@@ -79,8 +79,10 @@ impl Drop for ServerProcess {
 }
 
 /// The largest problem the service accepts: its most robots, 0.12 m apart in a block of
-/// 25 x 8 (below 0.42 m), its most obstacles (above 0.55 m), its longest path, horizon 30, the widest proximity radius that horizon
-/// needs, and the time limit the deadline allows.
+/// 25 x 8 (below 0.42 m), its most obstacles and its most polygons of the most vertices
+/// (above 0.55 m), its most moving agents (walking along the top wall), its longest path,
+/// horizon 30, the widest proximity radius that horizon needs, and the time limit the
+/// deadline allows.
 pub fn largest_problem() -> Value {
     let n_path = smpc_api::types::MAX_PATH_POINTS;
     let path: Vec<Value> = (0..n_path)
@@ -97,6 +99,26 @@ pub fn largest_problem() -> Value {
             json!({"x_m": x, "y_m": y, "radius_m": 0.005})
         })
         .collect();
+    let polygons: Vec<Value> = (0..smpc_api::types::MAX_FLEET_POLYGONS)
+        .map(|j| {
+            let side = if j % 2 == 0 { -1.0 } else { 1.0 };
+            let (x, y) = (
+                -1.5 + 3.0 * ((j * 53) % 100) as f64 / 100.0,
+                side * (0.6 + 0.35 * ((j * 29) % 97) as f64 / 97.0),
+            );
+            let n = smpc_formulations::MAX_POLYGON_VERTICES;
+            let vertices: Vec<Value> = (0..n)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    json!({"x_m": x + 0.004 * a.cos(), "y_m": y + 0.004 * a.sin()})
+                })
+                .collect();
+            json!({"vertices": vertices})
+        })
+        .collect();
+    let agents: Vec<Value> = (0..smpc_api::types::MAX_STEP_AGENTS)
+        .map(|k| json!({"id": format!("a{k}"), "x_m": -1.5 + 0.047 * k as f64, "y_m": 0.97, "vx_mps": 0.1, "vy_mps": 0.0, "radius_m": 0.02}))
+        .collect();
     let robots: Vec<Value> = (0..smpc_api::types::MAX_ROBOTS)
         .map(|i| {
             let (x, y) = (
@@ -108,10 +130,11 @@ pub fn largest_problem() -> Value {
         .collect();
     json!({"fleet": {
         "obstacles": obstacles,
+        "polygons": polygons,
         "path": path,
         "controller": {"kind": "milp", "horizon": smpc_api::types::MAX_HORIZON, "proximity_radius_m": 1.5, "time_limit_s": 0.03},
         "robots": robots,
-    }, "sample": 0})
+    }, "agents": agents, "sample": 0})
 }
 
 /// Loops on `POST /v1/solve` with `body` until `stop`, under `key` when there is one

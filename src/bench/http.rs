@@ -120,6 +120,7 @@ pub(crate) fn drive_as(
             Some(&StepRequest {
                 sample: k as u64,
                 robots,
+                agents: Vec::new(),
             }),
         )?;
         let rt = ts.elapsed().as_secs_f64();

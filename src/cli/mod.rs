@@ -43,6 +43,8 @@ pub enum Command {
     BenchHttp(crate::bench::http::BenchHttpArgs),
     /// Benchmark replicas behind HAProxy: fleets served at p99 <= 33 ms per replica core.
     BenchReplicas(crate::bench::replicas::BenchReplicasArgs),
+    /// Robots crossing to their goals among walkers: seeded episodes, every controller.
+    Crowd(crate::crowd::CrowdArgs),
     /// Solve the models a run recorded (`simulate --record-models`) again with every backend.
     Solvers(crate::solvers::SolversArgs),
 }
@@ -61,6 +63,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
+        Command::Crowd(a) => say(&crate::crowd::run(&a)?),
         Command::Serve(a) => serve::serve(&a),
         Command::BenchHttp(a) => match (a.abusers, a.tenants) {
             (Some(k), _) => {

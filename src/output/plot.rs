@@ -174,6 +174,16 @@ fn draw_trajectories<DB: DrawingBackend>(
             RGBColor(230, 80, 80).mix(0.6).filled(),
         )))?;
     }
+    for g in &s.polygons {
+        chart.draw_series(std::iter::once(Polygon::new(
+            g.vertices
+                .iter()
+                .map(|p| (p.x_m, p.y_m))
+                .collect::<Vec<_>>(),
+            RGBColor(90, 90, 90).filled(),
+        )))?;
+    }
+    draw_walkers(&mut chart, run)?;
     let n = s.starts.len();
     for i in 0..n {
         let c = robot_colour(i);
@@ -202,6 +212,41 @@ fn draw_trajectories<DB: DrawingBackend>(
         }
     }
     draw_legend(&mut chart, Some(SeriesLabelPosition::UpperRight))
+}
+
+/// Every walker's trace (thin, grey), a circle where it was last seen.
+fn draw_walkers<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    run: &SimOutput,
+) -> DrawResult<DB> {
+    let mut traces: std::collections::BTreeMap<&str, Vec<(f64, f64, f64)>> =
+        std::collections::BTreeMap::new();
+    for a in run.agents.iter().flatten() {
+        traces
+            .entry(a.id.as_str())
+            .or_default()
+            .push((a.x_m, a.y_m, a.radius_m));
+    }
+    let grey = RGBColor(110, 110, 110);
+    for (k, trace) in traces.values().enumerate() {
+        let line: Vec<(f64, f64)> = trace.iter().map(|&(x, y, _)| (x, y)).collect();
+        let series = chart.draw_series(std::iter::once(PathElement::new(
+            line,
+            grey.mix(0.7).stroke_width(1),
+        )))?;
+        if k == 0 {
+            series.label("walkers").legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], grey.stroke_width(1))
+            });
+        }
+        if let Some(&(x, y, r)) = trace.last() {
+            chart.draw_series(std::iter::once(PathElement::new(
+                circle_points(x, y, r),
+                grey.stroke_width(1),
+            )))?;
+        }
+    }
+    Ok(())
 }
 
 fn draw_costs<DB: DrawingBackend>(

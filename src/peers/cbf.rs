@@ -1,5 +1,6 @@
 //! The `cbf` peer: the Robotarium's go-to-point controller with its unicycle barrier
-//! certificate (robot pairs, circular obstacles, the arena's walls) as one QP per sample,
+//! certificate (robot pairs, circular obstacles, polygons, moving agents at their velocity, the
+//! arena's walls) as one QP per sample,
 //! solved with Clarabel (docs/peers.md, section 2).
 
 use super::unicycle::{direct_plan, Projection, Vec2};
@@ -11,8 +12,8 @@ use clarabel::solver::{
 use serde::{Deserialize, Serialize};
 use smpc_formulations::check_positive;
 use smpc_formulations::Controller;
+use smpc_formulations::Point;
 use smpc_formulations::{ModelSize, Plan, SolveReport, SolveStatus};
-use smpc_formulations::{Point, Pose};
 use smpc_formulations::{Problem, Scene};
 use std::time::Instant;
 
@@ -131,7 +132,8 @@ impl CbfController {
     }
 
     /// The QP of one sample (a pure function of the scene, the poses and the references).
-    pub fn barrier_qp(&self, scene: &Scene, poses: &[Pose], references: &[Point]) -> BarrierQp {
+    pub fn barrier_qp(&self, problem: &Problem<'_>) -> BarrierQp {
+        let (scene, poses, references) = (problem.scene, problem.poses, problem.references);
         let s = &self.settings;
         let d = s.projection_distance_m;
         let projection = self.projection();
@@ -163,6 +165,18 @@ impl CbfController {
                 let h = diff.norm_squared() - r * r;
                 qp.push(&[(i, -2.0 * diff)], s.barrier_gain * h.powi(3));
             }
+            polygon_barriers(&mut qp, scene, p, i, 0.5 * kept, s.barrier_gain);
+            // a moving agent keeps its velocity: h' = 2 (p - q) . (u - v) >= -gamma h^3
+            for a in problem.agents {
+                let diff = p - Vec2::new(a.x_m, a.y_m);
+                let r = a.radius_m + 0.5 * kept;
+                let h = diff.norm_squared() - r * r;
+                let v = Vec2::new(a.vx_mps, a.vy_mps);
+                qp.push(
+                    &[(i, -2.0 * diff)],
+                    s.barrier_gain * h.powi(3) - 2.0 * diff.dot(&v),
+                );
+            }
             let a = &scene.arena;
             let g = s.wall_gain_share * s.barrier_gain;
             let half = 0.5 * kept;
@@ -181,6 +195,28 @@ impl CbfController {
             }
         }
         qp
+    }
+}
+
+/// The barrier of every polygon for point `i` at `p`, as the circles' in m^2: h = d^2 -
+/// `keep_m`^2 with d the distance to the polygon (at least 1 mm), gradient 2 d n along the
+/// outward direction n from the polygon's nearest point (from its centre when inside).
+fn polygon_barriers(qp: &mut BarrierQp, scene: &Scene, p: &Vec2, i: usize, keep_m: f64, gain: f64) {
+    let at = Point::new(p.x, p.y);
+    for g in &scene.polygons {
+        let d = g.signed_distance(&at);
+        let from = if d > 0.0 {
+            g.nearest_point(&at)
+        } else {
+            g.centre()
+        };
+        let away = Vec2::new(p.x - from.x_m, p.y - from.y_m);
+        if away.norm() < 1e-12 {
+            continue;
+        }
+        let (n, d) = (away / away.norm(), d.max(1e-3));
+        let h = d * d - keep_m * keep_m;
+        qp.push(&[(i, -2.0 * d * n)], gain * h.powi(3));
     }
 }
 
@@ -227,8 +263,7 @@ impl Controller for CbfController {
     fn plan(&mut self, problem: &Problem<'_>) -> smpc_formulations::Result<Plan> {
         problem.validate()?;
         let t0 = Instant::now();
-        let scene = problem.scene;
-        let qp = self.barrier_qp(scene, problem.poses, problem.references);
+        let qp = self.barrier_qp(problem);
         let built_s = t0.elapsed().as_secs_f64();
         let (velocities, status) = solve_barrier_qp(&qp)?;
         let Some(velocities) = velocities else {

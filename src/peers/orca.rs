@@ -1,7 +1,8 @@
 //! The `orca` peer: optimal reciprocal collision avoidance (ORCA, from the `dodgy_2d` crate)
 //! for the point ahead of each robot, its preferred velocity toward the robot's reference,
-//! obstacles as polygons round their circles and the arena as a polygon that keeps the
-//! robots in (docs/peers.md, section 3).
+//! obstacles as polygons round their circles, the scene's own polygons, the moving agents as
+//! agents that leave all of the avoidance to the robot, and the arena as a polygon that keeps
+//! the robots in (docs/peers.md, section 3).
 
 use super::unicycle::{direct_plan, Projection, Vec2};
 use crate::error::Result;
@@ -76,6 +77,7 @@ pub struct OrcaController {
 #[derive(Debug, Clone)]
 struct ScenePolygons {
     circles: Vec<Circle>,
+    walls: Vec<smpc_formulations::Polygon>,
     arena: Arena,
     polygons: Vec<Cow<'static, Obstacle>>,
 }
@@ -150,6 +152,17 @@ impl OrcaController {
             time_horizon: s.time_horizon_s as f32,
             obstacle_time_horizon: s.obstacle_time_horizon_s as f32,
         };
+        // the moving agents are not ours to steer: the robot takes all of the avoidance
+        let moving: Vec<Agent> = problem
+            .agents
+            .iter()
+            .map(|a| Agent {
+                position: v2(Vec2::new(a.x_m, a.y_m)),
+                velocity: v2(Vec2::new(a.vx_mps, a.vy_mps)),
+                radius: (a.radius_m + s.margin_m) as f32,
+                avoidance_responsibility: 0.0,
+            })
+            .collect();
         let dt = scene.sample_time_s;
         (0..agents.len())
             .map(|i| {
@@ -162,6 +175,7 @@ impl OrcaController {
                     .enumerate()
                     .filter(|&(j, _)| j != i)
                     .map(|(_, a)| Cow::Borrowed(a))
+                    .chain(moving.iter().map(Cow::Borrowed))
                     .collect();
                 let v = agents[i].compute_avoiding_velocity(
                     &neighbours,
@@ -182,6 +196,15 @@ fn scene_obstacles(scene: &Scene, sides: usize) -> Vec<Cow<'static, Obstacle>> {
         .obstacles
         .iter()
         .map(|o| Cow::Owned(obstacle_polygon(o, sides)))
+        .chain(scene.polygons.iter().map(|g| {
+            Cow::Owned(Obstacle::Closed {
+                vertices: g
+                    .vertices
+                    .iter()
+                    .map(|p| v2(Vec2::new(p.x_m, p.y_m)))
+                    .collect(),
+            })
+        }))
         .chain(std::iter::once(Cow::Owned(arena_polygon(&scene.arena))))
         .collect()
 }
@@ -198,13 +221,13 @@ impl Controller for OrcaController {
         if self.last.len() != problem.robots() {
             self.last = vec![Unicycle::default(); problem.robots()];
         }
-        let stale = self
-            .polygons
-            .as_ref()
-            .is_none_or(|p| p.circles != scene.obstacles || p.arena != scene.arena);
+        let stale = self.polygons.as_ref().is_none_or(|p| {
+            p.circles != scene.obstacles || p.arena != scene.arena || p.walls != scene.polygons
+        });
         if stale {
             self.polygons = Some(ScenePolygons {
                 circles: scene.obstacles.clone(),
+                walls: scene.polygons.clone(),
                 arena: scene.arena,
                 polygons: scene_obstacles(scene, self.settings.obstacle_sides),
             });

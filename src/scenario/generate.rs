@@ -96,6 +96,7 @@ impl Scenario {
             sample_time_s: 0.033,
             arena,
             obstacles,
+            polygons: Vec::new(),
             starts,
             path_points,
             reference: ReferenceSettings::default(),
@@ -246,7 +247,7 @@ fn place_starts(
 /// `count` things drawn one after the other by `draw`, which sees those kept so far and
 /// answers the next one or `None` to draw again; at most [`TRIES`] draws (else an error
 /// naming `field`).
-fn place<T>(
+pub(crate) fn place<T>(
     count: usize,
     field: &str,
     mut draw: impl FnMut(&[T]) -> Result<Option<T>>,

@@ -1,7 +1,7 @@
 //! Scenarios: a path, obstacles and robot starts, generated from a seed (ChaCha, the same on
 //! every machine), saved to and loaded from JSON with validation naming the field.
 
-mod generate;
+pub(crate) mod generate;
 pub mod paths;
 pub mod tracks;
 
@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::scenario::paths::PathKind;
 use serde::{Deserialize, Serialize};
 use smpc_formulations::Scene;
-use smpc_formulations::{Arena, Circle};
+use smpc_formulations::{Arena, Circle, Polygon, AGENT_GROWTH_MPS};
 use smpc_formulations::{ModeLibrary, ModePreset};
 use smpc_formulations::{Point, Pose, RobotParams, RobotPreset};
 use smpc_formulations::{ReferencePath, ReferenceSettings};
@@ -34,6 +34,9 @@ pub struct Scenario {
     pub arena: Arena,
     /// Obstacles.
     pub obstacles: Vec<Circle>,
+    /// Convex polygonal obstacles (walls, shelves), vertices counter-clockwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygons: Vec<Polygon>,
     /// Start poses, one per robot.
     pub starts: Vec<Pose>,
     /// The reference path before preprocessing, closed, counter-clockwise.
@@ -46,7 +49,8 @@ pub struct Scenario {
     pub tracks: Vec<Track>,
 }
 
-/// A reference path of its own and the robots that follow it.
+/// A reference path of its own and the robots that follow it; a path of one point is a goal
+/// (the robot drives there and stays).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Track {
@@ -105,6 +109,8 @@ impl Scenario {
             sample_time_s: self.sample_time_s,
             arena: self.arena,
             obstacles: self.obstacles.clone(),
+            polygons: self.polygons.clone(),
+            agent_growth_mps: AGENT_GROWTH_MPS,
         }
     }
 
@@ -119,6 +125,7 @@ impl Scenario {
         Ok(ReferencePath::preprocess(
             points,
             &self.obstacles,
+            &self.polygons,
             robot_radius_m,
             self.reference.inflation_m,
         )?)
@@ -163,6 +170,14 @@ impl Scenario {
                     ));
                 }
             }
+            for (j, g) in self.polygons.iter().enumerate() {
+                if g.signed_distance(&p.point()) <= r {
+                    return Err(Error::invalid(
+                        format!("starts[{i}]"),
+                        format!("robot overlaps polygons[{j}]"),
+                    ));
+                }
+            }
             for (k, q) in self.starts[..i].iter().enumerate() {
                 if p.point().distance(&q.point()) <= 2.0 * r {
                     return Err(Error::invalid(
@@ -186,10 +201,10 @@ impl Scenario {
     fn validate_tracks(&self) -> Result<()> {
         let mut named = vec![false; self.starts.len()];
         for (t, track) in self.tracks.iter().enumerate() {
-            if track.path_points.len() < 2 {
+            if track.path_points.is_empty() {
                 return Err(Error::invalid(
                     format!("tracks[{t}].path_points"),
-                    "at least 2 points are needed",
+                    "at least 1 point is needed",
                 ));
             }
             for (k, p) in track.path_points.iter().enumerate() {

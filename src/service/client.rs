@@ -178,6 +178,8 @@ pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> FleetSpec
         sample_time_s: scenario.sample_time_s,
         arena: scenario.arena,
         obstacles: scenario.obstacles.clone(),
+        polygons: scenario.polygons.clone(),
+        agent_growth_mps: smpc_formulations::AGENT_GROWTH_MPS,
         path: scenario.path_points.clone(),
         reference: scenario.reference,
         controller: controller.clone(),

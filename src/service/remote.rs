@@ -130,6 +130,7 @@ impl RemoteController {
         let body = StepRequest {
             sample: self.sample,
             robots: robot_poses(problem.poses),
+            agents: problem.agents.to_vec(),
         };
         let t0 = std::time::Instant::now();
         let (status, reply) = self

@@ -4,7 +4,9 @@
 use serde::{Deserialize, Serialize};
 use smpc_formulations::Point;
 use smpc_formulations::SolveReport;
-use smpc_formulations::{moving_points_min_distance, segment_point_distance, Arena, Circle};
+use smpc_formulations::{
+    moving_points_min_distance, segment_point_distance, Arena, Circle, Polygon,
+};
 use std::collections::BTreeMap;
 
 /// The metrics of one run (`metrics.json`).
@@ -44,6 +46,16 @@ pub struct Metrics {
     pub collisions_robot: u64,
     /// Times a robot's circle starts to cross an arena wall.
     pub boundary_violations: u64,
+    /// Robot-agent contacts (walkers): times a robot's true circle starts to overlap one.
+    #[serde(default)]
+    pub agent_contacts: u64,
+    /// Those of [`Metrics::agent_contacts`] where the robot was moving towards the agent (the
+    /// robot at fault); the others are agents running into a robot standing or moving away.
+    #[serde(default)]
+    pub agent_contacts_robot_at_fault: u64,
+    /// Smallest robot-agent clearance over the run (m); `None` without agents.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_agent_clearance_m: Option<f64>,
     /// Smallest robot-obstacle clearance over the run (m), negative for overlap.
     pub min_obstacle_clearance_m: f64,
     /// Smallest robot-robot clearance over the run (m).
@@ -131,7 +143,14 @@ struct Progress {
 pub struct Recorder {
     radius_m: f64,
     obstacles: Vec<Circle>,
+    polygons: Vec<Polygon>,
+    contact_polygon: Vec<Vec<bool>>,
     arena: Arena,
+    /// (robot, agent id) pairs in contact now.
+    contact_agent: std::collections::BTreeSet<(usize, u64)>,
+    agent_contacts: u64,
+    agent_at_fault: u64,
+    min_agent: Option<f64>,
     costs: Vec<f64>,
     call_s: Vec<f64>,
     build_s: f64,
@@ -160,7 +179,13 @@ impl Recorder {
         Self {
             radius_m,
             obstacles: obstacles.to_vec(),
+            polygons: Vec::new(),
+            contact_polygon: vec![Vec::new(); robots],
             arena,
+            contact_agent: std::collections::BTreeSet::new(),
+            agent_contacts: 0,
+            agent_at_fault: 0,
+            min_agent: None,
             costs: Vec::new(),
             call_s: Vec::new(),
             build_s: 0.0,
@@ -189,6 +214,47 @@ impl Recorder {
             ],
             longest_wait: 0,
             longest_stall: 0,
+        }
+    }
+
+    /// The recorder that also checks the robots against these polygonal obstacles (their
+    /// contacts counted with the obstacles').
+    pub fn with_polygons(mut self, polygons: &[Polygon]) -> Self {
+        self.polygons = polygons.to_vec();
+        self.contact_polygon = vec![vec![false; polygons.len()]; self.contact_polygon.len()];
+        self
+    }
+
+    /// Checks one sub-step of the robots (`from` -> `to`) against the moving agents (each a
+    /// disc moving linearly from `agents_from` to `agents_to`, `ids` naming them): counts
+    /// contact onsets, each as the robot's fault when the robot moved towards the agent.
+    pub fn agents(
+        &mut self,
+        from: &[Point],
+        to: &[Point],
+        agents_from: &[(Point, f64)],
+        agents_to: &[(Point, f64)],
+        ids: &[u64],
+    ) {
+        let r = self.radius_m;
+        for i in 0..from.len() {
+            for (k, ((a, ra), (b, _))) in agents_from.iter().zip(agents_to).enumerate() {
+                let c = moving_points_min_distance(&from[i], &to[i], a, b) - r - ra;
+                self.min_agent = Some(self.min_agent.map_or(c, |m| m.min(c)));
+                let key = (i, ids[k]);
+                if c >= 0.0 {
+                    self.contact_agent.remove(&key);
+                    continue;
+                }
+                if self.contact_agent.insert(key) {
+                    self.agent_contacts += 1;
+                    let moved = to[i] - from[i];
+                    let towards = *a - from[i];
+                    if moved.dot(&towards) > 1e-9 * towards.norm().max(1e-9) {
+                        self.agent_at_fault += 1;
+                    }
+                }
+            }
         }
     }
 
@@ -281,6 +347,15 @@ impl Recorder {
                 }
                 self.contact_obstacle[i][j] = now;
             }
+            for (j, g) in self.polygons.iter().enumerate() {
+                let c = g.segment_distance(&from[i], &to[i]) - r;
+                self.min_obs = self.min_obs.min(c);
+                let now = c < 0.0;
+                if now && !self.contact_polygon[i][j] {
+                    self.collisions_obstacle += 1;
+                }
+                self.contact_polygon[i][j] = now;
+            }
             for j in (i + 1)..from.len() {
                 let c = moving_points_min_distance(&from[i], &to[i], &from[j], &to[j]) - 2.0 * r;
                 self.min_rob = self.min_rob.min(c);
@@ -301,6 +376,11 @@ impl Recorder {
             }
             self.outside[i] = now;
         }
+    }
+
+    /// Every controller call's wall time so far (s).
+    pub fn call_times_s(&self) -> &[f64] {
+        &self.call_s
     }
 
     /// The J_k series recorded so far.
@@ -334,6 +414,9 @@ impl Recorder {
             collisions_obstacle: self.collisions_obstacle,
             collisions_robot: self.collisions_robot,
             boundary_violations: self.boundary,
+            agent_contacts: self.agent_contacts,
+            agent_contacts_robot_at_fault: self.agent_at_fault,
+            min_agent_clearance_m: self.min_agent,
             min_obstacle_clearance_m: self.min_obs,
             min_robot_clearance_m: self.min_rob,
             min_wall_clearance_m: self.min_wall,

@@ -4,12 +4,14 @@
 pub mod metrics;
 pub mod plant;
 pub mod robotarium;
+pub mod walkers;
 
 use crate::error::Result;
 use crate::scenario::tracks::tracks_of;
 use crate::scenario::Scenario;
 use crate::sim::metrics::{Metrics, Recorder, RunInfo};
 use crate::sim::plant::{Dynamics, Plant, PlantSettings, Profile};
+use crate::sim::walkers::{WalkerSettings, Walkers};
 use indicatif::ProgressBar;
 use smpc_formulations::Controller;
 use smpc_formulations::ModeLibrary;
@@ -27,6 +29,11 @@ pub struct SimOptions {
     pub profile: Profile,
     /// The plant (derived from the profile unless set).
     pub plant: PlantSettings,
+    /// Walkers crossing the arena (none unless set).
+    pub walkers: Option<WalkerSettings>,
+    /// End the run at the first sample where every robot has reached a reference point (a
+    /// run to goals).
+    pub stop_when_all_reached: bool,
 }
 
 impl SimOptions {
@@ -36,6 +43,8 @@ impl SimOptions {
             duration_s,
             profile,
             plant: PlantSettings::for_profile(profile),
+            walkers: None,
+            stop_when_all_reached: false,
         }
     }
 }
@@ -72,6 +81,10 @@ pub struct SimOutput {
     pub other_paths: Vec<ReferencePath>,
     /// The scenario run.
     pub scenario: Scenario,
+    /// Every controller call's wall time (s).
+    pub call_s: Vec<f64>,
+    /// The moving agents (walkers) as measured at every sample; empty without walkers.
+    pub agents: Vec<Vec<smpc_formulations::MovingAgent>>,
 }
 
 /// The scene the controller sees under a profile: in `experiment`, the radius is the
@@ -148,8 +161,16 @@ pub fn simulate_on(
         &scenario.obstacles,
         scenario.arena,
     )
-    .with_pair_footprint(scenario.robot.pair_footprint);
+    .with_pair_footprint(scenario.robot.pair_footprint)
+    .with_polygons(&scenario.polygons);
+    let starts: Vec<Point> = scenario.starts.iter().map(Pose::point).collect();
+    let mut walkers = match options.walkers {
+        Some(w) => Some(Walkers::new(w, &scene, &starts)?),
+        None => None,
+    };
     let mut rows = Vec::with_capacity(samples * n);
+    let mut seen_agents = Vec::new();
+    let mut ran = 0;
     controller.reset();
     if let Some(pb) = progress {
         pb.set_length(samples as u64);
@@ -159,13 +180,22 @@ pub fn simulate_on(
         let measured = plant.measure()?;
         let positions: Vec<Point> = measured.iter().map(Pose::point).collect();
         let moved = tracks.update(&positions, &scenario.reference);
+        if options.stop_when_all_reached && tracks.counts().0.iter().all(|&c| c > 0) {
+            break;
+        }
+        ran = k + 1;
         let reached: Vec<bool> = moved.iter().map(|a| *a == Advance::Reached).collect();
         let references = tracks.references();
         let truth: Vec<Point> = plant.truth().iter().map(Pose::point).collect();
         rec.cost(&truth, &references);
         rec.progress(k, &truth, &references, &reached);
         rec.pair_discs(plant.truth());
+        let agents = walkers.as_ref().map(Walkers::agents).unwrap_or_default();
+        if walkers.is_some() {
+            seen_agents.push(agents.clone());
+        }
         let problem = Problem {
+            agents: &agents,
             scene: &scene,
             poses: &measured,
             references: &references,
@@ -196,9 +226,28 @@ pub fn simulate_on(
         }
         let mut prev = truth;
         let frames = plant.advance(commands, dt)?;
+        let sub_dt = dt / frames.len().max(1) as f64;
         for f in frames {
             let pts: Vec<Point> = f.iter().map(Pose::point).collect();
             rec.motion(&prev, &pts);
+            if let Some(w) = walkers.as_mut() {
+                let before = w.discs();
+                let velocities: Vec<(f64, f64)> = prev
+                    .iter()
+                    .zip(&pts)
+                    .map(|(a, b)| ((b.x_m - a.x_m) / sub_dt, (b.y_m - a.y_m) / sub_dt))
+                    .collect();
+                let ids = w.ids().to_vec();
+                w.step(sub_dt, &prev, &velocities, scenario.robot.radius_m);
+                // a walker that left and one that entered in its place are not one motion
+                let after: Vec<(Point, f64)> = w
+                    .discs()
+                    .into_iter()
+                    .zip(before.iter().zip(w.ids().iter().zip(&ids)))
+                    .map(|(now, (was, (a, b)))| if a == b { now } else { *was })
+                    .collect();
+                rec.agents(&prev, &pts, &before, &after, &ids);
+            }
             prev = pts;
         }
         if let Some(pb) = progress {
@@ -210,7 +259,7 @@ pub fn simulate_on(
         controller: controller.name(),
         profile: options.profile.as_str(),
         seed: scenario.seed,
-        duration_s: samples as f64 * dt,
+        duration_s: ran as f64 * dt,
         sample_time_s: dt,
     };
     let (reached, skipped) = tracks.counts();
@@ -219,9 +268,11 @@ pub fn simulate_on(
     Ok(SimOutput {
         metrics,
         costs: rec.costs().to_vec(),
+        call_s: rec.call_times_s().to_vec(),
         rows,
         path: tracks.main_path().clone(),
         other_paths: tracks.other_paths().to_vec(),
         scenario: scenario.clone(),
+        agents: seen_agents,
     })
 }

@@ -260,6 +260,7 @@ mod tests {
             .map(|p| Point::new(p.x_m, p.y_m + 0.3))
             .collect();
         let problem = Problem {
+            agents: &[],
             scene: &scene,
             poses: &poses,
             references: &references,

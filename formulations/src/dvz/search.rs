@@ -184,8 +184,8 @@ fn static_readings(
         .flatten()
         .map(|p| p.point().distance(start))
         .fold(0.0, f64::max);
-    let near: Vec<&Circle> = scene
-        .obstacles
+    let round = scene.round_obstacles();
+    let near: Vec<&Circle> = round
         .iter()
         .filter(|o| start.distance(&o.centre()) - o.radius_m < saturation + reach)
         .collect();
@@ -249,9 +249,13 @@ fn robots(
             let robots = (0..n)
                 .filter(|&j| j != i)
                 .map(|j| Circle::new(problem.poses[j].x_m, problem.poses[j].y_m, r));
-            let blockers =
-                ctg.rounding()
-                    .in_the_way(&start.point(), &rf, reach, &scene.obstacles, robots);
+            let blockers = ctg.rounding().in_the_way(
+                &start.point(),
+                &rf,
+                reach,
+                &scene.obstructions(),
+                robots,
+            );
             let rollouts: Vec<Vec<Pose>> = candidates
                 .sequences
                 .iter()
@@ -427,6 +431,7 @@ mod tests {
         ];
         let refs = [Point::new(0.0, 0.5), Point::new(x, 0.5)];
         let problem = Problem {
+            agents: &[],
             scene: &scene,
             poses: &poses,
             references: &refs,

@@ -37,11 +37,14 @@ pub enum RowKind {
     Arena,
     /// A product of a mode binary and the heading's deviation (four big-M rows each).
     Product,
+    /// A moving agent's predicted disc: one facet, softened by a costed slack where standing
+    /// still cannot keep it.
+    Agent,
 }
 
 impl RowKind {
     /// Every kind.
-    pub const ALL: [RowKind; 7] = [
+    pub const ALL: [RowKind; 8] = [
         RowKind::ModeChoice,
         RowKind::CostEpigraph,
         RowKind::Obstacle,
@@ -49,6 +52,7 @@ impl RowKind {
         RowKind::Disjunction,
         RowKind::Arena,
         RowKind::Product,
+        RowKind::Agent,
     ];
 
     /// The snake_case name (the prefix of the row's name in an MPS file).
@@ -61,6 +65,7 @@ impl RowKind {
             RowKind::Disjunction => "disjunction",
             RowKind::Arena => "arena",
             RowKind::Product => "product",
+            RowKind::Agent => "agent",
         }
     }
 }

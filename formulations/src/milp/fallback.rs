@@ -81,7 +81,7 @@ fn way_out(scene: &Scene, positions: &[Point], i: usize) -> f64 {
     let p = positions[i];
     let r = scene.robot.radius_m;
     let mut best = (f64::INFINITY, 0.0);
-    for o in &scene.obstacles {
+    for o in scene.round_obstacles().iter() {
         let c = p.distance(&o.centre()) - r - o.radius_m;
         if c < best.0 {
             best = (c, (p.y_m - o.y_m).atan2(p.x_m - o.x_m));

@@ -3,6 +3,7 @@
 //! only the obstacles that can matter to it (`docs/formulation.md`, section 11).
 
 use super::prepared::Prepared;
+use crate::agents::MovingAgent;
 use crate::model::{Point, Pose};
 use crate::problem::{Problem, Scene};
 use crate::spatial::Grid;
@@ -54,12 +55,15 @@ pub(crate) struct Group {
     /// Robots of other groups in some member's way to its reference (the cost-to-go goes
     /// round them).
     pub others: Vec<Point>,
+    /// The moving agents (every one: the rows keep only those a member can meet).
+    pub agents: Vec<MovingAgent>,
 }
 
 impl Group {
     /// The group's problem.
     pub fn problem(&self) -> Problem<'_> {
         Problem {
+            agents: &self.agents,
             scene: &self.scene,
             poses: &self.poses,
             references: &self.references,
@@ -106,6 +110,7 @@ pub(crate) fn split(
                 poses: members.iter().map(|&i| problem.poses[i]).collect(),
                 references: members.iter().map(|&i| problem.references[i]).collect(),
                 others: others.iter().map(|&j| now[j]).collect(),
+                agents: problem.agents.to_vec(),
                 members,
             }
         })

@@ -98,6 +98,10 @@ impl PolSettings {
                 cost_from_now: self.cost_from_now,
                 exact_arcs: self.exact_arcs,
             }),
+            // moving agents are the paper's future work: its method keeps their discs at its
+            // steps and nothing more
+            agent_lookahead_s: 0.0,
+            agent_cost_per_m: 0.0,
             ..MilpSettings::default()
         }
     }

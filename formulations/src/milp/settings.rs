@@ -223,7 +223,19 @@ pub struct MilpSettings {
     pub mip_start: bool,
     /// The formulation and its own settings.
     pub formulation: Formulation,
+    /// How far along a moving agent's predicted path a robot keeps clear at every step (s):
+    /// the agent's disc is kept out from its position at the step to where it is this much
+    /// later (the linearised formulation; the enumerated keeps the disc at the step).
+    pub agent_lookahead_s: f64,
+    /// Cost per metre by which a robot falls short of an agent's disc where standing still
+    /// cannot keep it, at each step (the linearised formulation's soft rows).
+    pub agent_cost_per_m: f64,
 }
+
+/// The default look-ahead along a moving agent's path (s).
+pub const AGENT_LOOKAHEAD_S: f64 = 1.5;
+/// Most look-ahead along a moving agent's path (s).
+pub const MAX_AGENT_LOOKAHEAD_S: f64 = 10.0;
 
 impl Default for MilpSettings {
     fn default() -> Self {
@@ -244,6 +256,8 @@ impl Default for MilpSettings {
             mip_rel_gap: 0.02,
             mip_start: true,
             formulation: Formulation::default(),
+            agent_lookahead_s: AGENT_LOOKAHEAD_S,
+            agent_cost_per_m: 10.0,
         }
     }
 }
@@ -268,6 +282,13 @@ impl Settings for MilpSettings {
             "settings.terminal_heading_scale",
             self.terminal_heading_scale,
         )?;
+        crate::error::check_between(
+            "settings.agent_lookahead_s",
+            self.agent_lookahead_s,
+            0.0,
+            MAX_AGENT_LOOKAHEAD_S,
+        )?;
+        crate::error::check_between("settings.agent_cost_per_m", self.agent_cost_per_m, 0.0, 1e4)?;
         self.validate_blocks()?;
         self.validate_formulation()
     }

@@ -100,6 +100,7 @@ pub fn closed_loop(
         }
         let plan = mpc
             .plan(&Problem {
+                agents: &[],
                 scene: sc,
                 poses,
                 references: refs,

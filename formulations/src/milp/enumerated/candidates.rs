@@ -6,12 +6,13 @@ use super::model::Candidate;
 use super::sample::Sample;
 use super::start::shortlist;
 use super::ways_out::{ways_out, wishes};
+use crate::agents::{keeps_agents, path_discs, path_shortfall_m};
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
-use crate::milp::prepared::place;
+use crate::milp::prepared::{place, Prepared};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
-use crate::problem::{robot_clearance, Clearance, Problem};
+use crate::problem::{polygons_clearance, robot_clearance, Clearance, Problem};
 use crate::sequences::{stage_cost, tie_break};
 use crate::way_around::Blocker;
 
@@ -97,16 +98,23 @@ fn obstacle_keeps(sample: &Sample<'_>, i: usize) -> Vec<(Point, Keep)> {
 /// problem and outside it (on the right); only those that can be in the way.
 fn blockers_of(sample: &Sample<'_>, i: usize) -> Vec<Blocker> {
     let problem = &sample.problem;
+    let s = sample.prepared.settings();
+    let walkers = path_discs(
+        problem.agents,
+        problem.scene.agent_growth_mps,
+        s.agent_lookahead_s,
+    );
     let robots = (0..problem.robots())
         .filter(|&j| j != i)
         .map(|j| &sample.now[j])
         .chain(sample.others)
-        .map(|p| Circle::new(p.x_m, p.y_m, sample.pair_way_round_m));
+        .map(|p| Circle::new(p.x_m, p.y_m, sample.pair_way_round_m))
+        .chain(walkers);
     sample.cost_to_go.rounding().in_the_way(
         &sample.now[i],
         &problem.references[i],
         sample.prepared.reach_m,
-        &problem.scene.obstacles,
+        &problem.scene.obstructions(),
         robots,
     )
 }
@@ -143,7 +151,8 @@ fn robot_candidates(
             removed += 1;
             continue;
         }
-        let stage_cost = stage_cost(&sample.now[i], &poses, &rf, sample.settings.cost_from_now);
+        let stage_cost = stage_cost(&sample.now[i], &poses, &rf, sample.settings.cost_from_now)
+            + agent_cost(problem, prepared, &poses);
         let tie_break = if sample.settings.tie_break {
             tie_break(seq)
         } else {
@@ -183,8 +192,29 @@ fn robot_candidates(
     Some((kept, removed, dominated))
 }
 
+/// What a robot along `poses` pays for standing in the moving agents' way: the MILP
+/// settings' cost per metre times [`path_shortfall_m`] over their look-ahead.
+fn agent_cost(problem: &Problem<'_>, prepared: &Prepared, poses: &[Pose]) -> f64 {
+    let s = prepared.settings();
+    if problem.agents.is_empty() || s.agent_cost_per_m == 0.0 {
+        return 0.0;
+    }
+    let scene = problem.scene;
+    let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
+    s.agent_cost_per_m
+        * path_shortfall_m(
+            problem.agents,
+            scene.robot.radius_m + prepared.margin_m,
+            scene.agent_growth_mps,
+            scene.sample_time_s,
+            s.agent_lookahead_s,
+            &positions,
+        )
+}
+
 /// True when robot `i` moving along `poses` keeps the exact check's clearances from the
-/// obstacles' true circles (on the segments between samples) and the walls.
+/// obstacles' true circles and polygons (on the segments between samples), the walls, and
+/// the moving agents' predictions.
 fn keeps_obstacles_and_walls(
     problem: &Problem<'_>,
     i: usize,
@@ -213,10 +243,20 @@ fn keeps_obstacles_and_walls(
         }
         if near.iter().any(|o| {
             segment_point_distance(&prev, &q, &o.centre()) - r - o.radius_m < need_obstacle
-        }) {
+        }) || polygons_clearance(scene, &prev, &q) < need_obstacle
+        {
             return false;
         }
         prev = q;
     }
-    true
+    let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
+    keeps_agents(
+        problem.agents,
+        r,
+        scene.agent_growth_mps,
+        scene.sample_time_s,
+        &start,
+        &positions,
+        CHECK_TOLERANCE_M,
+    )
 }

@@ -368,6 +368,7 @@ mod tests {
         let scene = Scene::robotarium(RobotParams::default(), Vec::new());
         let (poses, refs) = ([Pose::new(0.0, 0.0, 0.0)], [Point::new(-0.4, 0.2)]);
         let problem = Problem {
+            agents: &[],
             scene: &scene,
             poses: &poses,
             references: &refs,

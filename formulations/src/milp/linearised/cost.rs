@@ -98,6 +98,9 @@ pub(super) fn ways_round(
     let rounding = prepared.rounding(scene);
     let robot_m = (pair_radius_m(scene, prepared.margin_m) - rounding.inflate_m).max(0.0);
     let now: Vec<crate::model::Point> = problem.poses.iter().map(|p| p.point()).collect();
+    let round = scene.obstructions();
+    let lookahead = prepared.settings().agent_lookahead_s;
+    let walkers = crate::agents::path_discs(problem.agents, scene.agent_growth_mps, lookahead);
     preds
         .iter()
         .enumerate()
@@ -105,9 +108,10 @@ pub(super) fn ways_round(
             let (end, rf) = (pred.nominal[pred.nominal.len() - 1], problem.references[i]);
             let robots = (0..now.len())
                 .filter(|&j| j != i)
-                .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, robot_m));
+                .map(|j| crate::geometry::Circle::new(now[j].x_m, now[j].y_m, robot_m))
+                .chain(walkers.iter().copied());
             let reach = pred.reach.last().copied().unwrap_or(0.0);
-            let blockers = rounding.in_the_way(&now[i], &rf, reach, &scene.obstacles, robots);
+            let blockers = rounding.in_the_way(&now[i], &rf, reach, &round, robots);
             let (length_m, bearing_rad) = crate::way_around::way_round(&end, &rf, &blockers);
             Way {
                 length_m,

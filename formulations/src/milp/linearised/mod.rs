@@ -20,11 +20,14 @@ pub use model::{Affine, Agent, LinearisedModel, Product, PrunedFacet};
 pub(crate) use nominal::turn_then_drive;
 pub use search::{search, FoundBy, Searched};
 
+use crate::agents::MovingAgent;
 use crate::deadline::Deadline;
 use crate::error::{Error, Result};
 use crate::lp::{LinearModel, RowKind};
 use crate::milp::prepared::Prepared;
 use crate::milp::settings::Formulation;
+use crate::model::Point;
+use crate::polygon::Polygon;
 use crate::problem::Problem;
 use crate::sequences::block_count;
 use cost::{cost_rows, heading_rows, tie_break_rows, ways_round};
@@ -281,26 +284,30 @@ fn collision_rows(
             let now = pi - o.centre();
             let normals = b.facing(&now);
             for t in 0..prepared.horizon() {
-                let (mut tx, mut ty) = (Vec::new(), Vec::new());
-                b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
-                b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
-                b.separation(Separation {
-                    normals: &normals,
-                    robot: i,
-                    agent: Agent::Obstacle(j),
-                    step: t + 1,
-                    cx: preds[i].x[t].0 - o.x_m,
-                    cy: preds[i].y[t].0 - o.y_m,
-                    terms_x: tx,
-                    terms_y: ty,
-                    now,
-                    nominal: preds[i].nominal[t] - o.centre(),
-                    reach: preds[i].reach[t],
-                    slack: preds[i].slack[t],
-                    radius: r + o.radius_m + margin,
-                    kind: RowKind::Obstacle,
-                });
+                keep_from_point(
+                    b,
+                    preds,
+                    (i, t),
+                    o.centre(),
+                    FromPoint {
+                        normals: &normals,
+                        offsets: None,
+                        agent: Agent::Obstacle(j),
+                        now,
+                        radius: r + o.radius_m + margin,
+                        kind: RowKind::Obstacle,
+                        soft_cost_per_m: None,
+                    },
+                );
             }
+        }
+        for (j, g) in scene.polygons.iter().enumerate() {
+            if g.signed_distance(&pi) < proximity {
+                polygon_rows(b, preds, i, j, g, pi, r + margin);
+            }
+        }
+        for (j, a) in problem.agents.iter().enumerate() {
+            agent_rows(b, problem, prepared, preds, i, j, a, r + margin);
         }
         for j in (i + 1)..n {
             let pj = problem.poses[j].point();
@@ -311,6 +318,148 @@ fn collision_rows(
     }
     true
 }
+
+/// Robot i outside polygon j at every step: outside at least one of its own facets and the
+/// corner facets between them (`Polygon::rounded_facets`), each moved outwards by `radius`
+/// (the robot's radius and the margin; a little conservative at the corners).
+fn polygon_rows(
+    b: &mut Builder<'_>,
+    preds: &[Prediction],
+    i: usize,
+    j: usize,
+    polygon: &Polygon,
+    pi: Point,
+    radius: f64,
+) {
+    let c = polygon.centre();
+    let facets = polygon.rounded_facets();
+    let normals: Vec<nalgebra::Vector2<f64>> = facets.iter().map(|f| f.normal).collect();
+    let offsets: Vec<f64> = facets
+        .iter()
+        .map(|f| f.offset_m - f.normal.x * c.x_m - f.normal.y * c.y_m)
+        .collect();
+    for t in 0..preds[i].reach.len() {
+        keep_from_point(
+            b,
+            preds,
+            (i, t),
+            c,
+            FromPoint {
+                normals: &normals,
+                offsets: Some(&offsets),
+                agent: Agent::Polygon(j),
+                now: pi - c,
+                radius,
+                kind: RowKind::Obstacle,
+                soft_cost_per_m: None,
+            },
+        );
+    }
+}
+
+/// Robot i clear of moving agent j's predicted path at every step its look-ahead brings it
+/// within r_prx: at step t + 1 the agent's discs from its position then to where it is
+/// `agent_lookahead_s` later (constant velocity, grown by the scene's uncertainty), each one
+/// soft facet, plus the robot's `radius` and what the agent moves in one sample.
+#[allow(clippy::too_many_arguments)]
+fn agent_rows(
+    b: &mut Builder<'_>,
+    problem: &Problem<'_>,
+    prepared: &Prepared,
+    preds: &[Prediction],
+    i: usize,
+    j: usize,
+    agent: &MovingAgent,
+    radius: f64,
+) {
+    let scene = problem.scene;
+    let settings = prepared.settings();
+    let dt = scene.sample_time_s;
+    let speed = agent.vx_mps.hypot(agent.vy_mps);
+    let per_sample = speed * dt;
+    // discs along the path no farther apart than the agent's radius
+    let ahead = settings.agent_lookahead_s;
+    let discs = ((speed * ahead / agent.radius_m).ceil() as usize).min(MAX_AGENT_DISCS);
+    let pi = problem.poses[i].point();
+    for t in 0..preds[i].reach.len() {
+        for k in 0..=discs {
+            let lead = if discs == 0 {
+                0.0
+            } else {
+                ahead * k as f64 / discs as f64
+            };
+            let q = agent.predicted((t + 1) as f64 * dt + lead, scene.agent_growth_mps);
+            let now = pi - q.centre();
+            let reach = preds[i].reach[t];
+            if now.norm() - q.radius_m - reach >= settings.proximity_radius_m {
+                continue;
+            }
+            let normals = b.facing(&now);
+            keep_from_point(
+                b,
+                preds,
+                (i, t),
+                q.centre(),
+                FromPoint {
+                    normals: &normals,
+                    offsets: None,
+                    agent: Agent::Moving(j),
+                    now,
+                    radius: radius + q.radius_m + per_sample,
+                    kind: RowKind::Agent,
+                    soft_cost_per_m: Some(settings.agent_cost_per_m),
+                },
+            );
+        }
+    }
+}
+
+/// What keeps robot i from a fixed point q at one step: the polygon, its offsets, the other
+/// party, d = p_i - q as it stands, the radius and the kind of row.
+struct FromPoint<'n> {
+    normals: &'n [nalgebra::Vector2<f64>],
+    offsets: Option<&'n [f64]>,
+    agent: Agent,
+    now: nalgebra::Vector2<f64>,
+    radius: f64,
+    kind: RowKind,
+    soft_cost_per_m: Option<f64>,
+}
+
+/// Robot i at step t + 1 (`(i, t)`) kept from the fixed point `q` as `keep` says: the
+/// separation of d = p_i,t+1 - q.
+fn keep_from_point(
+    b: &mut Builder<'_>,
+    preds: &[Prediction],
+    (i, t): (usize, usize),
+    q: Point,
+    keep: FromPoint<'_>,
+) {
+    let (mut tx, mut ty) = (Vec::new(), Vec::new());
+    b.global(i, &preds[i].x[t].1, 1.0, &mut tx);
+    b.global(i, &preds[i].y[t].1, 1.0, &mut ty);
+    b.separation(Separation {
+        normals: keep.normals,
+        robot: i,
+        agent: keep.agent,
+        step: t + 1,
+        cx: preds[i].x[t].0 - q.x_m,
+        cy: preds[i].y[t].0 - q.y_m,
+        terms_x: tx,
+        terms_y: ty,
+        now: keep.now,
+        nominal: preds[i].nominal[t] - q,
+        reach: preds[i].reach[t],
+        slack: preds[i].slack[t],
+        radius: keep.radius,
+        offsets: keep.offsets,
+        kind: keep.kind,
+        soft_cost_per_m: keep.soft_cost_per_m,
+    });
+}
+
+/// Most discs along one agent's predicted path.
+const MAX_AGENT_DISCS: usize = 16;
 
 /// The separation of robots i and j at every step; `now` is p_i - p_j as they stand.
 fn pair_rows(
@@ -342,7 +491,9 @@ fn pair_rows(
             reach: preds[i].reach[t] + preds[j].reach[t],
             slack: preds[i].slack[t] + preds[j].slack[t],
             radius,
+            offsets: None,
             kind: RowKind::RobotPair,
+            soft_cost_per_m: None,
         });
     }
 }

@@ -11,6 +11,10 @@ pub enum Agent {
     Obstacle(usize),
     /// Robot j.
     Robot(usize),
+    /// Polygonal obstacle j.
+    Polygon(usize),
+    /// Moving agent j of the sample.
+    Moving(usize),
 }
 
 /// A facet found satisfied by every reachable position: its (robot, agent, step) needs no row.

@@ -16,10 +16,10 @@ pub(crate) fn turn_then_drive(
     let scene = problem.scene;
     let speeds = scene.modes.unicycles(scene.robot.inter_wheel_m);
     let pose = problem.poses[i];
-    let bearing = crate::way_around::bearing_around_obstacles(
+    let bearing = crate::way_around::bearing_around(
         &pose.point(),
         &problem.references[i],
-        &scene.obstacles,
+        &scene.obstructions(),
         scene.robot.radius_m + margin_m,
         n_pol,
     );

@@ -2,7 +2,6 @@
 //! separation requirement as big-M facet rows (or one plain row).
 
 use super::model::{Agent, PrunedFacet};
-use crate::geometry::polygon_value;
 use crate::lp::{LinearModel, RowKind};
 use crate::milp::settings::FacetStrategy;
 use crate::model::Point;
@@ -43,7 +42,13 @@ pub(crate) struct Separation<'n> {
     pub reach: f64,
     pub slack: f64,
     pub radius: f64,
+    /// Per facet, how much farther than `radius` it lies from the reference point q (a
+    /// polygon's own facets); `None`: none (a regular polygon about q).
+    pub offsets: Option<&'n [f64]>,
     pub kind: RowKind,
+    /// A soft requirement: one facet, its shortfall where standing still cannot keep it a
+    /// slack column of this cost per metre (a moving agent's disc); `None`: hard.
+    pub soft_cost_per_m: Option<f64>,
 }
 
 impl Builder<'_> {
@@ -119,14 +124,20 @@ impl Builder<'_> {
     }
 
     pub fn separation(&mut self, s: Separation<'_>) {
+        if let Some(cost) = s.soft_cost_per_m {
+            return self.soft_separation(&s, cost);
+        }
         let normals = s.normals;
-        let best_now = polygon_value(normals, &s.now);
-        // Floor the radius at what the all-stop plan is guaranteed to keep, so that stopping
-        // stays feasible (Remark 3.1) even for a robot already inside the margin.
-        let r_eff = s.radius.min(best_now - s.slack);
-        if let Some(facet) = normals
-            .iter()
-            .position(|h| h.dot(&s.now) - s.reach >= r_eff)
+        let radius = |k: usize| s.radius + s.offsets.map_or(0.0, |o| o[k]);
+        let best_now = (0..normals.len())
+            .map(|k| normals[k].dot(&s.now) - radius(k))
+            .fold(f64::NEG_INFINITY, f64::max);
+        // Lower every facet's radius by what the all-stop plan is short of it, so that
+        // stopping stays feasible (Remark 3.1) even for a robot already inside the margin.
+        let shift = (s.slack - best_now).max(0.0);
+        let r_eff = |k: usize| radius(k) - shift;
+        if let Some(facet) =
+            (0..normals.len()).find(|&k| normals[k].dot(&s.now) - s.reach >= r_eff(k))
         {
             self.pruned.push(PrunedFacet {
                 robot: s.robot,
@@ -134,18 +145,18 @@ impl Builder<'_> {
                 step: s.step,
                 facet,
                 normal: [normals[facet].x, normals[facet].y],
-                radius_m: r_eff,
+                radius_m: r_eff(facet),
             });
             return;
         }
         let candidates: Vec<usize> = (0..normals.len())
-            .filter(|&k| normals[k].dot(&s.now) + s.reach >= r_eff)
+            .filter(|&k| normals[k].dot(&s.now) + s.reach >= r_eff(k))
             .collect();
-        let by_nominal = candidates.iter().copied().max_by(|&a, &b| {
-            normals[a]
-                .dot(&s.nominal)
-                .total_cmp(&normals[b].dot(&s.nominal))
-        });
+        let on_nominal = |k: usize| normals[k].dot(&s.nominal) - radius(k);
+        let by_nominal = candidates
+            .iter()
+            .copied()
+            .max_by(|&a, &b| on_nominal(a).total_cmp(&on_nominal(b)));
         let Some(chosen) = by_nominal else {
             return; // unreachable: the best facet at `now` is always a candidate
         };
@@ -156,6 +167,7 @@ impl Builder<'_> {
             let h = normals[k];
             let terms = Self::merged(&s.terms_x, &s.terms_y, h.x, h.y);
             let constant = h.x * s.cx + h.y * s.cy;
+            let r_eff = r_eff(k);
             if single {
                 self.lp
                     .add_row(s.kind, terms, r_eff - constant, f64::INFINITY);
@@ -174,6 +186,45 @@ impl Builder<'_> {
             self.lp
                 .add_row(RowKind::Disjunction, binaries, 1.0, f64::INFINITY);
         }
+    }
+}
+
+impl Builder<'_> {
+    /// One facet of a soft requirement: the facet that best keeps the last trajectory,
+    /// h . d + s >= R with the slack s in [0, what standing still falls short by] costed;
+    /// no slack where standing still keeps R, no row where every reachable position does.
+    fn soft_separation(&mut self, s: &Separation<'_>, cost_per_m: f64) {
+        let normals = s.normals;
+        let Some(k) = (0..normals.len()).max_by(|&a, &b| {
+            normals[a]
+                .dot(&s.nominal)
+                .total_cmp(&normals[b].dot(&s.nominal))
+        }) else {
+            return;
+        };
+        let h = normals[k];
+        if h.dot(&s.now) - s.reach >= s.radius {
+            self.pruned.push(PrunedFacet {
+                robot: s.robot,
+                agent: s.agent,
+                step: s.step,
+                facet: k,
+                normal: [h.x, h.y],
+                radius_m: s.radius,
+            });
+            return;
+        }
+        let mut terms = Self::merged(&s.terms_x, &s.terms_y, h.x, h.y);
+        let constant = h.x * s.cx + h.y * s.cy;
+        let shortfall = s.radius - (h.dot(&s.now) - s.slack);
+        if shortfall > 0.0 {
+            let slack = self.lp.add_column(0.0, shortfall, false, cost_per_m);
+            let on_nominal = s.radius - h.dot(&s.nominal);
+            self.start.push(on_nominal.clamp(0.0, shortfall));
+            terms.push((slack, 1.0));
+        }
+        self.lp
+            .add_row(s.kind, terms, s.radius - constant, f64::INFINITY);
     }
 }
 

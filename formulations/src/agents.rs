@@ -1,0 +1,229 @@
+//! Moving agents (people, carts, other fleets' robots): not controlled, predicted at constant
+//! velocity with a disc that grows with the look-ahead, and the check that a robot's motion
+//! keeps clear of each prediction (`docs/formulation.md`, section 13).
+
+use crate::error::{check_between, check_coordinate, Error, Result};
+use crate::geometry::{moving_points_min_distance, Circle};
+use crate::model::Point;
+use serde::{Deserialize, Serialize};
+
+/// Most agents one sample may carry.
+pub const MAX_AGENTS: usize = 256;
+/// Fastest an agent may be said to move (m/s): a running person.
+pub const MAX_AGENT_SPEED_MPS: f64 = 5.0;
+/// Largest radius an agent may have (m).
+pub const MAX_AGENT_RADIUS_M: f64 = 2.0;
+/// Longest agent id (bytes).
+pub const MAX_AGENT_ID_BYTES: usize = 64;
+
+/// An agent as measured this sample: position, velocity and radius.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MovingAgent {
+    /// The caller's name for it (may differ from one sample to the next).
+    #[serde(default)]
+    pub id: String,
+    /// Position x (m).
+    pub x_m: f64,
+    /// Position y (m).
+    pub y_m: f64,
+    /// Velocity along x (m/s).
+    pub vx_mps: f64,
+    /// Velocity along y (m/s).
+    pub vy_mps: f64,
+    /// Radius (m).
+    pub radius_m: f64,
+}
+
+impl MovingAgent {
+    /// Checks every field; `prefix` names the agent in the error.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        if self.id.len() > MAX_AGENT_ID_BYTES {
+            return Err(Error::invalid(
+                format!("{prefix}id"),
+                format!("is longer than {MAX_AGENT_ID_BYTES} bytes"),
+            ));
+        }
+        check_coordinate(&format!("{prefix}x_m"), self.x_m)?;
+        check_coordinate(&format!("{prefix}y_m"), self.y_m)?;
+        let speed = self.vx_mps.hypot(self.vy_mps);
+        check_coordinate(&format!("{prefix}vx_mps"), self.vx_mps)?;
+        check_coordinate(&format!("{prefix}vy_mps"), self.vy_mps)?;
+        if speed > MAX_AGENT_SPEED_MPS {
+            return Err(Error::invalid(
+                format!("{prefix}vx_mps"),
+                format!("the speed {speed} m/s is over {MAX_AGENT_SPEED_MPS} m/s"),
+            ));
+        }
+        check_between(
+            &format!("{prefix}radius_m"),
+            self.radius_m,
+            1e-3,
+            MAX_AGENT_RADIUS_M,
+        )
+    }
+
+    /// The position now.
+    pub fn position(&self) -> Point {
+        Point::new(self.x_m, self.y_m)
+    }
+
+    /// The predicted disc `after_s` seconds on: the position moved at constant velocity, the
+    /// radius grown by `growth_mps` per second of look-ahead.
+    pub fn predicted(&self, after_s: f64, growth_mps: f64) -> Circle {
+        Circle::new(
+            self.x_m + self.vx_mps * after_s,
+            self.y_m + self.vy_mps * after_s,
+            self.radius_m + growth_mps * after_s,
+        )
+    }
+}
+
+/// Checks a sample's agents: at most [`MAX_AGENTS`], each valid; `field` names the list.
+pub fn validate_agents(field: &str, agents: &[MovingAgent]) -> Result<()> {
+    if agents.len() > MAX_AGENTS {
+        return Err(Error::invalid(
+            field,
+            format!("holds {} agents, more than {MAX_AGENTS}", agents.len()),
+        ));
+    }
+    for (k, a) in agents.iter().enumerate() {
+        a.validate(&format!("{field}[{k}]."))?;
+    }
+    Ok(())
+}
+
+/// Robot `start` -> `poses` (its positions after each step of `step_s`) keeps clear of every
+/// agent's predicted disc on the segments between samples (both moving linearly): at each step
+/// its clearance from an agent is at least `tolerance_m`, or, where standing still would come
+/// closer than that, no less than standing still comes. A robot that stops therefore always
+/// passes: an agent that runs into a standing robot is the agent's doing.
+pub fn keeps_agents(
+    agents: &[MovingAgent],
+    radius_m: f64,
+    growth_mps: f64,
+    step_s: f64,
+    start: &Point,
+    positions: &[Point],
+    tolerance_m: f64,
+) -> bool {
+    agents.iter().all(|a| {
+        let mut prev = *start;
+        let mut was = a.predicted(0.0, growth_mps);
+        positions.iter().enumerate().all(|(t, p)| {
+            let next = a.predicted((t + 1) as f64 * step_s, growth_mps);
+            let reach = radius_m + next.radius_m;
+            let (w, n) = (was.centre(), next.centre());
+            let moving = moving_points_min_distance(&prev, p, &w, &n) - reach;
+            let standing = moving_points_min_distance(start, start, &w, &n) - reach;
+            (prev, was) = (*p, next);
+            moving >= tolerance_m.min(standing)
+        })
+    })
+}
+
+/// Discs along every agent's predicted path, from now to `lookahead_s` on (at its start,
+/// middle and end, each grown to its time): what the way round goes round, on the right, as
+/// it goes round other robots.
+pub fn path_discs(agents: &[MovingAgent], growth_mps: f64, lookahead_s: f64) -> Vec<Circle> {
+    agents
+        .iter()
+        .flat_map(|a| {
+            [0.0, 0.5, 1.0]
+                .into_iter()
+                .filter(move |&k| k == 0.0 || lookahead_s > 0.0)
+                .map(move |k| a.predicted(k * lookahead_s, growth_mps))
+        })
+        .collect()
+}
+
+/// How far a robot at `positions` (after each step of `step_s`) falls short of keeping clear
+/// of the agents' predicted paths, summed over steps and agents (m): at step t + 1 the path is
+/// the segment from the agent's position then to where it is `lookahead_s` later, kept
+/// `radius_m` plus the agent's radius grown to that time. What a courteous robot pays for
+/// standing in a walker's way (0 with no look-ahead and clear discs).
+pub fn path_shortfall_m(
+    agents: &[MovingAgent],
+    radius_m: f64,
+    growth_mps: f64,
+    step_s: f64,
+    lookahead_s: f64,
+    positions: &[Point],
+) -> f64 {
+    let mut total = 0.0;
+    for a in agents {
+        for (t, p) in positions.iter().enumerate() {
+            let at = (t + 1) as f64 * step_s;
+            let (from, to) = (
+                a.predicted(at, growth_mps),
+                a.predicted(at + lookahead_s, growth_mps),
+            );
+            let d = crate::geometry::segment_point_distance(&from.centre(), &to.centre(), p);
+            total += (radius_m + to.radius_m - d).max(0.0);
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walker(x: f64, vx: f64) -> MovingAgent {
+        MovingAgent {
+            id: "w".into(),
+            x_m: x,
+            y_m: 0.0,
+            vx_mps: vx,
+            vy_mps: 0.0,
+            radius_m: 0.1,
+        }
+    }
+
+    #[test]
+    fn the_prediction_moves_and_grows() {
+        let c = walker(1.0, -0.2).predicted(2.0, 0.05);
+        assert!((c.x_m - 0.6).abs() < 1e-12 && (c.radius_m - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn moving_into_an_agent_fails_standing_still_never_does() {
+        let (r, dt) = (0.05, 0.1);
+        let towards: Vec<Point> = (1..=5).map(|t| Point::new(0.05 * t as f64, 0.0)).collect();
+        let away: Vec<Point> = (1..=5).map(|t| Point::new(-0.05 * t as f64, 0.0)).collect();
+        let still = vec![Point::new(0.0, 0.0); 5];
+        let coming = [walker(0.6, -0.5)];
+        let start = Point::new(0.0, 0.0);
+        assert!(!keeps_agents(&coming, r, 0.0, dt, &start, &towards, 1e-3));
+        assert!(keeps_agents(&coming, r, 0.0, dt, &start, &still, 1e-3));
+        assert!(keeps_agents(&coming, r, 0.0, dt, &start, &away, 1e-3));
+        // the same agent standing: the robot's way in is clear for these 5 steps
+        assert!(keeps_agents(
+            &[walker(0.6, 0.0)],
+            r,
+            0.0,
+            dt,
+            &start,
+            &towards,
+            1e-3
+        ));
+        // its velocity counts: crossing the robot's way from the side
+        let mut side = walker(0.15, 0.0);
+        side.y_m = -0.3;
+        side.vy_mps = 1.0;
+        assert!(!keeps_agents(&[side], r, 0.0, dt, &start, &towards, 1e-3));
+    }
+
+    #[test]
+    fn a_bad_agent_is_refused_naming_the_field() {
+        let mut fast = walker(0.0, 9.0);
+        let e = validate_agents("agents", &[walker(0.0, 0.0), fast.clone()]).unwrap_err();
+        assert!(e.to_string().contains("agents[1].vx_mps"), "{e}");
+        fast.vx_mps = 0.0;
+        fast.radius_m = 0.0;
+        let e = validate_agents("agents", &[fast]).unwrap_err();
+        assert!(e.to_string().contains("agents[0].radius_m"), "{e}");
+        let many = vec![walker(0.0, 0.0); MAX_AGENTS + 1];
+        assert!(validate_agents("agents", &many).is_err());
+    }
+}
