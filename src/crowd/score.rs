@@ -14,6 +14,12 @@ pub struct EpisodeScore {
     pub success: bool,
     /// Contacts of any kind (robot-robot, robot-obstacle, robot-agent).
     pub collisions: u64,
+    /// Of them, robot-obstacle contacts (circles and polygons).
+    pub obstacle_contacts: u64,
+    /// Of them, robot-robot contacts.
+    pub robot_contacts: u64,
+    /// Of them, robot-agent contacts.
+    pub agent_contacts: u64,
     /// Contacts that are the robots' doing: with an obstacle, another robot, or an agent
     /// the robot moved towards.
     pub robot_at_fault: u64,
@@ -63,6 +69,9 @@ impl EpisodeScore {
             seed,
             success: in_time && collisions == 0 && m.boundary_violations == 0,
             collisions,
+            obstacle_contacts: m.collisions_obstacle,
+            robot_contacts: m.collisions_robot,
+            agent_contacts: m.agent_contacts,
             robot_at_fault,
             timeout: !in_time,
             times_to_goal_s: times.into_iter().flatten().collect(),

@@ -266,6 +266,9 @@ impl Controller for CbfController {
         let qp = self.barrier_qp(problem);
         let built_s = t0.elapsed().as_secs_f64();
         let (velocities, status) = solve_barrier_qp(&qp)?;
+        // a solution with a number that is not finite is none (Clarabel can report one)
+        let velocities =
+            velocities.filter(|v| v.iter().all(|u| u.x.is_finite() && u.y.is_finite()));
         let Some(velocities) = velocities else {
             let mut plan = Plan::all_stop(problem.poses, t0.elapsed().as_secs_f64());
             plan.report.solver_status = Some(format!("{status:?}"));

@@ -49,8 +49,9 @@ pub struct Metrics {
     /// Robot-agent contacts (walkers): times a robot's true circle starts to overlap one.
     #[serde(default)]
     pub agent_contacts: u64,
-    /// Those of [`Metrics::agent_contacts`] where the robot was moving towards the agent (the
-    /// robot at fault); the others are agents running into a robot standing or moving away.
+    /// Those of [`Metrics::agent_contacts`] where the robot's motion came closer to the agent
+    /// than standing still would have (the robot at fault); the others are agents running
+    /// into a robot that stood or did no worse than standing.
     #[serde(default)]
     pub agent_contacts_robot_at_fault: u64,
     /// Smallest robot-agent clearance over the run (m); `None` without agents.
@@ -227,7 +228,8 @@ impl Recorder {
 
     /// Checks one sub-step of the robots (`from` -> `to`) against the moving agents (each a
     /// disc moving linearly from `agents_from` to `agents_to`, `ids` naming them): counts
-    /// contact onsets, each as the robot's fault when the robot moved towards the agent.
+    /// contact onsets, each as the robot's fault when its motion came closer to the agent than
+    /// standing still on that sub-step would have.
     pub fn agents(
         &mut self,
         from: &[Point],
@@ -248,9 +250,10 @@ impl Recorder {
                 }
                 if self.contact_agent.insert(key) {
                     self.agent_contacts += 1;
-                    let moved = to[i] - from[i];
-                    let towards = *a - from[i];
-                    if moved.dot(&towards) > 1e-9 * towards.norm().max(1e-9) {
+                    // the robot's fault when its motion came closer than standing still, by
+                    // more than the exact check's tolerance for the plant's arcs
+                    let standing = moving_points_min_distance(&from[i], &from[i], a, b) - r - ra;
+                    if c < standing - smpc_formulations::CHECK_TOLERANCE_M {
                         self.agent_at_fault += 1;
                     }
                 }
@@ -632,6 +635,40 @@ mod tests {
             (m.min_wall_clearance_m - (-0.03)).abs() < 1e-12,
             "{}",
             m.min_wall_clearance_m
+        );
+    }
+
+    #[test]
+    fn an_agent_running_into_a_standing_robot_is_not_its_fault_driving_into_one_is() {
+        let rec = || Recorder::new(1, 0.05, &[], Arena::default());
+        let standing = [Point::new(0.0, 0.0)];
+        // a walker of radius 0.1 coming at a standing robot: a contact, not the robot's fault
+        let mut hit = rec();
+        let (w0, w1) = ((Point::new(0.2, 0.0), 0.1), (Point::new(0.14, 0.0), 0.1));
+        hit.agents(&standing, &standing, &[w0], &[w1], &[7]);
+        let m = hit.finish(&info(0, 1.0), vec![0], vec![0]);
+        assert_eq!((m.agent_contacts, m.agent_contacts_robot_at_fault), (1, 0));
+        // the robot driving into a standing walker: its fault
+        let mut drove = rec();
+        let w = (Point::new(0.2, 0.0), 0.1);
+        drove.agents(&standing, &[Point::new(0.06, 0.0)], &[w], &[w], &[7]);
+        let m = drove.finish(&info(0, 1.0), vec![0], vec![0]);
+        assert_eq!((m.agent_contacts, m.agent_contacts_robot_at_fault), (1, 1));
+        // the robot moving away from a walker that is faster: hit, not its fault
+        let mut fled = rec();
+        let fast = (Point::new(0.12, 0.0), 0.1);
+        fled.agents(&standing, &[Point::new(-0.01, 0.0)], &[w0], &[fast], &[7]);
+        let m = fled.finish(&info(0, 1.0), vec![0], vec![0]);
+        assert_eq!((m.agent_contacts, m.agent_contacts_robot_at_fault), (1, 0));
+        assert!(m.min_agent_clearance_m.is_some_and(|c| c < 0.0));
+        // one contact counted once while it lasts, again after it ended
+        let mut twice = rec();
+        for (a, b) in [(w0, w1), (w1, w1), (w0, w0), (w0, w1)] {
+            twice.agents(&standing, &standing, &[a], &[b], &[7]);
+        }
+        assert_eq!(
+            twice.finish(&info(0, 1.0), vec![0], vec![0]).agent_contacts,
+            2
         );
     }
 

@@ -288,12 +288,18 @@ impl Walkers {
                 radius: w.radius_m as f32,
                 avoidance_responsibility: 1.0,
             })
-            .chain(robots.iter().zip(robot_velocities).map(|(p, v)| Agent {
-                position: v2(p.x_m, p.y_m),
-                velocity: v2(v.0, v.1),
-                radius: (robot_radius_m + REACTIVE_MARGIN_M) as f32,
-                avoidance_responsibility: 1.0,
-            }))
+            .chain(
+                robots
+                    .iter()
+                    .zip(robot_velocities)
+                    .filter(|(p, v)| [p.x_m, p.y_m, v.0, v.1].iter().all(|x| x.is_finite()))
+                    .map(|(p, v)| Agent {
+                        position: v2(p.x_m, p.y_m),
+                        velocity: v2(v.0, v.1),
+                        radius: (robot_radius_m + REACTIVE_MARGIN_M) as f32,
+                        avoidance_responsibility: 1.0,
+                    }),
+            )
             .collect();
         let options = AvoidanceOptions {
             obstacle_margin: 0.01,
@@ -305,21 +311,31 @@ impl Walkers {
                 let w = &self.walkers[k];
                 let to = w.exit - w.position;
                 let preferred = to * (w.speed_mps / to.norm().max(1e-9));
+                // ORCA divides by the distance to a neighbour: one on top of this walker (a
+                // walker run into by a robot) is left out for this step
+                let me = agents[k].position;
                 let neighbours: Vec<Cow<'_, Agent>> = agents
                     .iter()
                     .enumerate()
-                    .filter(|&(j, _)| j != k)
+                    .filter(|&(j, a)| j != k && (a.position - me).length() > 1e-4)
                     .map(|(_, a)| Cow::Borrowed(a))
                     .collect();
-                let v = agents[k].compute_avoiding_velocity(
-                    &neighbours,
-                    &self.obstacles,
-                    v2(preferred.x, preferred.y),
-                    w.speed_mps as f32,
-                    dt_s as f32,
-                    &options,
-                );
-                (f64::from(v.x), f64::from(v.y))
+                // dodgy_2d 0.5 panics on some inputs (a NaN in its linear program, seen with
+                // a walker pressed against an obstacle): that walker stands for the step
+                let avoiding = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    agents[k].compute_avoiding_velocity(
+                        &neighbours,
+                        &self.obstacles,
+                        v2(preferred.x, preferred.y),
+                        w.speed_mps as f32,
+                        dt_s as f32,
+                        &options,
+                    )
+                }));
+                match avoiding {
+                    Ok(v) if v.x.is_finite() && v.y.is_finite() => (f64::from(v.x), f64::from(v.y)),
+                    _ => (0.0, 0.0),
+                }
             })
             .collect();
         for (w, v) in self.walkers.iter_mut().zip(chosen) {
