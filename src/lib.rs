@@ -2,11 +2,13 @@
 //!
 //! The smpc application, a folder a job: `scenario/` (the paper's paths, seeded scenarios,
 //! every robot's track), `sim/` (the closed loop, the plant, the Robotarium's simulator as a
-//! plant, the run's metrics), `controllers` (what a run or a table can run, by name),
+//! plant, walkers crossing the arena, the run's metrics), `crowd/` (robots among walkers,
+//! `smpc crowd`), `controllers` (what a run or a table can run, by name),
 //! `peers/` (ORCA, CBF), `service/` (the HTTP client, the remote controller, replicas behind
 //! HAProxy), `compare/` (the paper's tables, the ablation), `bench/`, `solvers/` (replay of
-//! recorded models), `output/` (a run's files and figures), `console` (what every command
-//! prints: messages, progress bars, argument checks) and `cli/` (one file a command).
+//! recorded models), `output/` (a run's files and figures), `workers` (jobs on the cores),
+//! `console` (what every command prints: messages, progress bars, argument checks) and `cli/`
+//! (one file a command).
 //! The optimiser itself is the `smpc-formulations` crate.
 #![deny(missing_docs)]
 
