@@ -152,12 +152,12 @@ pub(crate) async fn put_obstacles(
 ) -> Result<StatusCode> {
     let h = state.store().get(&id, caller.0)?;
     // checked before the session's lock, so that a bad body never waits on a step
-    h.fleet.with_obstacles(&spec)?;
+    let scene = h.fleet.with_obstacles(&spec)?;
     let mut s = h
         .session
         .lock()
         .map_err(|_| ApiError::Internal("a session's lock is poisoned".into()))?;
-    s.replace_obstacles(&spec)?;
+    s.replace_obstacles(scene);
     Ok(StatusCode::NO_CONTENT)
 }
 

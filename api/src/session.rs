@@ -3,8 +3,7 @@
 
 use crate::error::{ApiError, Result};
 use crate::types::{
-    check_agents, Effective, Fleet, FleetSpec, ObstaclesSpec, RequestLimits, RobotCommand,
-    RobotPose, StepResponse,
+    check_agents, Effective, Fleet, FleetSpec, RequestLimits, RobotCommand, RobotPose, StepResponse,
 };
 use smpc_formulations::Controller;
 use smpc_formulations::Deadline;
@@ -71,10 +70,10 @@ impl Session {
         })
     }
 
-    /// Replaces the static obstacles (checked first): the controller plans round the new
-    /// ones from the next step on, and the stall rule sees them.
-    pub fn replace_obstacles(&mut self, spec: &ObstaclesSpec) -> Result<()> {
-        let scene = self.fleet.with_obstacles(spec)?;
+    /// Puts in force `scene`, the fleet's scene with other static obstacles as
+    /// [`Fleet::with_obstacles`] checked it: the controller plans round them from the next step
+    /// on, and the stall rule sees them.
+    pub fn replace_obstacles(&mut self, scene: smpc_formulations::Scene) {
         self.trackers.see_obstacles(
             &scene.obstacles,
             &scene.polygons,
@@ -82,7 +81,6 @@ impl Session {
             self.fleet.reference.inflation_m,
         );
         self.scene = scene;
-        Ok(())
     }
 
     /// The settings in force.

@@ -44,7 +44,7 @@ pub enum Command {
     /// Benchmark replicas behind HAProxy: fleets served at p99 <= 33 ms per replica core.
     BenchReplicas(crate::bench::replicas::BenchReplicasArgs),
     /// Robots crossing to their goals among walkers: seeded episodes, every controller.
-    Crowd(crate::crowd::CrowdArgs),
+    Crowd(CrowdCommand),
     /// Solve the models a run recorded (`simulate --record-models`) again with every backend.
     Solvers(crate::solvers::SolversArgs),
 }
@@ -57,13 +57,24 @@ pub struct ScenarioArgs {
     pub source: ScenarioSource,
 }
 
+/// `smpc crowd`: the benchmark's own options and the MILP's flags.
+#[derive(Debug, Args)]
+pub struct CrowdCommand {
+    /// Episodes, walkers, controllers, output.
+    #[command(flatten)]
+    pub crowd: crate::crowd::CrowdArgs,
+    /// The MILP controllers' settings.
+    #[command(flatten)]
+    pub milp: MilpArgs,
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate(a) => simulate::run(&a),
         Command::Scenario(a) => say(&a.source.load()?.to_json()?),
         Command::Bench(a) => crate::bench::run(&a),
-        Command::Crowd(a) => say(&crate::crowd::run(&a)?),
+        Command::Crowd(a) => say(&crate::crowd::run(&a.crowd, &a.milp.settings()?)?),
         Command::Serve(a) => serve::serve(&a),
         Command::BenchHttp(a) => match (a.abusers, a.tenants) {
             (Some(k), _) => {

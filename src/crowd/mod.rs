@@ -5,7 +5,6 @@
 pub mod episode;
 pub mod score;
 
-use crate::cli::MilpArgs;
 use crate::controllers::{make_controller, ControllerKind};
 use crate::error::{Error, Result};
 use crate::sim::plant::Profile;
@@ -16,6 +15,7 @@ use clap::Args;
 use episode::{episode, Episode};
 use score::{ControllerSummary, EpisodeScore};
 use serde::{Deserialize, Serialize};
+use smpc_formulations::MilpSettings;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -56,9 +56,6 @@ pub struct CrowdArgs {
     /// Runs at once (default: one per core, each pinned to its own core).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// The MILP controllers' settings.
-    #[command(flatten)]
-    pub milp: MilpArgs,
 }
 
 /// What `crowd.json` holds.
@@ -112,10 +109,9 @@ fn options(e: &Episode, args: &CrowdArgs, seed: u64) -> SimOptions {
     options
 }
 
-/// Runs the benchmark; returns the table it wrote.
-pub fn run(args: &CrowdArgs) -> Result<String> {
+/// Runs the benchmark with the MILP controllers on `milp`; returns the table it wrote.
+pub fn run(args: &CrowdArgs, milp: &MilpSettings) -> Result<String> {
     check(args)?;
-    let milp = args.milp.settings()?;
     let seeds: Vec<u64> = (0..args.episodes as u64).map(|k| args.seed + k).collect();
     let jobs: Vec<Job> = args
         .controllers
@@ -127,7 +123,7 @@ pub fn run(args: &CrowdArgs) -> Result<String> {
     bar.set_length(jobs.len() as u64);
     let runs = run_on_workers(&jobs, &placement, |job| {
         let e = episode(job.seed, args.robots)?;
-        let mut controller = make_controller(job.kind, &milp)?;
+        let mut controller = make_controller(job.kind, milp)?;
         let run = simulate(
             &e.scenario,
             controller.as_mut(),

@@ -136,6 +136,8 @@ fn robot_candidates(
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
     let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());
+    // the positions along a candidate, for the moving agents' checks (none without agents)
+    let mut positions: Vec<Point> = Vec::with_capacity(sample.horizon());
     for (k, seq) in prepared.sequences.iter().enumerate() {
         if k % 16 == 15 && out_of_time() {
             return None;
@@ -147,12 +149,19 @@ fn robot_candidates(
                 .enumerate()
                 .all(|(t, p)| keep.holds(&prepared.normals, t, p.point() - *c))
         });
-        if !clear || !keeps_obstacles_and_walls(problem, i, &poses, &standing) {
+        positions.clear();
+        if !problem.agents.is_empty() {
+            positions.extend(poses.iter().map(Pose::point));
+        }
+        if !clear
+            || !keeps_obstacles_and_walls(problem, i, &poses, &standing)
+            || !keeps_the_agents(problem, i, &positions)
+        {
             removed += 1;
             continue;
         }
         let stage_cost = stage_cost(&sample.now[i], &poses, &rf, sample.settings.cost_from_now)
-            + agent_cost(problem, prepared, &poses);
+            + agent_cost(problem, prepared, &positions);
         let tie_break = if sample.settings.tie_break {
             tie_break(seq)
         } else {
@@ -192,15 +201,14 @@ fn robot_candidates(
     Some((kept, removed, dominated))
 }
 
-/// What a robot along `poses` pays for standing in the moving agents' way: the MILP
+/// What a robot at `positions` pays for standing in the moving agents' way: the MILP
 /// settings' cost per metre times [`path_shortfall_m`] over their look-ahead.
-fn agent_cost(problem: &Problem<'_>, prepared: &Prepared, poses: &[Pose]) -> f64 {
+fn agent_cost(problem: &Problem<'_>, prepared: &Prepared, positions: &[Point]) -> f64 {
     let s = prepared.settings();
     if problem.agents.is_empty() || s.agent_cost_per_m == 0.0 {
         return 0.0;
     }
     let scene = problem.scene;
-    let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
     s.agent_cost_per_m
         * path_shortfall_m(
             problem.agents,
@@ -208,13 +216,27 @@ fn agent_cost(problem: &Problem<'_>, prepared: &Prepared, poses: &[Pose]) -> f64
             scene.agent_growth_mps,
             scene.sample_time_s,
             s.agent_lookahead_s,
-            &positions,
+            positions,
         )
 }
 
+/// True when robot `i` at `positions` keeps clear of the moving agents' predictions
+/// ([`keeps_agents`] with the exact check's tolerance).
+fn keeps_the_agents(problem: &Problem<'_>, i: usize, positions: &[Point]) -> bool {
+    let scene = problem.scene;
+    keeps_agents(
+        problem.agents,
+        scene.robot.radius_m,
+        scene.agent_growth_mps,
+        scene.sample_time_s,
+        &problem.poses[i].point(),
+        positions,
+        CHECK_TOLERANCE_M,
+    )
+}
+
 /// True when robot `i` moving along `poses` keeps the exact check's clearances from the
-/// obstacles' true circles and polygons (on the segments between samples), the walls, and
-/// the moving agents' predictions.
+/// obstacles' true circles and polygons (on the segments between samples) and the walls.
 fn keeps_obstacles_and_walls(
     problem: &Problem<'_>,
     i: usize,
@@ -249,14 +271,5 @@ fn keeps_obstacles_and_walls(
         }
         prev = q;
     }
-    let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
-    keeps_agents(
-        problem.agents,
-        r,
-        scene.agent_growth_mps,
-        scene.sample_time_s,
-        &start,
-        &positions,
-        CHECK_TOLERANCE_M,
-    )
+    true
 }
