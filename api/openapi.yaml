@@ -499,7 +499,7 @@ components:
             required: [path, robots]
             additionalProperties: false
             properties:
-              path: {type: array, minItems: 2, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}}
+              path: {type: array, minItems: 1, maxItems: 2000, items: {$ref: "#/components/schemas/Point"}, description: "The track's closed reference path, in order; a path of one point is a goal (the robots drive there and stay)"}
               robots: {type: array, items: {type: string}, description: "Robot ids, each on one track at most"}
     Effective:
       type: object

@@ -93,7 +93,7 @@ impl Session {
             arena: s.arena,
             reference: self.fleet.reference,
             controller: self.fleet.controller.clone().into_inner(),
-            path_points_kept: self.fleet.paths[0].len(),
+            path_points_kept: self.fleet.paths.paths[0].len(),
             robots: self.fleet.ids.clone(),
         }
     }

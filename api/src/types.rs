@@ -6,9 +6,10 @@ use smpc_formulations::ControllerSpec;
 use smpc_formulations::MilpSettings;
 use smpc_formulations::Scene;
 use smpc_formulations::SolveReport;
-use smpc_formulations::Tracks;
+pub use smpc_formulations::TrackSpec;
 use smpc_formulations::{Arena, Circle, MovingAgent, Polygon, AGENT_GROWTH_MPS};
 use smpc_formulations::{Checked, Settings};
+use smpc_formulations::{FleetPaths, Tracks};
 use smpc_formulations::{ModeLibrary, ModePreset};
 use smpc_formulations::{Point, Pose, RobotParams};
 use smpc_formulations::{ReferencePath, ReferenceSettings};
@@ -172,16 +173,6 @@ pub struct FleetSpec {
     pub tracks: Vec<TrackSpec>,
 }
 
-/// One further reference path and the robots that follow it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrackSpec {
-    /// The closed reference path, in order.
-    pub path: Vec<Point>,
-    /// The ids of the robots that follow it (each on one track at most).
-    pub robots: Vec<String>,
-}
-
 fn default_sample_time() -> f64 {
     0.033
 }
@@ -195,10 +186,8 @@ fn default_agent_growth() -> f64 {
 pub struct Fleet {
     /// The scene.
     pub scene: Scene,
-    /// The preprocessed paths (8): `path`, then every track's.
-    pub paths: Vec<ReferencePath>,
-    /// Every robot's path (an index into `paths`).
-    pub path_of: Vec<usize>,
+    /// The preprocessed paths (8), `path` then every track's, and each robot's.
+    pub paths: FleetPaths,
     /// Reference settings.
     pub reference: ReferenceSettings,
     /// Robot ids in order.
@@ -210,7 +199,7 @@ pub struct Fleet {
 impl Fleet {
     /// The robots' reference trackers at their initial indices (9) from `starts`.
     pub fn tracks(&self, starts: &[Point]) -> Tracks {
-        Tracks::new(self.paths.clone(), &self.path_of, starts)
+        self.paths.tracks(starts)
     }
 
     /// The robots' reference trackers at `indices`, each into its own path, after checking
@@ -227,7 +216,7 @@ impl Fleet {
             ));
         }
         for (i, &k) in indices.iter().enumerate() {
-            let kept = self.paths[self.path_of[i]].len();
+            let kept = self.paths.paths[self.paths.path_of[i]].len();
             if k >= kept {
                 return Err(invalid(
                     format!("{field}[{i}]"),
@@ -235,12 +224,16 @@ impl Fleet {
                 ));
             }
         }
-        Ok(Tracks::at(self.paths.clone(), &self.path_of, indices))
+        Ok(Tracks::at(
+            self.paths.paths.clone(),
+            &self.paths.path_of,
+            indices,
+        ))
     }
 
     /// Robot `i`'s reference point at index `k` of its path (taken round the path).
     pub fn reference_point(&self, i: usize, k: usize) -> Point {
-        let path = &self.paths[self.path_of[i]];
+        let path = &self.paths.paths[self.paths.path_of[i]];
         path.points[k % path.len().max(1)]
     }
 
@@ -263,14 +256,7 @@ fn invalid(field: impl Into<String>, problem: impl Into<String>) -> ApiError {
 
 /// A formulation error whose field starts with `from`, named by the request's `to` instead.
 fn renamed<'a>(from: &'a str, to: &'a str) -> impl Fn(smpc_formulations::Error) -> ApiError + 'a {
-    move |e| match e {
-        smpc_formulations::Error::InvalidField { field, problem } => match field.strip_prefix(from)
-        {
-            Some(rest) => invalid(format!("{to}{rest}"), problem),
-            None => invalid(field, problem),
-        },
-        other => other.into(),
-    }
+    move |e| e.renamed(from, to).into()
 }
 
 /// A settings error, named as the request's `controller.` field.
@@ -403,7 +389,7 @@ impl FleetSpec {
         let controller = self.checked_controller(&scene, limits)?;
         let ids = self.checked_ids(limits)?;
         // a path's errors are named by its own field (`path[3].x_m`, `tracks[1].path[3].x_m`)
-        let preprocess = |points: &[Point], field: &str| {
+        let paths = FleetPaths::new(&self.path, &self.tracks, &ids, |points| {
             ReferencePath::preprocess(
                 points,
                 &self.obstacles,
@@ -411,16 +397,10 @@ impl FleetSpec {
                 self.robot.radius_m,
                 self.reference.inflation_m,
             )
-            .map_err(renamed("path", field))
-        };
-        let mut paths = vec![preprocess(&self.path, "path")?];
-        for (t, track) in self.tracks.iter().enumerate() {
-            paths.push(preprocess(&track.path, &format!("tracks[{t}].path"))?);
-        }
+        })?;
         Ok(Fleet {
             scene,
             paths,
-            path_of: self.path_of(&ids)?,
             reference: self.reference,
             ids,
             controller,
@@ -510,20 +490,20 @@ fn check_service_solver(m: &MilpSettings) -> Result<()> {
 }
 
 impl FleetSpec {
-    /// Every path 2 to [`MAX_PATH_POINTS`] points long, and all of them together at most
-    /// that many; at most one track per robot.
+    /// `path` 2 to [`MAX_PATH_POINTS`] points long, a track's 1 (a goal) to that many, and
+    /// all of them together at most that many; at most one track per robot.
     fn check_path_sizes(&self) -> Result<()> {
-        let sized = |field: String, n: usize| {
-            if (2..=MAX_PATH_POINTS).contains(&n) {
+        let sized = |field: String, n: usize, least: usize| {
+            if (least..=MAX_PATH_POINTS).contains(&n) {
                 Ok(())
             } else {
                 Err(invalid(
                     field,
-                    format!("needs 2 to {MAX_PATH_POINTS} points, got {n}"),
+                    format!("needs {least} to {MAX_PATH_POINTS} points, got {n}"),
                 ))
             }
         };
-        sized("path".into(), self.path.len())?;
+        sized("path".into(), self.path.len(), 2)?;
         if self.tracks.len() > self.robots.len() {
             return Err(invalid(
                 "tracks",
@@ -536,7 +516,7 @@ impl FleetSpec {
         }
         let mut total = self.path.len();
         for (t, track) in self.tracks.iter().enumerate() {
-            sized(format!("tracks[{t}].path"), track.path.len())?;
+            sized(format!("tracks[{t}].path"), track.path.len(), 1)?;
             total += track.path.len();
             if total > MAX_PATH_POINTS {
                 return Err(invalid(
@@ -546,25 +526,6 @@ impl FleetSpec {
             }
         }
         Ok(())
-    }
-
-    /// Every robot's path: 0 (`path`) unless a track names it; `ids` are the robots' ids in
-    /// order.
-    fn path_of(&self, ids: &[String]) -> Result<Vec<usize>> {
-        let mut path_of: Vec<Option<usize>> = vec![None; ids.len()];
-        for (t, track) in self.tracks.iter().enumerate() {
-            for (k, id) in track.robots.iter().enumerate() {
-                let field = format!("tracks[{t}].robots[{k}]");
-                let i = ids
-                    .iter()
-                    .position(|x| x == id)
-                    .ok_or_else(|| invalid(&field, format!("`{id}` is not one of `robots`")))?;
-                if path_of[i].replace(t + 1).is_some() {
-                    return Err(invalid(field, format!("`{id}` is on two tracks")));
-                }
-            }
-        }
-        Ok(path_of.into_iter().map(|p| p.unwrap_or(0)).collect())
     }
 }
 

@@ -223,7 +223,8 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         ("bad ref index", "/v1/solve", json!({"fleet": fleet(2, json!({"kind": "greedy"})), "ref_indices": [0, 999]}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("ref_indices[1]")),
         ("track of an unknown robot", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["zz"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].robots[0]")),
         ("robot on two tracks", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}, {"path": lane(), "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[1].robots[0]")),
-        ("track of one point", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": [{"x_m": 0.0, "y_m": 0.0}], "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].path")),
+        ("track of no point", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": [], "robots": ["r1"]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].path")),
+        ("track point inside an obstacle", "/v1/fleets", with(&|v| { v["obstacles"] = json!([{"x_m": 1.0, "y_m": 0.9, "radius_m": 0.1}]); v["tracks"] = json!([{"path": [{"x_m": 1.0, "y_m": 0.9}], "robots": ["r1"]}]) }), StatusCode::UNPROCESSABLE_ENTITY, Some("tracks[0].path")),
         ("track point not finite", "/v1/fleets", with(&|v| v["tracks"] = json!([{"path": lane(), "robots": ["r1"]}])).replace("\"tracks\":[{\"path\":[{", "\"tracks\":[{\"path\":[{\"x_m\":1e999,\"y_m\":0.0},{"), StatusCode::BAD_REQUEST, None),
         ("a fleet's field in a stateless solve", "/v1/solve", json!({"fleet": with(&|v| v["robot"] = json!({"radius_m": -0.1})).parse::<Value>().expect("json")}).to_string(), StatusCode::UNPROCESSABLE_ENTITY, Some("fleet.robot.radius_m")),
         ("a clockwise polygon", "/v1/fleets", with(&|v| v["polygons"] = json!([{"vertices": [{"x_m": 0.0, "y_m": 0.0}, {"x_m": 0.0, "y_m": 0.2}, {"x_m": 0.2, "y_m": 0.2}, {"x_m": 0.2, "y_m": 0.0}]}])), StatusCode::UNPROCESSABLE_ENTITY, Some("polygons[0].vertices[1]")),
@@ -692,6 +693,22 @@ async fn a_robot_on_a_track_follows_its_own_path() {
             v["robots"][1]["ref_index"].as_u64().expect("index") < 12,
             "{v}"
         );
+    }
+}
+
+#[tokio::test]
+async fn a_track_of_one_point_is_a_goal() {
+    let r = router(ServiceSettings::default());
+    let mut spec = fleet(2, json!({"kind": "milp"}));
+    let goal = json!({"x_m": 0.6, "y_m": -0.4});
+    spec["tracks"] = json!([{"path": [goal], "robots": ["r1"]}]);
+    let id = create(&r, spec).await;
+    for k in 0..3 {
+        let (s, v) = step(&r, &id, k, poses(2, 0.0)).await;
+        assert_eq!(s, StatusCode::OK, "{v}");
+        assert_eq!(v["robots"][1]["reference"], goal, "{v}");
+        assert_eq!(v["robots"][1]["ref_index"], json!(0), "{v}");
+        assert_ne!(v["robots"][0]["reference"], goal, "{v}");
     }
 }
 

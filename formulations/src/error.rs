@@ -34,6 +34,18 @@ impl Error {
             problem: problem.into(),
         }
     }
+
+    /// The same error with a field that starts with `from` named from `to` instead
+    /// (`path[3].x_m` as `tracks[1].path[3].x_m`); other errors unchanged.
+    pub fn renamed(self, from: &str, to: &str) -> Self {
+        match self {
+            Error::InvalidField { field, problem } => match field.strip_prefix(from) {
+                Some(rest) => Error::invalid(format!("{to}{rest}"), problem),
+                None => Error::InvalidField { field, problem },
+            },
+            other => other,
+        }
+    }
 }
 
 /// The crate's result type.

@@ -79,7 +79,7 @@ pub use agents::{
 pub use polygon::{Facet, Polygon, MAX_POLYGON_VERTICES};
 // reference tracking: the path (8), the index (9), the epsilon update; several paths
 pub use reference::{Advance, ReferencePath, ReferenceSettings, ReferenceTracker};
-pub use tracks::Tracks;
+pub use tracks::{FleetPaths, TrackSpec, Tracks};
 // the controllers, by name or by type, their settings, and what a call returns
 pub use controller::Controller;
 pub use deadline::Deadline;

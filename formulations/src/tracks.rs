@@ -1,8 +1,73 @@
 //! Several reference paths, each with the trackers of the robots that follow it: one path
 //! for the paper's scene, one per tile of a tiled fleet (`docs/formulation.md`, section 11).
 
+use crate::error::{Error, Result};
 use crate::model::Point;
 use crate::reference::{Advance, FleetTracker, ReferencePath, ReferenceSettings};
+use serde::{Deserialize, Serialize};
+
+/// A further reference path and the robots that follow it, by id: a fleet of several tiles
+/// or lanes in one arena. A path of one point is a goal (the robot drives there and stays).
+/// Scenario files, the service's fleets and the simulator all describe tracks this way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSpec {
+    /// The closed reference path, in order, before preprocessing.
+    pub path: Vec<Point>,
+    /// The ids of the robots that follow it (each on one track at most).
+    pub robots: Vec<String>,
+}
+
+/// A fleet's reference paths preprocessed (8), and the path each robot follows.
+#[derive(Debug, Clone)]
+pub struct FleetPaths {
+    /// Path 0 is the main one, path t + 1 is `tracks[t]`'s.
+    pub paths: Vec<ReferencePath>,
+    /// Every robot's path (an index into `paths`).
+    pub path_of: Vec<usize>,
+}
+
+impl FleetPaths {
+    /// The main path `path` and every track's, each preprocessed by `preprocess` (errors
+    /// named by their field, `path[3].x_m` or `tracks[1].path[3].x_m`); robot `ids[i]` on
+    /// the track that names it, else on the main path. An empty track, or a robot a track
+    /// names that is not in `ids` or is on two tracks, is refused naming the field.
+    pub fn new(
+        path: &[Point],
+        tracks: &[TrackSpec],
+        ids: &[String],
+        preprocess: impl Fn(&[Point]) -> Result<ReferencePath>,
+    ) -> Result<Self> {
+        let mut paths = Vec::with_capacity(tracks.len() + 1);
+        paths.push(preprocess(path)?);
+        let mut path_of: Vec<Option<usize>> = vec![None; ids.len()];
+        for (t, track) in tracks.iter().enumerate() {
+            let field = format!("tracks[{t}].path");
+            if track.path.is_empty() {
+                return Err(Error::invalid(field, "at least 1 point is needed"));
+            }
+            paths.push(preprocess(&track.path).map_err(|e| e.renamed("path", &field))?);
+            for (k, id) in track.robots.iter().enumerate() {
+                let field = format!("tracks[{t}].robots[{k}]");
+                let i = ids.iter().position(|x| x == id).ok_or_else(|| {
+                    Error::invalid(&field, format!("`{id}` is not one of the fleet's robots"))
+                })?;
+                if path_of[i].replace(t + 1).is_some() {
+                    return Err(Error::invalid(field, format!("`{id}` is on two tracks")));
+                }
+            }
+        }
+        Ok(Self {
+            paths,
+            path_of: path_of.into_iter().map(|p| p.unwrap_or(0)).collect(),
+        })
+    }
+
+    /// Every robot's tracker at its initial index (9) from `starts`.
+    pub fn tracks(&self, starts: &[Point]) -> Tracks {
+        Tracks::new(self.paths.clone(), &self.path_of, starts)
+    }
+}
 
 /// Every path with the trackers of the robots on it.
 #[derive(Debug, Clone)]

@@ -4,9 +4,10 @@
 use crate::error::{Error, Result};
 use crate::scenario::generate::place;
 use crate::scenario::paths::PathKind;
-use crate::scenario::{Scenario, Track};
+use crate::scenario::{robot_id, Scenario};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use smpc_formulations::TrackSpec;
 use smpc_formulations::{
     Arena, Circle, ModeLibrary, ModePreset, Point, Polygon, Pose, ReferenceSettings, RobotParams,
 };
@@ -112,9 +113,9 @@ pub fn episode(seed: u64, robots: usize) -> Result<Episode> {
         tracks: goals
             .iter()
             .enumerate()
-            .map(|(i, g)| Track {
-                path_points: vec![*g],
-                robots: vec![i],
+            .map(|(i, g)| TrackSpec {
+                path: vec![*g],
+                robots: vec![robot_id(i)],
             })
             .collect(),
     };

@@ -164,7 +164,7 @@ fn draw_trajectories<DB: DrawingBackend>(
     let all_points = s
         .path_points
         .iter()
-        .chain(s.tracks.iter().flat_map(|t| &t.path_points));
+        .chain(s.tracks.iter().flat_map(|t| &t.path));
     chart.draw_series(
         all_points.map(|p| Circle::new((p.x_m, p.y_m), 2, RGBColor(120, 120, 120).filled())),
     )?;

@@ -1,12 +1,13 @@
 //! The scenario generator: the paper's scene from a path and a seed (ChaCha, the same on
 //! every machine), and tiles of it side by side for large fleets.
 
-use super::{Scenario, Track, MAX_ROBOTS, ROBOTS_PER_TILE};
+use super::{robot_id, Scenario, MAX_ROBOTS, ROBOTS_PER_TILE};
 use crate::error::{Error, Result};
 use crate::scenario::paths::{sample_path, PathKind};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use smpc_formulations::TrackSpec;
 use smpc_formulations::{
     Arena, Circle, ModeLibrary, ModePreset, Point, Pose, ReferenceSettings, RobotParams,
 };
@@ -151,9 +152,9 @@ impl Scenario {
                 None => tile,
                 Some(mut all) => {
                     let first = all.starts.len();
-                    all.tracks.push(Track {
-                        path_points: tile.path_points,
-                        robots: (first..first + tile.starts.len()).collect(),
+                    all.tracks.push(TrackSpec {
+                        path: tile.path_points,
+                        robots: (first..first + tile.starts.len()).map(robot_id).collect(),
                     });
                     all.starts.extend(tile.starts);
                     all.obstacles.extend(tile.obstacles);

@@ -12,9 +12,9 @@ use crate::scenario::paths::PathKind;
 use serde::{Deserialize, Serialize};
 use smpc_formulations::Scene;
 use smpc_formulations::{Arena, Circle, Polygon, AGENT_GROWTH_MPS};
+use smpc_formulations::{FleetPaths, ReferencePath, ReferenceSettings, TrackSpec};
 use smpc_formulations::{ModeLibrary, ModePreset};
 use smpc_formulations::{Point, Pose, RobotParams, RobotPreset};
-use smpc_formulations::{ReferencePath, ReferenceSettings};
 
 /// Everything a run needs: what the controller knows (scene, path) and where robots start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,21 +43,11 @@ pub struct Scenario {
     pub path_points: Vec<Point>,
     /// Reference logic (epsilon, stall rule).
     pub reference: ReferenceSettings,
-    /// Further reference paths, each followed by the robots it names (a tiled fleet); the
-    /// robots no track names follow `path_points`.
+    /// Further reference paths, each followed by the robots it names by id (robot i of
+    /// `starts` is `r{i}`, see [`robot_id`]): a tiled fleet, or a goal per robot; the robots
+    /// no track names follow `path_points`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub tracks: Vec<Track>,
-}
-
-/// A reference path of its own and the robots that follow it; a path of one point is a goal
-/// (the robot drives there and stays).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Track {
-    /// The path before preprocessing, closed, counter-clockwise.
-    pub path_points: Vec<Point>,
-    /// The robots (indices into `starts`) that follow it.
-    pub robots: Vec<usize>,
+    pub tracks: Vec<TrackSpec>,
 }
 
 /// Largest number of robots a scenario may hold.
@@ -65,6 +55,12 @@ pub const MAX_ROBOTS: usize = 1000;
 
 /// Robots per tile of a tiled scenario (the paper's scene).
 pub const ROBOTS_PER_TILE: usize = 5;
+
+/// The id of robot `i` of a scenario (its tracks name robots so, and so do its fleets in the
+/// service).
+pub fn robot_id(i: usize) -> String {
+    format!("r{i}")
+}
 
 impl Scenario {
     /// The scenario with robot `preset`, its modes rebuilt for that robot (the `extended`
@@ -131,6 +127,32 @@ impl Scenario {
         )?)
     }
 
+    /// The ids of the robots, `r0` to `r{n-1}` in the order of `starts`.
+    pub fn robot_ids(&self) -> Vec<String> {
+        (0..self.starts.len()).map(robot_id).collect()
+    }
+
+    /// Every path preprocessed for robots of `robot_radius_m` (path 0 `path_points`, path
+    /// t + 1 `tracks[t].path`) and the path each robot follows, checked as the service
+    /// checks a fleet's.
+    pub fn fleet_paths(&self, robot_radius_m: f64) -> Result<FleetPaths> {
+        let preprocess = |points: &[Point]| {
+            ReferencePath::preprocess(
+                points,
+                &self.obstacles,
+                &self.polygons,
+                robot_radius_m,
+                self.reference.inflation_m,
+            )
+        };
+        Ok(FleetPaths::new(
+            &self.path_points,
+            &self.tracks,
+            &self.robot_ids(),
+            preprocess,
+        )?)
+    }
+
     /// Checks every field: the scene, the reference settings, robots inside the arena,
     /// apart from each other and from obstacles, obstacles inside the arena, the path.
     pub fn validate(&self) -> Result<()> {
@@ -193,36 +215,7 @@ impl Scenario {
                 "at least 2 points are needed",
             ));
         }
-        self.reference_path(r)?;
-        self.validate_tracks()
-    }
-
-    /// Checks the tracks: each path a valid reference path, each robot named at most once.
-    fn validate_tracks(&self) -> Result<()> {
-        let mut named = vec![false; self.starts.len()];
-        for (t, track) in self.tracks.iter().enumerate() {
-            if track.path_points.is_empty() {
-                return Err(Error::invalid(
-                    format!("tracks[{t}].path_points"),
-                    "at least 1 point is needed",
-                ));
-            }
-            for (k, p) in track.path_points.iter().enumerate() {
-                p.validate(&format!("tracks[{t}].path_points[{k}]."))?;
-            }
-            self.preprocess(&track.path_points, self.robot.radius_m)
-                .map_err(|e| Error::invalid(format!("tracks[{t}].path_points"), e.to_string()))?;
-            for (k, &i) in track.robots.iter().enumerate() {
-                let field = format!("tracks[{t}].robots[{k}]");
-                match named.get_mut(i) {
-                    None => return Err(Error::invalid(field, format!("no robot {i}"))),
-                    Some(true) => {
-                        return Err(Error::invalid(field, format!("robot {i} is on two tracks")))
-                    }
-                    Some(seen) => *seen = true,
-                }
-            }
-        }
+        self.fleet_paths(r)?;
         Ok(())
     }
 }
@@ -270,7 +263,9 @@ mod tests {
         assert_eq!(s.starts.len(), 23);
         // five tiles: the first on `path_points`, four more tracks, the last with 3 robots
         assert_eq!(s.tracks.len(), 4);
-        assert_eq!(s.tracks[3].robots, vec![20, 21, 22]);
+        assert_eq!(s.tracks[3].robots, ["r20", "r21", "r22"]);
+        let back = Scenario::from_json(&s.to_json().expect("json")).expect("parse");
+        assert_eq!(back, s);
         assert_eq!(s.obstacles.len(), 5 * 6);
         let a = Arena::default();
         let tile_area = (a.x_max_m - a.x_min_m) * (a.y_max_m - a.y_min_m);
@@ -287,18 +282,18 @@ mod tests {
         );
         // a robot on two tracks, or on none that exists, is named
         let mut bad = s.clone();
-        bad.tracks[1].robots.push(20);
+        bad.tracks[1].robots.push(robot_id(20));
         let e = bad.validate().expect_err("robot 20 twice").to_string();
         assert!(
             e.contains("tracks[3].robots[0]") && e.contains("two tracks"),
             "{e}"
         );
-        bad.tracks[1].robots[5] = 99;
-        assert!(bad
-            .validate()
-            .expect_err("no robot 99")
-            .to_string()
-            .contains("no robot 99"));
+        bad.tracks[1].robots[5] = robot_id(99);
+        let e = bad.validate().expect_err("no robot 99").to_string();
+        assert!(
+            e.contains("tracks[1].robots[5]") && e.contains("`r99` is not one of"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! The reference paths of a scenario and every robot's tracker on its own path: one path
-//! for the paper's scene, one per tile for a tiled fleet.
+//! for the paper's scene, one per tile for a tiled fleet, one per robot for goals.
 
 use crate::error::Result;
 use crate::scenario::Scenario;
@@ -9,14 +9,6 @@ pub use smpc_formulations::Tracks;
 /// `path_points`, path t + 1 its `tracks[t]`), and a tracker per robot at its initial index
 /// (9).
 pub fn tracks_of(scenario: &Scenario, robot_radius_m: f64) -> Result<Tracks> {
-    let mut paths = vec![scenario.reference_path(robot_radius_m)?];
-    let mut path_of = vec![0usize; scenario.starts.len()];
-    for (t, track) in scenario.tracks.iter().enumerate() {
-        paths.push(scenario.preprocess(&track.path_points, robot_radius_m)?);
-        for &i in &track.robots {
-            path_of[i] = t + 1;
-        }
-    }
     let starts: Vec<_> = scenario.starts.iter().map(|p| p.point()).collect();
-    Ok(Tracks::new(paths, &path_of, &starts))
+    Ok(scenario.fleet_paths(robot_radius_m)?.tracks(&starts))
 }

@@ -3,10 +3,11 @@
 //! client that plans through the service is [`crate::service::remote`].
 
 use crate::error::{Error, Result};
+use crate::scenario::robot_id;
 use crate::scenario::Scenario;
 use serde::Serialize;
 use serde_json::Value;
-use smpc_api::types::{FleetSpec, ModesSpec, RobotPose, TrackSpec};
+use smpc_api::types::{FleetSpec, ModesSpec, RobotPose};
 use smpc_formulations::ControllerSpec;
 use smpc_formulations::Pose;
 use std::io::{BufRead, BufReader, Read, Write};
@@ -185,20 +186,8 @@ pub fn fleet_spec(scenario: &Scenario, controller: &ControllerSpec) -> FleetSpec
         controller: controller.clone(),
         robots: robot_poses(&scenario.starts),
         ref_indices: None,
-        tracks: scenario
-            .tracks
-            .iter()
-            .map(|t| TrackSpec {
-                path: t.path_points.clone(),
-                robots: t.robots.iter().map(|&i| robot_id(i)).collect(),
-            })
-            .collect(),
+        tracks: scenario.tracks.clone(),
     }
-}
-
-/// The id `robot_poses` gives robot `i`.
-fn robot_id(i: usize) -> String {
-    format!("r{i}")
 }
 
 /// The reply of the service as `T`, or what went wrong in the words of `context`.
