@@ -12,6 +12,19 @@ info:
 security:
   - bearer: []
 paths:
+  /:
+    get:
+      summary: The live page.
+      description: >
+        A page that asks for an API key and draws that key's fleets live (robots, references,
+        planned horizons, obstacles, walls, moving agents, each fleet's status and call times)
+        from `GET /v1/live`. It holds no data of its own.
+      security: []
+      responses:
+        "200":
+          description: The page.
+          content:
+            text/html: {schema: {type: string}}
   /healthz:
     get:
       summary: Liveness.
@@ -162,6 +175,28 @@ paths:
         "415": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
         "500": {$ref: "#/components/responses/Error"}
+  /v1/live:
+    get:
+      operationId: watchLive
+      summary: The caller's fleets live, as server-sent events.
+      description: >
+        A stream of server-sent events about the fleets of the caller's key only (all fleets on
+        a server without keys), as each of them is stepped, opened by the comment line
+        `: smpc live`: `event: scene` (data: a LiveScene,
+        sent before a fleet's first frame and again when its obstacles are replaced), `event:
+        frame` (data: a LiveFrame, one per step, all-stop replies included) and `event: gone`
+        (data: `{"fleet": id}`, the fleet deleted). A viewer that falls behind skips ahead.
+        The stream ends after the server's `live_stream_max_s` (600 s unless set); at most
+        `max_live_streams` are open in all and `max_live_streams_per_key` per key (429
+        beyond).
+      responses:
+        "200":
+          description: The event stream.
+          content:
+            text/event-stream: {schema: {description: "Server-sent events (text), as described above."}}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "429": {$ref: "#/components/responses/Saturated"}
+        "500": {$ref: "#/components/responses/Error"}
   /v1/solve:
     post:
       operationId: solve
@@ -215,7 +250,7 @@ components:
         application/json:
           schema: {$ref: "#/components/schemas/Error"}
     Saturated:
-      description: Every solver slot is busy (503), or the live-session limit is reached (429); retry after the Retry-After header's seconds.
+      description: Every solver slot is busy (503), or the live-session or live-stream limit is reached (429); retry after the Retry-After header's seconds.
       headers:
         Retry-After: {schema: {type: integer}}
       content:
@@ -232,9 +267,51 @@ components:
           additionalProperties: false
           required: [code, problem]
           properties:
-            code: {type: string, enum: [malformed_json, invalid_field, body_too_large, not_found, saturated, unauthorized, unsupported_media_type, too_many_sessions, body_timeout, internal]}
+            code: {type: string, enum: [malformed_json, invalid_field, body_too_large, not_found, saturated, unauthorized, unsupported_media_type, too_many_sessions, too_many_streams, body_timeout, internal]}
             field: {type: [string, "null"]}
             problem: {type: string}
+    LiveScene:
+      type: object
+      additionalProperties: false
+      description: "The data of a `scene` event of `GET /v1/live`: what stays put between steps."
+      required: [fleet, version, arena, robot_radius_m, obstacles, polygons, paths]
+      properties:
+        fleet: {type: string, description: "The fleet's id."}
+        version: {type: integer, minimum: 0, description: "Raised when the fleet's obstacles are replaced."}
+        arena: {$ref: "#/components/schemas/Arena"}
+        robot_radius_m: {type: number}
+        obstacles: {type: array, items: {$ref: "#/components/schemas/Circle"}}
+        polygons: {type: array, items: {$ref: "#/components/schemas/Polygon"}}
+        paths: {type: array, items: {type: array, items: {$ref: "#/components/schemas/Point"}}, description: "Every reference path's kept points, the main path first."}
+    LiveFrame:
+      type: object
+      additionalProperties: false
+      description: "The data of a `frame` event of `GET /v1/live`: one step of a fleet."
+      required: [fleet, sample, t_s, status, solved, deadline_missed, busy, call_ms, cost_m, robots, agents]
+      properties:
+        fleet: {type: string}
+        sample: {type: integer, minimum: 0}
+        t_s: {type: number, description: "sample x T (s)."}
+        status: {type: string, description: "How the call ended, as in SolveReport.status."}
+        solved: {type: boolean, description: "A plan of the controller's own, on time (not a fallback or a stop)."}
+        deadline_missed: {type: boolean}
+        busy: {type: boolean}
+        call_ms: {type: number, description: "The controller's time for the call (ms)."}
+        cost_m: {type: number, description: "J_k: the sum of the robots' distances to their references (m)."}
+        robots: {type: array, items: {$ref: "#/components/schemas/LiveRobot"}}
+        agents: {type: array, items: {$ref: "#/components/schemas/MovingAgent"}}
+    LiveRobot:
+      type: object
+      additionalProperties: false
+      required: [id, x_m, y_m, theta_rad, mode, reference, horizon]
+      properties:
+        id: {type: string}
+        x_m: {type: number, description: "As measured in the step's request."}
+        y_m: {type: number}
+        theta_rad: {type: number}
+        mode: {type: string, description: "The mode applied now."}
+        reference: {$ref: "#/components/schemas/Point"}
+        horizon: {type: array, items: {$ref: "#/components/schemas/Point"}, description: "The positions the plan predicts."}
     Health:
       type: object
       additionalProperties: false

@@ -25,7 +25,8 @@ out=target/api-contract
 mkdir -p "$out"
 key=$(python3 -c 'import secrets; print(secrets.token_hex(16))')
 printf '%s\n' "$key" > "$out/keys.txt"
-start_local_server "$out/server.log" --api-key-file "$out/keys.txt"
+# a live stream (GET /v1/live) ends after 1 s, so that every call of it answers whole
+start_local_server "$out/server.log" --api-key-file "$out/keys.txt" --live-stream-max-s 1
 url="http://127.0.0.1:$port"
 "$venv/bin/python" api/contract/responses.py --url "$url" --key "$key" --spec api/openapi.yaml
 # bounded: a run that does not end within 30 minutes fails

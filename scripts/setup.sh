@@ -10,13 +10,17 @@
 #                                the replica tests and smpc bench-replicas start it)
 #   coinor-libcbc-dev            with --with-cbc only: CBC for the `cbc` cargo feature (the
 #                                third backend of `smpc solvers`; the tests build it)
-#   bash scripts/setup.sh [--with-cbc]
+#   chromium                     with --with-chromium only: the headless browser the live
+#                                page's test renders the page in (scripts/live_page.sh)
+#   bash scripts/setup.sh [--with-cbc] [--with-chromium]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 with_cbc=false
+with_chromium=false
 for arg in "$@"; do
   case "$arg" in
     --with-cbc) with_cbc=true;;
+    --with-chromium) with_chromium=true;;
     *) echo "setup: unknown argument $arg" >&2; exit 2;;
   esac
 done
@@ -58,6 +62,7 @@ has_cbc() {
   return 1
 }
 if $with_cbc && ! has_cbc; then missing+=(coinor-libcbc-dev); fi
+if $with_chromium && ! command -v chromium >/dev/null 2>&1; then missing+=(chromium); fi
 
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}" >&2
@@ -70,6 +75,7 @@ has_clang_headers || { echo "setup: clang's headers (stddef.h) are still missing
 command -v cargo >/dev/null 2>&1 || { echo "setup: cargo is not installed (install Rust with rustup)" >&2; exit 1; }
 command -v haproxy >/dev/null 2>&1 || [ -x /usr/sbin/haproxy ] || { echo "setup: haproxy was installed but is not found" >&2; exit 1; }
 if $with_cbc && ! has_cbc; then echo "setup: coinor-libcbc-dev was installed but libCbcSolver.so is not found" >&2; exit 1; fi
+if $with_chromium && ! command -v chromium >/dev/null 2>&1; then echo "setup: chromium was installed but is not found" >&2; exit 1; fi
 
 if ! ls target/release/build/highs-sys-*/out/lib*/libhighs.a >/dev/null 2>&1; then
   echo "setup: the first build compiles HiGHS from source: about 5 to 7 minutes on 2 cores" >&2

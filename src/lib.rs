@@ -19,12 +19,15 @@ pub mod console;
 pub mod controllers;
 pub mod crowd;
 pub mod error;
+#[cfg(feature = "live")]
+pub mod live;
 pub mod output;
 pub mod peers;
 pub mod scenario;
 pub mod service;
 pub mod sim;
 pub mod solvers;
+pub mod watchers;
 pub mod workers;
 
 pub use error::{Error, Result};

@@ -62,6 +62,7 @@ def main():
         spec = yaml.safe_load(f)
     c = Checker(args.url, args.key, args.spec)
 
+    c.call(200, "GET", "/", key=False)
     c.call(200, "GET", "/healthz", key=False)
     c.call(200, "GET", "/metrics", key=False)
 
@@ -110,9 +111,13 @@ def main():
     solve["ref_indices"] = [10**6 for _ in solve["ref_indices"]]
     c.call(422, "POST", "/v1/solve", body=solve)
 
+    # the server of the contract ends a live stream after 1 s
+    c.call(200, "GET", "/v1/live")
+    c.call(401, "GET", "/v1/live", key=False)
+
     c.call(204, "DELETE", fleet_path)
     c.call(404, "DELETE", fleet_path)
-    print(f"api contract: {c.checked} responses of 8 operations match api/openapi.yaml (openapi-core)")
+    print(f"api contract: {c.checked} responses of 10 operations match api/openapi.yaml (openapi-core)")
 
 
 if __name__ == "__main__":

@@ -42,6 +42,9 @@ pub enum ApiError {
     /// The live-session limit is reached (in all, or for this key).
     #[error("at most {0} live sessions; delete one or retry later")]
     TooManySessions(usize),
+    /// The live-view stream limit is reached (in all, or for this key).
+    #[error("at most {0} live-view streams open; close one or retry later")]
+    TooManyStreams(usize),
     /// The body did not arrive within the body-read timeout.
     #[error("the body did not arrive within {0} s")]
     BodyTimeout(f64),
@@ -103,7 +106,9 @@ impl ApiError {
             ApiError::Saturated(_) => StatusCode::SERVICE_UNAVAILABLE,
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
             ApiError::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            ApiError::TooManySessions(_) => StatusCode::TOO_MANY_REQUESTS,
+            ApiError::TooManySessions(_) | ApiError::TooManyStreams(_) => {
+                StatusCode::TOO_MANY_REQUESTS
+            }
             ApiError::BodyTimeout(_) => StatusCode::REQUEST_TIMEOUT,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -120,6 +125,7 @@ impl ApiError {
             ApiError::Unauthorized => "unauthorized",
             ApiError::UnsupportedMediaType => "unsupported_media_type",
             ApiError::TooManySessions(_) => "too_many_sessions",
+            ApiError::TooManyStreams(_) => "too_many_streams",
             ApiError::BodyTimeout(_) => "body_timeout",
             ApiError::Internal(_) => "internal",
         }
@@ -170,7 +176,7 @@ impl IntoResponse for ApiError {
             .into_response();
         let headers = resp.headers_mut();
         match self {
-            ApiError::Saturated(_) | ApiError::TooManySessions(_) => {
+            ApiError::Saturated(_) | ApiError::TooManySessions(_) | ApiError::TooManyStreams(_) => {
                 headers.insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
             }
             ApiError::Unauthorized => {

@@ -16,6 +16,7 @@ mod deadline;
 pub mod error;
 mod extract;
 mod fair;
+pub mod live;
 pub mod metrics;
 mod routes;
 mod serve;
@@ -46,6 +47,8 @@ struct Inner {
     solves: SolverSlots,
     usage: fair::KeyUsage,
     metrics: ServiceMetrics,
+    live: live::LiveHub,
+    live_streams: Arc<live::stream::StreamCounts>,
 }
 
 /// The solver slots: a shared pool, and a few only light steps, and steps of the keys that
@@ -116,6 +119,8 @@ impl AppState {
             keys,
             sessions: SessionStore::new(limits),
             metrics: ServiceMetrics::default(),
+            live: live::LiveHub::default(),
+            live_streams: Arc::default(),
         })))
     }
 
@@ -156,6 +161,16 @@ impl AppState {
         &self.0.usage
     }
 
+    /// The hub every fleet's steps are published to: an operator's bridge subscribes here
+    /// and sees the fleets of every key.
+    pub fn live(&self) -> &live::LiveHub {
+        &self.0.live
+    }
+
+    pub(crate) fn live_streams(&self) -> &Arc<live::stream::StreamCounts> {
+        &self.0.live_streams
+    }
+
     /// Live sessions.
     pub fn sessions(&self) -> usize {
         self.0.sessions.len()
@@ -178,8 +193,8 @@ impl ServiceSettings {
     }
 }
 
-/// The router: `/healthz` and `/metrics` open, the `/v1` routes behind the API keys (when
-/// there are any), every route counted, bodies limited.
+/// The router: the live page `/`, `/healthz` and `/metrics` open, the `/v1` routes behind
+/// the API keys (when there are any), every route counted, bodies limited.
 pub fn app(state: AppState) -> Router {
     let limit = state.0.settings.body_limit_bytes;
     let v1 = Router::new()
@@ -191,11 +206,13 @@ pub fn app(state: AppState) -> Router {
         .route("/v1/fleets/{id}/step", post(routes::step_fleet))
         .route("/v1/fleets/{id}/obstacles", put(routes::put_obstacles))
         .route("/v1/solve", post(routes::solve_stateless))
+        .route("/v1/live", get(live::stream::live_events))
         .route_layer(middleware::from_fn_with_state(
             state.clone(),
             auth::require_key,
         ));
     Router::new()
+        .route("/", get(live::stream::page))
         .route("/healthz", get(routes::healthz))
         .route("/metrics", get(routes::metrics_text))
         .merge(v1)

@@ -4,7 +4,8 @@ use crate::auth::Caller;
 use crate::deadline::{solve_with_deadline, Arrival, Asker};
 use crate::error::{ApiError, Result};
 use crate::extract::ApiJson;
-use crate::session::{answer, Handle, Reply, Session};
+use crate::live::{LiveEvent, LiveFrame};
+use crate::session::{answer, Handle, Owner, Reply, Session};
 use crate::types::{
     check_agents, FleetCreated, FleetSpec, FleetStatus, ObstaclesSpec, SolveRequest, SolveResponse,
     StepRequest, StepResponse,
@@ -136,6 +137,10 @@ pub(crate) async fn delete_fleet(
     Path(id): Path<String>,
 ) -> Result<StatusCode> {
     if state.store().remove(&id, caller.0)? {
+        if state.live().watched() {
+            let (owner, fleet) = (caller.0, id);
+            state.live().publish(LiveEvent::Gone { owner, fleet });
+        }
         Ok(StatusCode::NO_CONTENT)
     } else {
         Err(ApiError::NotFound(id))
@@ -157,6 +162,7 @@ pub(crate) async fn put_obstacles(
         .session
         .lock()
         .map_err(|_| ApiError::Internal("a session's lock is poisoned".into()))?;
+    h.show_scene(&scene);
     s.replace_obstacles(scene);
     Ok(StatusCode::NO_CONTENT)
 }
@@ -224,7 +230,31 @@ pub(crate) async fn step_fleet(
     } else {
         state.metrics().solve(resp.report.status.as_str(), missed);
     }
+    publish_step(&state, caller.0, &id, &h, &req, &resp);
     Ok(Json(resp))
+}
+
+/// Shows the step to whoever watches (nothing is built when nobody does).
+fn publish_step(
+    state: &AppState,
+    owner: Owner,
+    id: &str,
+    h: &Handle,
+    req: &StepRequest,
+    resp: &StepResponse,
+) {
+    if !state.live().watched() {
+        return;
+    }
+    let Some(scene) = h.live_scene() else {
+        return;
+    };
+    let frame = LiveFrame::of_reply(id, &h.fleet, &req.robots, &req.agents, resp);
+    state.live().publish(LiveEvent::Step {
+        owner,
+        scene,
+        frame: Arc::new(frame),
+    });
 }
 
 /// Steps the session, or answers all-stop with `busy` when another step of the same fleet

@@ -2,6 +2,7 @@
 //! fleet, kept between the samples a client polls; expired after an idle time.
 
 use crate::error::{ApiError, Result};
+use crate::live::LiveScene;
 use crate::types::{
     check_agents, Effective, Fleet, FleetSpec, RequestLimits, RobotCommand, RobotPose, StepResponse,
 };
@@ -225,6 +226,8 @@ pub struct Handle {
     pub refs: Arc<Mutex<Vec<(usize, Point)>>>,
     /// The cancel flag of the step solving now, raised when the session is deleted.
     pub inflight: Arc<Mutex<Option<Arc<AtomicBool>>>>,
+    /// The scene as a viewer sees it, replaced with the obstacles.
+    pub live_scene: Arc<Mutex<Arc<LiveScene>>>,
 }
 
 impl Handle {
@@ -232,6 +235,24 @@ impl Handle {
     pub fn solving(&self, cancel: &Arc<AtomicBool>) {
         if let Ok(mut slot) = self.inflight.lock() {
             *slot = Some(cancel.clone());
+        }
+    }
+
+    /// The scene a viewer sees now.
+    pub fn live_scene(&self) -> Option<Arc<LiveScene>> {
+        self.live_scene.lock().ok().map(|s| s.clone())
+    }
+
+    /// A viewer sees `scene` from now on: the last one's obstacles replaced.
+    pub fn show_scene(&self, scene: &smpc_formulations::Scene) {
+        if let Ok(mut slot) = self.live_scene.lock() {
+            let next = LiveScene::new(
+                &slot.fleet,
+                slot.version + 1,
+                scene,
+                &self.fleet.paths.paths,
+            );
+            *slot = Arc::new(next);
         }
     }
 
@@ -315,7 +336,9 @@ impl SessionStore {
         if owned >= self.limits.per_owner {
             return Err(ApiError::TooManySessions(self.limits.per_owner));
         }
+        let live_scene = LiveScene::new(&id, 0, &session.scene, &session.fleet.paths.paths);
         let handle = Handle {
+            live_scene: Arc::new(Mutex::new(Arc::new(live_scene))),
             fleet: session.fleet.clone(),
             refs: session.refs.clone(),
             session: Arc::new(Mutex::new(session)),

@@ -47,6 +47,12 @@ pub struct ServiceSettings {
     pub reserved_light_solves: usize,
     /// A step is light when robots x horizon x (obstacles + robots) is at most this.
     pub light_work_max: usize,
+    /// Live-view streams (`GET /v1/live`) open at once in all (`429` beyond).
+    pub max_live_streams: usize,
+    /// Live-view streams one API key may hold open (`429` beyond).
+    pub max_live_streams_per_key: usize,
+    /// A live-view stream ends after this long (s); the page then connects again.
+    pub live_stream_max_s: f64,
     /// This replica's name, put before every session id it makes (`r1-f...`), so that a
     /// load balancer can send a fleet's requests to the replica that holds it; empty for a
     /// single server. At most 16 lower-case letters and digits.
@@ -93,6 +99,9 @@ impl Default for ServiceSettings {
             max_mode_name_chars: 32,
             reserved_light_solves: 1,
             light_work_max: 3_000,
+            max_live_streams: 16,
+            max_live_streams_per_key: 2,
+            live_stream_max_s: 600.0,
             replica_tag: String::new(),
         }
     }
@@ -156,6 +165,14 @@ impl ServiceSettings {
         check_count("max_mode_name_chars", self.max_mode_name_chars, 1, 4096)?;
         check_count("reserved_light_solves", self.reserved_light_solves, 0, 1024)?;
         check_count("light_work_max", self.light_work_max, 1, usize::MAX)?;
+        check_count("max_live_streams", self.max_live_streams, 0, 100_000)?;
+        check_count(
+            "max_live_streams_per_key",
+            self.max_live_streams_per_key,
+            0,
+            100_000,
+        )?;
+        check_seconds("live_stream_max_s", self.live_stream_max_s, false)?;
         let tag_ok = self.replica_tag.len() <= 16
             && self
                 .replica_tag

@@ -19,6 +19,14 @@ pub struct ServeArgs {
     /// Allow serving without API keys on an address other than loopback.
     #[arg(long)]
     pub insecure_no_auth: bool,
+    /// Also stream every fleet the service steps, of every API key, to the Foxglove app on
+    /// this address (alone: 127.0.0.1:8765), a topic prefix per fleet (`/fleets/<id>`).
+    /// Foxglove's protocol has no keys: whoever reaches it sees every tenant's fleets.
+    #[arg(long, num_args = 0..=1, default_missing_value = "127.0.0.1:8765", value_name = "ADDR")]
+    pub foxglove: Option<String>,
+    /// Allow `--foxglove` on an address other than loopback.
+    #[arg(long, requires = "foxglove")]
+    pub foxglove_public: bool,
     /// The service's settings; each one not given keeps its default.
     #[command(flatten)]
     pub service: ServiceFlags,
@@ -78,6 +86,15 @@ pub struct ServiceFlags {
     /// A step is light when robots x horizon x (obstacles + robots) is at most this.
     #[arg(long)]
     pub light_work_max: Option<usize>,
+    /// Live-view streams (`GET /v1/live`) open at once in all (default 16; 0: none).
+    #[arg(long)]
+    pub max_live_streams: Option<usize>,
+    /// Live-view streams one API key may hold open (default 2).
+    #[arg(long)]
+    pub max_live_streams_per_key: Option<usize>,
+    /// A live-view stream ends after this long (s; default 600); the page connects again.
+    #[arg(long)]
+    pub live_stream_max_s: Option<f64>,
     /// This replica's name, put before every session id (`r1-f...`) so that a load
     /// balancer can route a fleet to the replica that holds it (`deploy/haproxy.cfg`).
     #[arg(long)]
@@ -111,21 +128,53 @@ impl ServeArgs {
     }
 }
 
-/// Refuses an address that is not loopback: without API keys anyone who reaches the port
-/// could read and steer every fleet.
-fn require_loopback(addr: &str) -> Result<()> {
+/// Refuses `addr` (the flag `field`) unless it is loopback: without keys anyone who reaches
+/// the port could see every fleet. `remedy` says how to serve it anyway.
+fn require_loopback(field: &str, addr: &str, remedy: &str) -> Result<()> {
     use std::net::ToSocketAddrs;
     let resolved: Vec<std::net::SocketAddr> = addr
         .to_socket_addrs()
-        .map_err(|e| Error::invalid("addr", format!("`{addr}`: {e}")))?
+        .map_err(|e| Error::invalid(field, format!("`{addr}`: {e}")))?
         .collect();
     if resolved.is_empty() || resolved.iter().any(|s| !s.ip().is_loopback()) {
         return Err(Error::invalid(
-            "addr",
-            format!("`{addr}` is not a loopback address: give --api-key-file, or --insecure-no-auth to serve without keys"),
+            field,
+            format!("`{addr}` is not a loopback address: {remedy}"),
         ));
     }
     Ok(())
+}
+
+/// `--foxglove`: the bridge of every fleet to Foxglove, started on `state`.
+fn start_foxglove(a: &ServeArgs, state: &smpc_api::AppState) -> Result<()> {
+    let Some(addr) = &a.foxglove else {
+        return Ok(());
+    };
+    if !a.foxglove_public {
+        require_loopback(
+            "foxglove",
+            addr,
+            "give --foxglove-public to serve every tenant's fleets there",
+        )?;
+    }
+    start_bridge(state, addr)
+}
+
+#[cfg(feature = "live")]
+fn start_bridge(state: &smpc_api::AppState, addr: &str) -> Result<()> {
+    let port = crate::live::bridge::start(state, addr)?;
+    let host = addr.rsplit_once(':').map_or(addr, |(h, _)| h);
+    say(&format!(
+        "Foxglove: every fleet of every key on ws://{host}:{port}"
+    ))
+}
+
+#[cfg(not(feature = "live"))]
+fn start_bridge(_: &smpc_api::AppState, _: &str) -> Result<()> {
+    Err(Error::invalid(
+        "foxglove",
+        "this build has no live view (build with the default feature `live`)",
+    ))
 }
 
 /// Runs the HTTP service until SIGINT or SIGTERM; then in-flight requests get the request
@@ -140,8 +189,13 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
         .build()
         .map_err(|e| Error::io("starting the runtime", e))?;
     if open && !a.insecure_no_auth {
-        require_loopback(&a.addr)?;
+        require_loopback(
+            "addr",
+            &a.addr,
+            "give --api-key-file, or --insecure-no-auth to serve without keys",
+        )?;
     }
+    start_foxglove(a, &state)?;
     let out = rt.block_on(async {
         let listener = tokio::net::TcpListener::bind(&a.addr)
             .await
@@ -177,11 +231,29 @@ mod tests {
     }
 
     #[test]
+    fn foxglove_beyond_loopback_is_refused_unless_asked_for() {
+        let state = smpc_api::AppState::new(smpc_api::ServiceSettings::default()).expect("state");
+        let args = ServeArgs {
+            addr: "127.0.0.1:0".into(),
+            api_key_file: None,
+            insecure_no_auth: false,
+            foxglove: Some("192.0.2.1:8765".into()),
+            foxglove_public: false,
+            service: ServiceFlags::default(),
+        };
+        let e = start_foxglove(&args, &state).expect_err("not loopback");
+        assert!(e.to_string().contains("`foxglove`"), "{e}");
+        assert!(e.to_string().contains("--foxglove-public"), "{e}");
+    }
+
+    #[test]
     fn a_flag_given_sets_its_setting_and_the_rest_keep_their_defaults() {
         let args = ServeArgs {
             addr: "127.0.0.1:0".into(),
             api_key_file: None,
             insecure_no_auth: false,
+            foxglove: None,
+            foxglove_public: false,
             service: ServiceFlags {
                 max_sessions: Some(7),
                 solve_on: Some(SolveOnArg::BlockingPool),

@@ -7,9 +7,13 @@ use crate::controllers::{pol_settings, ControllerKind, Departure, Departures, Me
 use crate::error::{Error, Result};
 use crate::output::write_run;
 use crate::scenario::Scenario;
+use crate::sim::metrics::percentile;
+use crate::sim::plant::Plant;
 use crate::sim::plant::Profile;
-use crate::sim::{simulate, SimOptions};
+use crate::sim::watch::Watch;
+use crate::sim::{simulate_watched, SimOptions};
 use crate::solvers::record::ModelRecorder;
+use crate::watchers::LiveArgs;
 use clap::Args;
 use smpc_formulations::Controller;
 use smpc_formulations::ControllerSpec;
@@ -48,6 +52,9 @@ pub struct SimulateArgs {
     /// MILP options.
     #[command(flatten)]
     pub milp: MilpArgs,
+    /// The live view.
+    #[command(flatten)]
+    pub live: LiveArgs,
     /// `dvz`: r_vz, the depth of the virtual zone beyond the robot's body (m; default 0.05).
     #[arg(long)]
     pub zone_radius_m: Option<f64>,
@@ -157,20 +164,39 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         (None, None) => return Err(Error::invalid("controller", "none was made")),
     };
     let recorder = recorder_for(a, controller)?;
+    let mut watch = a.live.watchers()?;
     let pb = progress_bar(&format!("{} {}", scenario.path, method.label));
-    let mut run = simulate(
+    let mut options = SimOptions::new(a.profile, a.duration_s);
+    options.realtime = a.live.realtime();
+    let mut plant = Plant::new(
+        &scenario.starts,
+        scenario.robot,
+        options.plant,
+        scenario.seed,
+    );
+    let mut run = simulate_watched(
         &scenario,
         controller,
-        &SimOptions::new(a.profile, a.duration_s),
+        &mut plant,
+        &options,
         Some(&pb),
+        &mut watch,
     )?;
     pb.finish_and_clear();
+    watch.finish()?;
     run.metrics.controller = match &a.server {
         Some(_) => format!("{} (http)", method.label),
         None => method.label.clone(),
     };
     write_run(&a.out, &run)?;
     say_run(&run.metrics)?;
+    if !run.watch_s.is_empty() {
+        say(&format!(
+            "live view: frames built and handed on in p50 {:.3} ms, p99 {:.3} ms per sample",
+            1e3 * percentile(&run.watch_s, 50.0),
+            1e3 * percentile(&run.watch_s, 99.0)
+        ))?;
+    }
     if let Some(r) = &remote {
         let o = r.outages();
         say(&format!(

@@ -82,6 +82,7 @@ pub fn run(args: &AblationArgs) -> Result<String> {
         duration_s: args.runs.duration_s,
         workers: args.runs.jobs,
         robotarium: None,
+        mcap_dir: None,
     };
     let (outputs, placement) = pool::run_all(&jobs, &scenarios, &settings)?;
     let mut paths = Vec::new();

@@ -55,6 +55,10 @@ pub struct CompareArgs {
     /// through a local service (`robotarium`; one run at a time unless `--jobs` says).
     #[arg(long, value_enum, default_value = "ours")]
     pub plant: PlantKind,
+    /// Record every run into this folder as an MCAP file for Foxglove
+    /// (`<path>_<column>.mcap`).
+    #[arg(long, value_name = "DIR")]
+    pub mcap: Option<PathBuf>,
     /// With `--plant robotarium`: a python that imports the simulator (`rps`);
     /// `bash scripts/robotarium.sh --setup-only` makes this one with simulator 2.1.0.
     #[arg(long, default_value = "target/robotarium-2.1-venv/bin/python")]
@@ -136,7 +140,8 @@ fn methods_of(args: &CompareArgs) -> Result<Vec<(ControllerKind, Method, String)
     Ok(out)
 }
 
-fn slug(label: &str) -> String {
+/// A column's label as a file name.
+pub(crate) fn slug(label: &str) -> String {
     label
         .replace([' ', '(', ')', '+'], "_")
         .replace("__", "_")
@@ -213,8 +218,10 @@ pub fn write_path(out: &Path, path: PathKind, runs: &[&SimOutput]) -> Result<()>
 /// Runs the comparison and writes its files; returns the table as Markdown.
 pub fn run(args: &CompareArgs) -> Result<String> {
     check_args(args)?;
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| Error::io(format!("creating {}", args.out.display()), e))?;
+    for dir in std::iter::once(&args.out).chain(&args.mcap) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Error::io(format!("creating {}", dir.display()), e))?;
+    }
     let scenarios: Vec<(PathKind, Scenario)> = scenarios(&args.runs.paths, args.runs.seed)?
         .into_iter()
         .map(|(p, s)| (p, s.with_robot(robot_of(args), None)))
@@ -236,6 +243,7 @@ pub fn run(args: &CompareArgs) -> Result<String> {
         duration_s: args.runs.duration_s,
         workers: args.runs.jobs,
         robotarium: robotarium_runs(args)?,
+        mcap_dir: args.mcap.clone(),
     };
     let (outputs, placement) = pool::run_all(&jobs, &scenarios, &settings)?;
     let paper = paper_tables()?;

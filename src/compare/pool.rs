@@ -6,9 +6,12 @@ use crate::error::{Error, Result};
 use crate::scenario::paths::PathKind;
 use crate::scenario::Scenario;
 use crate::service::remote::RemoteController;
+use crate::sim::plant::Plant;
 use crate::sim::plant::Profile;
 use crate::sim::robotarium::RobotariumPlant;
-use crate::sim::{controller_scenario, simulate, simulate_on, SimOptions, SimOutput};
+use crate::sim::watch::{Unwatched, Watch};
+use crate::sim::{controller_scenario, simulate_watched, SimOptions, SimOutput};
+use crate::watchers::mcap_recording;
 use crate::workers::{run_on_workers, Placement};
 use indicatif::MultiProgress;
 use std::path::PathBuf;
@@ -43,6 +46,8 @@ pub struct RunSettings {
     pub workers: Option<usize>,
     /// The Robotarium's simulator instead of our plant, when set.
     pub robotarium: Option<RobotariumRuns>,
+    /// Every run recorded into this folder as MCAP, when set.
+    pub mcap_dir: Option<PathBuf>,
 }
 
 fn run_job(
@@ -53,10 +58,32 @@ fn run_job(
 ) -> Result<SimOutput> {
     let scenario = job.method.scenario(base);
     let options = SimOptions::new(settings.profile, settings.duration_s);
+    let mut watch: Box<dyn Watch> = match &settings.mcap_dir {
+        Some(dir) => {
+            let name = format!("{}_{}.mcap", job.path, super::slug(&job.method.label));
+            mcap_recording(&dir.join(name))?
+        }
+        None => Box::new(Unwatched),
+    };
     let mut run = match &settings.robotarium {
         None => {
             let mut controller = job.method.controller.build()?;
-            simulate(&scenario, controller.as_mut(), &options, Some(pb))?
+            let mut plant = Plant::new(
+                &scenario.starts,
+                scenario.robot,
+                options.plant,
+                scenario.seed,
+            );
+            let out = simulate_watched(
+                &scenario,
+                controller.as_mut(),
+                &mut plant,
+                &options,
+                Some(pb),
+                watch.as_mut(),
+            )?;
+            watch.finish()?;
+            out
         }
         Some(r) => {
             let seen = controller_scenario(&scenario, settings.profile);
@@ -64,7 +91,15 @@ fn run_job(
             let mut remote = RemoteController::new(&r.url, &seen, spec)?;
             let mut plant =
                 RobotariumPlant::start(&r.python, &scenario.starts, scenario.robot, scenario.seed)?;
-            let run = simulate_on(&scenario, &mut remote, &mut plant, &options, Some(pb))?;
+            let run = simulate_watched(
+                &scenario,
+                &mut remote,
+                &mut plant,
+                &options,
+                Some(pb),
+                watch.as_mut(),
+            )?;
+            watch.finish()?;
             remote.close()?;
             run
         }

@@ -5,14 +5,18 @@ pub mod metrics;
 pub mod plant;
 pub mod robotarium;
 pub mod walkers;
+pub mod watch;
 
 use crate::error::Result;
 use crate::scenario::tracks::tracks_of;
+use crate::scenario::tracks::Tracks;
 use crate::scenario::Scenario;
 use crate::sim::metrics::{Metrics, Recorder, RunInfo};
 use crate::sim::plant::{Dynamics, Plant, PlantSettings, Profile};
 use crate::sim::walkers::{WalkerSettings, Walkers};
+use crate::sim::watch::{Unwatched, Watch};
 use indicatif::ProgressBar;
+use smpc_api::live::{CallOutcome, LiveFrame, LiveScene};
 use smpc_formulations::Controller;
 use smpc_formulations::ModeLibrary;
 use smpc_formulations::{Advance, ReferencePath};
@@ -34,6 +38,9 @@ pub struct SimOptions {
     /// End the run at the first sample where every robot has reached a reference point (a
     /// run to goals).
     pub stop_when_all_reached: bool,
+    /// Hold every sample back until its time has come, T after the one before (a run a
+    /// person watches goes at the robots' pace, not the solver's).
+    pub realtime: bool,
 }
 
 impl SimOptions {
@@ -45,6 +52,7 @@ impl SimOptions {
             plant: PlantSettings::for_profile(profile),
             walkers: None,
             stop_when_all_reached: false,
+            realtime: false,
         }
     }
 }
@@ -85,6 +93,9 @@ pub struct SimOutput {
     pub call_s: Vec<f64>,
     /// The moving agents (walkers) as measured at every sample; empty without walkers.
     pub agents: Vec<Vec<smpc_formulations::MovingAgent>>,
+    /// Per sample, the wall time spent building its frame and handing it to the watchers
+    /// (s); empty when nobody watched.
+    pub watch_s: Vec<f64>,
 }
 
 /// The scene the controller sees under a profile: in `experiment`, the radius is the
@@ -148,6 +159,25 @@ pub fn simulate_on(
     options: &SimOptions,
     progress: Option<&ProgressBar>,
 ) -> Result<SimOutput> {
+    simulate_watched(
+        scenario,
+        controller,
+        plant,
+        options,
+        progress,
+        &mut Unwatched,
+    )
+}
+
+/// [`simulate_on`], with `watch` shown the scene and every sample as it runs.
+pub fn simulate_watched(
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    plant: &mut dyn Dynamics,
+    options: &SimOptions,
+    progress: Option<&ProgressBar>,
+    watch: &mut dyn Watch,
+) -> Result<SimOutput> {
     scenario.validate()?;
     let scene = controller_scene(scenario, options.profile);
     scene.validate()?;
@@ -168,8 +198,12 @@ pub fn simulate_on(
         Some(w) => Some(Walkers::new(w, &scene, &starts)?),
         None => None,
     };
+    let live = watch.wants_frames().then(|| live_scene(scenario, &tracks));
+    let ids = scenario.robot_ids();
     let mut rows = Vec::with_capacity(samples * n);
     let mut seen_agents = Vec::new();
+    let mut watch_s = Vec::new();
+    let started = Instant::now();
     let mut ran = 0;
     controller.reset();
     if let Some(pb) = progress {
@@ -213,6 +247,29 @@ pub fn simulate_on(
                 ),
             ));
         }
+        if let Some(live) = &live {
+            let t_watch = Instant::now();
+            let outcome = CallOutcome {
+                status: plan.report.status,
+                call_s: wall,
+                deadline_missed: false,
+                busy: false,
+            };
+            let frame = LiveFrame::new(
+                live.fleet.as_str(),
+                k as u64,
+                dt,
+                &ids,
+                plant.truth(),
+                &references,
+                &plan,
+                &scene.modes,
+                &agents,
+                outcome,
+            );
+            watch.frame(live, &frame)?;
+            watch_s.push(t_watch.elapsed().as_secs_f64());
+        }
         let commands: Vec<WheelSpeeds> = (0..n).map(|i| plan.wheels_of(i, &scene.modes)).collect();
         for (i, reference) in references.iter().enumerate() {
             rows.push(TrajectoryRow {
@@ -253,6 +310,12 @@ pub fn simulate_on(
         if let Some(pb) = progress {
             pb.inc(1);
         }
+        if options.realtime {
+            let due = started + std::time::Duration::from_secs_f64((k + 1) as f64 * dt);
+            if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(wait);
+            }
+        }
     }
     let run = RunInfo {
         path: scenario.path.as_str(),
@@ -274,5 +337,15 @@ pub fn simulate_on(
         other_paths: tracks.other_paths().to_vec(),
         scenario: scenario.clone(),
         agents: seen_agents,
+        watch_s,
     })
+}
+
+/// A run's scene as a viewer sees it: the scenario's true robot and obstacles, every path's
+/// kept points.
+fn live_scene(scenario: &Scenario, tracks: &Tracks) -> LiveScene {
+    let mut paths = vec![tracks.main_path().clone()];
+    paths.extend(tracks.other_paths().iter().cloned());
+    let name = format!("{}-{}", scenario.path.as_str(), scenario.seed);
+    LiveScene::new(&name, 0, &scenario.scene(), &paths)
 }

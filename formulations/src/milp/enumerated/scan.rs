@@ -58,7 +58,7 @@ impl State<'_> {
         self.nodes += 1;
         if !self.cut_off
             && (self.nodes > self.max_nodes
-                || self.nodes % CLOCK_EVERY == 0 && self.stop_at.passed())
+                || self.nodes.is_multiple_of(CLOCK_EVERY) && self.stop_at.passed())
         {
             self.cut_off = true;
         }

@@ -141,7 +141,7 @@ impl<'m> Search<'m> {
             let stuck = order.iter().position(|&i| {
                 let fits = own[i].iter().any(|&(_, k)| {
                     tries += 1;
-                    if tries % ASSIGNMENTS_PER_CLOCK_CHECK == 0 && late() {
+                    if tries.is_multiple_of(ASSIGNMENTS_PER_CLOCK_CHECK) && late() {
                         return false;
                     }
                     self.set(&mut x, i, k, &planned);

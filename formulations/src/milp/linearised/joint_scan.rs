@@ -207,7 +207,8 @@ impl Scan<'_> {
                 return;
             }
             self.nodes += 1;
-            if self.nodes % NODES_PER_CLOCK_CHECK == 0 && self.stop_at.is_some_and(Deadline::passed)
+            if self.nodes.is_multiple_of(NODES_PER_CLOCK_CHECK)
+                && self.stop_at.is_some_and(Deadline::passed)
             {
                 self.stopped = true;
                 return;

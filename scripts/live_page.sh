@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The live page (`GET /`) rendered by headless Chromium, inside a network namespace that has
+# loopback only (as root: `unshare -n`), so that neither the browser nor the server can reach
+# anything else: a local `smpc serve` with one API key, a fleet stepped against it in real
+# time (`smpc simulate --server ... --realtime`), a second key's fleet beside it, and a
+# screenshot of the page opened with the first key, checked by scripts/check_page.py for the
+# robots' colours and for no trace of the second key's fleet. The screenshot is kept in
+# target/live-page/page.png.
+#   bash scripts/live_page.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ "${SMPC_LIVE_NETNS:-}" != 1 ]; then
+  exec unshare -n env SMPC_LIVE_NETNS=1 bash "$0" "$@"
+fi
+ip link set lo up
+command -v chromium >/dev/null || { echo "live_page: chromium is missing (scripts/setup.sh --with-chromium)" >&2; exit 1; }
+source scripts/local_server.sh
+cargo build --release -q
+out=target/live-page
+rm -rf "$out" && mkdir -p "$out"
+key_a=$(python3 -c 'import secrets; print(secrets.token_hex(16))')
+key_b=$(python3 -c 'import secrets; print(secrets.token_hex(16))')
+printf '%s\n' "$key_a" > "$out/key_a.txt"
+printf '%s\n' "$key_b" > "$out/key_b.txt"
+printf '%s\n%s\n' "$key_a" "$key_b" > "$out/keys.txt"
+# a stream ends after 4 s, so that the page has drawn its last frame when the shot is taken
+start_local_server "$out/server.log" --api-key-file "$out/keys.txt" --live-stream-max-s 4
+url="http://127.0.0.1:$port"
+run() {  # run KEYFILE PATH OUT: a fleet stepped in real time for 12 s
+  ./target/release/smpc simulate --server "$url" --api-key-file "$1" --path "$2" \
+    --controller milp --duration-s 12 --realtime --time-limit-s 0.02 --out "$3" > "$3.log" 2>&1
+}
+run "$out/key_a.txt" ellipse "$out/run_a" & sim_a=$!
+run "$out/key_b.txt" star "$out/run_b" & sim_b=$!
+trap 'kill $server $sim_a $sim_b 2>/dev/null || true' EXIT
+sleep 1
+profile=$(mktemp -d)
+timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+  --disable-background-networking --disable-component-update --disable-sync \
+  --user-data-dir="$profile" --window-size=1000,620 --virtual-time-budget=6000 \
+  --dump-dom "$url/#key=$key_a" > "$out/page.html" 2> "$out/chromium-dom.log" || true
+timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+  --disable-background-networking --disable-component-update --disable-sync \
+  --user-data-dir="$profile" --window-size=1000,620 --virtual-time-budget=6000 \
+  --screenshot="$out/page.png" "$url/#key=$key_a" > "$out/chromium.log" 2>&1 || true
+rm -rf "$profile"
+wait $sim_a $sim_b
+python3 scripts/check_page.py "$out/page.png" "$out/page.html"
