@@ -233,7 +233,10 @@ fn a_run_recorded_as_mcap_has_a_message_per_sample_on_each_channel() {
         .collect();
     assert!(named.len() >= 5, "{named:?}");
     for topic in named {
-        assert!(per_topic.contains_key(topic) || topic == "/smpc/log", "{topic}");
+        assert!(
+            per_topic.contains_key(topic) || topic == "/smpc/log",
+            "{topic}"
+        );
     }
     // the last poses are where the run's last sample had the robots
     let poses = foxglove::messages::PosesInFrame::decode(last_poses.expect("poses").as_slice())

@@ -2,8 +2,12 @@
 //! the caller's key as the owner of the sessions it creates.
 
 use crate::error::{ApiError, Result};
-use crate::session::Owner;
 use crate::AppState;
+
+/// Who created a session: the index of the API key it came with (`None` when the server
+/// runs without keys). A session answers only to its owner, and a live stream shows only
+/// its owner's fleets.
+pub type Owner = Option<usize>;
 use axum::extract::{Request, State};
 use axum::http::header;
 use axum::middleware::Next;

@@ -210,9 +210,7 @@ impl Entry {
     }
 }
 
-/// Who created a session: the index of the API key it came with (`None` when the server
-/// runs without keys). A session answers only to its owner.
-pub type Owner = Option<usize>;
+pub use crate::auth::Owner;
 
 /// What a request needs of a session: the session itself (locked while a step runs) and the
 /// parts a reply can read without the lock.

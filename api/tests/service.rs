@@ -578,7 +578,11 @@ async fn the_openapi_document_is_true() {
     let yaml: serde_yaml::Value = serde_yaml::from_str(&text).expect("yaml");
     let doc: Value = serde_json::to_value(yaml).expect("as json");
     assert_eq!(doc["openapi"], "3.1.0");
-    let r = router(ServiceSettings::default());
+    // a live stream (`GET /v1/live`) ends at once, so that calling every route ends
+    let r = router(ServiceSettings {
+        live_stream_max_s: 0.05,
+        ..ServiceSettings::default()
+    });
     let schema = |name: &str| json!({"$ref": format!("#/components/schemas/{name}")});
 
     // sample requests conform to the request schemas

@@ -248,27 +248,16 @@ pub fn simulate_watched(
             ));
         }
         if let Some(live) = &live {
-            let t_watch = Instant::now();
-            let outcome = CallOutcome {
-                status: plan.report.status,
+            let sample = Sampled {
+                k,
+                ids: &ids,
+                poses: plant.truth(),
+                references: &references,
+                plan: &plan,
+                agents: &agents,
                 call_s: wall,
-                deadline_missed: false,
-                busy: false,
             };
-            let frame = LiveFrame::new(
-                live.fleet.as_str(),
-                k as u64,
-                dt,
-                &ids,
-                plant.truth(),
-                &references,
-                &plan,
-                &scene.modes,
-                &agents,
-                outcome,
-            );
-            watch.frame(live, &frame)?;
-            watch_s.push(t_watch.elapsed().as_secs_f64());
+            watch_s.push(show(watch, live, &sample, dt, &scene.modes)?);
         }
         let commands: Vec<WheelSpeeds> = (0..n).map(|i| plan.wheels_of(i, &scene.modes)).collect();
         for (i, reference) in references.iter().enumerate() {
@@ -281,40 +270,20 @@ pub fn simulate_watched(
                 reference: *reference,
             });
         }
-        let mut prev = truth;
         let frames = plant.advance(commands, dt)?;
-        let sub_dt = dt / frames.len().max(1) as f64;
-        for f in frames {
-            let pts: Vec<Point> = f.iter().map(Pose::point).collect();
-            rec.motion(&prev, &pts);
-            if let Some(w) = walkers.as_mut() {
-                let before = w.discs();
-                let velocities: Vec<(f64, f64)> = prev
-                    .iter()
-                    .zip(&pts)
-                    .map(|(a, b)| ((b.x_m - a.x_m) / sub_dt, (b.y_m - a.y_m) / sub_dt))
-                    .collect();
-                let ids = w.ids().to_vec();
-                w.step(sub_dt, &prev, &velocities, scenario.robot.radius_m);
-                // a walker that left and one that entered in its place are not one motion
-                let after: Vec<(Point, f64)> = w
-                    .discs()
-                    .into_iter()
-                    .zip(before.iter().zip(w.ids().iter().zip(&ids)))
-                    .map(|(now, (was, (a, b)))| if a == b { now } else { *was })
-                    .collect();
-                rec.agents(&prev, &pts, &before, &after, &ids);
-            }
-            prev = pts;
-        }
+        follow_motion(
+            truth,
+            frames,
+            dt,
+            &mut rec,
+            walkers.as_mut(),
+            scenario.robot.radius_m,
+        );
         if let Some(pb) = progress {
             pb.inc(1);
         }
         if options.realtime {
-            let due = started + std::time::Duration::from_secs_f64((k + 1) as f64 * dt);
-            if let Some(wait) = due.checked_duration_since(Instant::now()) {
-                std::thread::sleep(wait);
-            }
+            wait_until(started + std::time::Duration::from_secs_f64((k + 1) as f64 * dt));
         }
     }
     let run = RunInfo {
@@ -339,6 +308,94 @@ pub fn simulate_watched(
         agents: seen_agents,
         watch_s,
     })
+}
+
+/// One sample as a viewer is shown it.
+struct Sampled<'a> {
+    k: usize,
+    ids: &'a [String],
+    poses: &'a [Pose],
+    references: &'a [Point],
+    plan: &'a smpc_formulations::Plan,
+    agents: &'a [smpc_formulations::MovingAgent],
+    call_s: f64,
+}
+
+/// Shows `sample` (T `dt`, modes named from `modes`) to `watch` in `live`; the time it took
+/// (s).
+fn show(
+    watch: &mut dyn Watch,
+    live: &LiveScene,
+    sample: &Sampled<'_>,
+    dt: f64,
+    modes: &ModeLibrary,
+) -> Result<f64> {
+    let t0 = Instant::now();
+    let outcome = CallOutcome {
+        status: sample.plan.report.status,
+        call_s: sample.call_s,
+        deadline_missed: false,
+        busy: false,
+    };
+    let frame = LiveFrame::new(
+        live.fleet.as_str(),
+        sample.k as u64,
+        dt,
+        sample.ids,
+        sample.poses,
+        sample.references,
+        sample.plan,
+        modes,
+        sample.agents,
+        outcome,
+    );
+    watch.frame(live, &frame)?;
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+/// Follows the plant's motion over one sample of `dt` from the true positions `from`, frame
+/// by frame: safety along every segment, and the walkers stepped beside the robots (each
+/// walker's contacts with them recorded).
+fn follow_motion(
+    from: Vec<Point>,
+    frames: Vec<Vec<Pose>>,
+    dt: f64,
+    rec: &mut Recorder,
+    mut walkers: Option<&mut Walkers>,
+    radius_m: f64,
+) {
+    let sub_dt = dt / frames.len().max(1) as f64;
+    let mut prev = from;
+    for f in frames {
+        let pts: Vec<Point> = f.iter().map(Pose::point).collect();
+        rec.motion(&prev, &pts);
+        if let Some(w) = walkers.as_deref_mut() {
+            let before = w.discs();
+            let velocities: Vec<(f64, f64)> = prev
+                .iter()
+                .zip(&pts)
+                .map(|(a, b)| ((b.x_m - a.x_m) / sub_dt, (b.y_m - a.y_m) / sub_dt))
+                .collect();
+            let ids = w.ids().to_vec();
+            w.step(sub_dt, &prev, &velocities, radius_m);
+            // a walker that left and one that entered in its place are not one motion
+            let after: Vec<(Point, f64)> = w
+                .discs()
+                .into_iter()
+                .zip(before.iter().zip(w.ids().iter().zip(&ids)))
+                .map(|(now, (was, (a, b)))| if a == b { now } else { *was })
+                .collect();
+            rec.agents(&prev, &pts, &before, &after, &ids);
+        }
+        prev = pts;
+    }
+}
+
+/// Sleeps until `due` (not at all when it has passed).
+fn wait_until(due: Instant) {
+    if let Some(wait) = due.checked_duration_since(Instant::now()) {
+        std::thread::sleep(wait);
+    }
 }
 
 /// A run's scene as a viewer sees it: the scenario's true robot and obstacles, every path's

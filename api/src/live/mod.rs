@@ -5,7 +5,7 @@
 
 pub(crate) mod stream;
 
-use crate::session::Owner;
+use crate::auth::Owner;
 use crate::types::{Fleet, RobotPose, StepResponse};
 use serde::Serialize;
 use smpc_formulations::{Arena, Circle, ModeLibrary, MovingAgent, Plan, Point, Polygon, Pose};
@@ -151,20 +151,21 @@ impl LiveFrame {
         agents: &[MovingAgent],
         resp: &StepResponse,
     ) -> Self {
+        // every robot of a reply was measured in its request (checked before the step)
         let robots = resp
             .robots
             .iter()
-            .map(|c| {
-                let measured = robots.iter().find(|r| r.id == c.id);
-                LiveRobot {
+            .filter_map(|c| {
+                let measured = robots.iter().find(|r| r.id == c.id)?;
+                Some(LiveRobot {
                     id: c.id.clone(),
-                    x_m: measured.map_or(f64::NAN, |r| r.x_m),
-                    y_m: measured.map_or(f64::NAN, |r| r.y_m),
-                    theta_rad: measured.map_or(0.0, |r| r.theta_rad),
+                    x_m: measured.x_m,
+                    y_m: measured.y_m,
+                    theta_rad: measured.theta_rad,
                     mode: c.mode_name.clone(),
                     reference: c.reference,
                     horizon: c.predicted.iter().map(Pose::point).collect(),
-                }
+                })
             })
             .collect();
         let outcome = CallOutcome {
@@ -188,7 +189,6 @@ impl LiveFrame {
         let cost_m = robots
             .iter()
             .map(|r| Point::new(r.x_m, r.y_m).distance(&r.reference))
-            .filter(|d| d.is_finite())
             .sum();
         Self {
             fleet: fleet.to_string(),

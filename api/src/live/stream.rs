@@ -4,8 +4,8 @@
 
 use super::LiveEvent;
 use crate::auth::Caller;
+use crate::auth::Owner;
 use crate::error::{ApiError, Result};
-use crate::session::Owner;
 use crate::AppState;
 use axum::extract::State;
 use axum::http::header;
