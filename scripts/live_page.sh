@@ -35,14 +35,11 @@ run "$out/key_b.txt" star "$out/run_b" & sim_b=$!
 trap 'kill $server $sim_a $sim_b 2>/dev/null || true' EXIT
 sleep 1
 profile=$(mktemp -d)
-timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-  --disable-background-networking --disable-component-update --disable-sync \
-  --user-data-dir="$profile" --window-size=1000,620 --virtual-time-budget=6000 \
-  --dump-dom "$url/#key=$key_a" > "$out/page.html" 2> "$out/chromium-dom.log" || true
-timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-  --disable-background-networking --disable-component-update --disable-sync \
-  --user-data-dir="$profile" --window-size=1000,620 --virtual-time-budget=6000 \
-  --screenshot="$out/page.png" "$url/#key=$key_a" > "$out/chromium.log" 2>&1 || true
+chromium=(timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run
+  --disable-background-networking --disable-component-update --disable-sync
+  --user-data-dir="$profile" --window-size=1000,620 --virtual-time-budget=6000)
+"${chromium[@]}" --dump-dom "$url/#key=$key_a" > "$out/page.html" 2> "$out/chromium-dom.log" || true
+"${chromium[@]}" --screenshot="$out/page.png" "$url/#key=$key_a" > "$out/chromium.log" 2>&1 || true
 rm -rf "$profile"
 wait $sim_a $sim_b
 python3 scripts/check_page.py "$out/page.png" "$out/page.html"

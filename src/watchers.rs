@@ -2,12 +2,13 @@
 //! recording, real-time pacing.
 
 use crate::error::Result;
-use crate::sim::watch::Watch;
+use crate::sim::watch::{Unwatched, Watch};
 use clap::Args;
 use std::path::PathBuf;
 
-/// Foxglove's default address, as `--foxglove` alone takes it.
-const DEFAULT_FOXGLOVE_ADDR: &str = "127.0.0.1:8765";
+/// Foxglove's default address, as `--foxglove` alone takes it (`smpc simulate` and `smpc
+/// serve`).
+pub const DEFAULT_FOXGLOVE_ADDR: &str = "127.0.0.1:8765";
 
 /// How a run is watched as it goes.
 #[derive(Debug, Default, Clone, Args)]
@@ -29,16 +30,14 @@ impl LiveArgs {
     pub fn realtime(&self) -> bool {
         self.realtime || self.foxglove.is_some()
     }
-}
 
-impl LiveArgs {
-    /// The watchers these flags ask for (none: the run is not watched and builds no frame).
-    pub fn watchers(&self) -> Result<Vec<Box<dyn Watch>>> {
-        let mut out: Vec<Box<dyn Watch>> = Vec::new();
+    /// The watcher these flags ask for (none: the run is not watched and builds no frame).
+    pub fn watcher(&self) -> Result<Box<dyn Watch>> {
         if self.foxglove.is_some() || self.mcap.is_some() {
-            out.push(self.foxglove_sink()?);
+            self.foxglove_sink()
+        } else {
+            Ok(Box::new(Unwatched))
         }
-        Ok(out)
     }
 
     #[cfg(feature = "live")]
@@ -47,24 +46,19 @@ impl LiveArgs {
             crate::live::FoxgloveSink::new(self.foxglove.as_deref(), self.mcap.as_deref())?;
         sink.open(crate::live::RUN_PREFIX);
         if let (Some(port), Some(addr)) = (sink.port(), &self.foxglove) {
-            let host = addr.rsplit_once(':').map_or(addr.as_str(), |(h, _)| h);
-            crate::console::say(&format!(
-                "Foxglove: open a connection to ws://{host}:{port}"
-            ))?;
+            let url = crate::live::ws_url(addr, port);
+            crate::console::say(&format!("Foxglove: open a connection to {url}"))?;
         }
         Ok(Box::new(sink))
     }
 
     #[cfg(not(feature = "live"))]
     fn foxglove_sink(&self) -> Result<Box<dyn Watch>> {
-        Err(crate::error::Error::invalid(
-            if self.foxglove.is_some() {
-                "foxglove"
-            } else {
-                "mcap"
-            },
-            "this build has no live view (build with the default feature `live`)",
-        ))
+        Err(no_live_view(if self.foxglove.is_some() {
+            "foxglove"
+        } else {
+            "mcap"
+        }))
     }
 }
 
@@ -75,4 +69,12 @@ pub fn mcap_recording(path: &std::path::Path) -> Result<Box<dyn Watch>> {
         ..LiveArgs::default()
     }
     .foxglove_sink()
+}
+
+/// The flag `field`'s error in a build without the feature `live`.
+pub fn no_live_view(field: &str) -> crate::error::Error {
+    crate::error::Error::invalid(
+        field,
+        "this build has no live view (build with the default feature `live`)",
+    )
 }

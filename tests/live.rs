@@ -11,8 +11,8 @@ use smpc::live::bridge::fleet_prefix;
 use smpc::live::{FoxgloveSink, RUN_PREFIX};
 use smpc::scenario::paths::PathKind;
 use smpc::scenario::{GeneratorSettings, Scenario};
-use smpc::sim::plant::{Plant, Profile};
-use smpc::sim::{simulate_watched, SimOptions, SimOutput};
+use smpc::sim::plant::Profile;
+use smpc::sim::{plant_of, simulate_watched, SimOptions, SimOutput};
 use smpc_formulations::{Controller, GreedyController, GreedySettings};
 use std::collections::{BTreeMap, HashMap};
 use std::time::Duration;
@@ -114,12 +114,7 @@ fn run(scenario: &Scenario, sink: &mut FoxgloveSink, duration_s: f64) -> SimOutp
     let mut controller: Box<dyn Controller> =
         Box::new(GreedyController::new(GreedySettings::default()).expect("greedy"));
     let options = SimOptions::new(Profile::Simulation, duration_s);
-    let mut plant = Plant::new(
-        &scenario.starts,
-        scenario.robot,
-        options.plant,
-        scenario.seed,
-    );
+    let mut plant = plant_of(scenario, &options);
     simulate_watched(
         scenario,
         controller.as_mut(),
@@ -158,13 +153,11 @@ async fn a_run_streamed_to_foxglove_shows_its_robots_where_they_are() {
     subscribe(&mut ws, 7, scene).await;
     assert!(sink.wait_for_subscriptions(1, Duration::from_secs(5)));
     let s = scenario();
-    let out = tokio::task::spawn_blocking(move || {
-        let out = run(&s, &mut sink, 0.2);
-        sink.close().expect("close");
-        out
-    })
-    .await
-    .expect("run");
+    // the run finishes its watcher (every frame logged); the server serves until the sink
+    // is dropped
+    let (out, _sink) = tokio::task::spawn_blocking(move || (run(&s, &mut sink, 0.2), sink))
+        .await
+        .expect("run");
     let first = message_on(&mut ws, 7).await.expect("a scene update");
     let update = SceneUpdate::decode(first.as_slice()).expect("decodes");
     let shown = robot_positions(&update);
@@ -182,8 +175,8 @@ fn a_run_recorded_as_mcap_has_a_message_per_sample_on_each_channel() {
     let path = dir.path().join("run.mcap");
     let mut sink = FoxgloveSink::new(None, Some(&path)).expect("sink");
     let s = scenario();
+    // the run finishes its watcher: the file is complete when it returns
     let out = run(&s, &mut sink, 0.5);
-    sink.close().expect("close");
     let samples = out.metrics.samples as usize;
     assert!(samples > 10);
     let bytes = std::fs::read(&path).expect("mcap");

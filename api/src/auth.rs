@@ -3,15 +3,15 @@
 
 use crate::error::{ApiError, Result};
 use crate::AppState;
+use axum::extract::{Request, State};
+use axum::http::header;
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
 
 /// Who created a session: the index of the API key it came with (`None` when the server
 /// runs without keys). A session answers only to its owner, and a live stream shows only
 /// its owner's fleets.
 pub type Owner = Option<usize>;
-use axum::extract::{Request, State};
-use axum::http::header;
-use axum::middleware::Next;
-use axum::response::{IntoResponse, Response};
 
 /// The keys a server accepts; empty means no authentication.
 #[derive(Clone, Default)]

@@ -216,7 +216,7 @@ impl Fleet {
             ));
         }
         for (i, &k) in indices.iter().enumerate() {
-            let kept = self.paths.paths[self.paths.path_of[i]].len();
+            let kept = self.paths.path_of_robot(i).len();
             if k >= kept {
                 return Err(invalid(
                     format!("{field}[{i}]"),
@@ -224,16 +224,12 @@ impl Fleet {
                 ));
             }
         }
-        Ok(Tracks::at(
-            self.paths.paths.clone(),
-            &self.paths.path_of,
-            indices,
-        ))
+        Ok(self.paths.tracks_at(indices))
     }
 
     /// Robot `i`'s reference point at index `k` of its path (taken round the path).
     pub fn reference_point(&self, i: usize, k: usize) -> Point {
-        let path = &self.paths.paths[self.paths.path_of[i]];
+        let path = self.paths.path_of_robot(i);
         path.points[k % path.len().max(1)]
     }
 

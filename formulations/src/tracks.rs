@@ -67,6 +67,17 @@ impl FleetPaths {
     pub fn tracks(&self, starts: &[Point]) -> Tracks {
         Tracks::new(self.paths.clone(), &self.path_of, starts)
     }
+
+    /// Every robot's tracker at `indices[i]` into its own path (a fleet created again goes
+    /// on where it was).
+    pub fn tracks_at(&self, indices: &[usize]) -> Tracks {
+        Tracks::at(self.paths.clone(), &self.path_of, indices)
+    }
+
+    /// The path robot `i` follows.
+    pub fn path_of_robot(&self, i: usize) -> &ReferencePath {
+        &self.paths[self.path_of[i]]
+    }
 }
 
 /// Every path with the trackers of the robots on it.

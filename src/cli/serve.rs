@@ -2,6 +2,7 @@
 
 use crate::console::{say, SolveOnArg};
 use crate::error::{Error, Result};
+use crate::watchers::DEFAULT_FOXGLOVE_ADDR;
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -22,7 +23,7 @@ pub struct ServeArgs {
     /// Also stream every fleet the service steps, of every API key, to the Foxglove app on
     /// this address (alone: 127.0.0.1:8765), a topic prefix per fleet (`/fleets/<id>`).
     /// Foxglove's protocol has no keys: whoever reaches it sees every tenant's fleets.
-    #[arg(long, num_args = 0..=1, default_missing_value = "127.0.0.1:8765", value_name = "ADDR")]
+    #[arg(long, num_args = 0..=1, default_missing_value = DEFAULT_FOXGLOVE_ADDR, value_name = "ADDR")]
     pub foxglove: Option<String>,
     /// Allow `--foxglove` on an address other than loopback.
     #[arg(long, requires = "foxglove")]
@@ -163,18 +164,13 @@ fn start_foxglove(a: &ServeArgs, state: &smpc_api::AppState) -> Result<()> {
 #[cfg(feature = "live")]
 fn start_bridge(state: &smpc_api::AppState, addr: &str) -> Result<()> {
     let port = crate::live::bridge::start(state, addr)?;
-    let host = addr.rsplit_once(':').map_or(addr, |(h, _)| h);
-    say(&format!(
-        "Foxglove: every fleet of every key on ws://{host}:{port}"
-    ))
+    let url = crate::live::ws_url(addr, port);
+    say(&format!("Foxglove: every fleet of every key on {url}"))
 }
 
 #[cfg(not(feature = "live"))]
 fn start_bridge(_: &smpc_api::AppState, _: &str) -> Result<()> {
-    Err(Error::invalid(
-        "foxglove",
-        "this build has no live view (build with the default feature `live`)",
-    ))
+    Err(crate::watchers::no_live_view("foxglove"))
 }
 
 /// Runs the HTTP service until SIGINT or SIGTERM; then in-flight requests get the request

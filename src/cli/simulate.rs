@@ -8,10 +8,8 @@ use crate::error::{Error, Result};
 use crate::output::write_run;
 use crate::scenario::Scenario;
 use crate::sim::metrics::percentile;
-use crate::sim::plant::Plant;
 use crate::sim::plant::Profile;
-use crate::sim::watch::Watch;
-use crate::sim::{simulate_watched, SimOptions};
+use crate::sim::{plant_of, simulate_watched, SimOptions};
 use crate::solvers::record::ModelRecorder;
 use crate::watchers::LiveArgs;
 use clap::Args;
@@ -164,26 +162,20 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         (None, None) => return Err(Error::invalid("controller", "none was made")),
     };
     let recorder = recorder_for(a, controller)?;
-    let mut watch = a.live.watchers()?;
+    let mut watch = a.live.watcher()?;
     let pb = progress_bar(&format!("{} {}", scenario.path, method.label));
     let mut options = SimOptions::new(a.profile, a.duration_s);
     options.realtime = a.live.realtime();
-    let mut plant = Plant::new(
-        &scenario.starts,
-        scenario.robot,
-        options.plant,
-        scenario.seed,
-    );
+    let mut plant = plant_of(&scenario, &options);
     let mut run = simulate_watched(
         &scenario,
         controller,
         &mut plant,
         &options,
         Some(&pb),
-        &mut watch,
+        watch.as_mut(),
     )?;
     pb.finish_and_clear();
-    watch.finish()?;
     run.metrics.controller = match &a.server {
         Some(_) => format!("{} (http)", method.label),
         None => method.label.clone(),

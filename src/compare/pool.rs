@@ -6,14 +6,15 @@ use crate::error::{Error, Result};
 use crate::scenario::paths::PathKind;
 use crate::scenario::Scenario;
 use crate::service::remote::RemoteController;
-use crate::sim::plant::Plant;
+use crate::sim::plant::Dynamics;
 use crate::sim::plant::Profile;
 use crate::sim::robotarium::RobotariumPlant;
 use crate::sim::watch::{Unwatched, Watch};
-use crate::sim::{controller_scenario, simulate_watched, SimOptions, SimOutput};
+use crate::sim::{controller_scenario, plant_of, simulate_watched, SimOptions, SimOutput};
 use crate::watchers::mcap_recording;
 use crate::workers::{run_on_workers, Placement};
 use indicatif::MultiProgress;
+use smpc_formulations::Controller;
 use std::path::PathBuf;
 
 /// One run of a table: a path's scenario with one method.
@@ -65,25 +66,20 @@ fn run_job(
         }
         None => Box::new(Unwatched),
     };
+    let mut run_on = |controller: &mut dyn Controller, plant: &mut dyn Dynamics| {
+        simulate_watched(
+            &scenario,
+            controller,
+            plant,
+            &options,
+            Some(pb),
+            watch.as_mut(),
+        )
+    };
     let mut run = match &settings.robotarium {
         None => {
             let mut controller = job.method.controller.build()?;
-            let mut plant = Plant::new(
-                &scenario.starts,
-                scenario.robot,
-                options.plant,
-                scenario.seed,
-            );
-            let out = simulate_watched(
-                &scenario,
-                controller.as_mut(),
-                &mut plant,
-                &options,
-                Some(pb),
-                watch.as_mut(),
-            )?;
-            watch.finish()?;
-            out
+            run_on(controller.as_mut(), &mut plant_of(&scenario, &options))?
         }
         Some(r) => {
             let seen = controller_scenario(&scenario, settings.profile);
@@ -91,15 +87,7 @@ fn run_job(
             let mut remote = RemoteController::new(&r.url, &seen, spec)?;
             let mut plant =
                 RobotariumPlant::start(&r.python, &scenario.starts, scenario.robot, scenario.seed)?;
-            let run = simulate_watched(
-                &scenario,
-                &mut remote,
-                &mut plant,
-                &options,
-                Some(pb),
-                watch.as_mut(),
-            )?;
-            watch.finish()?;
+            let run = run_on(&mut remote, &mut plant)?;
             remote.close()?;
             run
         }

@@ -16,7 +16,7 @@ const WORLD_EVERY_S: f64 = 2.0;
 
 /// The channels of one fleet (or run), and when its world was sent last.
 #[derive(Debug)]
-struct FleetChannels {
+pub(crate) struct FleetChannels {
     world: Channel<SceneUpdate>,
     /// The scene version and stamp (Unix ns) of the world sent last.
     world_sent: Option<(u64, u64)>,
@@ -57,12 +57,12 @@ impl Channels {
         }
     }
 
-    /// Opens (advertises) the channels of `prefix` now, before its first message.
-    pub(crate) fn open(&mut self, prefix: &str) {
-        if !self.fleets.contains_key(prefix) {
-            let channels = FleetChannels::open(&self.ctx, prefix);
-            self.fleets.insert(prefix.to_string(), channels);
-        }
+    /// The channels of `prefix`, opened (advertised) now if they were not.
+    pub(crate) fn open(&mut self, prefix: &str) -> &mut FleetChannels {
+        let ctx = &self.ctx;
+        self.fleets
+            .entry(prefix.to_string())
+            .or_insert_with(|| FleetChannels::open(ctx, prefix))
     }
 
     /// Logs `frame` (in `scene`) on the channels of `prefix`, stamped `t_ns` (Unix ns).
@@ -73,10 +73,7 @@ impl Channels {
         frame: &LiveFrame,
         t_ns: u64,
     ) {
-        self.open(prefix);
-        let Some(c) = self.fleets.get_mut(prefix) else {
-            return;
-        };
+        let c = self.open(prefix);
         let stamp = timestamp(t_ns);
         let stale = c.world_sent.is_none_or(|(version, at_ns)| {
             version != scene.version || t_ns.saturating_sub(at_ns) as f64 > WORLD_EVERY_S * 1e9

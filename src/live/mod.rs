@@ -8,4 +8,4 @@ mod channels;
 pub mod messages;
 pub mod sink;
 
-pub use sink::{FoxgloveSink, RUN_PREFIX};
+pub use sink::{ws_url, FoxgloveSink, RUN_PREFIX};

@@ -78,6 +78,18 @@ impl std::fmt::Debug for FoxgloveSink {
     }
 }
 
+/// The error of a run whose sink thread is no longer there to take its frames.
+fn thread_ended() -> Error {
+    Error::invalid("foxglove", "the sink's thread ended")
+}
+
+/// The address a Foxglove app connects to for a server asked for on `addr` and listening on
+/// `port` (`addr`'s port may be 0: any free one).
+pub fn ws_url(addr: &str, port: u16) -> String {
+    let host = addr.rsplit_once(':').map_or(addr, |(h, _)| h);
+    format!("ws://{host}:{port}")
+}
+
 /// Now, in nanoseconds since the Unix epoch.
 pub(crate) fn now_ns() -> u64 {
     SystemTime::now()
@@ -165,11 +177,6 @@ impl FoxgloveSink {
         }
     }
 
-    /// Frames of a run that a live-only stream skipped (its thread had not caught up).
-    pub fn skipped(&self) -> u64 {
-        self.skipped
-    }
-
     /// The run's sink thread, started with the channels at its first frame.
     fn worker(&mut self) -> Result<&mut Worker> {
         if self.worker.is_none() {
@@ -213,16 +220,17 @@ impl FoxgloveSink {
     /// frame when only streaming live.
     fn hand_over(&mut self, work: Work) -> Result<()> {
         let recording = self.mcap.is_some();
-        let gone = || Error::invalid("foxglove", "the sink's thread ended");
         let worker = self.worker()?;
         match worker.tx.try_send(work) {
             Ok(()) => Ok(()),
-            Err(TrySendError::Full(work)) if recording => worker.tx.send(work).map_err(|_| gone()),
+            Err(TrySendError::Full(work)) if recording => {
+                worker.tx.send(work).map_err(|_| thread_ended())
+            }
             Err(TrySendError::Full(_)) => {
                 self.skipped += 1;
                 Ok(())
             }
-            Err(TrySendError::Disconnected(_)) => Err(gone()),
+            Err(TrySendError::Disconnected(_)) => Err(thread_ended()),
         }
     }
 
@@ -239,8 +247,8 @@ impl FoxgloveSink {
         true
     }
 
-    /// Ends the recording (the MCAP file complete, every frame handed over logged) and stops
-    /// the server.
+    /// Ends the run's logging: every frame handed over logged, the MCAP file complete. The
+    /// live server goes on until the sink is dropped, so that its viewers get those frames.
     pub fn close(&mut self) -> Result<()> {
         if let Some(w) = self.worker.take() {
             drop(w.tx);
@@ -256,10 +264,15 @@ impl FoxgloveSink {
                 .close()
                 .map_err(|e| Error::invalid("mcap", format!("{}: {e}", path.display())))?;
         }
+        Ok(())
+    }
+}
+
+impl Drop for FoxgloveSink {
+    fn drop(&mut self) {
         if let Some(server) = self.server.take() {
             server.stop().detach_all();
         }
-        Ok(())
     }
 }
 
@@ -267,7 +280,7 @@ impl FoxgloveSink {
 pub const RUN_PREFIX: &str = "/smpc";
 
 impl Watch for FoxgloveSink {
-    fn frame(&mut self, scene: &LiveScene, frame: &LiveFrame) -> Result<()> {
+    fn frame(&mut self, scene: &LiveScene, frame: LiveFrame) -> Result<()> {
         if self.worker()?.scene_version != Some(scene.version) {
             // the thread must have the scene before the frame: wait for room
             let worker = self.worker()?;
@@ -275,10 +288,10 @@ impl Watch for FoxgloveSink {
             worker
                 .tx
                 .send(Work::Scene(Arc::new(scene.clone())))
-                .map_err(|_| Error::invalid("foxglove", "the sink's thread ended"))?;
+                .map_err(|_| thread_ended())?;
         }
         let t_ns = self.epoch_ns + (frame.t_s * 1e9) as u64;
-        self.hand_over(Work::Frame(Box::new(frame.clone()), t_ns))
+        self.hand_over(Work::Frame(Box::new(frame), t_ns))
     }
 
     fn finish(&mut self) -> Result<()> {

@@ -112,19 +112,23 @@ impl Scenario {
 
     /// The preprocessed path (8), obstacles inflated by the radius plus `inflation_m`.
     pub fn reference_path(&self, robot_radius_m: f64) -> Result<ReferencePath> {
-        self.preprocess(&self.path_points, robot_radius_m)
+        Ok(self.preprocess(&self.path_points, robot_radius_m)?)
     }
 
     /// The path `points` preprocessed by (8) in this scenario: the points inside the
     /// obstacles, inflated by the radius plus `inflation_m`, dropped.
-    pub fn preprocess(&self, points: &[Point], robot_radius_m: f64) -> Result<ReferencePath> {
-        Ok(ReferencePath::preprocess(
+    pub fn preprocess(
+        &self,
+        points: &[Point],
+        robot_radius_m: f64,
+    ) -> smpc_formulations::Result<ReferencePath> {
+        ReferencePath::preprocess(
             points,
             &self.obstacles,
             &self.polygons,
             robot_radius_m,
             self.reference.inflation_m,
-        )?)
+        )
     }
 
     /// The ids of the robots, `r0` to `r{n-1}` in the order of `starts`.
@@ -136,20 +140,11 @@ impl Scenario {
     /// t + 1 `tracks[t].path`) and the path each robot follows, checked as the service
     /// checks a fleet's.
     pub fn fleet_paths(&self, robot_radius_m: f64) -> Result<FleetPaths> {
-        let preprocess = |points: &[Point]| {
-            ReferencePath::preprocess(
-                points,
-                &self.obstacles,
-                &self.polygons,
-                robot_radius_m,
-                self.reference.inflation_m,
-            )
-        };
         Ok(FleetPaths::new(
             &self.path_points,
             &self.tracks,
             &self.robot_ids(),
-            preprocess,
+            |points| self.preprocess(points, robot_radius_m),
         )?)
     }
 

@@ -135,6 +135,17 @@ pub fn controller_scenario(scenario: &Scenario, profile: Profile) -> Scenario {
     }
 }
 
+/// Our own plant for a run of `scenario` under `options`: the robots at their starts, the
+/// scenario's seed for the disturbances.
+pub fn plant_of(scenario: &Scenario, options: &SimOptions) -> Plant {
+    Plant::new(
+        &scenario.starts,
+        scenario.robot,
+        options.plant,
+        scenario.seed,
+    )
+}
+
 /// Runs `controller` on `scenario` in closed loop, on our own plant.
 pub fn simulate(
     scenario: &Scenario,
@@ -142,12 +153,7 @@ pub fn simulate(
     options: &SimOptions,
     progress: Option<&ProgressBar>,
 ) -> Result<SimOutput> {
-    let mut plant = Plant::new(
-        &scenario.starts,
-        scenario.robot,
-        options.plant,
-        scenario.seed,
-    );
+    let mut plant = plant_of(scenario, options);
     simulate_on(scenario, controller, &mut plant, options, progress)
 }
 
@@ -169,7 +175,8 @@ pub fn simulate_on(
     )
 }
 
-/// [`simulate_on`], with `watch` shown the scene and every sample as it runs.
+/// [`simulate_on`], with `watch` shown the scene and every sample as it runs, and finished
+/// (its recording completed) when the run ends.
 pub fn simulate_watched(
     scenario: &Scenario,
     controller: &mut dyn Controller,
@@ -297,6 +304,7 @@ pub fn simulate_watched(
     let (reached, skipped) = tracks.counts();
     let mut metrics = rec.finish(&run, reached, skipped);
     metrics.plant_errors = plant.finish()?;
+    watch.finish()?;
     Ok(SimOutput {
         metrics,
         costs: rec.costs().to_vec(),
@@ -349,7 +357,7 @@ fn show(
         sample.agents,
         outcome,
     );
-    watch.frame(live, &frame)?;
+    watch.frame(live, frame)?;
     Ok(t0.elapsed().as_secs_f64())
 }
 

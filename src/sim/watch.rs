@@ -12,7 +12,7 @@ pub trait Watch {
     }
 
     /// Every sample: the scene in force and the sample's frame.
-    fn frame(&mut self, scene: &LiveScene, frame: &LiveFrame) -> Result<()>;
+    fn frame(&mut self, scene: &LiveScene, frame: LiveFrame) -> Result<()>;
 
     /// The run has ended: what is written is completed (a recording's file closed).
     fn finish(&mut self) -> Result<()> {
@@ -29,28 +29,7 @@ impl Watch for Unwatched {
         false
     }
 
-    fn frame(&mut self, _: &LiveScene, _: &LiveFrame) -> Result<()> {
-        Ok(())
-    }
-}
-
-/// Several watchers, each told of every sample in turn.
-impl Watch for Vec<Box<dyn Watch>> {
-    fn wants_frames(&self) -> bool {
-        self.iter().any(|w| w.wants_frames())
-    }
-
-    fn frame(&mut self, scene: &LiveScene, frame: &LiveFrame) -> Result<()> {
-        for w in self.iter_mut().filter(|w| w.wants_frames()) {
-            w.frame(scene, frame)?;
-        }
-        Ok(())
-    }
-
-    fn finish(&mut self) -> Result<()> {
-        for w in self.iter_mut() {
-            w.finish()?;
-        }
+    fn frame(&mut self, _: &LiveScene, _: LiveFrame) -> Result<()> {
         Ok(())
     }
 }

@@ -10,7 +10,6 @@ use crate::types::{Fleet, RobotPose, StepResponse};
 use serde::Serialize;
 use smpc_formulations::{Arena, Circle, ModeLibrary, MovingAgent, Plan, Point, Polygon, Pose};
 use smpc_formulations::{ReferencePath, Scene, SolveStatus};
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use tokio::sync::broadcast;
 
@@ -143,7 +142,8 @@ impl LiveFrame {
         Self::of(fleet, sample, sample_time_s, robots, agents, outcome)
     }
 
-    /// The frame of a step's reply `resp` to the measured `robots` (by id).
+    /// The frame of a step's reply `resp` to the measured `robots` (by id; the request's
+    /// poses, which the step checked, in the fleet's order as the reply's commands are).
     pub fn of_reply(
         fleet_id: &str,
         fleet: &Fleet,
@@ -151,21 +151,19 @@ impl LiveFrame {
         agents: &[MovingAgent],
         resp: &StepResponse,
     ) -> Self {
-        // every robot of a reply was measured in its request (checked before the step)
+        let poses = fleet.poses(robots).unwrap_or_default();
         let robots = resp
             .robots
             .iter()
-            .filter_map(|c| {
-                let measured = robots.iter().find(|r| r.id == c.id)?;
-                Some(LiveRobot {
-                    id: c.id.clone(),
-                    x_m: measured.x_m,
-                    y_m: measured.y_m,
-                    theta_rad: measured.theta_rad,
-                    mode: c.mode_name.clone(),
-                    reference: c.reference,
-                    horizon: c.predicted.iter().map(Pose::point).collect(),
-                })
+            .zip(&poses)
+            .map(|(c, p)| LiveRobot {
+                id: c.id.clone(),
+                x_m: p.x_m,
+                y_m: p.y_m,
+                theta_rad: p.theta_rad,
+                mode: c.mode_name.clone(),
+                reference: c.reference,
+                horizon: c.predicted.iter().map(Pose::point).collect(),
             })
             .collect();
         let outcome = CallOutcome {
@@ -245,14 +243,12 @@ pub const LIVE_BACKLOG: usize = 256;
 #[derive(Debug)]
 pub struct LiveHub {
     tx: broadcast::Sender<LiveEvent>,
-    versions: AtomicU64,
 }
 
 impl Default for LiveHub {
     fn default() -> Self {
         Self {
             tx: broadcast::channel(LIVE_BACKLOG).0,
-            versions: AtomicU64::new(0),
         }
     }
 }
@@ -271,10 +267,5 @@ impl LiveHub {
     /// A viewer's receiver of every event from now on.
     pub fn subscribe(&self) -> broadcast::Receiver<LiveEvent> {
         self.tx.subscribe()
-    }
-
-    /// A new scene version, unique in this server.
-    pub fn next_version(&self) -> u64 {
-        self.versions.fetch_add(1, Ordering::Relaxed) + 1
     }
 }

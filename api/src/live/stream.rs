@@ -3,8 +3,7 @@
 //! and ends after `live_stream_max_s`; streams are counted in all and per key.
 
 use super::LiveEvent;
-use crate::auth::Caller;
-use crate::auth::Owner;
+use crate::auth::{Caller, Owner};
 use crate::error::{ApiError, Result};
 use crate::AppState;
 use axum::extract::State;
