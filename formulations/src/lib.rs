@@ -46,6 +46,7 @@ pub(crate) mod polygon;
 pub(crate) mod problem;
 pub(crate) mod reference;
 pub(crate) mod report;
+pub(crate) mod routes;
 pub(crate) mod sequences;
 pub(crate) mod solve;
 pub(crate) mod spatial;

@@ -140,7 +140,7 @@ impl Rounding {
     /// A polygon of `corners` grown for the way round: its sides and corner facets moved out
     /// by the inflation (a little more), as the MILP's facet rows move them, so that the way
     /// goes round the corners those rows keep.
-    fn grown_hull(&self, corners: &[Point]) -> std::sync::Arc<GrownPolygon> {
+    pub(crate) fn grown_hull(&self, corners: &[Point]) -> std::sync::Arc<GrownPolygon> {
         let polygon = crate::polygon::Polygon::new(corners.to_vec());
         let facets = polygon.rounded_facets();
         let grown = crate::polygon::Polygon::grown_corners(&facets, HULL_GROWTH * self.inflate_m);
@@ -171,7 +171,7 @@ pub struct GrownPolygon {
     /// The polygon itself.
     polygon: crate::polygon::Polygon,
     /// The hull of its corners grown, counter-clockwise.
-    hull: Vec<Point>,
+    pub(crate) hull: Vec<Point>,
     /// The growth of its sides (m).
     inflate_m: f64,
 }
@@ -268,7 +268,7 @@ fn round_hull(from: &Point, to: &Point, grown: &GrownPolygon) -> Option<(f64, f6
 /// `from`, or, when it lies within the grown polygon (a robot along a side), its projection
 /// onto the nearest side of the hull, a hair outside, and how far that is: the way then runs
 /// along that side.
-fn lifted(from: &Point, grown: &GrownPolygon) -> Option<(Point, f64)> {
+pub(crate) fn lifted(from: &Point, grown: &GrownPolygon) -> Option<(Point, f64)> {
     let hull = &grown.hull;
     let n = hull.len();
     let side = |k: usize| (hull[k], hull[(k + 1) % n]);
@@ -419,6 +419,11 @@ pub struct CostToGo {
 }
 
 impl CostToGo {
+    /// True when both scales are 0: the paper's cost (10) alone, no cost-to-go.
+    pub fn is_zero(&self) -> bool {
+        self.distance_scale <= 0.0 && self.heading_scale <= 0.0
+    }
+
     /// How this cost-to-go grows circles for the way round.
     pub fn rounding(&self) -> Rounding {
         Rounding {
@@ -430,11 +435,24 @@ impl CostToGo {
     /// The cost-to-go of a robot ending at `end`, heading for `reference`, round `blockers`
     /// (obstacles on the shorter side, other robots on the right as [`way_round`] says).
     pub fn eval(&self, blockers: &[Blocker], end: &crate::model::Pose, reference: &Point) -> f64 {
+        self.eval_towards(blockers, end, reference, 0.0)
+    }
+
+    /// [`CostToGo::eval`] of a way that runs round `blockers` to `target` and on for
+    /// `rest_m` (a route's first corner and the rest of it, `crate::routes`).
+    pub(crate) fn eval_towards(
+        &self,
+        blockers: &[Blocker],
+        end: &crate::model::Pose,
+        target: &Point,
+        rest_m: f64,
+    ) -> f64 {
         let (a, b) = (self.distance_scale, self.heading_scale);
-        if a <= 0.0 && b <= 0.0 {
+        if self.is_zero() {
             return 0.0;
         }
-        let (length, bearing) = way_round(&end.point(), reference, blockers);
+        let (to_target, bearing) = way_round(&end.point(), target, blockers);
+        let length = to_target + rest_m;
         let turn = crate::model::wrap_angle(bearing - end.theta_rad).abs();
         let heading =
             heading_cost_to_go_weight(b, length, self.w_max_radps, self.sample_time_s) * turn;

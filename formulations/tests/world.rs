@@ -171,6 +171,24 @@ fn a_polygon_wall_across_the_way_is_driven_round_never_through() {
 }
 
 #[test]
+fn a_goal_past_a_wall_closed_at_one_end_is_reached_round_the_other() {
+    // a wall across the way, its upper end, the nearer, closed by a circle: the way round
+    // the first obstacle in the way leads up into the gap between them, the route round the
+    // lower end
+    let wall = Polygon::wall(Point::new(0.0, -0.4), Point::new(0.0, 0.3), 0.04);
+    let mut sc = scene(vec![Circle::new(0.0, 0.45, 0.1)]);
+    sc.polygons = vec![wall];
+    let (start, goal) = (Pose::new(-0.6, 0.2, 0.0), Point::new(0.6, 0.2));
+    let seen = run(&mut milp(), &sc, start, goal, None, 900);
+    assert!(seen.polygon_m > 0.0, "through the wall: {}", seen.polygon_m);
+    assert!(
+        seen.end.distance(&goal) < 0.1,
+        "round the lower end to the goal: ended at {:?}",
+        seen.end
+    );
+}
+
+#[test]
 fn a_corridor_between_two_walls_is_driven_through() {
     // two walls 0.6 m long, 0.26 m apart: their bounding circles (0.3 m) close the corridor
     let walls = [0.13, -0.13].map(|y| Polygon::wall(Point::new(-0.3, y), Point::new(0.3, y), 0.04));

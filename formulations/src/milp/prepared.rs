@@ -8,6 +8,7 @@ use crate::geometry::facet_normals;
 use crate::milp::settings::{FacetStrategy, Formulation, MilpSettings};
 use crate::model::{Point, Pose};
 use crate::problem::Scene;
+use crate::routes::RouteMap;
 use crate::sequences::{candidate_sequences, rollout, ModeStep};
 use crate::solve::record::SinkRef;
 use crate::spatial::Grid;
@@ -44,7 +45,15 @@ pub struct Prepared {
     pub(crate) margin_m: f64,
     /// Where every solve is recorded, when it is.
     pub(crate) sink: Option<SinkRef>,
+    /// The visibility graph of the static obstacles the cost-to-go routes through; `None`
+    /// for a scene of more than [`MAX_ROUTED_OUTLINES`] of them.
+    pub(crate) routes: Option<RouteMap>,
 }
+
+/// Most circles and polygons a scene may have for its cost-to-go to route through them (a
+/// larger one keeps the way round the first obstacle in the way): the graph's build grows
+/// with the cube of their count, each query with its square.
+pub(crate) const MAX_ROUTED_OUTLINES: usize = 16;
 
 impl Prepared {
     /// Checks that `settings` fit `scene` (and the scene itself, once) and prepares what
@@ -79,6 +88,10 @@ impl Prepared {
         let steps = ModeStep::of_modes(scene, exact_arcs);
         let origin_rollouts = origin_rollouts(&sequences, &steps);
         let centres: Vec<Point> = scene.obstacles.iter().map(|o| o.centre()).collect();
+        let margin_m = settings.margin_for(scene.sample_time_s, v_max);
+        let rounding = rounding_of(scene, margin_m, settings.n_pol);
+        let routes = (scene.obstacles.len() + scene.polygons.len() <= MAX_ROUTED_OUTLINES)
+            .then(|| RouteMap::new(scene, &rounding));
         Ok(Self {
             settings: settings.clone(),
             facets,
@@ -101,8 +114,9 @@ impl Prepared {
                 .iter()
                 .map(|o| o.radius_m)
                 .fold(0.0, f64::max),
-            margin_m: settings.margin_for(scene.sample_time_s, v_max),
+            margin_m,
             sink: None,
+            routes,
         })
     }
 
@@ -129,10 +143,16 @@ impl Prepared {
     /// How the cost-to-go grows circles in `scene` for the way round: by the robot's radius
     /// and the margin, then to the n_pol-gon's corners.
     pub(crate) fn rounding(&self, scene: &Scene) -> Rounding {
-        Rounding {
-            inflate_m: scene.robot.radius_m + self.margin_m,
-            n_pol: self.settings.n_pol,
-        }
+        rounding_of(scene, self.margin_m, self.settings.n_pol)
+    }
+}
+
+/// How the cost-to-go grows circles in `scene` with the margin `margin_m`: by the robot's
+/// radius and the margin, then to the `n_pol`-gon's corners.
+fn rounding_of(scene: &Scene, margin_m: f64, n_pol: usize) -> Rounding {
+    Rounding {
+        inflate_m: scene.robot.radius_m + margin_m,
+        n_pol,
     }
 }
 

@@ -13,8 +13,9 @@ use crate::milp::prepared::{place, Prepared};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{polygons_clearance, robot_clearance, Clearance, Problem};
+use crate::routes::Via;
 use crate::sequences::{stage_cost, tie_break};
-use crate::way_around::Blocker;
+use crate::way_around::{way_round, Blocker, Obstruction};
 
 /// The candidates of every robot after the shortlist, with the counts of the sequences
 /// removed (obstacles, walls, fixed facets) and dropped (dominated or off the shortlist).
@@ -93,10 +94,12 @@ fn obstacle_keeps(sample: &Sample<'_>, i: usize) -> Vec<(Point, Keep)> {
         .collect()
 }
 
-/// What robot `i`'s cost-to-go goes round on the way to its reference from any end of its
-/// sequences: the obstacles (shorter side), then the other robots as they stand, of this
-/// problem and outside it (on the right); only those that can be in the way.
-fn blockers_of(sample: &Sample<'_>, i: usize) -> Vec<Blocker> {
+/// Where robot `i`'s cost-to-go heads and what it goes round on the way from any end of its
+/// sequences: the first corner of its route through the static obstacles ([`route_of`]),
+/// round the robots alone, the rest of the route added; without a route, its reference,
+/// round the obstacles (shorter side), then the other robots as they stand, of this problem
+/// and outside it (on the right); only those that can be in the way.
+fn aim_of(sample: &Sample<'_>, i: usize) -> Aim {
     let problem = &sample.problem;
     let s = sample.prepared.settings();
     let walkers = path_discs(
@@ -110,13 +113,51 @@ fn blockers_of(sample: &Sample<'_>, i: usize) -> Vec<Blocker> {
         .chain(sample.others)
         .map(|p| Circle::new(p.x_m, p.y_m, sample.pair_way_round_m))
         .chain(walkers);
-    sample.cost_to_go.rounding().in_the_way(
-        &sample.now[i],
-        &problem.references[i],
-        sample.prepared.reach_m,
-        &problem.scene.obstructions(),
-        robots,
-    )
+    let rounding = sample.cost_to_go.rounding();
+    let (now, rf) = (&sample.now[i], &problem.references[i]);
+    let reach = sample.prepared.reach_m;
+    let obstructions = problem.scene.obstructions();
+    match route_of(sample, i, &obstructions) {
+        Some(via) => Aim {
+            blockers: rounding.in_the_way(now, &via.point, reach, &[], robots),
+            target: via.point,
+            rest_m: via.rest_m,
+        },
+        None => Aim {
+            blockers: rounding.in_the_way(now, rf, reach, &obstructions, robots),
+            target: *rf,
+            rest_m: 0.0,
+        },
+    }
+}
+
+/// Robot `i`'s route through the static obstacles (`docs/formulation.md`, section 3), when
+/// it has a cost-to-go, the scene a route map, its reference lies farther than r_prx with an
+/// obstacle across the straight line, and the route is longer than the way round the first
+/// obstacle in the way (which then runs through another): otherwise that way, with its exact
+/// arcs, is kept.
+fn route_of(sample: &Sample<'_>, i: usize, obstructions: &[Obstruction]) -> Option<Via> {
+    let map = sample.prepared.routes.as_ref()?;
+    let (now, rf) = (&sample.now[i], &sample.problem.references[i]);
+    let far = now.distance(rf) > sample.prepared.settings().proximity_radius_m;
+    if sample.cost_to_go.is_zero() || !far {
+        return None;
+    }
+    let rounding = sample.cost_to_go.rounding();
+    let via = map.via(now, rf, rounding.inflate_m / 4.0)?;
+    let alone = rounding.in_the_way(now, rf, 0.0, obstructions, std::iter::empty());
+    let (round_m, _) = way_round(now, rf, &alone);
+    (now.distance(&via.point) + via.rest_m > round_m).then_some(via)
+}
+
+/// Where a robot's cost-to-go heads ([`aim_of`]).
+struct Aim {
+    /// What the way to the target goes round.
+    blockers: Vec<Blocker>,
+    /// The reference, or the first corner of the route to it.
+    target: Point,
+    /// The route's length beyond the target (m).
+    rest_m: f64,
 }
 
 /// Robot `i`'s feasible candidates (only the cheapest for a robot in no pair: the others are
@@ -132,7 +173,7 @@ fn robot_candidates(
     let (pose, rf) = (problem.poses[i], problem.references[i]);
     let standing = robot_clearance(scene, &sample.now, i);
     let keeps = obstacle_keeps(sample, i);
-    let blockers = blockers_of(sample, i);
+    let aim = aim_of(sample, i);
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
     let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());
@@ -176,7 +217,10 @@ fn robot_candidates(
             continue;
         }
         let end = poses.last().copied().unwrap_or(pose);
-        let cost_to_go = sample.cost_to_go.eval(&blockers, &end, &rf);
+        let cost_to_go =
+            sample
+                .cost_to_go
+                .eval_towards(&aim.blockers, &end, &aim.target, aim.rest_m);
         if beaten(stage_cost + cost_to_go + tie_break) {
             continue;
         }
