@@ -15,6 +15,11 @@ const CIRCLE_CORNERS: usize = 12;
 /// How far inside an outline a point must be to count as inside it (m): points on an
 /// outline, and segments along one, are outside.
 const INSIDE_M: f64 = 1e-9;
+/// Most corners a scene's outlines may have in all for it to have a route map (16 circles, or
+/// 3 circles and 9 walls): the build tests every pair of corners against every side, each
+/// query every corner. A polygon's outline has its sides and 3 corners more at each of its
+/// corners.
+pub(crate) const MAX_ROUTE_CORNERS: usize = 192;
 /// How far beyond a circle's corners a start within them is lifted (m).
 const LIFT_M: f64 = 1e-6;
 
@@ -151,8 +156,9 @@ pub(crate) struct RouteMap {
 
 impl RouteMap {
     /// The graph of `scene`'s circles and polygons, grown by `rounding` (circles to their
-    /// n_pol-gon's corners, polygons as the way round grows them).
-    pub fn new(scene: &Scene, rounding: &Rounding) -> Self {
+    /// n_pol-gon's corners, polygons as the way round grows them); `None` when their outlines
+    /// have more than [`MAX_ROUTE_CORNERS`] corners in all.
+    pub fn new(scene: &Scene, rounding: &Rounding) -> Option<Self> {
         let mut outlines: Vec<Outline> = scene
             .obstacles
             .iter()
@@ -167,9 +173,12 @@ impl RouteMap {
                 .iter()
                 .map(|p| Outline::Hull(rounding.grown_hull(&p.vertices))),
         );
-        let corners: Vec<Point> = outlines
-            .iter()
-            .flat_map(Outline::corners)
+        let all: Vec<Point> = outlines.iter().flat_map(Outline::corners).collect();
+        if all.len() > MAX_ROUTE_CORNERS {
+            return None;
+        }
+        let corners: Vec<Point> = all
+            .into_iter()
             .filter(|c| in_arena(&scene.arena, c) && !outlines.iter().any(|o| o.contains(c)))
             .collect();
         let mut edges = vec![Vec::new(); corners.len()];
@@ -183,11 +192,11 @@ impl RouteMap {
                 }
             }
         }
-        Self {
+        Some(Self {
             outlines,
             corners,
             edges,
-        }
+        })
     }
 
     /// True when no outline lies across the segment from `from` to `to`, but those marked
@@ -300,12 +309,34 @@ mod tests {
         s
     }
 
+    fn map_of(obstacles: Vec<Circle>, polygons: Vec<Polygon>) -> RouteMap {
+        RouteMap::new(&scene(obstacles, polygons), &rounding()).expect("within the corners")
+    }
+
+    #[test]
+    fn a_scene_of_too_many_corners_has_no_map() {
+        // 16 circles are 192 corners; one more circle, or a polygon of 64 vertices (256
+        // facets), is too many
+        let circles = |n: usize| -> Vec<Circle> {
+            (0..n)
+                .map(|k| Circle::new(-1.4 + 0.17 * k as f64, 0.0, 0.05))
+                .collect()
+        };
+        assert!(RouteMap::new(&scene(circles(16), vec![]), &rounding()).is_some());
+        assert!(RouteMap::new(&scene(circles(17), vec![]), &rounding()).is_none());
+        let round: Vec<Point> = (0..64)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 64.0;
+                Point::new(0.3 * a.cos(), 0.3 * a.sin())
+            })
+            .collect();
+        let polygon = Polygon::new(round);
+        assert!(RouteMap::new(&scene(vec![], vec![polygon]), &rounding()).is_none());
+    }
+
     #[test]
     fn a_free_line_needs_no_route() {
-        let map = RouteMap::new(
-            &scene(vec![Circle::new(0.0, 0.5, 0.1)], vec![]),
-            &rounding(),
-        );
+        let map = map_of(vec![Circle::new(0.0, 0.5, 0.1)], vec![]);
         assert_eq!(
             map.via(&Point::new(-1.0, 0.0), &Point::new(1.0, 0.0), 0.01),
             None
@@ -317,7 +348,7 @@ mod tests {
         // a wall across the way from y = -0.2 to 0.3, a wide circle closing the gap above it
         let wall = Polygon::wall(Point::new(0.0, -0.2), Point::new(0.0, 0.3), 0.04);
         let circle = Circle::new(0.0, 0.6, 0.25);
-        let map = RouteMap::new(&scene(vec![circle], vec![wall]), &rounding());
+        let map = map_of(vec![circle], vec![wall]);
         let (from, to) = (Point::new(-0.5, 0.2), Point::new(0.5, 0.2));
         let via = map.via(&from, &to, 0.01).expect("blocked");
         // round the lower end, though the upper is nearer the line: it is closed
@@ -339,10 +370,7 @@ mod tests {
         // a robot just outside the grown circle (0.1732 m) but within its 12-gon's corners
         // (0.1793 m), 5 degrees east of north, its goal past the circle to the south-east:
         // the corner ahead (60 degrees) is hidden by the circle from where it stands
-        let map = RouteMap::new(
-            &scene(vec![Circle::new(0.0, 0.0, 0.1)], vec![]),
-            &rounding(),
-        );
+        let map = map_of(vec![Circle::new(0.0, 0.0, 0.1)], vec![]);
         let a = 85f64.to_radians();
         let (from, to) = (
             Point::new(0.1735 * a.cos(), 0.1735 * a.sin()),
@@ -357,7 +385,7 @@ mod tests {
     #[test]
     fn a_robot_at_a_corner_heads_for_the_next() {
         let wall = Polygon::wall(Point::new(0.0, -0.4), Point::new(0.0, 0.4), 0.04);
-        let map = RouteMap::new(&scene(vec![], vec![wall]), &rounding());
+        let map = map_of(vec![], vec![wall]);
         let to = Point::new(0.5, 0.0);
         let from = Point::new(-0.5, 0.0);
         let first = map.via(&from, &to, 0.01).expect("blocked");

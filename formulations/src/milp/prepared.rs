@@ -46,14 +46,10 @@ pub struct Prepared {
     /// Where every solve is recorded, when it is.
     pub(crate) sink: Option<SinkRef>,
     /// The visibility graph of the static obstacles the cost-to-go routes through; `None`
-    /// for a scene of more than [`MAX_ROUTED_OUTLINES`] of them.
+    /// for a scene of too many corners (`RouteMap::new`): its robots keep the way round the
+    /// first obstacle in the way.
     pub(crate) routes: Option<RouteMap>,
 }
-
-/// Most circles and polygons a scene may have for its cost-to-go to route through them (a
-/// larger one keeps the way round the first obstacle in the way): the graph's build grows
-/// with the cube of their count, each query with its square.
-pub(crate) const MAX_ROUTED_OUTLINES: usize = 16;
 
 impl Prepared {
     /// Checks that `settings` fit `scene` (and the scene itself, once) and prepares what
@@ -90,8 +86,7 @@ impl Prepared {
         let centres: Vec<Point> = scene.obstacles.iter().map(|o| o.centre()).collect();
         let margin_m = settings.margin_for(scene.sample_time_s, v_max);
         let rounding = rounding_of(scene, margin_m, settings.n_pol);
-        let routes = (scene.obstacles.len() + scene.polygons.len() <= MAX_ROUTED_OUTLINES)
-            .then(|| RouteMap::new(scene, &rounding));
+        let routes = RouteMap::new(scene, &rounding);
         Ok(Self {
             settings: settings.clone(),
             facets,
