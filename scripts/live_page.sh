@@ -33,7 +33,33 @@ run() {  # run KEYFILE PATH OUT: a fleet stepped in real time for 12 s
 run "$out/key_a.txt" ellipse "$out/run_a" & sim_a=$!
 run "$out/key_b.txt" star "$out/run_b" & sim_b=$!
 trap 'kill $server $sim_a $sim_b 2>/dev/null || true' EXIT
-sleep 1
+# waits (10 tries of at most 2 s) until the live stream of the key in file $1 carries a
+# frame, so that Chromium opens the page while both fleets step (a fresh machine's first
+# runs can start later than a warm one's)
+wait_for_frames() {
+  local key
+  key=$(cat "$1")
+  for _ in $(seq 1 10); do
+    if python3 - "$url/v1/live" "$key" <<'PY'
+import sys, urllib.request
+request = urllib.request.Request(sys.argv[1], headers={"Authorization": "Bearer " + sys.argv[2]})
+try:
+    with urllib.request.urlopen(request, timeout=2) as stream:
+        for line in stream:
+            if line.startswith(b"event: frame"):
+                sys.exit(0)
+except OSError:
+    pass
+sys.exit(1)
+PY
+    then return 0; fi
+    sleep 0.5
+  done
+  echo "live_page: no frame of the fleet of $1 within the tries" >&2
+  return 1
+}
+wait_for_frames "$out/key_a.txt"
+wait_for_frames "$out/key_b.txt"
 profile=$(mktemp -d)
 chromium=(timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run
   --disable-background-networking --disable-component-update --disable-sync
