@@ -329,13 +329,17 @@ impl Polygon {
 
     /// The sides as (start, end) vertex pairs.
     fn sides(&self) -> impl Iterator<Item = (Point, Point)> + '_ {
-        let v = &self.vertices;
-        (0..v.len()).map(move |k| (v[k], v[(k + 1) % v.len()]))
+        ring_sides(&self.vertices)
     }
 }
 
+/// The sides of the closed ring `v` as (start, end) pairs, the last back to the first.
+pub(crate) fn ring_sides(v: &[Point]) -> impl Iterator<Item = (Point, Point)> + '_ {
+    (0..v.len()).map(move |k| (v[k], v[(k + 1) % v.len()]))
+}
+
 /// The z component of the cross product.
-fn cross(u: Vector2<f64>, w: Vector2<f64>) -> f64 {
+pub(crate) fn cross(u: Vector2<f64>, w: Vector2<f64>) -> f64 {
     u.x * w.y - u.y * w.x
 }
 

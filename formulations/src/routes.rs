@@ -6,6 +6,7 @@
 
 use crate::geometry::{circumradius, segment_point_distance, Arena};
 use crate::model::Point;
+use crate::polygon::{cross, ring_sides};
 use crate::problem::Scene;
 use crate::way_around::{lifted, GrownPolygon, Rounding};
 use std::sync::Arc;
@@ -19,7 +20,7 @@ const INSIDE_M: f64 = 1e-9;
 /// 3 circles and 9 walls): the build tests every pair of corners against every side, each
 /// query every corner. A polygon's outline has its sides and 3 corners more at each of its
 /// corners.
-pub(crate) const MAX_ROUTE_CORNERS: usize = 192;
+const MAX_ROUTE_CORNERS: usize = 192;
 /// How far beyond a circle's corners a start within them is lifted (m).
 const LIFT_M: f64 = 1e-6;
 
@@ -37,7 +38,9 @@ impl Outline {
     fn contains(&self, p: &Point) -> bool {
         match self {
             Self::Disc { centre, radius_m } => p.distance(centre) < radius_m - INSIDE_M,
-            Self::Hull(grown) => sides(&grown.hull).all(|(a, b)| cross(&a, &b, p) > INSIDE_M),
+            Self::Hull(grown) => {
+                ring_sides(&grown.hull).all(|(a, b)| left_of(&a, &b, p) > INSIDE_M)
+            }
         }
     }
 
@@ -98,15 +101,9 @@ impl Outline {
     }
 }
 
-/// The sides of a counter-clockwise polygon.
-fn sides(corners: &[Point]) -> impl Iterator<Item = (Point, Point)> + '_ {
-    let n = corners.len();
-    (0..n).map(move |k| (corners[k], corners[(k + 1) % n]))
-}
-
 /// (b - a) x (p - a): positive when `p` lies left of the line from `a` to `b`.
-fn cross(a: &Point, b: &Point, p: &Point) -> f64 {
-    (b.x_m - a.x_m) * (p.y_m - a.y_m) - (b.y_m - a.y_m) * (p.x_m - a.x_m)
+fn left_of(a: &Point, b: &Point, p: &Point) -> f64 {
+    cross(*b - *a, *p - *a)
 }
 
 /// True when the segment from `a` to `b` runs through the inside of the convex polygon
@@ -114,10 +111,10 @@ fn cross(a: &Point, b: &Point, p: &Point) -> f64 {
 /// [`INSIDE_M`], is not empty (Cyrus-Beck clipping).
 fn crosses_hull(corners: &[Point], a: &Point, b: &Point) -> bool {
     let (mut enter, mut leave) = (0.0f64, 1.0f64);
-    for (p, q) in sides(corners) {
-        // inside of this side: cross(p, q, x) > INSIDE_M, linear along the segment
-        let at_a = cross(&p, &q, a) - INSIDE_M;
-        let at_b = cross(&p, &q, b) - INSIDE_M;
+    for (p, q) in ring_sides(corners) {
+        // inside of this side: left_of(p, q, x) > INSIDE_M, linear along the segment
+        let at_a = left_of(&p, &q, a) - INSIDE_M;
+        let at_b = left_of(&p, &q, b) - INSIDE_M;
         if at_a <= 0.0 && at_b <= 0.0 {
             return false;
         }

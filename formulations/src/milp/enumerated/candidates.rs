@@ -15,7 +15,7 @@ use crate::modes::STOP;
 use crate::problem::{polygons_clearance, robot_clearance, Clearance, Problem};
 use crate::routes::Via;
 use crate::sequences::{stage_cost, tie_break};
-use crate::way_around::{way_round, Blocker, Obstruction};
+use crate::way_around::{way_round, Blocker, Rounding};
 
 /// The candidates of every robot after the shortlist, with the counts of the sequences
 /// removed (obstacles, walls, fixed facets) and dropped (dominated or off the shortlist).
@@ -116,36 +116,33 @@ fn aim_of(sample: &Sample<'_>, i: usize) -> Aim {
     let rounding = sample.cost_to_go.rounding();
     let (now, rf) = (&sample.now[i], &problem.references[i]);
     let reach = sample.prepared.reach_m;
-    let obstructions = problem.scene.obstructions();
-    match route_of(sample, i, &obstructions) {
+    match route_of(sample, &rounding, now, rf) {
         Some(via) => Aim {
             blockers: rounding.in_the_way(now, &via.point, reach, &[], robots),
             target: via.point,
             rest_m: via.rest_m,
         },
         None => Aim {
-            blockers: rounding.in_the_way(now, rf, reach, &obstructions, robots),
+            blockers: rounding.in_the_way(now, rf, reach, &sample.obstructions, robots),
             target: *rf,
             rest_m: 0.0,
         },
     }
 }
 
-/// Robot `i`'s route through the static obstacles (`docs/formulation.md`, section 3), when
-/// it has a cost-to-go, the scene a route map, its reference lies farther than r_prx with an
-/// obstacle across the straight line, and the route is longer than the way round the first
-/// obstacle in the way (which then runs through another): otherwise that way, with its exact
-/// arcs, is kept.
-fn route_of(sample: &Sample<'_>, i: usize, obstructions: &[Obstruction]) -> Option<Via> {
+/// The route through the static obstacles (`docs/formulation.md`, section 3) of a robot at
+/// `now` to its reference `rf`, when it has a cost-to-go (grown by `rounding`), the scene a
+/// route map, the reference lies farther than r_prx with an obstacle across the straight
+/// line, and the route is longer than the way round the first obstacle in the way (which
+/// then runs through another): otherwise that way, with its exact arcs, is kept.
+fn route_of(sample: &Sample<'_>, rounding: &Rounding, now: &Point, rf: &Point) -> Option<Via> {
     let map = sample.prepared.routes.as_ref()?;
-    let (now, rf) = (&sample.now[i], &sample.problem.references[i]);
     let far = now.distance(rf) > sample.prepared.settings().proximity_radius_m;
     if sample.cost_to_go.is_zero() || !far {
         return None;
     }
-    let rounding = sample.cost_to_go.rounding();
     let via = map.via(now, rf, rounding.inflate_m / 4.0)?;
-    let alone = rounding.in_the_way(now, rf, 0.0, obstructions, std::iter::empty());
+    let alone = rounding.in_the_way(now, rf, 0.0, &sample.obstructions, std::iter::empty());
     let (round_m, _) = way_round(now, rf, &alone);
     (now.distance(&via.point) + via.rest_m > round_m).then_some(via)
 }

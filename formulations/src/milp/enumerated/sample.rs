@@ -8,7 +8,7 @@ use crate::milp::prepared::Prepared;
 use crate::milp::settings::EnumeratedSettings;
 use crate::model::{Point, Pose};
 use crate::problem::{Problem, Scene};
-use crate::way_around::CostToGo;
+use crate::way_around::{CostToGo, Obstruction};
 
 /// One sample's shared data.
 pub(crate) struct Sample<'a> {
@@ -38,6 +38,9 @@ pub(crate) struct Sample<'a> {
     /// Robots outside this problem that the cost-to-go also goes round (other proximity
     /// groups' robots in some robot's way).
     pub others: &'a [Point],
+    /// The scene's obstacles as the way round sees them ([`Scene::obstructions`]), made once
+    /// for every robot of the sample.
+    pub obstructions: Vec<Obstruction>,
 }
 
 /// Twice the pair disc's radius (r without a footprint) plus the margin, or, where the margin
@@ -134,6 +137,7 @@ impl<'a> Sample<'a> {
             pair_rule,
             pair_way_round_m,
             others,
+            obstructions: scene.obstructions(),
         }
     }
 
