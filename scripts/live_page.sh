@@ -2,10 +2,10 @@
 # The live page (`GET /`) rendered by headless Chromium, inside a network namespace that has
 # loopback only (as root: `unshare -n`), so that neither the browser nor the server can reach
 # anything else: a local `smpc serve` with one API key, a fleet stepped against it in real
-# time (`smpc simulate --server ... --realtime`), a second key's fleet beside it, and a
-# screenshot of the page opened with the first key, checked by scripts/check_page.py for the
-# robots' colours and for no trace of the second key's fleet. The screenshot is kept in
-# target/live-page/page.png.
+# time (`smpc simulate --server ... --realtime`), a second key's fleet beside it, and the
+# page opened with the first key by scripts/check_page.py, which waits until the page shows
+# a fleet and checks its screenshot for the robots' colours and its DOM for no trace of the
+# second key's fleet. The screenshot is kept in target/live-page/page.png.
 #   bash scripts/live_page.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,12 +23,12 @@ key_b=$(python3 -c 'import secrets; print(secrets.token_hex(16))')
 printf '%s\n' "$key_a" > "$out/key_a.txt"
 printf '%s\n' "$key_b" > "$out/key_b.txt"
 printf '%s\n%s\n' "$key_a" "$key_b" > "$out/keys.txt"
-# a stream ends after 4 s, so that the page has drawn its last frame when the shot is taken
+# a stream ends after 4 s; the page keeps what it drew last
 start_local_server "$out/server.log" --api-key-file "$out/keys.txt" --live-stream-max-s 4
 url="http://127.0.0.1:$port"
-run() {  # run KEYFILE PATH OUT: a fleet stepped in real time for 12 s
+run() {  # run KEYFILE PATH OUT: a fleet stepped in real time for 16 s
   ./target/release/smpc simulate --server "$url" --api-key-file "$1" --path "$2" \
-    --controller milp --duration-s 12 --realtime --time-limit-s 0.02 --out "$3" > "$3.log" 2>&1
+    --controller milp --duration-s 16 --realtime --time-limit-s 0.02 --out "$3" > "$3.log" 2>&1
 }
 run "$out/key_a.txt" ellipse "$out/run_a" & sim_a=$!
 run "$out/key_b.txt" star "$out/run_b" & sim_b=$!
@@ -60,12 +60,5 @@ PY
 }
 wait_for_frames "$out/key_a.txt"
 wait_for_frames "$out/key_b.txt"
-profile=$(mktemp -d)
-chromium=(timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run
-  --disable-background-networking --disable-component-update --disable-sync
-  --user-data-dir="$profile" --window-size=1000,620 --virtual-time-budget=6000)
-"${chromium[@]}" --dump-dom "$url/#key=$key_a" > "$out/page.html" 2> "$out/chromium-dom.log" || true
-"${chromium[@]}" --screenshot="$out/page.png" "$url/#key=$key_a" > "$out/chromium.log" 2>&1 || true
-rm -rf "$profile"
+python3 scripts/check_page.py "$url/#key=$key_a" "$out"
 wait $sim_a $sim_b
-python3 scripts/check_page.py "$out/page.png" "$out/page.html"
