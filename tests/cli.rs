@@ -201,27 +201,12 @@ fn the_robotarium_21_robot_is_a_profile_and_the_experiments_default() {
     }
 }
 
-#[test]
-fn crowd_writes_its_summary_table_and_figure_and_refuses_bad_flags() {
+/// Runs `smpc crowd` with `args` into a fresh folder; returns crowd.json and the folder.
+fn crowd(args: &[&str]) -> (serde_json::Value, tempfile::TempDir) {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = smpc()
-        .args([
-            "crowd",
-            "--episodes",
-            "1",
-            "--robots",
-            "2",
-            "--walkers",
-            "2",
-        ])
-        .args([
-            "--controllers",
-            "milp,orca",
-            "--time-limit-s",
-            "1",
-            "--seed",
-            "3",
-        ])
+        .arg("crowd")
+        .args(args)
         .arg("--out")
         .arg(dir.path())
         .output()
@@ -232,7 +217,25 @@ fn crowd_writes_its_summary_table_and_figure_and_refuses_bad_flags() {
         String::from_utf8_lossy(&out.stderr)
     );
     let text = std::fs::read_to_string(dir.path().join("crowd.json")).expect("crowd.json");
-    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    (serde_json::from_str(&text).expect("json"), dir)
+}
+
+#[test]
+fn crowd_writes_its_summary_table_and_figure_and_refuses_bad_flags() {
+    let (v, dir) = crowd(&[
+        "--episodes",
+        "1",
+        "--robots",
+        "2",
+        "--walkers",
+        "2",
+        "--controllers",
+        "milp,orca",
+        "--time-limit-s",
+        "1",
+        "--seed",
+        "3",
+    ]);
     for name in ["milp", "orca"] {
         let c = &v["controllers"][name];
         for key in [
@@ -263,5 +266,65 @@ fn crowd_writes_its_summary_table_and_figure_and_refuses_bad_flags() {
         assert!(!out.status.success());
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(flag.trim_start_matches("--")), "{flag}: {err}");
+    }
+}
+
+#[test]
+fn a_crowd_course_on_a_papers_path_is_one_lap_of_it() {
+    let (v, dir) = crowd(&[
+        "--course",
+        "drop",
+        "--episodes",
+        "1",
+        "--robots",
+        "2",
+        "--walkers",
+        "0",
+        "--controllers",
+        "milp",
+        "--time-limit-s",
+        "1",
+    ]);
+    assert_eq!(v["course"], "drop");
+    let episode = &v["episodes"]["milp"][0];
+    let times: Vec<f64> = episode["times_to_goal_s"]
+        .as_array()
+        .expect("times")
+        .iter()
+        .filter_map(serde_json::Value::as_f64)
+        .collect();
+    // the drop's lap is about 5 m: 25 s at least at 0.2 m/s, whatever the first reference
+    assert_eq!(times.len(), 2, "{episode}");
+    assert!(times.iter().all(|&t| t > 25.0), "{times:?}");
+    let out = smpc()
+        .args(["crowd", "--course", "loop", "--out"])
+        .arg(dir.path())
+        .output()
+        .expect("run");
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--course"));
+}
+
+#[test]
+fn the_swaps_that_stood_at_a_gap_and_at_a_wall_get_every_robot_home() {
+    // seeds 13 and 14 of the swap without walkers (docs/decisions.md, "Giving way on the
+    // route"). 13: two robots' routes run through the gap between a circle and their way on
+    // from its two ends; without giving way they stood in it face to face. 14: a robot at a
+    // wall's end where the bearing of the way round jumps; with each candidate's heading
+    // priced from its own end's bearing, every move cost more than standing, and it stood
+    let (v, _dir) = crowd(&[
+        "--episodes",
+        "2",
+        "--seed",
+        "13",
+        "--walkers",
+        "0",
+        "--controllers",
+        "milp",
+        "--time-limit-s",
+        "1",
+    ]);
+    for episode in v["episodes"]["milp"].as_array().expect("episodes") {
+        assert_eq!(episode["success"], true, "{episode}");
     }
 }

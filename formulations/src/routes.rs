@@ -4,7 +4,7 @@
 //! first corner and adds the rest of the route, so that a robot behind a wall with a circle
 //! beside it, or in a pocket of two obstacles, is led out instead of standing at the wall.
 
-use crate::geometry::{circumradius, segment_point_distance, Arena};
+use crate::geometry::{circumradius, segment_point_distance, Arena, Circle};
 use crate::model::Point;
 use crate::polygon::{cross, ring_sides};
 use crate::problem::Scene;
@@ -217,7 +217,13 @@ impl RouteMap {
     /// it; `None` when the straight line is free (or no route is found): then the way round
     /// is as before. A robot within an outline is lifted out of it first; a first corner
     /// within `near_m` of it (the robot is at it) is passed on to the next.
-    pub fn via(&self, from: &Point, to: &Point, near_m: f64) -> Option<Via> {
+    pub fn via(
+        &self,
+        from: &Point,
+        to: &Point,
+        near_m: f64,
+        gives_way_to: &[Circle],
+    ) -> Option<Via> {
         let start = self.lifted(from);
         let at_start: Vec<bool> = self.outlines.iter().map(|o| o.contains(&start)).collect();
         let at_to: Vec<bool> = self.outlines.iter().map(|o| o.contains(to)).collect();
@@ -225,10 +231,28 @@ impl RouteMap {
         if self.sees(&start, to, &either) {
             return None;
         }
-        let (rest, next) = self.to_target(to, &at_to);
+        // a disc over the reference is not given way to (its robot stands there); one over
+        // the start only bars the ways into it
+        let discs: Vec<Circle> = gives_way_to
+            .iter()
+            .filter(|d| to.distance(&d.centre()) >= d.radius_m)
+            .copied()
+            .collect();
+        let from_start: Vec<Circle> = discs
+            .iter()
+            .map(|d| {
+                let r = d.radius_m.min(start.distance(&d.centre()) - INSIDE_M);
+                Circle::new(d.x_m, d.y_m, r)
+            })
+            .collect();
+        let (rest, next) = self.to_target(to, &at_to, &discs);
         // the corner that gives the shortest route, seen from the start
         let first = (0..self.corners.len())
-            .filter(|&k| rest[k].is_finite() && self.sees(&start, &self.corners[k], &at_start))
+            .filter(|&k| {
+                rest[k].is_finite()
+                    && self.sees(&start, &self.corners[k], &at_start)
+                    && clear_of(&from_start, &start, &self.corners[k])
+            })
             .min_by(|&a, &b| {
                 let len = |k: usize| start.distance(&self.corners[k]) + rest[k];
                 len(a).total_cmp(&len(b))
@@ -253,12 +277,17 @@ impl RouteMap {
 
     /// Every corner's route length to `to` and the next corner on it (`None`: straight to
     /// `to`), by Dijkstra's method from `to` over the graph.
-    fn to_target(&self, to: &Point, at_to: &[bool]) -> (Vec<f64>, Vec<Option<usize>>) {
+    fn to_target(
+        &self,
+        to: &Point,
+        at_to: &[bool],
+        discs: &[Circle],
+    ) -> (Vec<f64>, Vec<Option<usize>>) {
         let n = self.corners.len();
         let mut rest = vec![f64::INFINITY; n];
         let mut next: Vec<Option<usize>> = vec![None; n];
         for (k, c) in self.corners.iter().enumerate() {
-            if self.sees(c, to, at_to) {
+            if self.sees(c, to, at_to) && clear_of(discs, c, to) {
                 rest[k] = c.distance(to);
             }
         }
@@ -270,7 +299,7 @@ impl RouteMap {
         {
             done[k] = true;
             for &(m, d) in &self.edges[k] {
-                if rest[k] + d < rest[m] {
+                if rest[k] + d < rest[m] && clear_of(discs, &self.corners[k], &self.corners[m]) {
                     rest[m] = rest[k] + d;
                     next[m] = Some(k);
                 }
@@ -278,6 +307,13 @@ impl RouteMap {
         }
         (rest, next)
     }
+}
+
+/// True when the segment from `a` to `b` keeps out of every disc of `discs`.
+fn clear_of(discs: &[Circle], a: &Point, b: &Point) -> bool {
+    discs
+        .iter()
+        .all(|d| segment_point_distance(a, b, &d.centre()) >= d.radius_m)
 }
 
 /// True when `p` lies within the arena.
@@ -289,7 +325,6 @@ fn in_arena(arena: &Arena, p: &Point) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Circle;
     use crate::model::RobotParams;
     use crate::polygon::Polygon;
 
@@ -332,10 +367,31 @@ mod tests {
     }
 
     #[test]
+    fn a_robot_given_way_to_in_the_gap_sends_the_route_round_the_other_side() {
+        // a circle straight across the way: the route passes one side of it; with another
+        // robot's disc over that side's first corner, the other side; a disc over the
+        // reference is not given way to, and one over the start bars only the ways into it
+        let map = map_of(vec![Circle::new(0.0, 0.0, 0.1)], vec![]);
+        let (from, to) = (Point::new(-0.6, 0.0), Point::new(0.6, 0.0));
+        let free = map.via(&from, &to, 0.01, &[]).expect("blocked");
+        let other = Circle::new(free.point.x_m, free.point.y_m, 0.1);
+        let given_way = map.via(&from, &to, 0.01, &[other]).expect("blocked");
+        assert!(
+            free.point.y_m * given_way.point.y_m < 0.0,
+            "{free:?} then {given_way:?}"
+        );
+        let on_goal = Circle::new(to.x_m, to.y_m, 0.3);
+        assert_eq!(map.via(&from, &to, 0.01, &[on_goal]), Some(free));
+        // a disc whose edge the start is on, on the far side from the circle
+        let behind = Circle::new(from.x_m - 0.1, from.y_m, 0.1 + 1e-3);
+        assert_eq!(map.via(&from, &to, 0.01, &[behind]), Some(free));
+    }
+
+    #[test]
     fn a_free_line_needs_no_route() {
         let map = map_of(vec![Circle::new(0.0, 0.5, 0.1)], vec![]);
         assert_eq!(
-            map.via(&Point::new(-1.0, 0.0), &Point::new(1.0, 0.0), 0.01),
+            map.via(&Point::new(-1.0, 0.0), &Point::new(1.0, 0.0), 0.01, &[]),
             None
         );
     }
@@ -347,7 +403,7 @@ mod tests {
         let circle = Circle::new(0.0, 0.6, 0.25);
         let map = map_of(vec![circle], vec![wall]);
         let (from, to) = (Point::new(-0.5, 0.2), Point::new(0.5, 0.2));
-        let via = map.via(&from, &to, 0.01).expect("blocked");
+        let via = map.via(&from, &to, 0.01, &[]).expect("blocked");
         // round the lower end, though the upper is nearer the line: it is closed
         assert!(via.point.y_m < -0.2, "{via:?}");
         let length = from.distance(&via.point) + via.rest_m;
@@ -373,7 +429,7 @@ mod tests {
             Point::new(0.1735 * a.cos(), 0.1735 * a.sin()),
             Point::new(0.6, -0.15),
         );
-        let via = map.via(&from, &to, 0.01).expect("blocked");
+        let via = map.via(&from, &to, 0.01, &[]).expect("blocked");
         assert!(via.point.x_m > 0.05, "on to the corner ahead: {via:?}");
         let length = from.distance(&via.point) + via.rest_m;
         assert!(length < 0.9, "{length}");
@@ -385,10 +441,10 @@ mod tests {
         let map = map_of(vec![], vec![wall]);
         let to = Point::new(0.5, 0.0);
         let from = Point::new(-0.5, 0.0);
-        let first = map.via(&from, &to, 0.01).expect("blocked");
+        let first = map.via(&from, &to, 0.01, &[]).expect("blocked");
         // standing on that corner, the robot is sent on
         let on = Point::new(first.point.x_m - 0.001, first.point.y_m);
-        let next = map.via(&on, &to, 0.01);
+        let next = map.via(&on, &to, 0.01, &[]);
         assert!(next.is_none_or(|v| v.point != first.point), "{next:?}");
     }
 

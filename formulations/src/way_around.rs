@@ -435,29 +435,45 @@ impl CostToGo {
     /// The cost-to-go of a robot ending at `end`, heading for `reference`, round `blockers`
     /// (obstacles on the shorter side, other robots on the right as [`way_round`] says).
     pub fn eval(&self, blockers: &[Blocker], end: &crate::model::Pose, reference: &Point) -> f64 {
-        self.eval_towards(blockers, end, reference, 0.0)
+        if self.is_zero() {
+            return 0.0;
+        }
+        let (length, bearing) = way_round(&end.point(), reference, blockers);
+        self.price(length, bearing, end.theta_rad)
     }
 
-    /// [`CostToGo::eval`] of a way that runs round `blockers` to `target` and on for
-    /// `rest_m` (a route's first corner and the rest of it, `crate::routes`).
-    pub(crate) fn eval_towards(
+    /// The cost-to-go of a robot ending at `end` on a way that runs round `blockers` to
+    /// `target` and on for `rest_m` (a route's first corner and the rest of it,
+    /// `crate::routes`), its heading part measured from `bearing_rad` when given (the bearing
+    /// of the way from where the robot stands, the same for every candidate of the sample),
+    /// else from the way's bearing at `end`.
+    pub(crate) fn eval_from(
         &self,
         blockers: &[Blocker],
         end: &crate::model::Pose,
         target: &Point,
         rest_m: f64,
+        bearing_rad: Option<f64>,
     ) -> f64 {
-        let (a, b) = (self.distance_scale, self.heading_scale);
         if self.is_zero() {
             return 0.0;
         }
-        let (to_target, bearing) = way_round(&end.point(), target, blockers);
-        let length = to_target + rest_m;
-        let turn = crate::model::wrap_angle(bearing - end.theta_rad).abs();
+        let (to_target, at_end) = way_round(&end.point(), target, blockers);
+        self.price(
+            to_target + rest_m,
+            bearing_rad.unwrap_or(at_end),
+            end.theta_rad,
+        )
+    }
+
+    /// b L |theta - bearing| / (omega_max T) + a L^2 / (2 v_max T) for a way of `length_m`.
+    fn price(&self, length_m: f64, bearing_rad: f64, theta_rad: f64) -> f64 {
+        let (a, b) = (self.distance_scale, self.heading_scale);
+        let turn = crate::model::wrap_angle(bearing_rad - theta_rad).abs();
         let heading =
-            heading_cost_to_go_weight(b, length, self.w_max_radps, self.sample_time_s) * turn;
+            heading_cost_to_go_weight(b, length_m, self.w_max_radps, self.sample_time_s) * turn;
         let distance = if self.v_max_mps > 0.0 {
-            a * length * length / (2.0 * self.v_max_mps * self.sample_time_s)
+            a * length_m * length_m / (2.0 * self.v_max_mps * self.sample_time_s)
         } else {
             0.0
         };

@@ -233,7 +233,12 @@ fn a_plan_past_its_deadline_is_the_fallback_whatever_the_budget() {
             plan.report.status
         );
     }
-    let mut dvz = DvzController::new(DvzSettings::default()).expect("dvz");
+    // a budget no loaded machine runs out of: the second call must search to the end
+    let mut dvz = DvzController::new(DvzSettings {
+        time_limit_s: 10.0,
+        ..Default::default()
+    })
+    .expect("dvz");
     let plan = dvz.plan_until(&problem, &past).expect("plan");
     assert_eq!(plan.report.status, SolveStatus::FallbackStop);
     assert!(plan.sequences.iter().all(|s| s.iter().all(|&m| m == STOP)));

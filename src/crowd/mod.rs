@@ -12,7 +12,7 @@ use crate::sim::walkers::{WalkerKind, WalkerSettings};
 use crate::sim::{simulate, SimOptions, SimOutput};
 use crate::workers::{run_on_workers, Placement};
 use clap::Args;
-use episode::{episode, Episode};
+use episode::{episode, Course, Episode};
 use score::{ControllerSummary, EpisodeScore};
 use serde::{Deserialize, Serialize};
 use smpc_formulations::MilpSettings;
@@ -30,6 +30,10 @@ pub struct CrowdArgs {
     /// Episodes, seeds `seed` .. `seed + episodes - 1`.
     #[arg(long, default_value_t = 20)]
     pub episodes: usize,
+    /// What the robots do: `swap` (each to the antipode through the middle), or one lap of
+    /// one of the paper's paths in its scene (`ellipse`, `cardioid`, `drop`, `star`).
+    #[arg(long, value_enum, default_value = "swap")]
+    pub course: Course,
     /// Robots per episode.
     #[arg(long, default_value_t = 5)]
     pub robots: usize,
@@ -61,6 +65,8 @@ pub struct CrowdArgs {
 /// What `crowd.json` holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrowdResult {
+    /// What the robots do.
+    pub course: Course,
     /// Robots per episode.
     pub robots: usize,
     /// Walkers per episode.
@@ -97,15 +103,15 @@ fn check(args: &CrowdArgs) -> Result<()> {
     if args.controllers.is_empty() {
         return Err(Error::invalid("--controllers", "at least one"));
     }
-    episode(args.seed, args.robots).map(|_| ())
+    episode(args.seed, args.robots, args.course).map(|_| ())
 }
 
 /// The options of one episode's run: up to twice its longest nominal time, ended once every
-/// robot is at its goal, among the walkers of its seed.
+/// robot has finished (at its goal, or round its lap), among the walkers of its seed.
 fn options(e: &Episode, args: &CrowdArgs, seed: u64) -> SimOptions {
     let mut options = SimOptions::new(Profile::Simulation, 2.0 * e.nominal_s());
     options.walkers = Some(WalkerSettings::new(args.walker_kind, args.walkers, seed));
-    options.stop_when_all_reached = true;
+    options.stop_when_all_reached = Some(e.references_to_reach());
     options
 }
 
@@ -122,7 +128,7 @@ pub fn run(args: &CrowdArgs, milp: &MilpSettings) -> Result<String> {
     let bar = crate::console::progress_bar("crowd");
     bar.set_length(jobs.len() as u64);
     let runs = run_on_workers(&jobs, &placement, |job| {
-        let e = episode(job.seed, args.robots)?;
+        let e = episode(job.seed, args.robots, args.course)?;
         let mut controller = make_controller(job.kind, milp)?;
         let run = simulate(
             &e.scenario,
@@ -141,6 +147,7 @@ pub fn run(args: &CrowdArgs, milp: &MilpSettings) -> Result<String> {
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Error::io(format!("creating {}", args.out.display()), e))?;
     let mut result = CrowdResult {
+        course: args.course,
         robots: args.robots,
         walkers: args.walkers,
         walker_kind: args.walker_kind,
@@ -184,10 +191,11 @@ struct Outcome {
 /// The table of `result`.
 pub fn markdown(result: &CrowdResult, args: &CrowdArgs) -> String {
     let mut out = format!(
-        "{} episodes (seeds {}..={}), {} robots, {} {} walkers; {}\n\n",
+        "{} episodes (seeds {}..={}), {}, {} robots, {} {} walkers; {}\n\n",
         result.seeds.len(),
         result.seeds.first().copied().unwrap_or(0),
         result.seeds.last().copied().unwrap_or(0),
+        result.course.as_str(),
         result.robots,
         result.walkers,
         result.walker_kind.as_str(),

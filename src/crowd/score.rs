@@ -1,6 +1,6 @@
 //! How a crowd episode went, and the summary of a controller's episodes (`crowd.json`).
 
-use crate::crowd::episode::Episode;
+use crate::crowd::episode::{Episode, Task};
 use crate::sim::metrics::percentile;
 use crate::sim::SimOutput;
 use serde::{Deserialize, Serialize};
@@ -37,23 +37,8 @@ impl EpisodeScore {
     /// Scores `run` of `episode` (its seed `seed`).
     pub fn of(seed: u64, episode: &Episode, run: &SimOutput) -> Self {
         let m = &run.metrics;
-        let dt = run.scenario.sample_time_s;
-        let epsilon = run.scenario.reference.epsilon_m;
-        let robots = episode.goals.len();
-        let times: Vec<Option<f64>> = (0..robots)
-            .map(|i| {
-                run.rows
-                    .iter()
-                    .filter(|r| r.robot == i)
-                    .find(|r| r.pose.point().distance(&episode.goals[i]) < epsilon)
-                    .map(|r| r.t_s)
-                    .or_else(|| {
-                        // reached, as measured, at the sample that ended the run
-                        let reached = m.references_reached_per_robot.get(i).copied();
-                        (reached.unwrap_or(0) > 0).then_some(m.samples as f64 * dt)
-                    })
-            })
-            .collect();
+        let robots = run.scenario.starts.len();
+        let times: Vec<Option<f64>> = (0..robots).map(|i| time_to_goal(episode, run, i)).collect();
         let in_time = times
             .iter()
             .enumerate()
@@ -77,6 +62,33 @@ impl EpisodeScore {
             times_to_goal_s: times.into_iter().flatten().collect(),
             min_separation_m,
             call_ms: run.call_s.iter().map(|s| s * 1e3).collect(),
+        }
+    }
+}
+
+/// When robot `i` finished (s): first within the reference epsilon of its goal, or reached
+/// it, as measured, at the sample that ended the run; on a lap, when it reached the lap's
+/// last reference point.
+fn time_to_goal(episode: &Episode, run: &SimOutput, i: usize) -> Option<f64> {
+    let reached_s = run.reached_s.get(i)?;
+    match &episode.task {
+        Task::Goals(goals) => {
+            let epsilon = run.scenario.reference.epsilon_m;
+            run.rows
+                .iter()
+                .filter(|r| r.robot == i)
+                .find(|r| r.pose.point().distance(&goals[i]) < epsilon)
+                .map(|r| r.t_s)
+                .or_else(|| {
+                    let m = &run.metrics;
+                    let reached = m.references_reached_per_robot.get(i).copied();
+                    (reached.unwrap_or(0) > 0)
+                        .then_some(m.samples as f64 * run.scenario.sample_time_s)
+                })
+        }
+        Task::Lap { references, .. } => {
+            let last = usize::try_from(*references).ok()?.checked_sub(1)?;
+            reached_s.get(last).copied()
         }
     }
 }

@@ -35,9 +35,9 @@ pub struct SimOptions {
     pub plant: PlantSettings,
     /// Walkers crossing the arena (none unless set).
     pub walkers: Option<WalkerSettings>,
-    /// End the run at the first sample where every robot has reached a reference point (a
-    /// run to goals).
-    pub stop_when_all_reached: bool,
+    /// End the run at the first sample where every robot has reached this many reference
+    /// points (a run to goals: 1; a lap of a path: its points).
+    pub stop_when_all_reached: Option<u64>,
     /// Hold every sample back until its time has come, T after the one before (a run a
     /// person watches goes at the robots' pace, not the solver's).
     pub realtime: bool,
@@ -51,7 +51,7 @@ impl SimOptions {
             profile,
             plant: PlantSettings::for_profile(profile),
             walkers: None,
-            stop_when_all_reached: false,
+            stop_when_all_reached: None,
             realtime: false,
         }
     }
@@ -96,6 +96,8 @@ pub struct SimOutput {
     /// Per sample, the wall time spent building its frame and handing it to the watchers
     /// (s); empty when nobody watched.
     pub watch_s: Vec<f64>,
+    /// Per robot, the time of every reference point it reached (s).
+    pub reached_s: Vec<Vec<f64>>,
 }
 
 /// The scene the controller sees under a profile: in `experiment`, the radius is the
@@ -210,6 +212,7 @@ pub fn simulate_watched(
     let mut rows = Vec::with_capacity(samples * n);
     let mut seen_agents = Vec::new();
     let mut watch_s = Vec::new();
+    let mut reached_s = vec![Vec::new(); n];
     let started = Instant::now();
     let mut ran = 0;
     controller.reset();
@@ -221,11 +224,17 @@ pub fn simulate_watched(
         let measured = plant.measure()?;
         let positions: Vec<Point> = measured.iter().map(Pose::point).collect();
         let moved = tracks.update(&positions, &scenario.reference);
-        if options.stop_when_all_reached && tracks.counts().0.iter().all(|&c| c > 0) {
+        let reached: Vec<bool> = moved.iter().map(|a| *a == Advance::Reached).collect();
+        for (times, _) in reached_s.iter_mut().zip(&reached).filter(|(_, r)| **r) {
+            times.push(k as f64 * dt);
+        }
+        if options
+            .stop_when_all_reached
+            .is_some_and(|n| tracks.counts().0.iter().all(|&c| c >= n))
+        {
             break;
         }
         ran = k + 1;
-        let reached: Vec<bool> = moved.iter().map(|a| *a == Advance::Reached).collect();
         let references = tracks.references();
         let truth: Vec<Point> = plant.truth().iter().map(Pose::point).collect();
         rec.cost(&truth, &references);
@@ -315,6 +324,7 @@ pub fn simulate_watched(
         scenario: scenario.clone(),
         agents: seen_agents,
         watch_s,
+        reached_s,
     })
 }
 

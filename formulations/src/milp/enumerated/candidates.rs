@@ -1,21 +1,20 @@
 //! Every robot's feasible candidates: each sequence rolled out exactly, tested against the
 //! proximal obstacles, the walls and the segments between samples, and priced.
 
+use super::aim::{aim_of, Aim};
 use super::keep::Keep;
 use super::model::Candidate;
 use super::sample::Sample;
 use super::start::shortlist;
 use super::ways_out::{ways_out, wishes};
-use crate::agents::{keeps_agents, path_discs, path_shortfall_m};
+use crate::agents::{keeps_agents, path_shortfall_m};
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
 use crate::milp::prepared::{place, Prepared};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
 use crate::problem::{polygons_clearance, robot_clearance, Clearance, Problem};
-use crate::routes::Via;
 use crate::sequences::{stage_cost, tie_break};
-use crate::way_around::{way_round, Blocker, Rounding};
 
 /// The candidates of every robot after the shortlist, with the counts of the sequences
 /// removed (obstacles, walls, fixed facets) and dropped (dominated or off the shortlist).
@@ -43,7 +42,8 @@ pub(crate) fn generate(
         if out_of_time() {
             return None;
         }
-        let (kept, removed, dominated) = robot_candidates(sample, i, out_of_time)?;
+        let aim = aim_of(sample, i);
+        let (kept, removed, dominated) = robot_candidates(sample, i, &aim, out_of_time)?;
         out.candidates.push(kept);
         out.removed += removed;
         out.dominated += dominated;
@@ -94,74 +94,12 @@ fn obstacle_keeps(sample: &Sample<'_>, i: usize) -> Vec<(Point, Keep)> {
         .collect()
 }
 
-/// Where robot `i`'s cost-to-go heads and what it goes round on the way from any end of its
-/// sequences: the first corner of its route through the static obstacles ([`route_of`]),
-/// round the robots alone, the rest of the route added; without a route, its reference,
-/// round the obstacles (shorter side), then the other robots as they stand, of this problem
-/// and outside it (on the right); only those that can be in the way.
-fn aim_of(sample: &Sample<'_>, i: usize) -> Aim {
-    let problem = &sample.problem;
-    let s = sample.prepared.settings();
-    let walkers = path_discs(
-        problem.agents,
-        problem.scene.agent_growth_mps,
-        s.agent_lookahead_s,
-    );
-    let robots = (0..problem.robots())
-        .filter(|&j| j != i)
-        .map(|j| &sample.now[j])
-        .chain(sample.others)
-        .map(|p| Circle::new(p.x_m, p.y_m, sample.pair_way_round_m))
-        .chain(walkers);
-    let rounding = sample.cost_to_go.rounding();
-    let (now, rf) = (&sample.now[i], &problem.references[i]);
-    let reach = sample.prepared.reach_m;
-    match route_of(sample, &rounding, now, rf) {
-        Some(via) => Aim {
-            blockers: rounding.in_the_way(now, &via.point, reach, &[], robots),
-            target: via.point,
-            rest_m: via.rest_m,
-        },
-        None => Aim {
-            blockers: rounding.in_the_way(now, rf, reach, &sample.obstructions, robots),
-            target: *rf,
-            rest_m: 0.0,
-        },
-    }
-}
-
-/// The route through the static obstacles (`docs/formulation.md`, section 3) of a robot at
-/// `now` to its reference `rf`, when it has a cost-to-go (grown by `rounding`), the scene a
-/// route map, the reference lies farther than r_prx with an obstacle across the straight
-/// line, and the route is longer than the way round the first obstacle in the way (which
-/// then runs through another): otherwise that way, with its exact arcs, is kept.
-fn route_of(sample: &Sample<'_>, rounding: &Rounding, now: &Point, rf: &Point) -> Option<Via> {
-    let map = sample.prepared.routes.as_ref()?;
-    let far = now.distance(rf) > sample.prepared.settings().proximity_radius_m;
-    if sample.cost_to_go.is_zero() || !far {
-        return None;
-    }
-    let via = map.via(now, rf, rounding.inflate_m / 4.0)?;
-    let alone = rounding.in_the_way(now, rf, 0.0, &sample.obstructions, std::iter::empty());
-    let (round_m, _) = way_round(now, rf, &alone);
-    (now.distance(&via.point) + via.rest_m > round_m).then_some(via)
-}
-
-/// Where a robot's cost-to-go heads ([`aim_of`]).
-struct Aim {
-    /// What the way to the target goes round.
-    blockers: Vec<Blocker>,
-    /// The reference, or the first corner of the route to it.
-    target: Point,
-    /// The route's length beyond the target (m).
-    rest_m: f64,
-}
-
 /// Robot `i`'s feasible candidates (only the cheapest for a robot in no pair: the others are
 /// dominated), with how many were removed and dominated; `None` out of time.
 fn robot_candidates(
     sample: &Sample<'_>,
     i: usize,
+    aim: &Aim,
     out_of_time: &dyn Fn() -> bool,
 ) -> Option<(Vec<Candidate>, usize, usize)> {
     let problem = &sample.problem;
@@ -170,7 +108,6 @@ fn robot_candidates(
     let (pose, rf) = (problem.poses[i], problem.references[i]);
     let standing = robot_clearance(scene, &sample.now, i);
     let keeps = obstacle_keeps(sample, i);
-    let aim = aim_of(sample, i);
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
     let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());
@@ -214,10 +151,13 @@ fn robot_candidates(
             continue;
         }
         let end = poses.last().copied().unwrap_or(pose);
-        let cost_to_go =
-            sample
-                .cost_to_go
-                .eval_towards(&aim.blockers, &end, &aim.target, aim.rest_m);
+        let cost_to_go = sample.cost_to_go.eval_from(
+            &aim.blockers,
+            &end,
+            &aim.target,
+            aim.rest_m,
+            aim.bearing_rad,
+        );
         if beaten(stage_cost + cost_to_go + tie_break) {
             continue;
         }

@@ -27,6 +27,7 @@
 //! - Every radius is floored at what standing still keeps, so that the all-stop sequence
 //!   always has a column and the model is always feasible (Remark 3.1).
 
+mod aim;
 mod candidates;
 mod keep;
 mod model;
