@@ -26,6 +26,8 @@ const OBSTACLE_RADIUS_M: (f64, f64) = (0.05, 0.1);
 const WALLS: usize = 2;
 const WALL_LENGTH_M: (f64, f64) = (0.3, 0.5);
 const WALL_THICKNESS_M: f64 = 0.04;
+/// Where a swap's walls are centred: within this of the centre (m), where the robots cross.
+const SWAP_WALLS_WITHIN_M: (f64, f64) = (0.9, 0.55);
 /// How far obstacles and walls keep from every start and goal (and a path's points), and
 /// from each other (m).
 const CLEAR_M: f64 = 0.2;
@@ -105,17 +107,20 @@ pub fn episode(seed: u64, robots: usize, course: Course) -> Result<Episode> {
     }
 }
 
-/// `count` walls (thin rectangles at any angle) within 0.9 m x 0.55 m of the centre, more
-/// than [`CLEAR_M`] from every point of `clear_of`, every obstacle and each other.
+/// `count` walls (thin rectangles at any angle) centred within `within_m` (half-width,
+/// half-height) of the arena's centre, more than [`CLEAR_M`] from every point of `clear_of`,
+/// every obstacle and each other.
 fn walls(
     rng: &mut ChaCha8Rng,
     count: usize,
+    within_m: (f64, f64),
     clear_of: &[Point],
     obstacles: &[Circle],
 ) -> Result<Vec<Polygon>> {
     place(count, "polygons", |kept: &[Polygon]| {
         let half = rng.gen_range(WALL_LENGTH_M.0..WALL_LENGTH_M.1) / 2.0;
-        let (cx, cy) = (rng.gen_range(-0.9..0.9), rng.gen_range(-0.55..0.55));
+        let cx = rng.gen_range(-within_m.0..within_m.0);
+        let cy = rng.gen_range(-within_m.1..within_m.1);
         let a = rng.gen_range(0.0..std::f64::consts::PI);
         let (dx, dy) = (half * a.cos(), half * a.sin());
         let wall = Polygon::wall(
@@ -149,7 +154,13 @@ fn lap(seed: u64, robots: usize, path: PathKind) -> Result<Episode> {
         .chain(&starts)
         .copied()
         .collect();
-    scenario.polygons = walls(&mut rng, WALLS, &clear_of, &scenario.obstacles)?;
+    // anywhere in the arena: the paper's paths fill its middle
+    let a = &scenario.arena;
+    let within_m = (
+        (a.x_max_m - a.x_min_m) / 2.0 - CLEAR_M,
+        (a.y_max_m - a.y_min_m) / 2.0 - CLEAR_M,
+    );
+    scenario.polygons = walls(&mut rng, WALLS, within_m, &clear_of, &scenario.obstacles)?;
     scenario.validate()?;
     let points = scenario.reference_path(scenario.robot.radius_m)?.points;
     let length_m = points
@@ -200,7 +211,7 @@ fn swap(seed: u64, robots: usize) -> Result<Episode> {
                 .all(|o| o.centre().distance(&c.centre()) > o.radius_m + r + CLEAR_M);
         Ok(clear.then_some(c))
     })?;
-    let polygons = walls(&mut rng, WALLS, &ends, &obstacles)?;
+    let polygons = walls(&mut rng, WALLS, SWAP_WALLS_WITHIN_M, &ends, &obstacles)?;
     let scenario = Scenario {
         path: PathKind::Ellipse,
         seed,
@@ -344,5 +355,16 @@ mod tests {
             e.nominal_time_s(0)
         );
         assert!(episode(1, 0, Course::Star).is_err());
+        // every path's scene has room for its walls
+        for course in [
+            Course::Ellipse,
+            Course::Cardioid,
+            Course::Drop,
+            Course::Star,
+        ] {
+            for seed in 1..=20 {
+                assert!(episode(seed, 5, course).is_ok(), "{course:?} seed {seed}");
+            }
+        }
     }
 }
