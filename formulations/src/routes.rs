@@ -216,7 +216,10 @@ impl RouteMap {
     /// Where a robot at `from` heads first on the shortest route to `to` and the rest of
     /// it; `None` when the straight line is free (or no route is found): then the way round
     /// is as before. A robot within an outline is lifted out of it first; a first corner
-    /// within `near_m` of it (the robot is at it) is passed on to the next.
+    /// within `near_m` of it (the robot is at it) is passed on to the next. The route keeps
+    /// out of the discs `gives_way_to` (other robots): no corner in one, no leg or edge into
+    /// one, but for a disc over `to` (ignored) and one over the start (only the legs further
+    /// into it are barred).
     pub fn via(
         &self,
         from: &Point,
