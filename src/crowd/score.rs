@@ -70,7 +70,6 @@ impl EpisodeScore {
 /// it, as measured, at the sample that ended the run; on a lap, when it reached the lap's
 /// last reference point.
 fn time_to_goal(episode: &Episode, run: &SimOutput, i: usize) -> Option<f64> {
-    let reached_s = run.reached_s.get(i)?;
     match &episode.task {
         Task::Goals(goals) => {
             let epsilon = run.scenario.reference.epsilon_m;
@@ -88,7 +87,7 @@ fn time_to_goal(episode: &Episode, run: &SimOutput, i: usize) -> Option<f64> {
         }
         Task::Lap { references, .. } => {
             let last = usize::try_from(*references).ok()?.checked_sub(1)?;
-            reached_s.get(last).copied()
+            run.reached_s.get(i)?.get(last).copied()
         }
     }
 }
