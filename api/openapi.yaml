@@ -491,6 +491,8 @@ components:
         formulation: {$ref: "#/components/schemas/Formulation"}
         agent_lookahead_s: {type: number, minimum: 0, maximum: 10, default: 1.5, description: "How far along a moving agent's predicted path a robot keeps clear at every step (s)"}
         agent_cost_per_m: {type: number, minimum: 0, maximum: 10000, default: 10, description: "Cost per metre a robot falls short of an agent's path where standing still cannot keep it clear"}
+        agent_escape_s: {type: number, minimum: 0, maximum: 10, default: 3, description: "How far ahead a robot at the end of a plan looks at its two ways on, standing there or driving straight on, against the moving agents (s; the enumerated formulation)"}
+        agent_escape_cost_per_m: {type: number, minimum: 0, maximum: 10000, default: 500, description: "Cost per metre by which the better of those two ways falls short of the agents (the enumerated formulation; 0: not priced)"}
     DvzSpec:
       type: object
       required: [kind]

@@ -253,6 +253,8 @@ impl Departures {
         if self.has(Departure::AgentPaths) {
             s.agent_lookahead_s = ours.agent_lookahead_s;
             s.agent_cost_per_m = ours.agent_cost_per_m;
+            s.agent_escape_s = ours.agent_escape_s;
+            s.agent_escape_cost_per_m = ours.agent_escape_cost_per_m;
         }
         s.formulation = Formulation::Enumerated(e);
         s

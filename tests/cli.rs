@@ -306,6 +306,31 @@ fn a_crowd_course_on_a_papers_path_is_one_lap_of_it() {
 }
 
 #[test]
+fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
+    // seeds 5-7 of the swap among 5 constant-velocity walkers (docs/decisions.md,
+    // "Ways out of a walker's way"): without the escape cost, robots drove on into a
+    // walker's line and were hit standing (four contacts in seed 5, one in seed 7)
+    let (v, _dir) = crowd(&[
+        "--episodes",
+        "3",
+        "--seed",
+        "5",
+        "--walkers",
+        "5",
+        "--walker-kind",
+        "cv",
+        "--controllers",
+        "milp",
+        "--time-limit-s",
+        "1",
+    ]);
+    for episode in v["episodes"]["milp"].as_array().expect("episodes") {
+        assert_eq!(episode["agent_contacts"], 0, "{episode}");
+        assert_eq!(episode["success"], true, "{episode}");
+    }
+}
+
+#[test]
 fn the_swaps_that_stood_at_a_gap_and_at_a_wall_get_every_robot_home() {
     // seeds 13 and 14 of the swap without walkers (docs/decisions.md, "Giving way on the
     // route"). 13: two robots' routes run through the gap between a circle and their way on

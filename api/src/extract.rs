@@ -25,7 +25,7 @@ fn is_json(req: &Request) -> bool {
 
 impl<T> FromRequest<AppState> for ApiJson<T>
 where
-    T: serde::de::DeserializeOwned,
+    T: serde::de::DeserializeOwned + serde::Serialize,
 {
     type Rejection = ApiError;
 
@@ -54,9 +54,21 @@ where
     }
 }
 
-/// Parses a JSON body. A body that is not JSON at all is `Malformed` wherever its first
-/// type error is; one that is JSON but not what was expected is `Invalid`, naming the field.
-pub fn parse_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
+/// Parses a JSON body, a JSON object. A body that is not JSON at all is `Malformed` wherever
+/// its first type error is; one that is JSON but not what was expected is `Invalid`, naming
+/// the field, and so is an array where an object is expected (the derived decoders would read
+/// it as the fields in order), at the top or within.
+pub fn parse_json<T: serde::de::DeserializeOwned + serde::Serialize>(bytes: &[u8]) -> Result<T> {
+    if bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
+        return Err(not_an_object(bytes));
+    }
+    let value: T = decode(bytes)?;
+    objects_as_objects(bytes, &value)?;
+    Ok(value)
+}
+
+/// Decodes a JSON body into `T`, explaining a failure.
+fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
     // the plain parser first (the usual case, about twice as fast); the checks below only
     // to explain a failure
     if let Ok(value) = serde_json::from_slice(bytes) {
@@ -94,6 +106,71 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
         problem: e.to_string(),
     })?;
     Ok(value)
+}
+
+/// Why a body that does not open with `{` is refused: not JSON (`Malformed`), or JSON of
+/// another kind than an object (`Invalid`, the field `body`).
+fn not_an_object(bytes: &[u8]) -> ApiError {
+    match serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
+        Err(e) => ApiError::Malformed {
+            field: None,
+            problem: e.to_string(),
+        },
+        Ok(_) => ApiError::Invalid {
+            field: "body".into(),
+            problem: "is not a JSON object".into(),
+        },
+    }
+}
+
+/// `Invalid`, naming the first field, where the body holds an array and `value` (the body as
+/// decoded, written back) an object there.
+fn objects_as_objects<T: serde::Serialize>(bytes: &[u8], value: &T) -> Result<()> {
+    let given: serde_json::Value =
+        serde_json::from_slice(bytes).map_err(|e| ApiError::Malformed {
+            field: None,
+            problem: e.to_string(),
+        })?;
+    let read = serde_json::to_value(value).map_err(|e| ApiError::Internal(e.to_string()))?;
+    match array_for_object(&given, &read, String::new()) {
+        Some(field) => Err(ApiError::Invalid {
+            field: if field.is_empty() {
+                "body".into()
+            } else {
+                field
+            },
+            problem: "is an array where an object is expected".into(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The path (as the decoders name fields: `a.b[2].c`) of the first place where `given` holds
+/// an array and `read` an object.
+fn array_for_object(
+    given: &serde_json::Value,
+    read: &serde_json::Value,
+    at: String,
+) -> Option<String> {
+    use serde_json::Value;
+    match (given, read) {
+        (Value::Array(_), Value::Object(_)) => Some(at),
+        (Value::Array(g), Value::Array(r)) => g
+            .iter()
+            .zip(r)
+            .enumerate()
+            .find_map(|(k, (g, r))| array_for_object(g, r, format!("{at}[{k}]"))),
+        (Value::Object(g), Value::Object(r)) => g.iter().find_map(|(key, g)| {
+            let r = r.get(key)?;
+            let at = if at.is_empty() {
+                key.clone()
+            } else {
+                format!("{at}.{key}")
+            };
+            array_for_object(g, r, at)
+        }),
+        _ => None,
+    }
 }
 
 /// `json` with every number that is a whole number within 2^53 written as an integer.

@@ -193,6 +193,9 @@ async fn bad_input_is_a_4xx_naming_the_field() {
         .collect();
     let cases: Vec<(&str, &str, String, StatusCode, Option<&str>)> = vec![
         ("malformed JSON", "/v1/fleets", "{\"path\": [".into(), StatusCode::BAD_REQUEST, None),
+        ("an array for the body", "/v1/fleets", "[]".into(), StatusCode::UNPROCESSABLE_ENTITY, Some("body")),
+        ("a number for the body", &step, " 5".into(), StatusCode::UNPROCESSABLE_ENTITY, Some("body")),
+        ("an array for an obstacle", "/v1/fleets", with(&|v| v["obstacles"] = json!([[0.0, 0.7, 0.1]])), StatusCode::UNPROCESSABLE_ENTITY, Some("obstacles[0]")),
         ("NaN", "/v1/fleets", with(&|_| {}).replace("-0.85", "NaN"), StatusCode::BAD_REQUEST, None),
         ("unknown field", "/v1/fleets", with(&|v| v["colour"] = json!("red")), StatusCode::UNPROCESSABLE_ENTITY, Some("colour")),
         ("infinite number", "/v1/fleets", with(&|_| {}).replace("-0.85", "1e999"), StatusCode::BAD_REQUEST, Some("robots[0].y_m")),
@@ -246,6 +249,11 @@ async fn bad_input_is_a_4xx_naming_the_field() {
             assert_eq!(v["error"]["field"].as_str(), Some(f), "{name}: {v}");
         }
     }
+    // every field of the obstacles' body has a default: as an array it read as no obstacles
+    let obstacles = format!("/v1/fleets/{id}/obstacles");
+    let (s, v, _) = call(&r, Method::PUT, &obstacles, Some("[]".into())).await;
+    assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{v}");
+    assert_eq!(v["error"]["field"], "body", "{v}");
 }
 
 /// A lone robot at the origin heading +x towards a reference far ahead, and what its first
@@ -333,13 +341,18 @@ async fn a_saturated_service_answers_503_with_retry_after() {
         request_deadline_s: 5.0,
         ..Default::default()
     });
-    let id = create(&r, fleet(5, json!({"kind": "milp", "horizon": 10}))).await;
-    let uri = format!("/v1/fleets/{id}/step");
+    // three fleets, one slot, a solve far longer than reading a request; steps of one fleet
+    // would race its own session lock (a busy stop) against the slot
+    let mut uris = Vec::new();
+    for _ in 0..3 {
+        let id = create(&r, slow_fleet(0.3)).await;
+        uris.push(format!("/v1/fleets/{id}/step"));
+    }
     let body = json!({"sample": 0, "robots": poses(5, 0.0)}).to_string();
     let (a, b, c) = tokio::join!(
-        call(&r, Method::POST, &uri, Some(body.clone())),
-        call(&r, Method::POST, &uri, Some(body.clone())),
-        call(&r, Method::POST, &uri, Some(body.clone())),
+        call(&r, Method::POST, &uris[0], Some(body.clone())),
+        call(&r, Method::POST, &uris[1], Some(body.clone())),
+        call(&r, Method::POST, &uris[2], Some(body.clone())),
     );
     let statuses = [a.0, b.0, c.0];
     assert!(statuses.contains(&StatusCode::OK), "{statuses:?}");

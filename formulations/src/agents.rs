@@ -4,7 +4,8 @@
 
 use crate::error::{check_between, check_coordinate, Error, Result};
 use crate::geometry::{moving_points_min_distance, Circle};
-use crate::model::Point;
+use crate::model::{Point, Pose};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// Most agents one sample may carry.
@@ -165,6 +166,65 @@ pub fn path_shortfall_m(
     total
 }
 
+/// The two ways on a robot has from the end of a candidate, against which
+/// [`escape_shortfall_m`] measures the moving agents.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WaysOn {
+    /// The robot's radius, with any margin (m).
+    pub radius_m: f64,
+    /// How fast an agent's disc grows per second of look-ahead (m/s).
+    pub growth_mps: f64,
+    /// The longest look-ahead the disc grows for (s).
+    pub growth_for_s: f64,
+    /// How far into the horizon the end lies (s).
+    pub at_s: f64,
+    /// How far ahead both ways are looked at (s).
+    pub ahead_s: f64,
+    /// The speed it would drive straight on at (m/s).
+    pub speed_mps: f64,
+}
+
+/// How far a robot at `end` falls short of keeping clear of the agents (its radius plus each
+/// agent's grown radius), summed over the agents (m), on the better of its two ways on over
+/// the look-ahead ([`WaysOn`]): standing there, or driving straight on along its heading. Zero where either
+/// keeps clear of every agent, so that crossing ahead of a walker or waiting for it costs
+/// nothing; what is priced is an end from which neither does: in a walker's line, facing it
+/// or across its way (`docs/formulation.md`, section 13).
+pub fn escape_shortfall_m(agents: &[MovingAgent], ways: &WaysOn, end: &Pose) -> f64 {
+    let heading = Vector2::new(end.theta_rad.cos(), end.theta_rad.sin());
+    let way_on = |u: Vector2<f64>| -> f64 {
+        agents
+            .iter()
+            .map(|a| {
+                let from = a.predicted(ways.at_s, ways.growth_mps);
+                let d0 = end.point() - from.centre();
+                let dv = u - Vector2::new(a.vx_mps, a.vy_mps);
+                let reach = |tau: f64| {
+                    ways.radius_m + from.radius_m + ways.growth_mps * tau.min(ways.growth_for_s)
+                };
+                [0.0, closest_time(d0, dv, ways.ahead_s), ways.ahead_s]
+                    .into_iter()
+                    .map(|tau| reach(tau) - (d0 + dv * tau).norm())
+                    .fold(0.0, f64::max)
+            })
+            .sum()
+    };
+    let standing = way_on(Vector2::zeros());
+    if standing == 0.0 {
+        return 0.0;
+    }
+    standing.min(way_on(heading * ways.speed_mps))
+}
+
+/// When `d0 + dv t` comes closest to the origin, for t in [0, `until`].
+fn closest_time(d0: Vector2<f64>, dv: Vector2<f64>, until: f64) -> f64 {
+    let speed2 = dv.dot(&dv);
+    if speed2 <= 0.0 {
+        return 0.0;
+    }
+    (-d0.dot(&dv) / speed2).clamp(0.0, until)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,6 +238,40 @@ mod tests {
             vy_mps: 0.0,
             radius_m: 0.1,
         }
+    }
+
+    #[test]
+    fn an_end_in_a_walkers_line_is_priced_unless_a_way_on_leaves_it() {
+        let ways = WaysOn {
+            radius_m: 0.05,
+            growth_mps: 0.0,
+            growth_for_s: 0.0,
+            at_s: 0.0,
+            ahead_s: 3.0,
+            speed_mps: 0.2,
+        };
+        let coming = [walker(0.5, -0.2)];
+        // facing it in its line: standing and driving on both meet it, head on
+        let facing = Pose::new(0.0, 0.0, 0.0);
+        let shortfall = escape_shortfall_m(&coming, &ways, &facing);
+        assert!((shortfall - 0.15).abs() < 1e-9, "{shortfall}");
+        // turned across its line, driving on leaves it
+        let across = Pose::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        assert_eq!(escape_shortfall_m(&coming, &ways, &across), 0.0);
+        // beside its line, standing keeps clear; a walker going away is no matter
+        assert_eq!(
+            escape_shortfall_m(&coming, &ways, &Pose::new(0.0, 0.3, 0.0)),
+            0.0
+        );
+        assert_eq!(escape_shortfall_m(&[walker(2.0, 0.2)], &ways, &facing), 0.0);
+        // a walker 10 s off from a standing robot: priced only when the ways look that far
+        let far = [walker(2.0, -0.2)];
+        assert_eq!(escape_shortfall_m(&far, &ways, &facing), 0.0);
+        let longer = WaysOn {
+            ahead_s: 10.0,
+            ..ways
+        };
+        assert!(escape_shortfall_m(&far, &longer, &facing) > 0.1);
     }
 
     #[test]

@@ -102,6 +102,7 @@ impl PolSettings {
             // steps and nothing more
             agent_lookahead_s: 0.0,
             agent_cost_per_m: 0.0,
+            agent_escape_cost_per_m: 0.0,
             ..MilpSettings::default()
         }
     }

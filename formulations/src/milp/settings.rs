@@ -230,6 +230,12 @@ pub struct MilpSettings {
     /// Cost per metre by which a robot falls short of an agent's disc where standing still
     /// cannot keep it, at each step (the linearised formulation's soft rows).
     pub agent_cost_per_m: f64,
+    /// How far ahead a robot at the end of a candidate looks at its two ways on, standing
+    /// there or driving straight on, against the moving agents (s; the enumerated formulation).
+    pub agent_escape_s: f64,
+    /// Cost per metre by which the better of those two ways falls short of the agents (the
+    /// enumerated formulation; 0: not priced).
+    pub agent_escape_cost_per_m: f64,
 }
 
 /// The default look-ahead along a moving agent's path (s).
@@ -258,6 +264,8 @@ impl Default for MilpSettings {
             formulation: Formulation::default(),
             agent_lookahead_s: AGENT_LOOKAHEAD_S,
             agent_cost_per_m: 10.0,
+            agent_escape_s: 3.0,
+            agent_escape_cost_per_m: 500.0,
         }
     }
 }
@@ -289,6 +297,18 @@ impl Settings for MilpSettings {
             MAX_AGENT_LOOKAHEAD_S,
         )?;
         crate::error::check_between("settings.agent_cost_per_m", self.agent_cost_per_m, 0.0, 1e4)?;
+        crate::error::check_between(
+            "settings.agent_escape_s",
+            self.agent_escape_s,
+            0.0,
+            MAX_AGENT_LOOKAHEAD_S,
+        )?;
+        crate::error::check_between(
+            "settings.agent_escape_cost_per_m",
+            self.agent_escape_cost_per_m,
+            0.0,
+            1e4,
+        )?;
         self.validate_blocks()?;
         self.validate_formulation()
     }

@@ -7,7 +7,7 @@ use super::model::Candidate;
 use super::sample::Sample;
 use super::start::shortlist;
 use super::ways_out::{ways_out, wishes};
-use crate::agents::{keeps_agents, path_shortfall_m};
+use crate::agents::{escape_shortfall_m, keeps_agents, path_shortfall_m, WaysOn};
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
 use crate::milp::prepared::{place, Prepared};
@@ -135,8 +135,7 @@ fn robot_candidates(
             removed += 1;
             continue;
         }
-        let stage_cost = stage_cost(&sample.now[i], &poses, &rf, sample.settings.cost_from_now)
-            + agent_cost(problem, prepared, &positions);
+        let mut stage_cost = stage_cost(&sample.now[i], &poses, &rf, sample.settings.cost_from_now);
         let tie_break = if sample.settings.tie_break {
             tie_break(seq)
         } else {
@@ -147,6 +146,10 @@ fn robot_candidates(
         // copied, and a cost-to-go (never negative) cannot make a dearer one cheaper
         let paired = sample.paired[i];
         let beaten = |cost: f64| !paired && kept.first().is_some_and(|b| b.cost() <= cost);
+        if beaten(stage_cost + tie_break) {
+            continue;
+        }
+        stage_cost += agent_cost(problem, prepared, &positions, &poses);
         if beaten(stage_cost + tie_break) {
             continue;
         }
@@ -182,23 +185,46 @@ fn robot_candidates(
     Some((kept, removed, dominated))
 }
 
-/// What a robot at `positions` pays for standing in the moving agents' way: the MILP
-/// settings' cost per metre times [`path_shortfall_m`] over their look-ahead.
-fn agent_cost(problem: &Problem<'_>, prepared: &Prepared, positions: &[Point]) -> f64 {
+/// What a robot at `positions`, ending at the last of `poses`, pays for standing in the
+/// moving agents' way: the MILP settings' cost per metre times [`path_shortfall_m`] over their
+/// look-ahead, and their escape cost per metre times [`escape_shortfall_m`] at the end.
+fn agent_cost(
+    problem: &Problem<'_>,
+    prepared: &Prepared,
+    positions: &[Point],
+    poses: &[Pose],
+) -> f64 {
     let s = prepared.settings();
-    if problem.agents.is_empty() || s.agent_cost_per_m == 0.0 {
+    if problem.agents.is_empty() {
         return 0.0;
     }
     let scene = problem.scene;
-    s.agent_cost_per_m
-        * path_shortfall_m(
-            problem.agents,
-            scene.robot.radius_m + prepared.margin_m,
-            scene.agent_growth_mps,
-            scene.sample_time_s,
-            s.agent_lookahead_s,
-            positions,
-        )
+    let radius_m = scene.robot.radius_m + prepared.margin_m;
+    let mut cost = 0.0;
+    if s.agent_cost_per_m > 0.0 {
+        cost += s.agent_cost_per_m
+            * path_shortfall_m(
+                problem.agents,
+                radius_m,
+                scene.agent_growth_mps,
+                scene.sample_time_s,
+                s.agent_lookahead_s,
+                positions,
+            );
+    }
+    if let (Some(end), true) = (poses.last(), s.agent_escape_cost_per_m > 0.0) {
+        let at_s = poses.len() as f64 * scene.sample_time_s;
+        let ways = WaysOn {
+            radius_m,
+            growth_mps: scene.agent_growth_mps,
+            growth_for_s: s.agent_lookahead_s,
+            at_s,
+            ahead_s: s.agent_escape_s,
+            speed_mps: prepared.reach_m / at_s,
+        };
+        cost += s.agent_escape_cost_per_m * escape_shortfall_m(problem.agents, &ways, end);
+    }
+    cost
 }
 
 /// True when robot `i` at `positions` keeps clear of the moving agents' predictions
