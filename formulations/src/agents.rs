@@ -186,10 +186,10 @@ pub struct WaysOn {
 
 /// How far a robot at `end` falls short of keeping clear of the agents (its radius plus each
 /// agent's grown radius), summed over the agents (m), on the better of its two ways on over
-/// the look-ahead ([`WaysOn`]): standing there, or driving straight on along its heading. Zero where either
-/// keeps clear of every agent, so that crossing ahead of a walker or waiting for it costs
-/// nothing; what is priced is an end from which neither does: in a walker's line, facing it
-/// or across its way (`docs/formulation.md`, section 13).
+/// the look-ahead ([`WaysOn`]): standing there, or driving straight on along its heading.
+/// Zero where either keeps clear of every agent, so that crossing ahead of a walker or
+/// waiting for it costs nothing; what is priced is an end from which neither does: in a
+/// walker's line, facing it or across its way (`docs/formulation.md`, section 13).
 pub fn escape_shortfall_m(agents: &[MovingAgent], ways: &WaysOn, end: &Pose) -> f64 {
     let heading = Vector2::new(end.theta_rad.cos(), end.theta_rad.sin());
     let way_on = |u: Vector2<f64>| -> f64 {
