@@ -54,14 +54,11 @@ where
     }
 }
 
-/// Parses a JSON body, a JSON object. A body that is not JSON at all is `Malformed` wherever
-/// its first type error is; one that is JSON but not what was expected is `Invalid`, naming
-/// the field, and so is an array where an object is expected (the derived decoders would read
-/// it as the fields in order), at the top or within.
+/// Parses a JSON body. A body that is not JSON at all is `Malformed` wherever its first type
+/// error is; one that is JSON but not what was expected is `Invalid`, naming the field (`body`
+/// for the whole), and so is an array where an object is expected (the derived decoders would
+/// read it as the fields in order), at the top or within.
 pub fn parse_json<T: serde::de::DeserializeOwned + serde::Serialize>(bytes: &[u8]) -> Result<T> {
-    if bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
-        return Err(not_an_object(bytes));
-    }
     let value: T = decode(bytes)?;
     objects_as_objects(bytes, &value)?;
     Ok(value)
@@ -75,10 +72,7 @@ fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
         return Ok(value);
     }
     if let Err(e) = serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
-        return Err(ApiError::Malformed {
-            field: None,
-            problem: e.to_string(),
-        });
+        return Err(malformed(e));
     }
     // JSON has one number type: `5.0` is an integer to JSON Schema, and so to every count
     if let Ok(json) = serde_json::from_slice::<serde_json::Value>(bytes) {
@@ -101,36 +95,22 @@ fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
             },
         }
     })?;
-    de.end().map_err(|e| ApiError::Malformed {
-        field: None,
-        problem: e.to_string(),
-    })?;
+    de.end().map_err(malformed)?;
     Ok(value)
 }
 
-/// Why a body that does not open with `{` is refused: not JSON (`Malformed`), or JSON of
-/// another kind than an object (`Invalid`, the field `body`).
-fn not_an_object(bytes: &[u8]) -> ApiError {
-    match serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
-        Err(e) => ApiError::Malformed {
-            field: None,
-            problem: e.to_string(),
-        },
-        Ok(_) => ApiError::Invalid {
-            field: "body".into(),
-            problem: "is not a JSON object".into(),
-        },
+/// A body that is not JSON.
+fn malformed(e: serde_json::Error) -> ApiError {
+    ApiError::Malformed {
+        field: None,
+        problem: e.to_string(),
     }
 }
 
 /// `Invalid`, naming the first field, where the body holds an array and `value` (the body as
 /// decoded, written back) an object there.
 fn objects_as_objects<T: serde::Serialize>(bytes: &[u8], value: &T) -> Result<()> {
-    let given: serde_json::Value =
-        serde_json::from_slice(bytes).map_err(|e| ApiError::Malformed {
-            field: None,
-            problem: e.to_string(),
-        })?;
+    let given: serde_json::Value = serde_json::from_slice(bytes).map_err(malformed)?;
     let read = serde_json::to_value(value).map_err(|e| ApiError::Internal(e.to_string()))?;
     match array_for_object(&given, &read, String::new()) {
         Some(field) => Err(ApiError::Invalid {
