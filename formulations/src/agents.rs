@@ -123,6 +123,33 @@ pub fn keeps_agents(
     })
 }
 
+/// The agents a robot that stays within `reach_m` of `start` could come within
+/// `tolerance_m` of over `horizon_s` (their discs grown at `growth_mps`): the others pass
+/// [`keeps_agents`] whatever the robot does, so testing these alone decides the same.
+pub fn agents_within(
+    agents: &[MovingAgent],
+    radius_m: f64,
+    growth_mps: f64,
+    horizon_s: f64,
+    start: &Point,
+    reach_m: f64,
+    tolerance_m: f64,
+) -> Vec<MovingAgent> {
+    agents
+        .iter()
+        .filter(|a| {
+            let (now, then) = (
+                a.predicted(0.0, growth_mps),
+                a.predicted(horizon_s, growth_mps),
+            );
+            let apart =
+                crate::geometry::segment_point_distance(&now.centre(), &then.centre(), start);
+            apart - reach_m - radius_m - then.radius_m < tolerance_m
+        })
+        .cloned()
+        .collect()
+}
+
 /// Discs along every agent's predicted path, from now to `lookahead_s` on (at its start,
 /// middle and end, each grown to its time): what the way round goes round, on the right, as
 /// it goes round other robots.
@@ -306,6 +333,45 @@ mod tests {
         side.y_m = -0.3;
         side.vy_mps = 1.0;
         assert!(!keeps_agents(&[side], r, 0.0, dt, &start, &towards, 1e-3));
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_agents_within_reach_decide_what_all_of_them_decide(
+            walkers in proptest::collection::vec(
+                (-1.0f64..1.0, -1.0f64..1.0, -0.5f64..0.5, -0.5f64..0.5, 0.02f64..0.2), 1..6),
+            steps in proptest::collection::vec((-0.06f64..0.06, -0.06f64..0.06), 1..6),
+            growth in 0.0f64..0.2,
+        ) {
+            let agents: Vec<MovingAgent> = walkers
+                .iter()
+                .map(|&(x, y, vx, vy, r)| MovingAgent {
+                    id: String::new(),
+                    x_m: x,
+                    y_m: y,
+                    vx_mps: vx,
+                    vy_mps: vy,
+                    radius_m: r,
+                })
+                .collect();
+            let (r, dt, tol) = (0.05, 0.1, 1e-3);
+            let start = Point::new(0.0, 0.0);
+            let mut at = start;
+            let positions: Vec<Point> = steps
+                .iter()
+                .map(|&(dx, dy)| {
+                    at = Point::new(at.x_m + dx, at.y_m + dy);
+                    at
+                })
+                .collect();
+            let reach = positions.iter().map(|p| p.distance(&start)).fold(0.0, f64::max);
+            let horizon = positions.len() as f64 * dt;
+            let near = agents_within(&agents, r, growth, horizon, &start, reach, tol);
+            proptest::prop_assert_eq!(
+                keeps_agents(&agents, r, growth, dt, &start, &positions, tol),
+                keeps_agents(&near, r, growth, dt, &start, &positions, tol)
+            );
+        }
     }
 
     #[test]

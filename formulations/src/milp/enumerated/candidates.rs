@@ -7,13 +7,16 @@ use super::model::Candidate;
 use super::sample::Sample;
 use super::start::shortlist;
 use super::ways_out::{ways_out, wishes};
-use crate::agents::{escape_shortfall_m, keeps_agents, path_shortfall_m, WaysOn};
+use crate::agents::{
+    agents_within, escape_shortfall_m, keeps_agents, path_shortfall_m, MovingAgent, WaysOn,
+};
 use crate::check::CHECK_TOLERANCE_M;
 use crate::geometry::{segment_point_distance, Circle};
 use crate::milp::prepared::{place, Prepared};
 use crate::model::{Point, Pose};
 use crate::modes::STOP;
-use crate::problem::{polygons_clearance, robot_clearance, Clearance, Problem};
+use crate::polygon::Polygon;
+use crate::problem::{robot_clearance, Clearance, Problem};
 use crate::sequences::{stage_cost, tie_break};
 
 /// The candidates of every robot after the shortlist, with the counts of the sequences
@@ -107,6 +110,8 @@ fn robot_candidates(
     let prepared = sample.prepared;
     let (pose, rf) = (problem.poses[i], problem.references[i]);
     let standing = robot_clearance(scene, &sample.now, i);
+    let horizon_s = sample.horizon() as f64 * scene.sample_time_s;
+    let near = Near::of(problem, i, prepared.reach_m, horizon_s, &standing);
     let keeps = obstacle_keeps(sample, i);
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
@@ -128,10 +133,7 @@ fn robot_candidates(
         if !problem.agents.is_empty() {
             positions.extend(poses.iter().map(Pose::point));
         }
-        if !clear
-            || !keeps_obstacles_and_walls(problem, i, &poses, &standing)
-            || !keeps_the_agents(problem, i, &positions)
-        {
+        if !clear || !near.keeps_obstacles_and_walls(&poses) || !near.keeps_agents(&positions) {
             removed += 1;
             continue;
         }
@@ -227,56 +229,221 @@ fn agent_cost(
     cost
 }
 
-/// True when robot `i` at `positions` keeps clear of the moving agents' predictions
-/// ([`keeps_agents`] with the exact check's tolerance).
-fn keeps_the_agents(problem: &Problem<'_>, i: usize, positions: &[Point]) -> bool {
-    let scene = problem.scene;
-    keeps_agents(
-        problem.agents,
-        scene.robot.radius_m,
-        scene.agent_growth_mps,
-        scene.sample_time_s,
-        &problem.poses[i].point(),
-        positions,
-        CHECK_TOLERANCE_M,
-    )
+/// What robot `i` could meet within its reach over the horizon, found once for all its
+/// sequences: the circles and polygons it could come within the exact check's clearance of,
+/// and the agents ([`agents_within`]). Testing these alone decides what testing everything
+/// does.
+struct Near<'a> {
+    problem: &'a Problem<'a>,
+    start: Point,
+    circles: Vec<&'a Circle>,
+    polygons: Vec<&'a Polygon>,
+    agents: Vec<MovingAgent>,
+    need_obstacle_m: f64,
+    need_wall_m: f64,
 }
 
-/// True when robot `i` moving along `poses` keeps the exact check's clearances from the
-/// obstacles' true circles and polygons (on the segments between samples) and the walls.
-fn keeps_obstacles_and_walls(
-    problem: &Problem<'_>,
-    i: usize,
-    poses: &[Pose],
-    standing: &Clearance,
-) -> bool {
-    let scene = problem.scene;
-    let r = scene.robot.radius_m;
-    let need_obstacle = CHECK_TOLERANCE_M.min(standing.obstacle_m);
-    let need_wall = CHECK_TOLERANCE_M.min(standing.arena_m);
-    let start = problem.poses[i].point();
-    let reach = poses
-        .iter()
-        .map(|p| p.point().distance(&start))
-        .fold(0.0, f64::max);
-    let near: Vec<&Circle> = scene
-        .obstacles
-        .iter()
-        .filter(|o| start.distance(&o.centre()) - r - o.radius_m - reach < need_obstacle)
-        .collect();
-    let mut prev = start;
-    for p in poses {
-        let q = p.point();
-        if scene.arena.clearance(&q, r) < need_wall {
-            return false;
+impl<'a> Near<'a> {
+    /// What robot `i`, standing at `standing` from everything and moving at most `reach_m`
+    /// over `horizon_s`, could meet.
+    fn of(
+        problem: &'a Problem<'a>,
+        i: usize,
+        reach_m: f64,
+        horizon_s: f64,
+        standing: &Clearance,
+    ) -> Self {
+        let scene = problem.scene;
+        let r = scene.robot.radius_m;
+        let start = problem.poses[i].point();
+        let need_obstacle_m = CHECK_TOLERANCE_M.min(standing.obstacle_m);
+        Near {
+            problem,
+            start,
+            circles: scene
+                .obstacles
+                .iter()
+                .filter(|o| {
+                    start.distance(&o.centre()) - r - o.radius_m - reach_m < need_obstacle_m
+                })
+                .collect(),
+            polygons: scene
+                .polygons
+                .iter()
+                .filter(|p| p.signed_distance(&start) - r - reach_m < need_obstacle_m)
+                .collect(),
+            agents: agents_within(
+                problem.agents,
+                r,
+                scene.agent_growth_mps,
+                horizon_s,
+                &start,
+                reach_m,
+                CHECK_TOLERANCE_M,
+            ),
+            need_obstacle_m,
+            need_wall_m: CHECK_TOLERANCE_M.min(standing.arena_m),
         }
-        if near.iter().any(|o| {
-            segment_point_distance(&prev, &q, &o.centre()) - r - o.radius_m < need_obstacle
-        }) || polygons_clearance(scene, &prev, &q) < need_obstacle
-        {
-            return false;
-        }
-        prev = q;
     }
-    true
+
+    /// True when the robot moving along `poses` keeps the exact check's clearances from the
+    /// obstacles' true circles and polygons (on the segments between samples) and the walls.
+    fn keeps_obstacles_and_walls(&self, poses: &[Pose]) -> bool {
+        let scene = self.problem.scene;
+        let r = scene.robot.radius_m;
+        let need = self.need_obstacle_m;
+        let mut prev = self.start;
+        for p in poses {
+            let q = p.point();
+            if scene.arena.clearance(&q, r) < self.need_wall_m
+                || self
+                    .circles
+                    .iter()
+                    .any(|o| segment_point_distance(&prev, &q, &o.centre()) - r - o.radius_m < need)
+                || self
+                    .polygons
+                    .iter()
+                    .any(|o| o.segment_distance(&prev, &q) - r < need)
+            {
+                return false;
+            }
+            prev = q;
+        }
+        true
+    }
+
+    /// True when the robot at `positions` keeps clear of the moving agents' predictions
+    /// ([`keeps_agents`] with the exact check's tolerance).
+    fn keeps_agents(&self, positions: &[Point]) -> bool {
+        let scene = self.problem.scene;
+        keeps_agents(
+            &self.agents,
+            scene.robot.radius_m,
+            scene.agent_growth_mps,
+            scene.sample_time_s,
+            &self.start,
+            positions,
+            CHECK_TOLERANCE_M,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::checked::Settings;
+    use crate::milp::{FacetStrategy, MilpSettings};
+    use crate::model::RobotParams;
+    use crate::problem::{polygons_clearance, Scene};
+
+    /// The exact check's clearances tested against every circle, polygon and agent.
+    fn keeps_everything(problem: &Problem<'_>, poses: &[Pose], standing: &Clearance) -> bool {
+        let scene = problem.scene;
+        let r = scene.robot.radius_m;
+        let need_obstacle = CHECK_TOLERANCE_M.min(standing.obstacle_m);
+        let start = problem.poses[0].point();
+        let mut prev = start;
+        for p in poses {
+            let q = p.point();
+            if scene.arena.clearance(&q, r) < CHECK_TOLERANCE_M.min(standing.arena_m)
+                || scene.obstacles.iter().any(|o| {
+                    segment_point_distance(&prev, &q, &o.centre()) - r - o.radius_m < need_obstacle
+                })
+                || polygons_clearance(scene, &prev, &q) < need_obstacle
+            {
+                return false;
+            }
+            prev = q;
+        }
+        let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
+        keeps_agents(
+            problem.agents,
+            r,
+            scene.agent_growth_mps,
+            scene.sample_time_s,
+            &start,
+            &positions,
+            CHECK_TOLERANCE_M,
+        )
+    }
+
+    fn walker(x_m: f64, y_m: f64, vx_mps: f64, vy_mps: f64) -> MovingAgent {
+        MovingAgent {
+            id: String::new(),
+            x_m,
+            y_m,
+            vx_mps,
+            vy_mps,
+            radius_m: 0.08,
+        }
+    }
+
+    #[test]
+    fn what_is_near_a_robot_decides_what_testing_everything_does() {
+        let mut scene = Scene::robotarium(
+            RobotParams::default(),
+            vec![Circle::new(0.3, 0.1, 0.1), Circle::new(-0.5, -0.3, 0.15)],
+        );
+        scene.polygons = vec![Polygon::wall(
+            Point::new(-0.3, 0.45),
+            Point::new(0.6, 0.45),
+            0.04,
+        )];
+        let agents = [
+            walker(0.0, -0.2, 0.25, 0.0),
+            walker(-0.8, 0.2, 0.0, -0.2),
+            walker(0.8, -0.5, -0.1, 0.1),
+        ];
+        let prepared = Prepared::new(
+            &MilpSettings::default().checked().expect("valid"),
+            FacetStrategy::Disjunctive,
+            &scene,
+        )
+        .expect("prepared");
+        let horizon_s = prepared.sequences[0].len() as f64 * scene.sample_time_s;
+        let (mut kept, mut removed, mut skipped) = (0usize, 0usize, 0usize);
+        let mut poses = Vec::new();
+        for step_x in 0..26 {
+            for step_y in 0..20 {
+                let (x, y) = (-0.9 + 0.07 * step_x as f64, -0.65 + 0.07 * step_y as f64);
+                let theta = 0.9 * (step_x + 3 * step_y) as f64;
+                let start = [Pose::new(x, y, theta)];
+                let problem = Problem {
+                    scene: &scene,
+                    poses: &start,
+                    references: &[Point::new(0.0, 0.0)],
+                    agents: &agents,
+                };
+                let standing = robot_clearance(&scene, &[start[0].point()], 0);
+                let near = Near::of(&problem, 0, prepared.reach_m, horizon_s, &standing);
+                skipped += scene.obstacles.len() - near.circles.len() + scene.polygons.len()
+                    - near.polygons.len()
+                    + agents.len()
+                    - near.agents.len();
+                for origin in &prepared.origin_rollouts {
+                    place(&start[0], origin, &mut poses);
+                    let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
+                    let by_near =
+                        near.keeps_obstacles_and_walls(&poses) && near.keeps_agents(&positions);
+                    assert_eq!(
+                        by_near,
+                        keeps_everything(&problem, &poses, &standing),
+                        "from {:?} along {poses:?}",
+                        start[0]
+                    );
+                    if by_near {
+                        kept += 1;
+                    } else {
+                        removed += 1;
+                    }
+                }
+            }
+        }
+        // the grid meets every kind of outcome, and leaves most things out of most robots' way
+        assert!(
+            kept > 1000 && removed > 1000,
+            "{kept} kept, {removed} removed"
+        );
+        assert!(skipped > 1000, "{skipped} left out");
+    }
 }
