@@ -355,7 +355,7 @@ components:
       additionalProperties: false
       required: [x_m, y_m, vx_mps, vy_mps, radius_m]
       properties:
-        id: {type: string, maxLength: 64, default: "", description: "The caller's name for it; it may differ from one step to the next."}
+        id: {type: string, maxLength: 64, default: "", description: "The caller's name for it, at most 64 characters (Unicode code points, as maxLength counts them); it may differ from one step to the next."}
         x_m: {type: number, minimum: -1000000, maximum: 1000000}
         y_m: {type: number, minimum: -1000000, maximum: 1000000}
         vx_mps: {type: number, minimum: -5, maximum: 5}
@@ -493,6 +493,9 @@ components:
         agent_cost_per_m: {type: number, minimum: 0, maximum: 10000, default: 10, description: "Cost per metre a robot falls short of an agent's path where standing still cannot keep it clear"}
         agent_escape_s: {type: number, minimum: 0, maximum: 10, default: 3, description: "How far ahead a robot at the end of a plan looks at its two ways on, standing there or driving straight on, against the moving agents (s; the enumerated formulation)"}
         agent_escape_cost_per_m: {type: number, minimum: 0, maximum: 10000, default: 500, description: "Cost per metre by which the better of those two ways falls short of the agents (the enumerated formulation; 0: not priced)"}
+        jam_after_s: {type: number, minimum: 0, maximum: 60, default: 1, description: "How long two robots must have stood within jam_radius_m of each other, away from their references, before the later one (in the fleet's order) backs away (s; 0: no jam rule). Kept by a fleet's controller between steps; POST /v1/solve hands back the plan only, so its calls do not see a jam."}
+        jam_back_off_s: {type: number, minimum: 0, maximum: 60, default: 0.66, description: "How long a robot in a jam backs away for (s)."}
+        jam_radius_m: {type: number, minimum: 0, maximum: 5, default: 0.3, description: "How near two standing robots are a jam, and how far from where it stands the later one's back-off point lies (m)."}
     DvzSpec:
       type: object
       required: [kind]

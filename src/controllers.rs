@@ -98,7 +98,7 @@ pub enum Departure {
     ConflictRows,
     /// A terminal cost-to-go and the tie-break added to cost (10).
     CostToGo,
-    /// The reference logic's stall rule.
+    /// The reference logic's stall rule, and the jam rule among robots standing together.
     StallRule,
     /// A safety margin T v_max on every collision radius.
     Margin,
@@ -243,6 +243,11 @@ impl Departures {
             s.terminal_distance_scale = ours.terminal_distance_scale;
             s.terminal_heading_scale = ours.terminal_heading_scale;
             e.tie_break = our_e.tie_break;
+        }
+        if self.has(Departure::StallRule) {
+            s.jam_after_s = ours.jam_after_s;
+            s.jam_back_off_s = ours.jam_back_off_s;
+            s.jam_radius_m = ours.jam_radius_m;
         }
         if self.has(Departure::Margin) {
             s.margin_m = ours.margin_m;

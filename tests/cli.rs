@@ -331,6 +331,30 @@ fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
 }
 
 #[test]
+fn robots_that_stood_together_for_good_back_away_and_get_home() {
+    // seeds 88 and 100 of the swap without walkers (docs/decisions.md, "Jams among
+    // robots"): without the jam rule two and three robots stood together in the middle for
+    // the rest of the run, every candidate of each dearer than standing while the others stood
+    for seed in ["88", "100"] {
+        let (v, _dir) = crowd(&[
+            "--episodes",
+            "1",
+            "--seed",
+            seed,
+            "--walkers",
+            "0",
+            "--controllers",
+            "milp",
+            "--time-limit-s",
+            "1",
+        ]);
+        for episode in v["episodes"]["milp"].as_array().expect("episodes") {
+            assert_eq!(episode["success"], true, "{episode}");
+        }
+    }
+}
+
+#[test]
 fn the_swaps_that_stood_at_a_gap_and_at_a_wall_get_every_robot_home() {
     // seeds 13 and 14 of the swap without walkers (docs/decisions.md, "Giving way on the
     // route"). 13: two robots' routes run through the gap between a circle and their way on

@@ -1,6 +1,6 @@
 //! Moving agents (people, carts, other fleets' robots): not controlled, predicted at constant
 //! velocity with a disc that grows with the look-ahead, and the check that a robot's motion
-//! keeps clear of each prediction (`docs/formulation.md`, section 13).
+//! keeps clear of each prediction (`docs/formulation.md`, section 12).
 
 use crate::error::{check_between, check_coordinate, Error, Result};
 use crate::geometry::{moving_points_min_distance, Circle};
@@ -14,8 +14,8 @@ pub const MAX_AGENTS: usize = 256;
 pub const MAX_AGENT_SPEED_MPS: f64 = 5.0;
 /// Largest radius an agent may have (m).
 pub const MAX_AGENT_RADIUS_M: f64 = 2.0;
-/// Longest agent id (bytes).
-pub const MAX_AGENT_ID_BYTES: usize = 64;
+/// Longest agent id (characters, as JSON Schema's `maxLength` counts them).
+pub const MAX_AGENT_ID_CHARS: usize = 64;
 
 /// An agent as measured this sample: position, velocity and radius.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,10 +39,10 @@ pub struct MovingAgent {
 impl MovingAgent {
     /// Checks every field; `prefix` names the agent in the error.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        if self.id.len() > MAX_AGENT_ID_BYTES {
+        if self.id.chars().count() > MAX_AGENT_ID_CHARS {
             return Err(Error::invalid(
                 format!("{prefix}id"),
-                format!("is longer than {MAX_AGENT_ID_BYTES} bytes"),
+                format!("is longer than {MAX_AGENT_ID_CHARS} characters"),
             ));
         }
         check_coordinate(&format!("{prefix}x_m"), self.x_m)?;
@@ -216,7 +216,7 @@ pub struct WaysOn {
 /// the look-ahead ([`WaysOn`]): standing there, or driving straight on along its heading.
 /// Zero where either keeps clear of every agent, so that crossing ahead of a walker or
 /// waiting for it costs nothing; what is priced is an end from which neither does: in a
-/// walker's line, facing it or across its way (`docs/formulation.md`, section 13).
+/// walker's line, facing it or across its way (`docs/formulation.md`, section 12).
 pub fn escape_shortfall_m(agents: &[MovingAgent], ways: &WaysOn, end: &Pose) -> f64 {
     let heading = Vector2::new(end.theta_rad.cos(), end.theta_rad.sin());
     let way_on = |u: Vector2<f64>| -> f64 {
@@ -383,6 +383,13 @@ mod tests {
         fast.radius_m = 0.0;
         let e = validate_agents("agents", &[fast]).unwrap_err();
         assert!(e.to_string().contains("agents[0].radius_m"), "{e}");
+        // the id's length is counted in characters, as the API's schema counts it
+        let mut named = walker(0.0, 0.0);
+        named.id = "\u{1F6B6}".repeat(MAX_AGENT_ID_CHARS);
+        assert!(validate_agents("agents", std::slice::from_ref(&named)).is_ok());
+        named.id = "w".repeat(MAX_AGENT_ID_CHARS + 1);
+        let e = validate_agents("agents", &[named]).unwrap_err();
+        assert!(e.to_string().contains("agents[0].id"), "{e}");
         let many = vec![walker(0.0, 0.0); MAX_AGENTS + 1];
         assert!(validate_agents("agents", &many).is_err());
     }

@@ -1,5 +1,5 @@
 //! Convex polygonal obstacles (walls, shelves): vertices counter-clockwise, their facets, and
-//! the signed distances the safety checks use (`docs/formulation.md`, section 13).
+//! the signed distances the safety checks use (`docs/formulation.md`, section 12).
 
 use crate::error::{Error, Result};
 use crate::geometry::{segment_point_distance, Circle};

@@ -3,6 +3,7 @@
 
 use super::engine::{empty_report, solve_groups};
 use super::fallback::{shift, Settled};
+use super::jams::{JamRule, Jams};
 use super::paper::PolSettings;
 use super::prepared::Prepared;
 use super::settings::{FacetStrategy, MilpSettings};
@@ -11,6 +12,7 @@ use crate::checked::{Checked, Settings};
 use crate::controller::Controller;
 use crate::deadline::Deadline;
 use crate::error::Result;
+use crate::model::Point;
 use crate::problem::Problem;
 use crate::report::{Plan, SolveReport};
 use crate::solve::record::{ModelSink, SinkRef};
@@ -30,6 +32,8 @@ pub struct MilpController {
     last: Option<Vec<Vec<usize>>>,
     /// Where every solve is recorded, when it is.
     sink: Option<SinkRef>,
+    /// The jam rule's memory.
+    jams: Jams,
 }
 
 impl MilpController {
@@ -53,6 +57,7 @@ impl MilpController {
             prepared: None,
             last: None,
             sink: None,
+            jams: Default::default(),
         }
     }
 
@@ -70,6 +75,7 @@ impl MilpController {
             prepared: None,
             last: None,
             sink: None,
+            jams: Default::default(),
         }
     }
 
@@ -91,6 +97,14 @@ impl MilpController {
                 Ok(prepared)
             }
         }
+    }
+
+    /// The references with the jam rule's back-off points, when a robot is backing off.
+    fn backing_off(&mut self, problem: &Problem<'_>) -> Option<Vec<Point>> {
+        let scene = problem.scene;
+        let rule = JamRule::of(&self.settings, scene.sample_time_s, scene.robot.radius_m)?;
+        let now: Vec<Point> = problem.poses.iter().map(|p| p.point()).collect();
+        self.jams.references(&rule, &now, problem.references)
     }
 
     /// Books the plan: its exact rollout, predicted cost and time; keeps it as the last plan.
@@ -131,7 +145,18 @@ impl MilpController {
             .as_ref()
             .filter(|l| l.len() == n && l.iter().all(|s| s.len() == horizon))
             .map(|l| shift(l));
-        let solved = solve_groups(&prepared, problem, shifted, &budget, &mut report);
+        let backing_off = self.backing_off(problem);
+        let planned = backing_off.as_deref().map(|references| Problem {
+            references,
+            ..*problem
+        });
+        let solved = solve_groups(
+            &prepared,
+            planned.as_ref().unwrap_or(problem),
+            shifted,
+            &budget,
+            &mut report,
+        );
         self.prepared = Some(prepared);
         let (settled, groups) = solved?;
         report.groups = groups;
@@ -150,6 +175,7 @@ impl Controller for MilpController {
 
     fn reset(&mut self) {
         self.last = None;
+        self.jams = Jams::default();
     }
 
     fn warm_state(&self) -> Option<Vec<Vec<usize>>> {

@@ -7,6 +7,7 @@ mod engine;
 pub mod enumerated;
 mod fallback;
 mod groups;
+mod jams;
 pub mod linearised;
 mod paper;
 mod parallel;

@@ -103,6 +103,8 @@ impl PolSettings {
             agent_lookahead_s: 0.0,
             agent_cost_per_m: 0.0,
             agent_escape_cost_per_m: 0.0,
+            // a jam among robots is left as it is
+            jam_after_s: 0.0,
             ..MilpSettings::default()
         }
     }

@@ -236,7 +236,18 @@ pub struct MilpSettings {
     /// Cost per metre by which the better of those two ways falls short of the agents (the
     /// enumerated formulation; 0: not priced).
     pub agent_escape_cost_per_m: f64,
+    /// How long two robots must have stood within `jam_radius_m` of each other, away from
+    /// their references, before the later one backs away (s; 0: no jam rule).
+    pub jam_after_s: f64,
+    /// How long a robot in a jam backs away for (s).
+    pub jam_back_off_s: f64,
+    /// How near two standing robots are a jam, and how far the later one's back-off point
+    /// lies from where it stands (m).
+    pub jam_radius_m: f64,
 }
+
+/// Longest a jam rule time may be (s).
+pub const MAX_JAM_S: f64 = 60.0;
 
 /// The default look-ahead along a moving agent's path (s).
 pub const AGENT_LOOKAHEAD_S: f64 = 1.5;
@@ -266,6 +277,9 @@ impl Default for MilpSettings {
             agent_cost_per_m: 10.0,
             agent_escape_s: 3.0,
             agent_escape_cost_per_m: 500.0,
+            jam_after_s: 1.0,
+            jam_back_off_s: 0.66,
+            jam_radius_m: 0.3,
         }
     }
 }
@@ -309,6 +323,14 @@ impl Settings for MilpSettings {
             0.0,
             1e4,
         )?;
+        crate::error::check_between("settings.jam_after_s", self.jam_after_s, 0.0, MAX_JAM_S)?;
+        crate::error::check_between(
+            "settings.jam_back_off_s",
+            self.jam_back_off_s,
+            0.0,
+            MAX_JAM_S,
+        )?;
+        crate::error::check_between("settings.jam_radius_m", self.jam_radius_m, 0.0, 5.0)?;
         self.validate_blocks()?;
         self.validate_formulation()
     }
