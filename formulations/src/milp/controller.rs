@@ -20,8 +20,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The MILP controller (`milp`, or `fixed-facet` with [`FacetStrategy::Fixed`]). It keeps the
-/// last plan between calls (the linearisation point, the MIP start and the fallback) and
-/// what it prepared for the scene.
+/// last plan between calls (the linearisation point, the MIP start and the fallback), what
+/// it prepared for the scene, and the jam rule's memory of who stood where.
 #[derive(Debug, Clone)]
 pub struct MilpController {
     settings: Checked<MilpSettings>,
