@@ -336,21 +336,7 @@ fn robots_that_stood_together_for_good_back_away_and_get_home() {
     // robots"): without the jam rule two and three robots stood together in the middle for
     // the rest of the run, every candidate of each dearer than standing while the others stood
     for seed in ["88", "100"] {
-        let (v, _dir) = crowd(&[
-            "--episodes",
-            "1",
-            "--seed",
-            seed,
-            "--walkers",
-            "0",
-            "--controllers",
-            "milp",
-            "--time-limit-s",
-            "1",
-        ]);
-        for episode in v["episodes"]["milp"].as_array().expect("episodes") {
-            assert_eq!(episode["success"], true, "{episode}");
-        }
+        assert_swaps_alone_get_home(seed, "1");
     }
 }
 
@@ -361,11 +347,17 @@ fn the_swaps_that_stood_at_a_gap_and_at_a_wall_get_every_robot_home() {
     // from its two ends; without giving way they stood in it face to face. 14: a robot at a
     // wall's end where the bearing of the way round jumps; with each candidate's heading
     // priced from its own end's bearing, every move cost more than standing, and it stood
+    assert_swaps_alone_get_home("13", "2");
+}
+
+/// `milp` on `episodes` swaps without walkers from `seed` on (`--time-limit-s 1`): every
+/// episode a success.
+fn assert_swaps_alone_get_home(seed: &str, episodes: &str) {
     let (v, _dir) = crowd(&[
         "--episodes",
-        "2",
+        episodes,
         "--seed",
-        "13",
+        seed,
         "--walkers",
         "0",
         "--controllers",
