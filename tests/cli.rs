@@ -307,26 +307,29 @@ fn a_crowd_course_on_a_papers_path_is_one_lap_of_it() {
 
 #[test]
 fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
-    // seeds 5-7 of the swap among 5 constant-velocity walkers (docs/decisions.md,
-    // "Ways out of a walker's way"): without the escape cost, robots drove on into a
-    // walker's line and were hit standing (four contacts in seed 5, one in seed 7)
-    let (v, _dir) = crowd(&[
-        "--episodes",
-        "3",
-        "--seed",
-        "5",
-        "--walkers",
-        "5",
-        "--walker-kind",
-        "cv",
-        "--controllers",
-        "milp",
-        "--time-limit-s",
-        "1",
-    ]);
-    for episode in v["episodes"]["milp"].as_array().expect("episodes") {
-        assert_eq!(episode["agent_contacts"], 0, "{episode}");
-        assert_eq!(episode["success"], true, "{episode}");
+    // seeds 9 and 24 of the swap among 5 constant-velocity walkers (docs/decisions.md,
+    // "Ways out of a walker's way" and "A way on that is open"): a robot was hit standing
+    // there when its straight way on was followed through what stood ahead of it (a robot,
+    // a wall), and more were without the escape cost
+    for seed in ["9", "24"] {
+        let (v, _dir) = crowd(&[
+            "--episodes",
+            "1",
+            "--seed",
+            seed,
+            "--walkers",
+            "5",
+            "--walker-kind",
+            "cv",
+            "--controllers",
+            "milp",
+            "--time-limit-s",
+            "1",
+        ]);
+        for episode in v["episodes"]["milp"].as_array().expect("episodes") {
+            assert_eq!(episode["agent_contacts"], 0, "{episode}");
+            assert_eq!(episode["success"], true, "{episode}");
+        }
     }
 }
 

@@ -213,34 +213,51 @@ pub struct WaysOn {
 
 /// How far a robot at `end` falls short of keeping clear of the agents (its radius plus each
 /// agent's grown radius), summed over the agents (m), on the better of its two ways on over
-/// the look-ahead ([`WaysOn`]): standing there, or driving straight on along its heading.
+/// the look-ahead ([`WaysOn`]): standing there, or driving straight on along its heading for
+/// as far as `open_m()` says the way is open (obstacles, walls, other robots), then standing.
 /// Zero where either keeps clear of every agent, so that crossing ahead of a walker or
 /// waiting for it costs nothing; what is priced is an end from which neither does: in a
-/// walker's line, facing it or across its way (`docs/formulation.md`, section 12).
-pub fn escape_shortfall_m(agents: &[MovingAgent], ways: &WaysOn, end: &Pose) -> f64 {
-    let heading = Vector2::new(end.theta_rad.cos(), end.theta_rad.sin());
-    let way_on = |u: Vector2<f64>| -> f64 {
+/// walker's line, facing it, across its way, or with the way on blocked
+/// (`docs/formulation.md`, section 12).
+pub fn escape_shortfall_m(
+    agents: &[MovingAgent],
+    ways: &WaysOn,
+    end: &Pose,
+    open_m: impl FnOnce() -> f64,
+) -> f64 {
+    // (velocity, for how long) of the robot's two legs: driving, then standing
+    let way_on = |u: Vector2<f64>, driving_s: f64| -> f64 {
         agents
             .iter()
             .map(|a| {
                 let from = a.predicted(ways.at_s, ways.growth_mps);
-                let d0 = end.point() - from.centre();
-                let dv = u - Vector2::new(a.vx_mps, a.vy_mps);
+                let va = Vector2::new(a.vx_mps, a.vy_mps);
                 let reach = |tau: f64| {
                     ways.radius_m + from.radius_m + ways.growth_mps * tau.min(ways.growth_for_s)
                 };
-                [0.0, closest_time(d0, dv, ways.ahead_s), ways.ahead_s]
-                    .into_iter()
-                    .map(|tau| reach(tau) - (d0 + dv * tau).norm())
-                    .fold(0.0, f64::max)
+                // leg 1 from 0 to driving_s, leg 2 standing from there to the end
+                let d0 = end.point() - from.centre();
+                let d1 = d0 + (u - va) * driving_s;
+                let leg1 = [0.0, closest_time(d0, u - va, driving_s), driving_s]
+                    .map(|tau| reach(tau) - (d0 + (u - va) * tau).norm());
+                let rest = ways.ahead_s - driving_s;
+                let leg2 = [0.0, closest_time(d1, -va, rest), rest]
+                    .map(|tau| reach(driving_s + tau) - (d1 - va * tau).norm());
+                leg1.into_iter().chain(leg2).fold(0.0, f64::max)
             })
             .sum()
     };
-    let standing = way_on(Vector2::zeros());
+    let standing = way_on(Vector2::zeros(), 0.0);
     if standing == 0.0 {
         return 0.0;
     }
-    standing.min(way_on(heading * ways.speed_mps))
+    let heading = Vector2::new(end.theta_rad.cos(), end.theta_rad.sin());
+    let driving_s = if ways.speed_mps > 0.0 {
+        (open_m().max(0.0) / ways.speed_mps).min(ways.ahead_s)
+    } else {
+        0.0
+    };
+    standing.min(way_on(heading * ways.speed_mps, driving_s))
 }
 
 /// When `d0 + dv t` comes closest to the origin, for t in [0, `until`].
@@ -267,38 +284,66 @@ mod tests {
         }
     }
 
-    #[test]
-    fn an_end_in_a_walkers_line_is_priced_unless_a_way_on_leaves_it() {
-        let ways = WaysOn {
+    /// Ways on of a robot of 5 cm at 0.2 m/s over 3 s, against discs that do not grow.
+    fn plain_ways() -> WaysOn {
+        WaysOn {
             radius_m: 0.05,
             growth_mps: 0.0,
             growth_for_s: 0.0,
             at_s: 0.0,
             ahead_s: 3.0,
             speed_mps: 0.2,
-        };
+        }
+    }
+
+    #[test]
+    fn an_end_in_a_walkers_line_is_priced_unless_a_way_on_leaves_it() {
+        let ways = plain_ways();
+        let open = || f64::INFINITY;
         let coming = [walker(0.5, -0.2)];
         // facing it in its line: standing and driving on both meet it, head on
         let facing = Pose::new(0.0, 0.0, 0.0);
-        let shortfall = escape_shortfall_m(&coming, &ways, &facing);
+        let shortfall = escape_shortfall_m(&coming, &ways, &facing, open);
         assert!((shortfall - 0.15).abs() < 1e-9, "{shortfall}");
         // turned across its line, driving on leaves it
         let across = Pose::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
-        assert_eq!(escape_shortfall_m(&coming, &ways, &across), 0.0);
+        assert_eq!(escape_shortfall_m(&coming, &ways, &across, open), 0.0);
         // beside its line, standing keeps clear; a walker going away is no matter
         assert_eq!(
-            escape_shortfall_m(&coming, &ways, &Pose::new(0.0, 0.3, 0.0)),
+            escape_shortfall_m(&coming, &ways, &Pose::new(0.0, 0.3, 0.0), open),
             0.0
         );
-        assert_eq!(escape_shortfall_m(&[walker(2.0, 0.2)], &ways, &facing), 0.0);
+        assert_eq!(
+            escape_shortfall_m(&[walker(2.0, 0.2)], &ways, &facing, open),
+            0.0
+        );
         // a walker 10 s off from a standing robot: priced only when the ways look that far
         let far = [walker(2.0, -0.2)];
-        assert_eq!(escape_shortfall_m(&far, &ways, &facing), 0.0);
+        assert_eq!(escape_shortfall_m(&far, &ways, &facing, open), 0.0);
         let longer = WaysOn {
             ahead_s: 10.0,
             ..ways
         };
-        assert!(escape_shortfall_m(&far, &longer, &facing) > 0.1);
+        assert!(escape_shortfall_m(&far, &longer, &facing, open) > 0.1);
+    }
+
+    #[test]
+    fn a_way_on_that_runs_into_something_is_no_way_out() {
+        let ways = plain_ways();
+        // a walker slower than the robot closes from behind along its line
+        let behind = [walker(-0.3, 0.15)];
+        let ahead = Pose::new(0.0, 0.0, 0.0);
+        // open ahead, driving on stays clear of it
+        assert_eq!(
+            escape_shortfall_m(&behind, &ways, &ahead, || f64::INFINITY),
+            0.0
+        );
+        // blocked 10 cm ahead, the robot stands there and is caught: priced
+        let blocked = escape_shortfall_m(&behind, &ways, &ahead, || 0.1);
+        assert!(blocked > 0.1, "{blocked}");
+        // no farther than standing where it is
+        let standing = escape_shortfall_m(&behind, &ways, &ahead, || 0.0);
+        assert!(blocked <= standing + 1e-12, "{blocked} {standing}");
     }
 
     #[test]

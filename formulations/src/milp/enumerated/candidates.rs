@@ -4,6 +4,7 @@
 use super::aim::{aim_of, Aim};
 use super::keep::Keep;
 use super::model::Candidate;
+use super::open::Open;
 use super::sample::Sample;
 use super::start::shortlist;
 use super::ways_out::{ways_out, wishes};
@@ -113,6 +114,8 @@ fn robot_candidates(
     let horizon_s = sample.horizon() as f64 * scene.sample_time_s;
     let near = Near::of(problem, i, prepared.reach_m, horizon_s, &standing);
     let keeps = obstacle_keeps(sample, i);
+    let robots: Vec<Point> = sample.now.iter().chain(sample.others).copied().collect();
+    let open = Open::of(scene, &robots, i, prepared.reach_m, ways_on_m(sample));
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
     let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());
@@ -151,7 +154,7 @@ fn robot_candidates(
         if beaten(stage_cost + tie_break) {
             continue;
         }
-        stage_cost += agent_cost(problem, prepared, &positions, &poses);
+        stage_cost += agent_cost(problem, prepared, &open, &positions, &poses);
         if beaten(stage_cost + tie_break) {
             continue;
         }
@@ -187,12 +190,26 @@ fn robot_candidates(
     Some((kept, removed, dominated))
 }
 
+/// How far the straight way on from a candidate's end runs at most: the robot's speed over
+/// the horizon's reach kept for the ways' look-ahead (m; 0 with no agents or no escape price).
+fn ways_on_m(sample: &Sample<'_>) -> f64 {
+    let (problem, prepared) = (&sample.problem, sample.prepared);
+    let s = prepared.settings();
+    if problem.agents.is_empty() || s.agent_escape_cost_per_m <= 0.0 {
+        return 0.0;
+    }
+    let horizon_s = sample.horizon() as f64 * problem.scene.sample_time_s;
+    prepared.reach_m / horizon_s * s.agent_escape_s
+}
+
 /// What a robot at `positions`, ending at the last of `poses`, pays for standing in the
 /// moving agents' way: the MILP settings' cost per metre times [`path_shortfall_m`] over their
-/// look-ahead, and their escape cost per metre times [`escape_shortfall_m`] at the end.
+/// look-ahead, and their escape cost per metre times [`escape_shortfall_m`] at the end, its
+/// straight way on as far as `open` says.
 fn agent_cost(
     problem: &Problem<'_>,
     prepared: &Prepared,
+    open: &Open<'_>,
     positions: &[Point],
     poses: &[Pose],
 ) -> f64 {
@@ -224,7 +241,8 @@ fn agent_cost(
             ahead_s: s.agent_escape_s,
             speed_mps: prepared.reach_m / at_s,
         };
-        cost += s.agent_escape_cost_per_m * escape_shortfall_m(problem.agents, &ways, end);
+        cost += s.agent_escape_cost_per_m
+            * escape_shortfall_m(problem.agents, &ways, end, || open.ahead_m(end));
     }
     cost
 }
@@ -333,8 +351,7 @@ mod tests {
     use super::*;
     use crate::checked::Settings;
     use crate::milp::{FacetStrategy, MilpSettings};
-    use crate::model::RobotParams;
-    use crate::problem::{polygons_clearance, Scene};
+    use crate::problem::polygons_clearance;
 
     /// The exact check's clearances tested against every circle, polygon and agent.
     fn keeps_everything(problem: &Problem<'_>, poses: &[Pose], standing: &Clearance) -> bool {
@@ -380,15 +397,7 @@ mod tests {
 
     #[test]
     fn what_is_near_a_robot_decides_what_testing_everything_does() {
-        let mut scene = Scene::robotarium(
-            RobotParams::default(),
-            vec![Circle::new(0.3, 0.1, 0.1), Circle::new(-0.5, -0.3, 0.15)],
-        );
-        scene.polygons = vec![Polygon::wall(
-            Point::new(-0.3, 0.45),
-            Point::new(0.6, 0.45),
-            0.04,
-        )];
+        let scene = super::super::walled_scene();
         let agents = [
             walker(0.0, -0.2, 0.25, 0.0),
             walker(-0.8, 0.2, 0.0, -0.2),

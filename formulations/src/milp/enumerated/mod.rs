@@ -31,6 +31,7 @@ mod aim;
 mod candidates;
 mod keep;
 mod model;
+mod open;
 mod pairs;
 mod polish;
 mod sample;
@@ -173,4 +174,21 @@ fn choice_columns(
         );
     }
     columns
+}
+
+/// A test scene: the Robotarium's arena with two circles and a wall.
+#[cfg(test)]
+fn walled_scene() -> crate::problem::Scene {
+    use crate::geometry::Circle;
+    use crate::model::{Point, RobotParams};
+    let mut scene = crate::problem::Scene::robotarium(
+        RobotParams::default(),
+        vec![Circle::new(0.3, 0.1, 0.1), Circle::new(-0.5, -0.3, 0.15)],
+    );
+    scene.polygons = vec![crate::polygon::Polygon::wall(
+        Point::new(-0.3, 0.45),
+        Point::new(0.6, 0.45),
+        0.04,
+    )];
+    scene
 }
