@@ -114,8 +114,14 @@ fn robot_candidates(
     let horizon_s = sample.horizon() as f64 * scene.sample_time_s;
     let near = Near::of(problem, i, prepared.reach_m, horizon_s, &standing);
     let keeps = obstacle_keeps(sample, i);
-    let robots: Vec<Point> = sample.now.iter().chain(sample.others).copied().collect();
-    let open = Open::of(scene, &robots, i, prepared.reach_m, ways_on_m(sample));
+    let open = Open::of(
+        scene,
+        &sample.now,
+        sample.others,
+        i,
+        prepared.reach_m,
+        ways_on_m(sample),
+    );
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
     let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());

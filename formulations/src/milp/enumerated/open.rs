@@ -24,9 +24,17 @@ pub(crate) struct Open<'a> {
 }
 
 impl<'a> Open<'a> {
-    /// What the ways on of at most `length_m` of robot `i` of `robots` (where every robot
-    /// stands), from ends within `reach_m` of it, could meet (nothing for ways of no length).
-    pub fn of(scene: &'a Scene, robots: &[Point], i: usize, reach_m: f64, length_m: f64) -> Self {
+    /// What the ways on of at most `length_m` of robot `i` of `robots` (where they stand;
+    /// `others`: robots outside the problem), from ends within `reach_m` of it, could meet
+    /// (nothing for ways of no length).
+    pub fn of(
+        scene: &'a Scene,
+        robots: &[Point],
+        others: &[Point],
+        i: usize,
+        reach_m: f64,
+        length_m: f64,
+    ) -> Self {
         if length_m <= 0.0 {
             return Open {
                 scene,
@@ -38,16 +46,18 @@ impl<'a> Open<'a> {
         let r = scene.robot.radius_m + CHECK_TOLERANCE_M;
         let start = robots[i];
         let within = reach_m + length_m;
-        let others = robots
+        let other_robots = robots
             .iter()
             .enumerate()
             .filter(|&(j, _)| j != i)
-            .map(|(_, p)| Circle::new(p.x_m, p.y_m, scene.robot.radius_m));
+            .map(|(_, p)| p)
+            .chain(others)
+            .map(|p| Circle::new(p.x_m, p.y_m, scene.robot.radius_m));
         let circles = scene
             .obstacles
             .iter()
             .copied()
-            .chain(others)
+            .chain(other_robots)
             .map(|c| Circle::new(c.x_m, c.y_m, c.radius_m + r))
             .filter(|c| start.distance(&c.centre()) - c.radius_m < within)
             .collect();
@@ -174,7 +184,7 @@ mod tests {
                     if marched == 0.0 {
                         continue;
                     }
-                    let found = Open::of(&scene, &robots, 0, 0.0, length_m).ahead_m(&end);
+                    let found = Open::of(&scene, &robots, &[], 0, 0.0, length_m).ahead_m(&end);
                     assert!(
                         (found - marched).abs() < 2e-3,
                         "from {end:?}: {found} against {marched}"
