@@ -260,6 +260,7 @@ impl Departures {
             s.agent_cost_per_m = ours.agent_cost_per_m;
             s.agent_escape_s = ours.agent_escape_s;
             s.agent_escape_cost_per_m = ours.agent_escape_cost_per_m;
+            s.agent_price_growth_mps = ours.agent_price_growth_mps;
         }
         s.formulation = Formulation::Enumerated(e);
         s

@@ -307,11 +307,11 @@ fn a_crowd_course_on_a_papers_path_is_one_lap_of_it() {
 
 #[test]
 fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
-    // seeds 9 and 24 of the swap among 5 constant-velocity walkers (docs/decisions.md,
-    // "Ways out of a walker's way" and "A way on that is open"): a robot was hit standing
-    // there when its straight way on was followed through what stood ahead of it (a robot,
-    // a wall), and more were without the escape cost
-    for seed in ["9", "24"] {
+    // seeds 24 and 49 of the swap among 5 constant-velocity walkers (docs/decisions.md,
+    // "Ways out of a walker's way", "A way on that is open" and "How fast a prediction
+    // grows"): a robot was hit when its straight way on was followed through what stood
+    // ahead of it (a robot, a wall), and without the escape cost
+    for seed in ["24", "49"] {
         let (v, _dir) = crowd(&[
             "--episodes",
             "1",
@@ -328,6 +328,32 @@ fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
         ]);
         for episode in v["episodes"]["milp"].as_array().expect("episodes") {
             assert_eq!(episode["agent_contacts"], 0, "{episode}");
+            assert_eq!(episode["success"], true, "{episode}");
+        }
+    }
+}
+
+#[test]
+fn robots_do_not_wait_out_walkers_that_give_way() {
+    // seeds 4 and 9 of the swap among 5 reactive walkers (docs/decisions.md, "How fast a
+    // prediction grows"): with the prices' discs grown at the scene's 0.1 m/s, robots waited
+    // for walkers about to turn out of their way and were late
+    for seed in ["4", "9"] {
+        let (v, _dir) = crowd(&[
+            "--episodes",
+            "1",
+            "--seed",
+            seed,
+            "--walkers",
+            "5",
+            "--walker-kind",
+            "reactive",
+            "--controllers",
+            "milp",
+            "--time-limit-s",
+            "1",
+        ]);
+        for episode in v["episodes"]["milp"].as_array().expect("episodes") {
             assert_eq!(episode["success"], true, "{episode}");
         }
     }

@@ -333,6 +333,13 @@ fn bad_settings_and_input_name_the_field() {
             },
             "settings.proximity_radius_m",
         ),
+        (
+            MilpSettings {
+                agent_price_growth_mps: -0.01,
+                ..Default::default()
+            },
+            "settings.agent_price_growth_mps",
+        ),
     ];
     for (s, field) in cases {
         let err = match MilpController::new(s.clone()) {

@@ -236,6 +236,10 @@ pub struct MilpSettings {
     /// Cost per metre by which the better of those two ways falls short of the agents (the
     /// enumerated formulation; 0: not priced).
     pub agent_escape_cost_per_m: f64,
+    /// How fast a moving agent's disc grows per second of look-ahead in the enumerated
+    /// formulation's prices (its path, the way round and the ways on; m/s); the steps a
+    /// robot must keep clear grow by the scene's `agent_growth_mps`.
+    pub agent_price_growth_mps: f64,
     /// How long two robots must have stood within `jam_radius_m` of each other, away from
     /// their references, before the later one backs away (s; 0: no jam rule).
     pub jam_after_s: f64,
@@ -253,6 +257,8 @@ pub const MAX_JAM_S: f64 = 60.0;
 pub const AGENT_LOOKAHEAD_S: f64 = 1.5;
 /// Most look-ahead along a moving agent's path (s).
 pub const MAX_AGENT_LOOKAHEAD_S: f64 = 10.0;
+/// The default growth of an agent's disc in the enumerated formulation's prices (m/s).
+pub const AGENT_PRICE_GROWTH_MPS: f64 = 0.02;
 
 impl Default for MilpSettings {
     fn default() -> Self {
@@ -277,6 +283,7 @@ impl Default for MilpSettings {
             agent_cost_per_m: 10.0,
             agent_escape_s: 3.0,
             agent_escape_cost_per_m: 500.0,
+            agent_price_growth_mps: AGENT_PRICE_GROWTH_MPS,
             jam_after_s: 1.0,
             jam_back_off_s: 0.66,
             jam_radius_m: 0.3,
@@ -322,6 +329,12 @@ impl Settings for MilpSettings {
             self.agent_escape_cost_per_m,
             0.0,
             1e4,
+        )?;
+        crate::error::check_between(
+            "settings.agent_price_growth_mps",
+            self.agent_price_growth_mps,
+            0.0,
+            crate::agents::MAX_AGENT_SPEED_MPS,
         )?;
         crate::error::check_between("settings.jam_after_s", self.jam_after_s, 0.0, MAX_JAM_S)?;
         crate::error::check_between(

@@ -34,7 +34,7 @@ pub(crate) fn aim_of(sample: &Sample<'_>, i: usize) -> Aim {
     let s = sample.prepared.settings();
     let walkers = path_discs(
         problem.agents,
-        problem.scene.agent_growth_mps,
+        s.agent_price_growth_mps,
         s.agent_lookahead_s,
     );
     let robots = (0..problem.robots())

@@ -231,7 +231,7 @@ fn agent_cost(
             * path_shortfall_m(
                 problem.agents,
                 radius_m,
-                scene.agent_growth_mps,
+                s.agent_price_growth_mps,
                 scene.sample_time_s,
                 s.agent_lookahead_s,
                 positions,
@@ -241,7 +241,7 @@ fn agent_cost(
         let at_s = poses.len() as f64 * scene.sample_time_s;
         let ways = WaysOn {
             radius_m,
-            growth_mps: scene.agent_growth_mps,
+            growth_mps: s.agent_price_growth_mps,
             growth_for_s: s.agent_lookahead_s,
             at_s,
             ahead_s: s.agent_escape_s,
