@@ -312,21 +312,7 @@ fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
     // grows"): a robot was hit when its straight way on was followed through what stood
     // ahead of it (a robot, a wall), and without the escape cost
     for seed in ["24", "49"] {
-        let (v, _dir) = crowd(&[
-            "--episodes",
-            "1",
-            "--seed",
-            seed,
-            "--walkers",
-            "5",
-            "--walker-kind",
-            "cv",
-            "--controllers",
-            "milp",
-            "--time-limit-s",
-            "1",
-        ]);
-        for episode in v["episodes"]["milp"].as_array().expect("episodes") {
+        for episode in milp_among_walkers(seed, "cv") {
             assert_eq!(episode["agent_contacts"], 0, "{episode}");
             assert_eq!(episode["success"], true, "{episode}");
         }
@@ -339,24 +325,29 @@ fn robots_do_not_wait_out_walkers_that_give_way() {
     // prediction grows"): with the prices' discs grown at the scene's 0.1 m/s, robots waited
     // for walkers about to turn out of their way and were late
     for seed in ["4", "9"] {
-        let (v, _dir) = crowd(&[
-            "--episodes",
-            "1",
-            "--seed",
-            seed,
-            "--walkers",
-            "5",
-            "--walker-kind",
-            "reactive",
-            "--controllers",
-            "milp",
-            "--time-limit-s",
-            "1",
-        ]);
-        for episode in v["episodes"]["milp"].as_array().expect("episodes") {
+        for episode in milp_among_walkers(seed, "reactive") {
             assert_eq!(episode["success"], true, "{episode}");
         }
     }
+}
+
+/// `milp`'s episodes of the swap of `seed` among 5 walkers of `kind` (`--time-limit-s 1`).
+fn milp_among_walkers(seed: &str, kind: &str) -> Vec<serde_json::Value> {
+    let (v, _dir) = crowd(&[
+        "--episodes",
+        "1",
+        "--seed",
+        seed,
+        "--walkers",
+        "5",
+        "--walker-kind",
+        kind,
+        "--controllers",
+        "milp",
+        "--time-limit-s",
+        "1",
+    ]);
+    v["episodes"]["milp"].as_array().expect("episodes").to_vec()
 }
 
 #[test]
