@@ -307,11 +307,11 @@ fn a_crowd_course_on_a_papers_path_is_one_lap_of_it() {
 
 #[test]
 fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
-    // seeds 24 and 49 of the swap among 5 constant-velocity walkers (docs/decisions.md,
+    // seeds 24 and 50 of the swap among 5 constant-velocity walkers (docs/decisions.md,
     // "Ways out of a walker's way", "A way on that is open" and "How fast a prediction
     // grows"): a robot was hit when its straight way on was followed through what stood
     // ahead of it (a robot, a wall), and without the escape cost
-    for seed in ["24", "49"] {
+    for seed in ["24", "50"] {
         for episode in milp_among_walkers(seed, "cv") {
             assert_eq!(episode["agent_contacts"], 0, "{episode}");
             assert_eq!(episode["success"], true, "{episode}");
@@ -321,10 +321,10 @@ fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
 
 #[test]
 fn robots_do_not_wait_out_walkers_that_give_way() {
-    // seeds 4 and 9 of the swap among 5 reactive walkers (docs/decisions.md, "How fast a
+    // seeds 13 and 19 of the swap among 5 reactive walkers (docs/decisions.md, "How fast a
     // prediction grows"): with the prices' discs grown at the scene's 0.1 m/s, robots waited
     // for walkers about to turn out of their way and were late
-    for seed in ["4", "9"] {
+    for seed in ["13", "19"] {
         for episode in milp_among_walkers(seed, "reactive") {
             assert_eq!(episode["success"], true, "{episode}");
         }

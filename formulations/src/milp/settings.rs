@@ -282,7 +282,7 @@ impl Default for MilpSettings {
             agent_lookahead_s: AGENT_LOOKAHEAD_S,
             agent_cost_per_m: 10.0,
             agent_escape_s: 3.0,
-            agent_escape_cost_per_m: 500.0,
+            agent_escape_cost_per_m: 1500.0,
             agent_price_growth_mps: AGENT_PRICE_GROWTH_MPS,
             jam_after_s: 1.0,
             jam_back_off_s: 0.66,
