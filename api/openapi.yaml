@@ -351,7 +351,7 @@ components:
         vertices: {type: array, minItems: 3, maxItems: 64, items: {$ref: "#/components/schemas/Point"}}
     MovingAgent:
       type: object
-      description: "A person, cart or other fleet's robot as measured this sample: not controlled, predicted at constant velocity, its disc grown by the fleet's agent_growth_mps per second of look-ahead. Its speed (the length of the velocity) at most 5 m/s (422 naming agents[k].vx_mps otherwise)."
+      description: "A person, cart or other fleet's robot as measured this sample: not controlled, predicted at constant velocity, its disc grown by the fleet's agent_growth_mps per second of look-ahead (in the enumerated formulation's prices by settings.agent_price_growth_mps). Its speed (the length of the velocity) at most 5 m/s (422 naming agents[k].vx_mps otherwise)."
       additionalProperties: false
       required: [x_m, y_m, vx_mps, vy_mps, radius_m]
       properties:
