@@ -331,25 +331,6 @@ fn robots_do_not_wait_out_walkers_that_give_way() {
     }
 }
 
-/// `milp`'s episodes of the swap of `seed` among 5 walkers of `kind` (`--time-limit-s 1`).
-fn milp_among_walkers(seed: &str, kind: &str) -> Vec<serde_json::Value> {
-    let (v, _dir) = crowd(&[
-        "--episodes",
-        "1",
-        "--seed",
-        seed,
-        "--walkers",
-        "5",
-        "--walker-kind",
-        kind,
-        "--controllers",
-        "milp",
-        "--time-limit-s",
-        "1",
-    ]);
-    v["episodes"]["milp"].as_array().expect("episodes").to_vec()
-}
-
 #[test]
 fn robots_that_stood_together_for_good_back_away_and_get_home() {
     // seeds 88 and 100 of the swap without walkers (docs/decisions.md, "Jams among
@@ -373,19 +354,32 @@ fn the_swaps_that_stood_at_a_gap_and_at_a_wall_get_every_robot_home() {
 /// `milp` on `episodes` swaps without walkers from `seed` on (`--time-limit-s 1`): every
 /// episode a success.
 fn assert_swaps_alone_get_home(seed: &str, episodes: &str) {
+    for episode in milp_swaps(seed, episodes, "0", "cv") {
+        assert_eq!(episode["success"], true, "{episode}");
+    }
+}
+
+/// `milp`'s episode of the swap of `seed` among 5 walkers of `kind` (`--time-limit-s 1`).
+fn milp_among_walkers(seed: &str, kind: &str) -> Vec<serde_json::Value> {
+    milp_swaps(seed, "1", "5", kind)
+}
+
+/// `milp`'s `episodes` swaps from `seed` on among `walkers` walkers of `kind`
+/// (`--time-limit-s 1`).
+fn milp_swaps(seed: &str, episodes: &str, walkers: &str, kind: &str) -> Vec<serde_json::Value> {
     let (v, _dir) = crowd(&[
         "--episodes",
         episodes,
         "--seed",
         seed,
         "--walkers",
-        "0",
+        walkers,
+        "--walker-kind",
+        kind,
         "--controllers",
         "milp",
         "--time-limit-s",
         "1",
     ]);
-    for episode in v["episodes"]["milp"].as_array().expect("episodes") {
-        assert_eq!(episode["success"], true, "{episode}");
-    }
+    v["episodes"]["milp"].as_array().expect("episodes").to_vec()
 }
