@@ -342,6 +342,16 @@ fn robots_that_stood_together_for_good_back_away_and_get_home() {
 }
 
 #[test]
+fn robots_pass_a_route_corner_they_stand_beside() {
+    // seeds 98 and 130 of the swap without walkers (docs/decisions.md, "Standing at a
+    // route's corner"): with a corner counted as reached within R/4, a robot behind a circle
+    // stood 1.7 cm from its route's first corner for the rest of the run, turning to and fro
+    for seed in ["98", "130"] {
+        assert_swaps_alone_get_home(seed, "1");
+    }
+}
+
+#[test]
 fn the_swaps_that_stood_at_a_gap_and_at_a_wall_get_every_robot_home() {
     // seeds 13 and 14 of the swap without walkers (docs/decisions.md, "Giving way on the
     // route"). 13: two robots' routes run through the gap between a circle and their way on

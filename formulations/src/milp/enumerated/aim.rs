@@ -9,6 +9,10 @@ use crate::model::Point;
 use crate::routes::Via;
 use crate::way_around::{way_round, Blocker, Rounding};
 
+/// How near a route's first corner a robot is at it, as a share of the grown radius R (the
+/// robot's radius and margin): nearer, the route passes it on to the next corner.
+const AT_CORNER_SHARE: f64 = 0.5;
+
 /// Where a robot's cost-to-go heads ([`aim_of`]).
 pub(crate) struct Aim {
     /// What the way to the target goes round.
@@ -82,7 +86,7 @@ fn route_of(sample: &Sample<'_>, i: usize, rounding: &Rounding) -> Option<Via> {
         return None;
     }
     let discs = given_way_to(sample, i, rounding);
-    let via = map.via(now, rf, rounding.inflate_m / 4.0, &discs)?;
+    let via = map.via(now, rf, AT_CORNER_SHARE * rounding.inflate_m, &discs)?;
     let alone = rounding.in_the_way(now, rf, 0.0, &sample.obstructions, std::iter::empty());
     let (round_m, _) = way_round(now, rf, &alone);
     (now.distance(&via.point) + via.rest_m > round_m).then_some(via)
