@@ -307,11 +307,11 @@ fn a_crowd_course_on_a_papers_path_is_one_lap_of_it() {
 
 #[test]
 fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
-    // seeds 24 and 50 of the swap among 5 constant-velocity walkers (docs/decisions.md,
-    // "Ways out of a walker's way", "A way on that is open" and "How fast a prediction
-    // grows"): a robot was hit when its straight way on was followed through what stood
-    // ahead of it (a robot, a wall), and without the escape cost
-    for seed in ["24", "50"] {
+    // seeds 5 and 24 of the swap among 5 constant-velocity walkers (docs/decisions.md,
+    // "Ways out of a walker's way", "A way on that is open", "How fast a prediction grows"
+    // and "Standing at a route's corner"): a robot was hit when its straight way on was
+    // followed through what stood ahead of it (a robot, a wall), and without the escape cost
+    for seed in ["5", "24"] {
         for episode in milp_among_walkers(seed, "cv") {
             assert_eq!(episode["agent_contacts"], 0, "{episode}");
             assert_eq!(episode["success"], true, "{episode}");
@@ -333,10 +333,11 @@ fn robots_do_not_wait_out_walkers_that_give_way() {
 
 #[test]
 fn robots_that_stood_together_for_good_back_away_and_get_home() {
-    // seeds 88 and 100 of the swap without walkers (docs/decisions.md, "Jams among
-    // robots"): without the jam rule two and three robots stood together in the middle for
-    // the rest of the run, every candidate of each dearer than standing while the others stood
-    for seed in ["88", "100"] {
+    // seeds 4 and 10 of the swap without walkers (docs/decisions.md, "Jams among robots"
+    // and "Standing at a route's corner"): without the jam rule two and three robots stood
+    // together in the middle for the rest of the run, every candidate of each dearer than
+    // standing while the others stood
+    for seed in ["4", "10"] {
         assert_swaps_alone_get_home(seed, "1");
     }
 }
