@@ -495,7 +495,7 @@ components:
         agent_escape_cost_per_m: {type: number, minimum: 0, maximum: 10000, default: 1500, description: "Cost per metre by which the better of those two ways falls short of the agents (the enumerated formulation; 0: not priced)"}
         agent_price_growth_mps: {type: number, minimum: 0, maximum: 5, default: 0.02, description: "How fast a moving agent's disc grows per second of look-ahead in the enumerated formulation's prices (its path, the way round and the ways on; m/s); the steps a robot must keep clear grow by the scene's agent_growth_mps"}
         jam_after_s: {type: number, minimum: 0, maximum: 60, default: 1, description: "How long two robots must have stood within jam_radius_m of each other, away from their references, before the later one (in the fleet's order) backs away (s; 0: no jam rule). Kept by a fleet's controller between steps; POST /v1/solve hands back the plan only, so its calls do not see a jam."}
-        jam_back_off_s: {type: number, minimum: 0, maximum: 60, default: 0.66, description: "How long a robot in a jam backs away for (s)."}
+        jam_back_off_s: {type: number, minimum: 0, maximum: 60, default: 0.66, description: "How long a robot in a jam backs away for (s of moving; turning on the spot towards its back-off point adds up to half a turn)."}
         jam_radius_m: {type: number, minimum: 0, maximum: 5, default: 0.3, description: "How near two standing robots are a jam, and how far from where it stands the later one's back-off point lies (m)."}
     DvzSpec:
       type: object

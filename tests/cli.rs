@@ -321,10 +321,10 @@ fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
 
 #[test]
 fn robots_do_not_wait_out_walkers_that_give_way() {
-    // seeds 13 and 19 of the swap among 5 reactive walkers (docs/decisions.md, "How fast a
-    // prediction grows"): with the prices' discs grown at the scene's 0.1 m/s, robots waited
-    // for walkers about to turn out of their way and were late
-    for seed in ["13", "19"] {
+    // seeds 2 and 19 of the swap among 5 reactive walkers (docs/decisions.md, "How fast a
+    // prediction grows" and "Turning to back off"): with the prices' discs grown at the
+    // scene's 0.1 m/s, robots waited for walkers about to turn out of their way and were late
+    for seed in ["2", "19"] {
         for episode in milp_among_walkers(seed, "reactive") {
             assert_eq!(episode["success"], true, "{episode}");
         }
@@ -338,6 +338,16 @@ fn robots_that_stood_together_for_good_back_away_and_get_home() {
     // together in the middle for the rest of the run, every candidate of each dearer than
     // standing while the others stood
     for seed in ["4", "10"] {
+        assert_swaps_alone_get_home(seed, "1");
+    }
+}
+
+#[test]
+fn a_robot_that_must_turn_to_back_off_is_given_the_time() {
+    // seeds 257 and 304 of the swap without walkers (docs/decisions.md, "Turning to back
+    // off"): with a back-off of 0.66 s however long the turn to it, a robot turned on the
+    // spot to and fro for 12-18 s beside one that waited for it to clear the way
+    for seed in ["257", "304"] {
         assert_swaps_alone_get_home(seed, "1");
     }
 }

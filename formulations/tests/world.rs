@@ -229,3 +229,29 @@ fn the_linearised_formulation_keeps_walls_and_walkers_out_too() {
         seen.walker_m
     );
 }
+
+#[test]
+fn a_robot_along_a_circle_that_its_route_cuts_drives_on() {
+    // seed 84 of the crowd's swap without walkers (docs/decisions.md, "Along an obstacle"):
+    // a robot stands along the middle circle, inside its outline on the route map, facing
+    // the route's first corner beside the lower circle; the straight line from the robot to
+    // that corner cuts the middle circle. Priced against that line's heading, every move cost
+    // more than standing, and it stood
+    let mut sc = scene(vec![
+        Circle::new(-0.334964, -0.290199, 0.053737),
+        Circle::new(-0.318072, 0.305165, 0.070937),
+        Circle::new(-0.006074, 0.040991, 0.092983),
+    ]);
+    sc.polygons = vec![
+        Polygon::wall(
+            Point::new(0.2917, -0.5665),
+            Point::new(0.6639, -0.3443),
+            0.04,
+        ),
+        Polygon::wall(Point::new(0.2957, 0.3346), Point::new(0.6060, 0.5355), 0.04),
+    ];
+    let start = Pose::new(0.039715, -0.106820, -3.021811);
+    let goal = Point::new(-1.04, -0.48);
+    let seen = run(&mut milp(), &sc, start, goal, None, 300);
+    assert!(seen.closest_m < 0.1, "stood at {:?}", seen.end);
+}

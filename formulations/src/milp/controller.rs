@@ -102,7 +102,7 @@ impl MilpController {
     /// The references with the jam rule's back-off points, when a robot is backing off.
     fn backing_off(&mut self, problem: &Problem<'_>) -> Option<Vec<Point>> {
         let scene = problem.scene;
-        let rule = JamRule::of(&self.settings, scene.sample_time_s, scene.robot.radius_m)?;
+        let rule = JamRule::of(&self.settings, scene)?;
         let now: Vec<Point> = problem.poses.iter().map(|p| p.point()).collect();
         self.jams.references(&rule, &now, problem.references)
     }

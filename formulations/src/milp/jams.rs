@@ -4,17 +4,27 @@
 
 use super::settings::MilpSettings;
 use crate::model::Point;
+use crate::problem::Scene;
 
 /// A robot has stood when it moved less than this since the last sample (m).
 const STOOD_M: f64 = 1e-3;
 
 /// What the jam rule remembers between samples: where every robot stood, for how many
-/// samples, and each robot's back-off point with the samples it has left.
+/// samples, and each robot's back-off.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Jams {
     last: Vec<Point>,
     stood: Vec<u32>,
-    backing_off: Vec<Option<(Point, u32)>>,
+    backing_off: Vec<Option<BackOff>>,
+}
+
+/// A robot's back-off: where to, the samples of it left, the samples it has turned on the
+/// spot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BackOff {
+    to: Point,
+    left: u32,
+    turned: u32,
 }
 
 /// The jam rule's settings in samples of `sample_time_s`.
@@ -24,6 +34,9 @@ pub(crate) struct JamRule {
     pub after: u32,
     /// Samples a robot backs away for.
     pub back_off: u32,
+    /// Samples of turning on the spot a back-off may take on top of `back_off` (a half turn
+    /// at the fastest turning mode): until then a sample the robot stood in does not count.
+    pub turning: u32,
     /// Nearer than this, two standing robots are a jam; the back-off point lies this far (m).
     pub radius_m: f64,
     /// Within this of its reference a robot is where it should be, not stuck (m).
@@ -31,15 +44,23 @@ pub(crate) struct JamRule {
 }
 
 impl JamRule {
-    /// The rule of `settings` at `sample_time_s`, for robots of `radius_m`; `None` when off.
-    pub fn of(settings: &MilpSettings, sample_time_s: f64, radius_m: f64) -> Option<Self> {
-        let samples = |s: f64| (s / sample_time_s).round().max(1.0) as u32;
+    /// The rule of `settings` in `scene` (its sample time, robots and modes); `None` when off.
+    pub fn of(settings: &MilpSettings, scene: &Scene) -> Option<Self> {
+        let dt = scene.sample_time_s;
+        let samples = |s: f64| (s / dt).round().max(1.0) as u32;
+        let turn_radps = scene.modes.max_turn_radps(scene.robot.inter_wheel_m);
+        let turning = if turn_radps > 0.0 {
+            (std::f64::consts::PI / (turn_radps * dt)).ceil() as u32
+        } else {
+            0
+        };
         (settings.jam_after_s > 0.0 && settings.jam_back_off_s > 0.0 && settings.jam_radius_m > 0.0)
             .then(|| JamRule {
                 after: samples(settings.jam_after_s),
                 back_off: samples(settings.jam_back_off_s),
+                turning,
                 radius_m: settings.jam_radius_m,
-                home_m: radius_m,
+                home_m: scene.robot.radius_m,
             })
     }
 }
@@ -50,7 +71,7 @@ impl Jams {
     /// A robot starts backing off when it and an earlier robot (a lower index) within
     /// `rule.radius_m` have both stood for `rule.after` samples away from their references:
     /// from the nearest such robot, straight away to `rule.radius_m`, for `rule.back_off`
-    /// samples.
+    /// samples it moves in, and at most `rule.turning` more that it turns on the spot in.
     pub fn references(
         &mut self,
         rule: &JamRule,
@@ -73,14 +94,22 @@ impl Jams {
         }
         self.last = now.to_vec();
         for i in 0..n {
-            if let Some((_, left)) = &mut self.backing_off[i] {
-                *left = left.saturating_sub(1);
-                if *left == 0 {
+            if let Some(b) = &mut self.backing_off[i] {
+                if self.stood[i] > 0 && b.turned < rule.turning {
+                    b.turned += 1;
+                } else {
+                    b.left = b.left.saturating_sub(1);
+                }
+                if b.left == 0 {
                     self.backing_off[i] = None;
                 }
             } else if self.stood[i] >= rule.after {
-                if let Some(p) = self.back_off_point(rule, now, i) {
-                    self.backing_off[i] = Some((p, rule.back_off));
+                if let Some(to) = self.back_off_point(rule, now, i) {
+                    self.backing_off[i] = Some(BackOff {
+                        to,
+                        left: rule.back_off,
+                        turned: 0,
+                    });
                     // standing on while backing off starts the count again
                     self.stood[i] = 0;
                 }
@@ -90,7 +119,7 @@ impl Jams {
             references
                 .iter()
                 .zip(&self.backing_off)
-                .map(|(rf, b)| b.map_or(*rf, |(p, _)| p))
+                .map(|(rf, b)| b.map_or(*rf, |b| b.to))
                 .collect()
         })
     }
@@ -120,12 +149,33 @@ mod tests {
     const RULE: JamRule = JamRule {
         after: 3,
         back_off: 2,
+        turning: 0,
         radius_m: 0.3,
         home_m: 0.05,
     };
 
     fn step(jams: &mut Jams, now: &[Point], refs: &[Point]) -> Option<Vec<Point>> {
         jams.references(&RULE, now, refs)
+    }
+
+    /// Samples robot 1 heads for a back-off point under `rule`, standing while robot 0
+    /// stands and moving by `moves_m` a sample once it backs off.
+    fn backed_off_samples(rule: &JamRule, moves_m: f64) -> usize {
+        let refs = [Point::new(1.0, 0.0), Point::new(-1.0, 0.0)];
+        let mut now = [Point::new(0.0, 0.0), Point::new(0.2, 0.0)];
+        let mut jams = Jams::default();
+        let mut backed = 0;
+        for _ in 0..40 {
+            match jams.references(rule, &now, &refs) {
+                Some(r) if r[1] != refs[1] => {
+                    backed += 1;
+                    now[1].x_m += moves_m;
+                }
+                _ if backed > 0 => break,
+                _ => {}
+            }
+        }
+        backed
     }
 
     #[test]
@@ -146,6 +196,16 @@ mod tests {
         // backing off for two samples in all, then its reference again
         assert!(step(&mut jams, &now, &refs).is_some());
         assert_eq!(step(&mut jams, &now, &refs), None);
+    }
+
+    #[test]
+    fn a_robot_that_turns_on_the_spot_to_back_off_has_up_to_its_turn_on_top() {
+        let turning = JamRule { turning: 5, ..RULE };
+        // moving from the first sample, it backs off for `back_off` samples
+        assert_eq!(backed_off_samples(&turning, 0.01), 2);
+        // turning on the spot throughout, for `back_off` and the turn on top
+        assert_eq!(backed_off_samples(&turning, 0.0), 7);
+        assert_eq!(backed_off_samples(&RULE, 0.0), 2);
     }
 
     #[test]

@@ -243,7 +243,8 @@ pub struct MilpSettings {
     /// How long two robots must have stood within `jam_radius_m` of each other, away from
     /// their references, before the later one backs away (s; 0: no jam rule).
     pub jam_after_s: f64,
-    /// How long a robot in a jam backs away for (s).
+    /// How long a robot in a jam backs away for (s of moving; turning on the spot towards
+    /// its back-off point adds up to half a turn).
     pub jam_back_off_s: f64,
     /// How near two standing robots are a jam, and how far the later one's back-off point
     /// lies from where it stands (m).

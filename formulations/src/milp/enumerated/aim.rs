@@ -29,10 +29,10 @@ pub(crate) struct Aim {
 
 /// Where robot `i`'s cost-to-go heads and what it goes round on the way from any end of its
 /// sequences: the first corner of its route through the static obstacles ([`route_of`]),
-/// round the robots alone, the rest of the route added; without a route, its reference,
-/// round the obstacles (shorter side), then the other robots as they stand, of this problem
-/// and outside it (on the right); only those that can be in the way; and the way's bearing
-/// from where the robot stands.
+/// round the robots and any obstacle the straight line from the robot to it cuts, the rest
+/// of the route added; without a route, its reference, round the obstacles (shorter side),
+/// then the other robots as they stand, of this problem and outside it (on the right); only
+/// those that can be in the way; and the way's bearing from where the robot stands.
 pub(crate) fn aim_of(sample: &Sample<'_>, i: usize) -> Aim {
     let problem = &sample.problem;
     let s = sample.prepared.settings();
@@ -51,11 +51,14 @@ pub(crate) fn aim_of(sample: &Sample<'_>, i: usize) -> Aim {
     let (now, rf) = (&sample.now[i], &problem.references[i]);
     let reach = sample.prepared.reach_m;
     let (blockers, target, rest_m) = match route_of(sample, i, &rounding) {
-        Some(via) => (
-            rounding.in_the_way(now, &via.point, reach, &[], robots),
-            via.point,
-            via.rest_m,
-        ),
+        Some(via) => {
+            // the route's leg runs from the robot lifted out of the outline it stands in; from
+            // the robot itself it may cut that obstacle, which the way then goes round
+            let cut = rounding.in_the_way(now, &via.point, 0.0, &sample.obstructions, []);
+            let mut blockers = rounding.in_the_way(now, &via.point, reach, &[], robots);
+            blockers.extend(cut);
+            (blockers, via.point, via.rest_m)
+        }
         None => (
             rounding.in_the_way(now, rf, reach, &sample.obstructions, robots),
             *rf,
