@@ -114,6 +114,7 @@ fn robot_candidates(
     let horizon_s = sample.horizon() as f64 * scene.sample_time_s;
     let near = Near::of(problem, i, prepared.reach_m, horizon_s, &standing);
     let keeps = obstacle_keeps(sample, i);
+    let priced = priced_agents(sample, i);
     let open = Open::of(
         scene,
         &sample.now,
@@ -160,7 +161,7 @@ fn robot_candidates(
         if beaten(stage_cost + tie_break) {
             continue;
         }
-        stage_cost += agent_cost(problem, prepared, &open, &positions, &poses);
+        stage_cost += agent_cost(problem, prepared, &priced, &open, &positions, &poses);
         if beaten(stage_cost + tie_break) {
             continue;
         }
@@ -208,19 +209,44 @@ fn ways_on_m(sample: &Sample<'_>) -> f64 {
     prepared.reach_m / horizon_s * s.agent_escape_s
 }
 
-/// What a robot at `positions`, ending at the last of `poses`, pays for standing in the
-/// moving agents' way: the MILP settings' cost per metre times [`path_shortfall_m`] over their
-/// look-ahead, and their escape cost per metre times [`escape_shortfall_m`] at the end, its
-/// straight way on as far as `open` says.
+/// The moving agents that can cost robot `i` anything ([`agent_cost`]), found once for all
+/// its candidates: those whose discs, grown at the prices' rate, come within reach of a robot
+/// that stays within the horizon's reach of where it stands and then drives on for as far as
+/// its ways on run, over the horizon and the longer of the prices' look-aheads. The others
+/// fall short of nothing wherever the robot goes, so pricing these alone costs the same.
+fn priced_agents(sample: &Sample<'_>, i: usize) -> Vec<MovingAgent> {
+    let (problem, prepared) = (&sample.problem, sample.prepared);
+    let s = prepared.settings();
+    if problem.agents.is_empty() {
+        return Vec::new();
+    }
+    let horizon_s = sample.horizon() as f64 * problem.scene.sample_time_s;
+    agents_within(
+        problem.agents,
+        problem.scene.robot.radius_m + prepared.margin_m,
+        s.agent_price_growth_mps,
+        horizon_s + s.agent_lookahead_s.max(s.agent_escape_s),
+        &sample.now[i],
+        prepared.reach_m + ways_on_m(sample),
+        // a hair over nothing: an agent on the bound is priced, never dropped by rounding
+        1e-9,
+    )
+}
+
+/// What a robot at `positions`, ending at the last of `poses`, pays for standing in the way
+/// of the moving `agents` (those [`priced_agents`] keeps): the MILP settings' cost per metre
+/// times [`path_shortfall_m`] over their look-ahead, and their escape cost per metre times
+/// [`escape_shortfall_m`] at the end, its straight way on as far as `open` says.
 fn agent_cost(
     problem: &Problem<'_>,
     prepared: &Prepared,
+    agents: &[MovingAgent],
     open: &Open<'_>,
     positions: &[Point],
     poses: &[Pose],
 ) -> f64 {
     let s = prepared.settings();
-    if problem.agents.is_empty() {
+    if agents.is_empty() {
         return 0.0;
     }
     let scene = problem.scene;
@@ -229,7 +255,7 @@ fn agent_cost(
     if s.agent_cost_per_m > 0.0 {
         cost += s.agent_cost_per_m
             * path_shortfall_m(
-                problem.agents,
+                agents,
                 radius_m,
                 s.agent_price_growth_mps,
                 scene.sample_time_s,
@@ -248,7 +274,7 @@ fn agent_cost(
             speed_mps: prepared.reach_m / at_s,
         };
         cost += s.agent_escape_cost_per_m
-            * escape_shortfall_m(problem.agents, &ways, end, || open.ahead_m(end));
+            * escape_shortfall_m(agents, &ways, end, || open.ahead_m(end));
     }
     cost
 }
@@ -401,20 +427,30 @@ mod tests {
         }
     }
 
-    #[test]
-    fn what_is_near_a_robot_decides_what_testing_everything_does() {
-        let scene = super::super::walled_scene();
-        let agents = [
+    /// Three walkers about the walled scene's middle, crossing it at different speeds.
+    fn walkers() -> Vec<MovingAgent> {
+        vec![
             walker(0.0, -0.2, 0.25, 0.0),
             walker(-0.8, 0.2, 0.0, -0.2),
             walker(0.8, -0.5, -0.1, 0.1),
-        ];
-        let prepared = Prepared::new(
+        ]
+    }
+
+    /// The default settings prepared for `scene`.
+    fn prepared_for(scene: &crate::problem::Scene) -> Prepared {
+        Prepared::new(
             &MilpSettings::default().checked().expect("valid"),
             FacetStrategy::Disjunctive,
-            &scene,
+            scene,
         )
-        .expect("prepared");
+        .expect("prepared")
+    }
+
+    #[test]
+    fn what_is_near_a_robot_decides_what_testing_everything_does() {
+        let scene = super::super::walled_scene();
+        let agents = walkers();
+        let prepared = prepared_for(&scene);
         let horizon_s = prepared.sequences[0].len() as f64 * scene.sample_time_s;
         let (mut kept, mut removed, mut skipped) = (0usize, 0usize, 0usize);
         let mut poses = Vec::new();
@@ -460,5 +496,52 @@ mod tests {
             "{kept} kept, {removed} removed"
         );
         assert!(skipped > 1000, "{skipped} left out");
+    }
+
+    #[test]
+    fn the_agents_priced_cost_what_all_of_them_cost() {
+        let scene = super::super::walled_scene();
+        // with two more, one far and slow, one fast from a corner
+        let mut agents = walkers();
+        agents.extend([walker(1.4, 0.8, -0.05, 0.0), walker(-1.4, -0.9, 0.5, 0.3)]);
+        let settings = MilpSettings::default();
+        let enumerated = settings.formulation.enumerated().expect("enumerated");
+        let prepared = prepared_for(&scene);
+        let (mut priced, mut left_out, mut costly) = (0usize, 0usize, 0usize);
+        let mut poses = Vec::new();
+        for step_x in 0..22 {
+            for step_y in 0..14 {
+                let (x, y) = (-1.4 + 0.13 * step_x as f64, -0.9 + 0.13 * step_y as f64);
+                let start = [Pose::new(x, y, 0.7 * (step_x + 2 * step_y) as f64)];
+                let problem = Problem {
+                    scene: &scene,
+                    poses: &start,
+                    references: &[Point::new(0.0, 0.0)],
+                    agents: &agents,
+                };
+                let sample = Sample::new(problem, None, &prepared, enumerated, &[]);
+                let kept = priced_agents(&sample, 0);
+                (priced, left_out) = (priced + kept.len(), left_out + agents.len() - kept.len());
+                let open = Open::of(
+                    &scene,
+                    &sample.now,
+                    &[],
+                    0,
+                    prepared.reach_m,
+                    ways_on_m(&sample),
+                );
+                for origin in &prepared.origin_rollouts {
+                    place(&start[0], origin, &mut poses);
+                    let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
+                    let all = agent_cost(&problem, &prepared, &agents, &open, &positions, &poses);
+                    let by_kept = agent_cost(&problem, &prepared, &kept, &open, &positions, &poses);
+                    assert_eq!(by_kept, all, "from {:?} along {poses:?}", start[0]);
+                    costly += usize::from(all > 0.0);
+                }
+            }
+        }
+        // many plans pay for the agents, and most agents are left out of most robots' prices
+        assert!(costly > 5000, "{costly} plans priced");
+        assert!(left_out > priced, "{priced} priced, {left_out} left out");
     }
 }
