@@ -177,10 +177,10 @@ fn reach_of(rollouts: &[Vec<Pose>], horizon: usize, v_max_mps: f64, sample_time_
         .fold(0.0, f64::max)
 }
 
-/// Robot pose `start` moved along the origin rollout `origin`: rotated by its heading and
-/// shifted to its position, into `out`.
-pub(crate) fn place(start: &Pose, origin: &[Pose], out: &mut Vec<Pose>) {
-    let (s, c) = start.theta_rad.sin_cos();
+/// Robot pose `start` moved along the origin rollout `origin`: rotated by its heading (whose
+/// `sin_cos` is given, the same for all of a robot's sequences) and shifted to its position,
+/// into `out`.
+pub(crate) fn place(start: &Pose, (s, c): (f64, f64), origin: &[Pose], out: &mut Vec<Pose>) {
     out.clear();
     out.extend(origin.iter().map(|q| {
         Pose::new(
@@ -213,7 +213,7 @@ mod tests {
         let mut farthest = 0.0f64;
         for start in [Pose::new(0.4, -0.7, 2.9), Pose::new(-1.1, 0.3, -0.4)] {
             for (seq, origin) in p.sequences.iter().zip(&p.origin_rollouts) {
-                place(&start, origin, &mut placed);
+                place(&start, start.theta_rad.sin_cos(), origin, &mut placed);
                 rollout(&start, seq, &p.steps, &mut direct);
                 for (a, b) in placed.iter().zip(&direct) {
                     assert!(a.point().distance(&b.point()) < 1e-12, "{a:?} vs {b:?}");

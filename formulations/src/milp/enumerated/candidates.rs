@@ -126,13 +126,14 @@ fn robot_candidates(
     let mut kept: Vec<Candidate> = Vec::new();
     let (mut removed, mut feasible) = (0usize, 0usize);
     let mut poses: Vec<Pose> = Vec::with_capacity(sample.horizon());
+    let turned = pose.theta_rad.sin_cos();
     // the positions along a candidate, for the moving agents' checks (none without agents)
     let mut positions: Vec<Point> = Vec::with_capacity(sample.horizon());
     for (k, seq) in prepared.sequences.iter().enumerate() {
         if k % 16 == 15 && out_of_time() {
             return None;
         }
-        place(&pose, &prepared.origin_rollouts[k], &mut poses);
+        place(&pose, turned, &prepared.origin_rollouts[k], &mut poses);
         let clear = keeps.iter().all(|(c, keep)| {
             poses
                 .iter()
@@ -209,44 +210,65 @@ fn ways_on_m(sample: &Sample<'_>) -> f64 {
     prepared.reach_m / horizon_s * s.agent_escape_s
 }
 
-/// The moving agents that can cost robot `i` anything ([`agent_cost`]), found once for all
-/// its candidates: those whose discs, grown at the prices' rate, come within reach of a robot
-/// that stays within the horizon's reach of where it stands and then drives on for as far as
-/// its ways on run, over the horizon and the longer of the prices' look-aheads. The others
-/// fall short of nothing wherever the robot goes, so pricing these alone costs the same.
-fn priced_agents(sample: &Sample<'_>, i: usize) -> Vec<MovingAgent> {
+/// The moving agents that can cost a robot anything ([`agent_cost`]), for each price.
+struct Priced {
+    /// Those the path price can see.
+    path: Vec<MovingAgent>,
+    /// Those the ways on can meet.
+    escape: Vec<MovingAgent>,
+}
+
+/// The moving agents that can cost robot `i` anything, found once for all its candidates:
+/// those whose discs, grown at the prices' rate over the horizon and a price's look-ahead,
+/// come within reach of a robot that stays within the horizon's reach of where it stands
+/// (and, for the ways on, then drives on for as far as they run). The others fall short of
+/// nothing wherever the robot goes, so pricing these alone costs the same.
+fn priced_agents(sample: &Sample<'_>, i: usize) -> Priced {
     let (problem, prepared) = (&sample.problem, sample.prepared);
     let s = prepared.settings();
-    if problem.agents.is_empty() {
-        return Vec::new();
-    }
     let horizon_s = sample.horizon() as f64 * problem.scene.sample_time_s;
-    agents_within(
-        problem.agents,
-        problem.scene.robot.radius_m + prepared.margin_m,
-        s.agent_price_growth_mps,
-        horizon_s + s.agent_lookahead_s.max(s.agent_escape_s),
-        &sample.now[i],
-        prepared.reach_m + ways_on_m(sample),
-        // a hair over nothing: an agent on the bound is priced, never dropped by rounding
-        1e-9,
-    )
+    let within = |lookahead_s: f64, reach_m: f64| {
+        agents_within(
+            problem.agents,
+            problem.scene.robot.radius_m + prepared.margin_m,
+            s.agent_price_growth_mps,
+            horizon_s + lookahead_s,
+            &sample.now[i],
+            reach_m,
+            // a hair over nothing: an agent on the bound is priced, never dropped by rounding
+            1e-9,
+        )
+    };
+    if problem.agents.is_empty() {
+        return Priced {
+            path: Vec::new(),
+            escape: Vec::new(),
+        };
+    }
+    Priced {
+        path: within(s.agent_lookahead_s, prepared.reach_m),
+        // the ways' discs grow for at most the path's look-ahead
+        escape: within(
+            s.agent_escape_s.max(s.agent_lookahead_s),
+            prepared.reach_m + ways_on_m(sample),
+        ),
+    }
 }
 
 /// What a robot at `positions`, ending at the last of `poses`, pays for standing in the way
-/// of the moving `agents` (those [`priced_agents`] keeps): the MILP settings' cost per metre
-/// times [`path_shortfall_m`] over their look-ahead, and their escape cost per metre times
+/// of the moving agents (those `priced` keeps): the MILP settings' cost per metre times
+/// [`path_shortfall_m`] over their look-ahead, and their escape cost per metre times
 /// [`escape_shortfall_m`] at the end, its straight way on as far as `open` says.
 fn agent_cost(
     problem: &Problem<'_>,
     prepared: &Prepared,
-    agents: &[MovingAgent],
+    priced: &Priced,
     open: &Open<'_>,
     positions: &[Point],
     poses: &[Pose],
 ) -> f64 {
     let s = prepared.settings();
-    if agents.is_empty() {
+    if priced.path.is_empty() && priced.escape.is_empty() {
         return 0.0;
     }
     let scene = problem.scene;
@@ -255,7 +277,7 @@ fn agent_cost(
     if s.agent_cost_per_m > 0.0 {
         cost += s.agent_cost_per_m
             * path_shortfall_m(
-                agents,
+                &priced.path,
                 radius_m,
                 s.agent_price_growth_mps,
                 scene.sample_time_s,
@@ -274,7 +296,7 @@ fn agent_cost(
             speed_mps: prepared.reach_m / at_s,
         };
         cost += s.agent_escape_cost_per_m
-            * escape_shortfall_m(agents, &ways, end, || open.ahead_m(end));
+            * escape_shortfall_m(&priced.escape, &ways, end, || open.ahead_m(end));
     }
     cost
 }
@@ -472,7 +494,7 @@ mod tests {
                     + agents.len()
                     - near.agents.len();
                 for origin in &prepared.origin_rollouts {
-                    place(&start[0], origin, &mut poses);
+                    place(&start[0], start[0].theta_rad.sin_cos(), origin, &mut poses);
                     let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
                     let by_near =
                         near.keeps_obstacles_and_walls(&poses) && near.keeps_agents(&positions);
@@ -521,7 +543,14 @@ mod tests {
                 };
                 let sample = Sample::new(problem, None, &prepared, enumerated, &[]);
                 let kept = priced_agents(&sample, 0);
-                (priced, left_out) = (priced + kept.len(), left_out + agents.len() - kept.len());
+                for list in [&kept.path, &kept.escape] {
+                    (priced, left_out) =
+                        (priced + list.len(), left_out + agents.len() - list.len());
+                }
+                let every = Priced {
+                    path: agents.clone(),
+                    escape: agents.clone(),
+                };
                 let open = Open::of(
                     &scene,
                     &sample.now,
@@ -531,9 +560,9 @@ mod tests {
                     ways_on_m(&sample),
                 );
                 for origin in &prepared.origin_rollouts {
-                    place(&start[0], origin, &mut poses);
+                    place(&start[0], start[0].theta_rad.sin_cos(), origin, &mut poses);
                     let positions: Vec<Point> = poses.iter().map(Pose::point).collect();
-                    let all = agent_cost(&problem, &prepared, &agents, &open, &positions, &poses);
+                    let all = agent_cost(&problem, &prepared, &every, &open, &positions, &poses);
                     let by_kept = agent_cost(&problem, &prepared, &kept, &open, &positions, &poses);
                     assert_eq!(by_kept, all, "from {:?} along {poses:?}", start[0]);
                     costly += usize::from(all > 0.0);
