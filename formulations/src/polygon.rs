@@ -327,6 +327,23 @@ impl Polygon {
         best
     }
 
+    /// True when the segment `a`-`b` comes nearer the polygon than `radius_m` plus `by_m`:
+    /// `segment_distance(a, b) - radius_m < by_m`, the same answer, decided from `a` alone
+    /// where `a` decides it (nearer than that itself, or farther by more than the segment is
+    /// long, as the signed distance changes no faster than the way along).
+    pub fn segment_nearer(&self, a: &Point, b: &Point, radius_m: f64, by_m: f64) -> bool {
+        let from_a = self.signed_distance(a);
+        // the segment's distance is at most either end's
+        if from_a - radius_m < by_m {
+            return true;
+        }
+        // a hair over the bound: rounding cannot undo what the margin keeps
+        if from_a - a.distance(b) - radius_m >= by_m + 1e-9 {
+            return false;
+        }
+        self.segment_distance(a, b) - radius_m < by_m
+    }
+
     /// The sides as (start, end) vertex pairs.
     fn sides(&self) -> impl Iterator<Item = (Point, Point)> + '_ {
         ring_sides(&self.vertices)
@@ -490,6 +507,31 @@ mod tests {
         for f in square().facets() {
             assert!((f.offset_m - 1.0).abs() < 1e-12);
             assert!(f.normal.x * 2.0 + f.normal.y * 2.0 > 0.0 || f.normal.x + f.normal.y < 0.0);
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn a_segment_is_nearer_exactly_when_its_distance_says_so(
+            (ax, ay, bx, by) in (-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0),
+            short in proptest::bool::ANY,
+            radius in 0.0f64..0.5,
+            margin in -0.3f64..0.3,
+        ) {
+            let a = Point::new(ax, ay);
+            // short segments (a step of a plan) as well as long ones (a way on)
+            let b = if short {
+                Point::new(ax + 0.02 * bx, ay + 0.02 * by)
+            } else {
+                Point::new(bx, by)
+            };
+            let wall = Polygon::wall(Point::new(-0.3, 0.2), Point::new(0.3, -0.1), 0.04);
+            for p in [square(), wall] {
+                proptest::prop_assert_eq!(
+                    p.segment_nearer(&a, &b, radius, margin),
+                    p.segment_distance(&a, &b) - radius < margin
+                );
+            }
         }
     }
 }

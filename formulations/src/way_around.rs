@@ -116,14 +116,21 @@ impl Rounding {
         obstacles: &[Obstruction],
         robots: impl IntoIterator<Item = crate::geometry::Circle>,
     ) -> Vec<Blocker> {
+        // a piece's hull is grown only once the piece may block: the test needs its circle
         obstacles
             .iter()
-            .map(|o| Blocker {
+            .map(|o| (self.blocker(&o.piece, false), o))
+            .filter(|(b, _)| b.may_block(from, to, reach_m))
+            .map(|(b, o)| Blocker {
                 hull: o.corners.as_deref().map(|c| self.grown_hull(c)),
-                ..self.blocker(&o.piece, false)
+                ..b
             })
-            .chain(robots.into_iter().map(|c| self.blocker(&c, true)))
-            .filter(|b| b.may_block(from, to, reach_m))
+            .chain(
+                robots
+                    .into_iter()
+                    .map(|c| self.blocker(&c, true))
+                    .filter(|b| b.may_block(from, to, reach_m)),
+            )
             .collect()
     }
 

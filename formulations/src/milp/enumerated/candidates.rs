@@ -375,7 +375,7 @@ impl<'a> Near<'a> {
                 || self
                     .polygons
                     .iter()
-                    .any(|o| o.segment_distance(&prev, &q) - r < need)
+                    .any(|o| o.segment_nearer(&prev, &q, r, need))
             {
                 return false;
             }

@@ -87,13 +87,13 @@ impl<'a> Open<'a> {
             open = open.min(circle_ahead_m(&from, dir, o));
         }
         for p in &self.polygons {
-            if p.segment_distance(&from, &at(open)) >= r {
+            if !p.segment_nearer(&from, &at(open), 0.0, r) {
                 continue;
             }
             let (mut clear, mut blocked) = (0.0, open);
             for _ in 0..POLYGON_STEPS {
                 let mid = 0.5 * (clear + blocked);
-                if p.segment_distance(&from, &at(mid)) >= r {
+                if !p.segment_nearer(&from, &at(mid), 0.0, r) {
                     clear = mid;
                 } else {
                     blocked = mid;
