@@ -331,7 +331,7 @@ impl Polygon {
     /// `segment_distance(a, b) - radius_m < by_m`, the same answer, decided from `a` alone
     /// where `a` decides it (nearer than that itself, or farther by more than the segment is
     /// long, as the signed distance changes no faster than the way along).
-    pub fn segment_nearer(&self, a: &Point, b: &Point, radius_m: f64, by_m: f64) -> bool {
+    pub(crate) fn segment_nearer(&self, a: &Point, b: &Point, radius_m: f64, by_m: f64) -> bool {
         let from_a = self.signed_distance(a);
         // the segment's distance is at most either end's
         if from_a - radius_m < by_m {
