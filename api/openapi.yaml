@@ -562,7 +562,7 @@ components:
         robot: {$ref: "#/components/schemas/RobotParams"}
         modes:
           oneOf:
-            - {type: string, enum: [paper, extended]}
+            - {type: string, enum: [paper, extended, agile]}
             - {$ref: "#/components/schemas/ModeLibrary"}
         sample_time_s: {type: number, minimum: 0.001, maximum: 10, default: 0.033}
         arena: {$ref: "#/components/schemas/Arena"}

@@ -257,7 +257,13 @@ fn crowd_writes_its_summary_table_and_figure_and_refuses_bad_flags() {
             .is_some_and(|a| !a.is_empty()));
     }
     assert!(dir.path().join("crowd.md").exists() && dir.path().join("crowd_episode.svg").exists());
-    for (flag, value) in [("--episodes", "0"), ("--robots", "21"), ("--walkers", "51")] {
+    assert_eq!(v["modes"], "agile");
+    for (flag, value) in [
+        ("--episodes", "0"),
+        ("--robots", "21"),
+        ("--walkers", "51"),
+        ("--modes", "fast"),
+    ] {
         let out = smpc()
             .args(["crowd", flag, value, "--out"])
             .arg(dir.path())
@@ -309,10 +315,11 @@ fn a_crowd_course_on_a_papers_path_is_one_lap_of_it() {
 fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
     // seeds 5 and 24 of the swap among 5 constant-velocity walkers (docs/decisions.md,
     // "Ways out of a walker's way", "A way on that is open", "How fast a prediction grows"
-    // and "Standing at a route's corner"): a robot was hit when its straight way on was
-    // followed through what stood ahead of it (a robot, a wall), and without the escape cost
+    // and "Standing at a route's corner"; the `extended` modes they were measured in): a
+    // robot was hit when its straight way on was followed through what stood ahead of it (a
+    // robot, a wall), and without the escape cost
     for seed in ["5", "24"] {
-        for episode in milp_among_walkers(seed, "cv") {
+        for episode in milp_among_walkers(seed, "cv", "extended") {
             assert_eq!(episode["agent_contacts"], 0, "{episode}");
             assert_eq!(episode["success"], true, "{episode}");
         }
@@ -322,10 +329,25 @@ fn robots_step_out_of_the_way_of_walkers_blind_to_them() {
 #[test]
 fn robots_do_not_wait_out_walkers_that_give_way() {
     // seeds 2 and 19 of the swap among 5 reactive walkers (docs/decisions.md, "How fast a
-    // prediction grows" and "Turning to back off"): with the prices' discs grown at the
-    // scene's 0.1 m/s, robots waited for walkers about to turn out of their way and were late
+    // prediction grows" and "Turning to back off"; the `extended` modes): with the prices'
+    // discs grown at the scene's 0.1 m/s, robots waited for walkers about to turn out of
+    // their way and were late
     for seed in ["2", "19"] {
-        for episode in milp_among_walkers(seed, "reactive") {
+        for episode in milp_among_walkers(seed, "reactive", "extended") {
+            assert_eq!(episode["success"], true, "{episode}");
+        }
+    }
+}
+
+#[test]
+fn robots_that_turn_on_the_spot_at_the_wheels_full_speed_get_out_of_the_way() {
+    // the crowd's default `agile` modes (docs/decisions.md, "Turning at the wheels' full
+    // speed"): in the `extended` modes, whose spot rotations turn half as fast, a blind
+    // walker ran into a robot in the swap of seed 9, and robots were late among reactive
+    // walkers in seed 3
+    for (seed, kind) in [("9", "cv"), ("3", "reactive")] {
+        for episode in milp_among_walkers(seed, kind, "agile") {
+            assert_eq!(episode["agent_contacts"], 0, "{episode}");
             assert_eq!(episode["success"], true, "{episode}");
         }
     }
@@ -372,23 +394,32 @@ fn the_swaps_that_stood_at_a_gap_and_at_a_wall_get_every_robot_home() {
     assert_swaps_alone_get_home("13", "2");
 }
 
-/// `milp` on `episodes` swaps without walkers from `seed` on (`--time-limit-s 1`): every
-/// episode a success.
+/// `milp` on `episodes` swaps without walkers from `seed` on (`--time-limit-s 1`, the
+/// `extended` modes that the rules were measured with): every episode a success.
 fn assert_swaps_alone_get_home(seed: &str, episodes: &str) {
-    for episode in milp_swaps(seed, episodes, "0", "cv") {
+    for episode in milp_swaps(seed, episodes, "0", "cv", "extended") {
         assert_eq!(episode["success"], true, "{episode}");
     }
 }
 
-/// `milp`'s episode of the swap of `seed` among 5 walkers of `kind` (`--time-limit-s 1`).
-fn milp_among_walkers(seed: &str, kind: &str) -> Vec<serde_json::Value> {
-    milp_swaps(seed, "1", "5", kind)
+/// `milp`'s episode of the swap of `seed` among 5 walkers of `kind` (`--time-limit-s 1`), the
+/// robots in the mode library `modes`.
+fn milp_among_walkers(seed: &str, kind: &str, modes: &str) -> Vec<serde_json::Value> {
+    milp_swaps(seed, "1", "5", kind, modes)
 }
 
 /// `milp`'s `episodes` swaps from `seed` on among `walkers` walkers of `kind`
-/// (`--time-limit-s 1`).
-fn milp_swaps(seed: &str, episodes: &str, walkers: &str, kind: &str) -> Vec<serde_json::Value> {
+/// (`--time-limit-s 1`), the robots in the mode library `modes`.
+fn milp_swaps(
+    seed: &str,
+    episodes: &str,
+    walkers: &str,
+    kind: &str,
+    modes: &str,
+) -> Vec<serde_json::Value> {
     let (v, _dir) = crowd(&[
+        "--modes",
+        modes,
         "--episodes",
         episodes,
         "--seed",

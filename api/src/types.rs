@@ -90,7 +90,9 @@ impl<'de> serde::de::Visitor<'de> for ModesVisitor {
     type Value = ModesSpec;
 
     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("a preset's name (`paper` or `extended`) or a library `{\"modes\": [...]}`")
+        f.write_str(
+            "a preset's name (`paper`, `extended` or `agile`) or a library `{\"modes\": [...]}`",
+        )
     }
 
     fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<ModesSpec, E> {

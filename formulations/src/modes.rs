@@ -25,6 +25,19 @@ pub enum ModePreset {
     /// Stop, spot rotation both ways, straight, arcs left and right.
     #[default]
     Extended,
+    /// `extended` with its spot rotations at the wheels' full speed (twice as fast).
+    Agile,
+}
+
+impl ModePreset {
+    /// The preset's name, as it is parsed.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Extended => "extended",
+            Self::Agile => "agile",
+        }
+    }
 }
 
 impl std::str::FromStr for ModePreset {
@@ -33,9 +46,10 @@ impl std::str::FromStr for ModePreset {
         match s {
             "paper" => Ok(Self::Paper),
             "extended" => Ok(Self::Extended),
+            "agile" => Ok(Self::Agile),
             other => Err(Error::invalid(
                 "modes",
-                format!("unknown preset `{other}` (expected `paper` or `extended`)"),
+                format!("unknown preset `{other}` (expected `paper`, `extended` or `agile`)"),
             )),
         }
     }
@@ -73,14 +87,22 @@ impl ModeLibrary {
                 // rototranslation about a fixed pivot 1 m to the right, (0.18, 0.2) m/s
                 mode("pivot_cw", 0.9 * v, v),
             ],
-            ModePreset::Extended => vec![
-                mode("stop", 0.0, 0.0),
-                mode("spin_ccw", 0.5 * v, -0.5 * v),
-                mode("spin_cw", -0.5 * v, 0.5 * v),
-                mode("straight", v, v),
-                mode("arc_left", v, 0.75 * v),
-                mode("arc_right", 0.75 * v, v),
-            ],
+            ModePreset::Extended | ModePreset::Agile => {
+                // spot rotations (0.1, -0.1) m/s, agile's (0.2, -0.2) m/s
+                let spin = if preset == ModePreset::Agile {
+                    v
+                } else {
+                    0.5 * v
+                };
+                vec![
+                    mode("stop", 0.0, 0.0),
+                    mode("spin_ccw", spin, -spin),
+                    mode("spin_cw", -spin, spin),
+                    mode("straight", v, v),
+                    mode("arc_left", v, 0.75 * v),
+                    mode("arc_right", 0.75 * v, v),
+                ]
+            }
         };
         Self { modes }
     }
@@ -196,10 +218,31 @@ mod tests {
     #[test]
     fn presets_validate_and_start_with_stop() {
         let p = RobotParams::default();
-        for preset in [ModePreset::Paper, ModePreset::Extended] {
+        for preset in [ModePreset::Paper, ModePreset::Extended, ModePreset::Agile] {
             let lib = ModeLibrary::preset(preset, &p);
             lib.validate(&p).expect("preset is valid");
             assert_eq!(lib.modes[STOP].wheels, WheelSpeeds::new(0.0, 0.0));
+        }
+    }
+
+    #[test]
+    fn agile_is_extended_with_its_spot_rotations_at_the_wheels_full_speed() {
+        let p = RobotParams::default();
+        let extended = ModeLibrary::preset(ModePreset::Extended, &p);
+        let agile = ModeLibrary::preset(ModePreset::Agile, &p);
+        let v = p.wheel_speed_max_mps;
+        let full_turn_radps = 2.0 * v / p.inter_wheel_m;
+        assert!((agile.max_turn_radps(p.inter_wheel_m) - full_turn_radps).abs() < 1e-12);
+        assert_eq!(agile.max_speed_mps(p.inter_wheel_m), v);
+        assert_eq!(agile.modes.len(), extended.modes.len());
+        for (a, e) in agile.modes.iter().zip(&extended.modes) {
+            assert_eq!(a.name, e.name);
+            let scale = if a.name.starts_with("spin") { 2.0 } else { 1.0 };
+            assert_eq!(a.wheels.right_mps, scale * e.wheels.right_mps, "{}", a.name);
+            assert_eq!(a.wheels.left_mps, scale * e.wheels.left_mps, "{}", a.name);
+        }
+        for preset in [ModePreset::Paper, ModePreset::Extended, ModePreset::Agile] {
+            assert_eq!(preset.as_str().parse::<ModePreset>().ok(), Some(preset));
         }
     }
 

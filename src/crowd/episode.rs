@@ -93,8 +93,9 @@ pub struct Episode {
     pub task: Task,
 }
 
-/// The episode of `seed` with `robots` robots on `course`.
-pub fn episode(seed: u64, robots: usize, course: Course) -> Result<Episode> {
+/// The episode of `seed` with `robots` robots on `course`, the robots moving in the mode
+/// library `modes`.
+pub fn episode(seed: u64, robots: usize, course: Course, modes: ModePreset) -> Result<Episode> {
     if robots == 0 || robots > MAX_CROWD_ROBOTS {
         return Err(Error::invalid(
             "robots",
@@ -102,8 +103,8 @@ pub fn episode(seed: u64, robots: usize, course: Course) -> Result<Episode> {
         ));
     }
     match course.path() {
-        None => swap(seed, robots),
-        Some(path) => lap(seed, robots, path),
+        None => swap(seed, robots, modes),
+        Some(path) => lap(seed, robots, path, modes),
     }
 }
 
@@ -139,10 +140,11 @@ fn walls(
 }
 
 /// The paper's scene of `path` for `seed` (its obstacles, the robots' starts) with walls
-/// clear of the path, every robot to drive one lap of it.
-fn lap(seed: u64, robots: usize, path: PathKind) -> Result<Episode> {
+/// clear of the path, every robot to drive one lap of it in the mode library `modes`.
+fn lap(seed: u64, robots: usize, path: PathKind, modes: ModePreset) -> Result<Episode> {
     let settings = GeneratorSettings {
         robots,
+        modes,
         ..GeneratorSettings::default()
     };
     let mut scenario = Scenario::generate(path, seed, &settings)?;
@@ -177,8 +179,8 @@ fn lap(seed: u64, robots: usize, path: PathKind) -> Result<Episode> {
     })
 }
 
-/// The swap of `seed` with `robots` robots.
-fn swap(seed: u64, robots: usize) -> Result<Episode> {
+/// The swap of `seed` with `robots` robots moving in the mode library `modes`.
+fn swap(seed: u64, robots: usize, modes: ModePreset) -> Result<Episode> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4352_4f57_4453_2121);
     let robot = RobotParams::default();
     let arena = Arena::default();
@@ -216,7 +218,7 @@ fn swap(seed: u64, robots: usize) -> Result<Episode> {
         path: PathKind::Ellipse,
         seed,
         robot,
-        modes: ModeLibrary::preset(ModePreset::Extended, &robot),
+        modes: ModeLibrary::preset(modes, &robot),
         sample_time_s: 0.033,
         arena,
         obstacles,
@@ -293,13 +295,32 @@ mod tests {
 
     #[test]
     fn episodes_are_seeded_valid_and_cross_over() {
-        let a = episode(4, 5, Course::Swap).expect("episode");
-        assert_eq!(a, episode(4, 5, Course::Swap).expect("episode"));
+        let a = episode(4, 5, Course::Swap, ModePreset::Agile).expect("episode");
+        assert_eq!(
+            a,
+            episode(4, 5, Course::Swap, ModePreset::Agile).expect("episode")
+        );
         assert_ne!(
             a.scenario.obstacles,
-            episode(5, 5, Course::Swap).expect("e").scenario.obstacles
+            episode(5, 5, Course::Swap, ModePreset::Agile)
+                .expect("e")
+                .scenario
+                .obstacles
         );
         assert_eq!(a.scenario.polygons.len(), WALLS);
+        // the modes asked for, the rest of the episode the same
+        let robot = &a.scenario.robot;
+        assert_eq!(
+            a.scenario.modes,
+            ModeLibrary::preset(ModePreset::Agile, robot)
+        );
+        let mut extended = episode(4, 5, Course::Swap, ModePreset::Extended).expect("episode");
+        assert_eq!(
+            extended.scenario.modes,
+            ModeLibrary::preset(ModePreset::Extended, robot)
+        );
+        extended.scenario.modes = a.scenario.modes.clone();
+        assert_eq!(a, extended);
         let Task::Goals(goals) = &a.task else {
             panic!("a swap has goals: {:?}", a.task)
         };
@@ -309,13 +330,19 @@ mod tests {
         }
         assert!(a.nominal_s() > 8.0, "{}", a.nominal_s());
         assert_eq!(a.references_to_reach(), 1);
-        assert!(episode(1, 20, Course::Swap).is_ok() && episode(1, 21, Course::Swap).is_err());
+        assert!(
+            episode(1, 20, Course::Swap, ModePreset::Agile).is_ok()
+                && episode(1, 21, Course::Swap, ModePreset::Agile).is_err()
+        );
     }
 
     #[test]
     fn a_lap_is_the_papers_scene_with_walls_clear_of_its_path() {
-        let e = episode(3, 5, Course::Drop).expect("episode");
-        assert_eq!(e, episode(3, 5, Course::Drop).expect("episode"));
+        let e = episode(3, 5, Course::Drop, ModePreset::Agile).expect("episode");
+        assert_eq!(
+            e,
+            episode(3, 5, Course::Drop, ModePreset::Agile).expect("episode")
+        );
         let paper = Scenario::generate(PathKind::Drop, 3, &GeneratorSettings::default())
             .expect("the paper's scene");
         assert_eq!(
@@ -354,7 +381,7 @@ mod tests {
             "{}",
             e.nominal_time_s(0)
         );
-        assert!(episode(1, 0, Course::Star).is_err());
+        assert!(episode(1, 0, Course::Star, ModePreset::Agile).is_err());
         // every path's scene has room for its walls
         for course in [
             Course::Ellipse,
@@ -363,7 +390,10 @@ mod tests {
             Course::Star,
         ] {
             for seed in 1..=20 {
-                assert!(episode(seed, 5, course).is_ok(), "{course:?} seed {seed}");
+                assert!(
+                    episode(seed, 5, course, ModePreset::Agile).is_ok(),
+                    "{course:?} seed {seed}"
+                );
             }
         }
     }

@@ -15,7 +15,7 @@ use clap::Args;
 use episode::{episode, Course, Episode};
 use score::{ControllerSummary, EpisodeScore};
 use serde::{Deserialize, Serialize};
-use smpc_formulations::MilpSettings;
+use smpc_formulations::{MilpSettings, ModePreset};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -60,6 +60,10 @@ pub struct CrowdArgs {
     /// Runs at once (default: one per core, each pinned to its own core).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// The robots' mode library (`agile`: spot rotations at the wheels' full speed;
+    /// `extended`: at half of it; `paper`).
+    #[arg(long, default_value = "agile")]
+    pub modes: ModePreset,
 }
 
 /// What `crowd.json` holds.
@@ -69,6 +73,8 @@ pub struct CrowdResult {
     pub course: Course,
     /// Robots per episode.
     pub robots: usize,
+    /// The robots' mode library.
+    pub modes: ModePreset,
     /// Walkers per episode.
     pub walkers: usize,
     /// Their kind.
@@ -103,7 +109,7 @@ fn check(args: &CrowdArgs) -> Result<()> {
     if args.controllers.is_empty() {
         return Err(Error::invalid("--controllers", "at least one"));
     }
-    episode(args.seed, args.robots, args.course).map(|_| ())
+    episode(args.seed, args.robots, args.course, args.modes).map(|_| ())
 }
 
 /// The options of one episode's run: up to twice its longest nominal time, ended once every
@@ -128,7 +134,7 @@ pub fn run(args: &CrowdArgs, milp: &MilpSettings) -> Result<String> {
     let bar = crate::console::progress_bar("crowd");
     bar.set_length(jobs.len() as u64);
     let runs = run_on_workers(&jobs, &placement, |job| {
-        let e = episode(job.seed, args.robots, args.course)?;
+        let e = episode(job.seed, args.robots, args.course, args.modes)?;
         let mut controller = make_controller(job.kind, milp)?;
         let run = simulate(
             &e.scenario,
@@ -149,6 +155,7 @@ pub fn run(args: &CrowdArgs, milp: &MilpSettings) -> Result<String> {
     let mut result = CrowdResult {
         course: args.course,
         robots: args.robots,
+        modes: args.modes,
         walkers: args.walkers,
         walker_kind: args.walker_kind,
         seeds: seeds.clone(),
@@ -191,12 +198,13 @@ struct Outcome {
 /// The table of `result`.
 pub fn markdown(result: &CrowdResult, args: &CrowdArgs) -> String {
     let mut out = format!(
-        "{} episodes (seeds {}..={}), {}, {} robots, {} {} walkers; {}\n\n",
+        "{} episodes (seeds {}..={}), {}, {} robots ({} modes), {} {} walkers; {}\n\n",
         result.seeds.len(),
         result.seeds.first().copied().unwrap_or(0),
         result.seeds.last().copied().unwrap_or(0),
         result.course.as_str(),
         result.robots,
+        result.modes.as_str(),
         result.walkers,
         result.walker_kind.as_str(),
         result.placement
