@@ -41,8 +41,12 @@ impl Server {
         Server { child, url, addr }
     }
 
+    /// A client that waits for replies as long as a loaded machine may need: these tests
+    /// judge the server's answers, not the fleet client's 250 ms deadline.
     fn http(&self) -> Http {
-        Http::connect(&self.url).expect("connect")
+        Http::connect(&self.url)
+            .and_then(|h| h.with_read_timeout(Duration::from_secs(10)))
+            .expect("connect")
     }
 
     fn signal(&self, name: &str) {

@@ -53,6 +53,16 @@ impl Http {
         })
     }
 
+    /// The same connection, waiting up to `timeout` for each reply instead of
+    /// [`STEP_TIMEOUT`].
+    pub fn with_read_timeout(self, timeout: std::time::Duration) -> Result<Self> {
+        self.reader
+            .get_ref()
+            .set_read_timeout(Some(timeout))
+            .map_err(net("setting the read timeout"))?;
+        Ok(self)
+    }
+
     /// A new connection to the same server with the same key.
     pub fn reconnect(&self) -> Result<Self> {
         let mut fresh = Self::connect(&format!("http://{}", self.host))?;
