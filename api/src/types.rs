@@ -72,7 +72,7 @@ pub fn check_name(field: &str, name: &str, max_chars: usize) -> Result<()> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ModesSpec {
-    /// `"paper"` or `"extended"`.
+    /// `"paper"`, `"extended"` or `"agile"`.
     Preset(ModePreset),
     /// `{"modes": [{"name": ..., "wheels": {"right_mps": ..., "left_mps": ...}}, ...]}`.
     Library(ModeLibrary),

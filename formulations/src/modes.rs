@@ -30,6 +30,9 @@ pub enum ModePreset {
 }
 
 impl ModePreset {
+    /// Every preset, in the order their names are listed.
+    pub const ALL: [ModePreset; 3] = [Self::Paper, Self::Extended, Self::Agile];
+
     /// The preset's name, as it is parsed.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -43,15 +46,22 @@ impl ModePreset {
 impl std::str::FromStr for ModePreset {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "paper" => Ok(Self::Paper),
-            "extended" => Ok(Self::Extended),
-            "agile" => Ok(Self::Agile),
-            other => Err(Error::invalid(
-                "modes",
-                format!("unknown preset `{other}` (expected `paper`, `extended` or `agile`)"),
-            )),
-        }
+        Self::ALL
+            .into_iter()
+            .find(|preset| preset.as_str() == s)
+            .ok_or_else(|| {
+                let names: Vec<String> = Self::ALL
+                    .iter()
+                    .map(|p| format!("`{}`", p.as_str()))
+                    .collect();
+                Error::invalid(
+                    "modes",
+                    format!(
+                        "unknown preset `{s}` (expected one of {})",
+                        names.join(", ")
+                    ),
+                )
+            })
     }
 }
 
@@ -218,7 +228,7 @@ mod tests {
     #[test]
     fn presets_validate_and_start_with_stop() {
         let p = RobotParams::default();
-        for preset in [ModePreset::Paper, ModePreset::Extended, ModePreset::Agile] {
+        for preset in ModePreset::ALL {
             let lib = ModeLibrary::preset(preset, &p);
             lib.validate(&p).expect("preset is valid");
             assert_eq!(lib.modes[STOP].wheels, WheelSpeeds::new(0.0, 0.0));
@@ -241,7 +251,9 @@ mod tests {
             assert_eq!(a.wheels.right_mps, scale * e.wheels.right_mps, "{}", a.name);
             assert_eq!(a.wheels.left_mps, scale * e.wheels.left_mps, "{}", a.name);
         }
-        for preset in [ModePreset::Paper, ModePreset::Extended, ModePreset::Agile] {
+        let every = [ModePreset::Paper, ModePreset::Extended, ModePreset::Agile];
+        assert_eq!(ModePreset::ALL, every);
+        for preset in every {
             assert_eq!(preset.as_str().parse::<ModePreset>().ok(), Some(preset));
         }
     }
