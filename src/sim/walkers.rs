@@ -8,7 +8,7 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use smpc_formulations::{Arena, MovingAgent, Point, Scene};
+use smpc_formulations::{Arena, Circle, MovingAgent, Point, Polygon, Scene};
 use std::borrow::Cow;
 
 /// How walkers move.
@@ -79,19 +79,52 @@ pub struct Walkers {
     /// Times a walker entered (counts the first ones too): names it for its lifetime.
     entered: Vec<u64>,
     next_id: u64,
+    /// The scene's circles and polygons, for ORCA.
     obstacles: Vec<Cow<'static, Obstacle>>,
+    /// The same, for placing reactive walkers clear of them.
+    circles: Vec<Circle>,
+    polygons: Vec<Polygon>,
 }
 
 /// How much farther than touching a reactive walker keeps from a robot (m): people keep
 /// their distance.
 const REACTIVE_MARGIN_M: f64 = 0.05;
 
+/// How much farther than touching a reactive walker keeps from an obstacle (m).
+const OBSTACLE_MARGIN_M: f64 = 0.01;
+
+/// How much smaller the obstacle margin is on ORCA's second try (m).
+const RETRY_SHRINK_M: f64 = 0.001;
+
+thread_local! {
+    /// Set while [`quietly`] runs on this thread: its panics are not printed.
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `f()`, or `None` if it panicked, without the panic printed (other panics print as
+/// before).
+fn quietly<T>(f: impl FnOnce() -> T) -> Option<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let printing = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(std::cell::Cell::get) {
+                printing(info);
+            }
+        }));
+    });
+    QUIET.with(|q| q.set(true));
+    let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    QUIET.with(|q| q.set(false));
+    out.ok()
+}
+
 /// How far outside the arena a walker enters and leaves (m, beyond its radius).
 const OUTSIDE_M: f64 = 0.02;
 
 impl Walkers {
     /// `settings.count` walkers in `scene`'s arena, the first ones already inside, clear of
-    /// `robots` (radius `robot_radius_m`) and of the obstacles.
+    /// `robots` and, reactive ones, of the obstacles.
     pub fn new(settings: WalkerSettings, scene: &Scene, robots: &[Point]) -> Result<Self> {
         let (lo, hi) = settings.speed_mps;
         if !(lo > 0.0 && hi >= lo && hi <= smpc_formulations::MAX_AGENT_SPEED_MPS) {
@@ -129,6 +162,8 @@ impl Walkers {
             entered: Vec::with_capacity(settings.count),
             next_id: 0,
             obstacles,
+            circles: scene.obstacles.clone(),
+            polygons: scene.polygons.clone(),
         };
         let clear_m = scene.robot.radius_m + settings.radius_m.1 + 0.15;
         for _ in 0..settings.count {
@@ -140,7 +175,8 @@ impl Walkers {
         Ok(out)
     }
 
-    /// A walker inside the arena, `clear_m` from every robot, heading for an exit.
+    /// A walker inside the arena, `clear_m` from every robot and, a reactive one, clear of
+    /// the obstacles, heading for an exit.
     fn inside(&mut self, robots: &[Point], clear_m: f64) -> Walker {
         let a = self.arena;
         let mut at = Point::new(0.0, 0.0);
@@ -149,12 +185,23 @@ impl Walkers {
                 self.rng.gen_range(a.x_min_m..a.x_max_m),
                 self.rng.gen_range(a.y_min_m..a.y_max_m),
             );
-            if robots.iter().all(|r| r.distance(&at) > clear_m) {
+            let clear_of_obstacles = self.settings.kind != WalkerKind::Reactive
+                || self.obstacle_clearance_m(&at) > self.settings.radius_m.1 + OBSTACLE_MARGIN_M;
+            if clear_of_obstacles && robots.iter().all(|r| r.distance(&at) > clear_m) {
                 break;
             }
         }
         let exit = self.edge_point(None);
         self.walker_at(at, exit)
+    }
+
+    /// The distance from `p` to the nearest circle or polygon (m), negative inside one.
+    fn obstacle_clearance_m(&self, p: &Point) -> f64 {
+        self.circles
+            .iter()
+            .map(|c| p.distance(&c.centre()) - c.radius_m)
+            .chain(self.polygons.iter().map(|g| g.signed_distance(p)))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// A point just outside a random edge (not `not_edge`), and which edge.
@@ -301,46 +348,55 @@ impl Walkers {
                     }),
             )
             .collect();
-        let options = AvoidanceOptions {
-            obstacle_margin: 0.01,
-            time_horizon: 2.0,
-            obstacle_time_horizon: 1.0,
-        };
         let chosen: Vec<(f64, f64)> = (0..self.walkers.len())
-            .map(|k| {
-                let w = &self.walkers[k];
-                let to = w.exit - w.position;
-                let preferred = to * (w.speed_mps / to.norm().max(1e-9));
-                // ORCA divides by the distance to a neighbour: one on top of this walker (a
-                // walker run into by a robot) is left out for this step
-                let me = agents[k].position;
-                let neighbours: Vec<Cow<'_, Agent>> = agents
-                    .iter()
-                    .enumerate()
-                    .filter(|&(j, a)| j != k && (a.position - me).length() > 1e-4)
-                    .map(|(_, a)| Cow::Borrowed(a))
-                    .collect();
-                // dodgy_2d 0.5 panics on some inputs (a NaN in its linear program, seen with
-                // a walker pressed against an obstacle): that walker stands for the step
-                let avoiding = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    agents[k].compute_avoiding_velocity(
-                        &neighbours,
-                        &self.obstacles,
-                        v2(preferred.x, preferred.y),
-                        w.speed_mps as f32,
-                        dt_s as f32,
-                        &options,
-                    )
-                }));
-                match avoiding {
-                    Ok(v) if v.x.is_finite() && v.y.is_finite() => (f64::from(v.x), f64::from(v.y)),
-                    _ => (0.0, 0.0),
-                }
-            })
+            .map(|k| self.avoiding_velocity(k, &agents, dt_s))
             .collect();
         for (w, v) in self.walkers.iter_mut().zip(chosen) {
             w.velocity = v;
         }
+    }
+
+    /// ORCA's velocity for walker `k` among `agents` (the walkers first, then the robots):
+    /// towards its exit at its speed, clear of the others and of the obstacles; if ORCA
+    /// fails, with the obstacle margin a millimetre smaller; if that fails too, standing.
+    fn avoiding_velocity(&self, k: usize, agents: &[Agent], dt_s: f64) -> (f64, f64) {
+        let w = &self.walkers[k];
+        let to = w.exit - w.position;
+        let preferred = to * (w.speed_mps / to.norm().max(1e-9));
+        // ORCA divides by the distance to a neighbour: one on top of this walker (a walker run
+        // into by a robot) is left out for this step
+        let me = agents[k].position;
+        let neighbours: Vec<Cow<'_, Agent>> = agents
+            .iter()
+            .enumerate()
+            .filter(|&(j, a)| j != k && (a.position - me).length() > 1e-4)
+            .map(|(_, a)| Cow::Borrowed(a))
+            .collect();
+        for shrink_m in [0.0, RETRY_SHRINK_M] {
+            // dodgy_2d keeps an agent's centre `obstacle_margin` from an obstacle, so the
+            // walker's radius is part of it
+            let options = AvoidanceOptions {
+                obstacle_margin: (w.radius_m + OBSTACLE_MARGIN_M - shrink_m) as f32,
+                time_horizon: 2.0,
+                obstacle_time_horizon: 1.0,
+            };
+            // dodgy_2d 0.5 panics (a NaN in its linear program) for a walker exactly at its
+            // margin from a wall's corner
+            let avoiding = quietly(|| {
+                agents[k].compute_avoiding_velocity(
+                    &neighbours,
+                    &self.obstacles,
+                    dodgy_2d::Vec2::new(preferred.x as f32, preferred.y as f32),
+                    w.speed_mps as f32,
+                    dt_s as f32,
+                    &options,
+                )
+            });
+            if let Some(v) = avoiding.filter(|v| v.x.is_finite() && v.y.is_finite()) {
+                return (f64::from(v.x), f64::from(v.y));
+            }
+        }
+        (0.0, 0.0)
     }
 }
 
@@ -395,5 +451,75 @@ mod tests {
             "a blind walker walks into it: {closest:?}"
         );
         assert!(closest[1] > 0.0, "a reactive one goes round: {closest:?}");
+    }
+
+    #[test]
+    fn reactive_walkers_keep_their_whole_disc_out_of_walls_and_circles() {
+        // a wide walker heading straight across a wall, and one across a circle: ORCA keeps
+        // a walker's centre its margin from an obstacle, so the radius must be in the margin
+        let wall = Polygon::wall(Point::new(0.0, -0.6), Point::new(0.0, 0.6), 0.04);
+        let circle = Circle::new(0.0, 0.0, 0.2);
+        for (circles, polygons) in [(vec![], vec![wall]), (vec![circle], vec![])] {
+            let mut scene = scene();
+            scene.obstacles = circles;
+            scene.polygons = polygons;
+            let mut settings = WalkerSettings::new(WalkerKind::Reactive, 1, 1);
+            settings.radius_m = (0.12, 0.12);
+            settings.speed_mps = (0.2, 0.2);
+            let mut w = Walkers::new(settings, &scene, &[]).expect("w");
+            w.walkers[0] = w.walker_at(Point::new(-1.0, 0.05), Point::new(1.7, 0.05));
+            let mut near = f64::INFINITY;
+            for _ in 0..600 {
+                w.step(0.033, &[], &[], 0.055);
+                let (p, r) = w.discs()[0];
+                near = near.min(w.obstacle_clearance_m(&p) - r);
+            }
+            assert!(near > 0.0, "the disc entered an obstacle by {:.3} m", -near);
+        }
+    }
+
+    #[test]
+    fn a_walker_at_its_margin_from_a_walls_corner_walks_on() {
+        // seed 33 of the swap among reactive walkers with `cbf` robots: ORCA panics for this
+        // walker at exactly its margin from the wall's corner, and it stood there for good
+        let wall = Polygon::new(vec![
+            Point::new(-0.845687085477372, 0.07778676447715434),
+            Point::new(-0.7572996651011613, 0.5070055135006207),
+            Point::new(-0.7964776068853604, 0.5150732813179241),
+            Point::new(-0.8848650272615711, 0.08585453229445765),
+        ]);
+        let mut scene = scene();
+        scene.polygons = vec![wall];
+        let mut w =
+            Walkers::new(WalkerSettings::new(WalkerKind::Reactive, 1, 1), &scene, &[]).expect("w");
+        w.walkers[0] = Walker {
+            position: Point::new(-0.8597061539798148, 0.009819377383448425),
+            velocity: (0.007467144634574652, -0.00153768016025424),
+            speed_mps: 0.08884302983721418,
+            radius_m: 0.05939812969976435,
+            exit: Point::new(1.74, -0.8672255830314688),
+        };
+        let before = w.discs()[0].0;
+        w.step(0.033, &[], &[], 0.055);
+        let after = w.discs()[0].0;
+        assert!(after.distance(&before) > 1e-4, "it stood at {before:?}");
+    }
+
+    #[test]
+    fn reactive_walkers_start_clear_of_the_obstacles() {
+        let mut scene = scene();
+        scene.obstacles = vec![Circle::new(0.0, 0.0, 0.6)];
+        scene.polygons = vec![Polygon::wall(
+            Point::new(-1.5, 0.8),
+            Point::new(1.5, 0.8),
+            0.1,
+        )];
+        for seed in 1..=20 {
+            let settings = WalkerSettings::new(WalkerKind::Reactive, 5, seed);
+            let w = Walkers::new(settings, &scene, &[]).expect("w");
+            for (p, r) in w.discs() {
+                assert!(w.obstacle_clearance_m(&p) > r, "seed {seed}: {p:?} ({r} m)");
+            }
+        }
     }
 }
